@@ -1,0 +1,80 @@
+#include "avpuppet/core/geometry.h"
+
+#include <algorithm>
+#include <cassert>
+#include <cmath>
+#include <limits>
+
+namespace avp {
+
+Box BoundingBox(std::span<const Point2> points) {
+  if (points.empty()) return {};
+  double min_x = std::numeric_limits<double>::infinity(), min_y = min_x;
+  double max_x = -min_x, max_y = -min_x;
+  for (const Point2& p : points) {
+    min_x = std::min(min_x, p.x);
+    min_y = std::min(min_y, p.y);
+    max_x = std::max(max_x, p.x);
+    max_y = std::max(max_y, p.y);
+  }
+  return {min_x, min_y, max_x - min_x, max_y - min_y};
+}
+
+double IntersectionOverUnion(const Box& a, const Box& b) {
+  if (a.Empty() || b.Empty()) return 0.0;
+  const double w = std::min(a.Right(), b.Right()) - std::max(a.left, b.left);
+  const double h = std::min(a.Bottom(), b.Bottom()) - std::max(a.top, b.top);
+  if (w <= 0 || h <= 0) return 0.0;
+  const double inter = w * h;
+  return inter / (a.Area() + b.Area() - inter);
+}
+
+double Distance(Point2 a, Point2 b) { return std::hypot(a.x - b.x, a.y - b.y); }
+
+double InterocularDistance(const Shape68& shape) {
+  return Distance(shape[landmark::kRightEyeOuterCorner], shape[landmark::kLeftEyeOuterCorner]);
+}
+
+double MeanPointDistance(const Shape68& a, const Shape68& b) {
+  double sum = 0.0;
+  for (int i = 0; i < kLandmarkCount; ++i) sum += Distance(a[i], b[i]);
+  return sum / kLandmarkCount;
+}
+
+double NormalisedMeanError(const Shape68& estimate, const Shape68& reference) {
+  const double d = InterocularDistance(reference);
+  assert(d > 0);
+  return MeanPointDistance(estimate, reference) / d;
+}
+
+ScaleTranslation FitScaleTranslation(std::span<const Point2> model,
+                                     std::span<const Point2> observed) {
+  assert(model.size() == observed.size() && !model.empty());
+  const double n = static_cast<double>(model.size());
+  Point2 mean_m, mean_o;
+  for (std::size_t i = 0; i < model.size(); ++i) {
+    mean_m = mean_m + model[i];
+    mean_o = mean_o + observed[i];
+  }
+  mean_m = (1.0 / n) * mean_m;
+  mean_o = (1.0 / n) * mean_o;
+  double num = 0.0, den = 0.0;
+  for (std::size_t i = 0; i < model.size(); ++i) {
+    const Point2 m = model[i] - mean_m, o = observed[i] - mean_o;
+    num += m.x * o.x + m.y * o.y;
+    den += m.x * m.x + m.y * m.y;
+  }
+  ScaleTranslation fit;
+  fit.scale = den > 0 ? num / den : 1.0;
+  fit.translation = mean_o - fit.scale * mean_m;
+  return fit;
+}
+
+Box AdjustBox(const Box& box, const BoxAdjustment& a) {
+  const Point2 c = box.Center();
+  const double w = box.width * a.scale_x, h = box.height * a.scale_y;
+  const double cx = c.x + a.dx * box.width, cy = c.y + a.dy * box.height;
+  return {cx - 0.5 * w, cy - 0.5 * h, w, h};
+}
+
+}  // namespace avp
