@@ -70,6 +70,16 @@ ScaleTranslation FitScaleTranslation(std::span<const Point2> model,
   return fit;
 }
 
+bool BoxMatchesShape(const Box& box, const Shape68& truth) {
+  const Box extent = BoundingBox(truth);
+  const Point2 c = box.Center();
+  if (c.x < extent.left || c.x > extent.Right() || c.y < extent.top || c.y > extent.Bottom())
+    return false;
+  const double side = std::max(box.width, box.height);
+  const double truth_side = std::max(extent.width, extent.height);
+  return side > 0.5 * truth_side && side < 2.0 * truth_side;
+}
+
 Box AdjustBox(const Box& box, const BoxAdjustment& a) {
   const Point2 c = box.Center();
   const double w = box.width * a.scale_x, h = box.height * a.scale_y;

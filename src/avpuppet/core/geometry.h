@@ -34,13 +34,19 @@ struct ScaleTranslation {
   double scale = 1.0;
   Point2 translation;
 };
-ScaleTranslation FitScaleTranslation(std::span<const Point2> model, std::span<const Point2> observed);
+ScaleTranslation FitScaleTranslation(std::span<const Point2> model,
+                                     std::span<const Point2> observed);
+
+// Whether a detector's box is on the face annotated by `truth`: its centre lies inside the
+// landmarks' bounding box and its size is within a factor of two of that box's larger side.
+// The matching rule of eval-landmarks and the detection tests.
+bool BoxMatchesShape(const Box& box, const Shape68& truth);
 
 // Maps a box by a scale-and-translation expressed relative to the box itself:
 // centre += (dx, dy) * size, size *= scale (width and height separately).
 struct BoxAdjustment {
-  double dx = 0.0;      // centre shift, fraction of the box width
-  double dy = 0.0;      // centre shift, fraction of the box height
+  double dx = 0.0;       // centre shift, fraction of the box width
+  double dy = 0.0;       // centre shift, fraction of the box height
   double scale_x = 1.0;  // width factor
   double scale_y = 1.0;  // height factor
 };

@@ -52,3 +52,19 @@ TEST(Geometry, AdjustBoxShiftsCentreAndScalesAboutIt) {
 
 }  // namespace
 }  // namespace avp
+
+namespace avp {
+namespace {
+
+TEST(Geometry, BoxMatchesShapeNeedsCentreInsideAndSimilarSize) {
+  Shape68 truth;
+  for (int i = 0; i < kLandmarkCount; ++i)
+    truth[i] = {100.0 + (i % 10) * 10.0, 100.0 + (i / 10) * 15.0};  // extent 90 x 90
+  EXPECT_TRUE(BoxMatchesShape({100, 100, 90, 90}, truth));
+  EXPECT_FALSE(BoxMatchesShape({300, 100, 90, 90}, truth));  // elsewhere
+  EXPECT_FALSE(BoxMatchesShape({130, 130, 20, 20}, truth));  // far too small
+  EXPECT_FALSE(BoxMatchesShape({0, 0, 300, 300}, truth));    // far too large
+}
+
+}  // namespace
+}  // namespace avp

@@ -1,0 +1,4 @@
+avp_library(detection SOURCES face_detector.cpp face_verifier.cpp
+            DEPS avpuppet::core avpuppet::video dlib::dlib ${OpenCV_LIBS})
+avp_test(detection/face_detector_test SOURCES face_detector_test.cpp
+         DEPS avpuppet::detection avpuppet::io LABELS data)

@@ -1,0 +1,5 @@
+avp_library(eval SOURCES landmark_eval.cpp detector_calibration.cpp track_bench.cpp
+            DEPS avpuppet::core avpuppet::tracking avpuppet::io avpuppet::video
+            PRIVATE_DEPS dlib::dlib)
+avp_test(eval/landmark_eval_test SOURCES landmark_eval_test.cpp DEPS avpuppet::eval LABELS data)
+avp_test(eval/track_bench_test SOURCES track_bench_test.cpp DEPS avpuppet::eval LABELS data)

@@ -1,0 +1,10 @@
+avp_library(io SOURCES pts.cpp imglab_xml.cpp landmark_csv.cpp text_util.cpp
+            DEPS avpuppet::core PRIVATE_DEPS dlib::dlib)
+
+# Synthetic-input tests are "unit" so the asan preset (label unit only) exercises the parsers
+# and writers; the real-data checks live in separate *_data_test executables.
+avp_test(io/pts_test SOURCES pts_test.cpp DEPS avpuppet::io)
+avp_test(io/pts_data_test SOURCES pts_data_test.cpp DEPS avpuppet::io LABELS data)
+avp_test(io/imglab_xml_test SOURCES imglab_xml_test.cpp DEPS avpuppet::io)
+avp_test(io/imglab_xml_data_test SOURCES imglab_xml_data_test.cpp DEPS avpuppet::io LABELS data)
+avp_test(io/landmark_csv_test SOURCES landmark_csv_test.cpp DEPS avpuppet::io)

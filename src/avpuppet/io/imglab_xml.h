@@ -21,6 +21,7 @@ struct ImglabFace {
 
 struct ImglabImage {
   std::filesystem::path file;  // resolved relative to the XML file's folder
+  // Boxes marked ignore='1' (detector "don't care" regions) are not faces and are skipped.
   std::vector<ImglabFace> faces;
 };
 

@@ -41,6 +41,10 @@ void WriteLandmarkCsv(const std::filesystem::path& path, const std::vector<Track
 // Reads a table written by LandmarkCsvWriter, or by OpenFace's FeatureExtraction (extra columns
 // are ignored, OpenFace's " x_0" style leading spaces are accepted). Throws std::runtime_error
 // naming the file and line on missing columns or malformed numbers.
+// A table with a face_id column is taken to be OpenFace's: its 1-based frame numbers are made
+// 0-based, rows with face_id != 0 are skipped (one face per frame), the box columns may be
+// absent (face_box stays empty, box_source kNone). Landmark cells of success = 0 rows are
+// never read.
 std::vector<TrackRecord> ReadLandmarkCsv(const std::filesystem::path& path);
 
 }  // namespace avp::io

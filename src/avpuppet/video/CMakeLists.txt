@@ -1,0 +1,19 @@
+# OpenCV is a public dependency: opencv_interop.h includes OpenCV headers and other stages'
+# .cpp files include it. The imported OpenCV targets bring their include directories as
+# system includes, which keeps OpenCV's own C++20 deprecation warnings out of -Werror builds.
+avp_library(video
+            SOURCES image_io.cpp opencv_interop.cpp resample.cpp video_source.cpp
+                    video_writer.cpp
+            DEPS avpuppet::core ${OpenCV_LIBS}
+            PRIVATE_DEPS Threads::Threads)
+
+avp_test(video/image_io_test SOURCES image_io_test.cpp DEPS avpuppet::video)
+avp_test(video/resample_test SOURCES resample_test.cpp DEPS avpuppet::video)
+avp_test(video/prefetching_source_test SOURCES prefetching_source_test.cpp DEPS avpuppet::video)
+avp_test(video/image_folder_test SOURCES image_folder_test.cpp DEPS avpuppet::video)
+avp_test(video/camera_test SOURCES camera_test.cpp DEPS avpuppet::video)
+# The leaks are inside OpenCV's camera backends (libusb), not ours; see camera_test.cpp.
+set_property(TEST video/camera_test APPEND PROPERTY ENVIRONMENT "ASAN_OPTIONS=detect_leaks=0")
+avp_test(video/video_writer_test SOURCES video_writer_test.cpp DEPS avpuppet::video)
+avp_test(video/video_source_test SOURCES video_source_test.cpp DEPS avpuppet::video
+         LABELS data)

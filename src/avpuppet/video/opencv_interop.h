@@ -23,6 +23,8 @@ Image ToImage(const cv::Mat& mat);
 
 inline cv::Rect2d ToCv(const Box& b) { return {b.left, b.top, b.width, b.height}; }
 inline Box FromCv(const cv::Rect2d& r) { return {r.x, r.y, r.width, r.height}; }
-inline Box FromCv(const cv::Rect& r) { return {double(r.x), double(r.y), double(r.width), double(r.height)}; }
+inline Box FromCv(const cv::Rect& r) {
+  return {double(r.x), double(r.y), double(r.width), double(r.height)};
+}
 
 }  // namespace avp::video

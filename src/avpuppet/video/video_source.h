@@ -20,7 +20,7 @@ namespace avp::video {
 
 struct SourceOptions {
   enum class Kind { kAuto, kFile, kCamera, kImageFolder };
-  Kind kind = Kind::kAuto;   // kAuto: a folder is an image folder, anything else a video file
+  Kind kind = Kind::kAuto;     // kAuto: a folder is an image folder, anything else a video file
   std::filesystem::path path;  // file or folder (kFile, kImageFolder, kAuto)
   int camera_index = 0;        // /dev/videoN (kCamera)
   double resample_fps = 0.0;   // > 0: resample to this rate; 0: native frames
@@ -33,10 +33,11 @@ struct SourceOptions {
 struct StreamInfo {
   int width = 0;
   int height = 0;
-  double native_fps = 0.0;     // as reported by the container/camera (folder: folder_fps)
-  double output_fps = 0.0;     // native_fps, or resample_fps when resampling
-  std::optional<int> frame_count;  // native frames, when the container says (files, folders)
-  std::string description;     // e.g. "mpeg1video 360x288 25 fps" for messages
+  double native_fps = 0.0;         // as reported by the container/camera (folder: folder_fps)
+  double output_fps = 0.0;         // native_fps, or resample_fps when resampling
+  std::optional<int> frame_count;  // native frames, when the container says (files, folders);
+                                   // for files it is the container's figure, possibly estimated
+  std::string description;         // e.g. "mpeg1video 360x288 25 fps" for messages
 };
 
 class VideoSource {
@@ -51,6 +52,9 @@ class VideoSource {
 
   // The next frame, or false at the end of the stream. A frame that fails to decode in the
   // middle of a stream ends it (files) or is skipped (image folders, with a warning on stderr).
+  // All images of a folder must have the size of the first one; sizes are only known once an
+  // image is decoded, so a differing image makes Read() throw std::runtime_error naming it
+  // when it is reached. Image folder files are taken in byte order of their names.
   virtual bool Read(Frame* frame) = 0;
 };
 

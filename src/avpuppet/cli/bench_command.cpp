@@ -1,0 +1,64 @@
+// avpuppet bench track: frames per second of decode, dlib's documented use and avpuppet's
+// tracker on the same clips in one process, with their ratios and the landmark agreement.
+#include <cstdio>
+#include <memory>
+
+#include "avpuppet/cli/commands.h"
+#include "avpuppet/cli/tracking_flags.h"
+#include "avpuppet/eval/track_bench.h"
+
+namespace avp::cli {
+namespace {
+
+struct BenchFlags {
+  std::vector<std::string> clips;
+  int repeats = 3;
+  TrackingFlags tracking;
+};
+
+int RunBench(const BenchFlags& f) {
+  eval::BenchOptions o;
+  o.tracking = f.tracking.ToOptions();
+  o.repeats = f.repeats;
+  std::printf("%-28s %6s %10s %10s %10s %9s %9s %10s %10s\n", "clip", "frames", "decode/s",
+              "dlib/s", "track/s", "track/dlib", "decode/track", "mean_diff", "max_diff");
+  double frames = 0, decode_s = 0, dlib_s = 0, track_s = 0, diff_sum = 0;
+  int compared = 0;
+  for (const std::string& clip : f.clips) {
+    const eval::ClipBench b = eval::BenchTrack(clip, o);
+    std::printf("%-28s %6d %10.0f %10.1f %10.0f %9.1fx %9.2fx %10.4f %10.4f\n",
+                b.clip.filename().string().c_str(), b.frames, b.decode_fps, b.dlib_fps, b.track_fps,
+                b.track_fps / b.dlib_fps, b.decode_fps / b.track_fps,
+                b.agreement.mean_normalised_difference, b.agreement.max_normalised_difference);
+    frames += b.frames;
+    decode_s += b.frames / b.decode_fps;
+    dlib_s += b.frames / b.dlib_fps;
+    track_s += b.frames / b.track_fps;
+    diff_sum += b.agreement.mean_normalised_difference * b.agreement.frames_compared;
+    compared += b.agreement.frames_compared;
+  }
+  if (f.clips.size() > 1) {
+    std::printf("%-28s %6.0f %10.0f %10.1f %10.0f %9.1fx %9.2fx %10.4f\n", "all", frames,
+                frames / decode_s, frames / dlib_s, frames / track_s, dlib_s / track_s,
+                track_s / decode_s, compared ? diff_sum / compared : 0.0);
+  }
+  return 0;
+}
+
+}  // namespace
+
+Command RegisterBench(CLI::App& app) {
+  auto f = std::make_shared<BenchFlags>();
+  CLI::App* bench = app.add_subcommand("bench", "Benchmarks against baselines in one process");
+  bench->require_subcommand(1);
+  CLI::App* c = bench->add_subcommand(
+      "track", "Decode-only vs dlib detect-every-frame vs avpuppet track, with ratios");
+  c->add_option("clips", f->clips, "Video clips")->required()->check(CLI::ExistingFile);
+  c->add_option("--repeats", f->repeats, "Runs of decode and track; the fastest counts")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
+  f->tracking.Add(*c);
+  return [f] { return RunBench(*f); };
+}
+
+}  // namespace avp::cli

@@ -1,0 +1,18 @@
+// avpuppet's subcommands. Each Register* adds one subcommand to the app and returns the
+// function that runs it once the command line is parsed; nothing below the CLI reads argv.
+#pragma once
+
+#include <CLI/CLI.hpp>
+
+#include <functional>
+
+namespace avp::cli {
+
+using Command = std::function<int()>;
+
+Command RegisterTrack(CLI::App& app);
+Command RegisterEvalLandmarks(CLI::App& app);
+Command RegisterCalibrateDetector(CLI::App& app);
+Command RegisterBench(CLI::App& app);
+
+}  // namespace avp::cli

@@ -1,0 +1,40 @@
+// avpuppet: one binary, one subcommand per stage.
+#include <CLI/CLI.hpp>
+
+#include <cstdio>
+#include <exception>
+#include <vector>
+
+#include "avpuppet/cli/commands.h"
+
+int main(int argc, char** argv) {
+  CLI::App app{
+      "avpuppet: measure the speech movements of a face in video and drive an avatar with "
+      "them"};
+  app.require_subcommand(1);
+  app.set_version_flag("--version", "avpuppet 0.1.0");
+  std::vector<std::pair<CLI::App*, avp::cli::Command>> commands;
+  const auto add = [&](auto register_fn) {
+    const std::size_t before = app.get_subcommands({}).size();
+    avp::cli::Command run = register_fn(app);
+    commands.emplace_back(app.get_subcommands({})[before], std::move(run));
+  };
+  add(avp::cli::RegisterTrack);
+  add(avp::cli::RegisterEvalLandmarks);
+  add(avp::cli::RegisterCalibrateDetector);
+  add(avp::cli::RegisterBench);
+
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e);
+  }
+  try {
+    for (auto& [sub, run] : commands)
+      if (sub->parsed()) return run();
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "avpuppet: error: %s\n", e.what());
+    return 1;
+  }
+  return 0;
+}

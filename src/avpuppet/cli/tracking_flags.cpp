@@ -1,0 +1,71 @@
+#include "avpuppet/cli/tracking_flags.h"
+
+#include <unistd.h>
+
+#include <chrono>
+#include <cstdio>
+
+namespace avp::cli {
+
+void TrackingFlags::Add(CLI::App& c) {
+  c.add_option("--detector", detector, "Face detector: hog, haar or hog+haar (HOG, Haar fallback)")
+      ->capture_default_str();
+  c.add_option("--face", face,
+               "Which face to follow: largest, leftmost, rightmost, or X,Y (nearest that pixel)")
+      ->capture_default_str();
+  c.add_option("--tracker", tracker, "Landmark tracker backend: ert")->capture_default_str();
+  c.add_option("--tracker-model", tracker_model, "Landmark model file")->capture_default_str();
+  c.add_option("--hog-upsample", hog_upsample, "Double the image N times before HOG (small faces)")
+      ->capture_default_str()
+      ->check(CLI::Range(0, 3));
+  c.add_option("--redetect-every", redetect_every,
+               "Run the detector every N frames even while tracking (0: only on loss)")
+      ->capture_default_str()
+      ->check(CLI::NonNegativeNumber);
+  c.add_option("--verify-every", verify_every,
+               "Run the appearance (loss) test every N tracked frames")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
+  c.add_option("--loss-score", loss_score,
+               "Verifier SVM margin below which the face counts as lost")
+      ->capture_default_str();
+}
+
+tracking::TrackingOptions TrackingFlags::ToOptions() const {
+  tracking::TrackingOptions o;
+  o.detector.backend = detection::ParseDetectorBackend(detector);
+  o.detector.hog.upsample = hog_upsample;
+  o.landmarks.backend = tracker;
+  o.landmarks.model = tracker_model;
+  o.tracker.face = detection::FaceChoice::Parse(face);
+  o.tracker.redetect_interval = redetect_every;
+  o.tracker.verify_interval = verify_every;
+  o.tracker.loss_score = loss_score;
+  return o;
+}
+
+Progress::Progress(std::string label, bool quiet)
+    : label_(std::move(label)), enabled_(!quiet && isatty(STDERR_FILENO)) {}
+
+void Progress::Update(int done, int total) {
+  if (!enabled_) return;
+  const double now =
+      std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
+  if (now - last_ < 0.2 && done != total) return;
+  last_ = now;
+  printed_ = true;
+  if (total > 0) {
+    std::fprintf(stderr, "\r%s: %d/%d frames (%d%%)", label_.c_str(), done, total,
+                 100 * done / total);
+  } else {
+    std::fprintf(stderr, "\r%s: %d frames", label_.c_str(), done);
+  }
+  std::fflush(stderr);
+}
+
+void Progress::Finish() {
+  if (printed_) std::fprintf(stderr, "\n");
+  printed_ = false;
+}
+
+}  // namespace avp::cli

@@ -1,0 +1,42 @@
+// Command-line flags shared by every subcommand that tracks faces.
+#pragma once
+
+#include <CLI/CLI.hpp>
+
+#include <string>
+
+#include "avpuppet/tracking/track_video.h"
+
+namespace avp::cli {
+
+struct TrackingFlags {
+  std::string detector = "hog+haar";
+  std::string face = "largest";
+  std::string tracker = "ert";
+  std::string tracker_model = landmarks::kDefaultErtModel;
+  int hog_upsample = 0;
+  int redetect_every = 0;
+  int verify_every = 1;
+  double loss_score = -1.0;
+
+  void Add(CLI::App& command);
+  // Throws std::invalid_argument with a one-line message for bad values.
+  tracking::TrackingOptions ToOptions() const;
+};
+
+// Progress to stderr, rewritten in place, at most every 0.2 s; silent when quiet or when stderr
+// is not a terminal.
+class Progress {
+ public:
+  Progress(std::string label, bool quiet);
+  void Update(int done, int total);  // total <= 0: unknown
+  void Finish();
+
+ private:
+  std::string label_;
+  bool enabled_;
+  double last_ = -1.0;
+  bool printed_ = false;
+};
+
+}  // namespace avp::cli

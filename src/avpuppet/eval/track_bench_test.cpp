@@ -1,0 +1,42 @@
+#include "avpuppet/eval/track_bench.h"
+
+#include <gtest/gtest.h>
+
+#include "avpuppet/core/data_dir.h"
+
+namespace avp::eval {
+namespace {
+
+TEST(CompareTracks, CountsFramesAndAveragesNormalisedDifference) {
+  TrackRecord a, b;
+  a.success = b.success = true;
+  b.landmarks[36] = {0, 0};
+  b.landmarks[45] = {100, 0};
+  a.landmarks = b.landmarks;
+  for (auto& p : a.landmarks.points) p.x += 3.0;  // 3 px off everywhere: 0.03
+  TrackRecord missing;
+  const TrackAgreement t = CompareTracks({a, a, missing, a}, {b, b, b, missing});
+  EXPECT_EQ(t.frames_compared, 2);
+  EXPECT_EQ(t.frames_only_a, 1);
+  EXPECT_EQ(t.frames_only_b, 1);
+  EXPECT_NEAR(t.mean_normalised_difference, 0.03, 1e-12);
+}
+
+TEST(BenchTrack, TrackingAgreesWithDetectEveryFrameOnGridClips) {
+  const auto data = FindDataDir();
+  if (!data) GTEST_SKIP() << "shared data (grid) not found";
+  for (const char* id : {"bbaf2n", "pbbp2n", "swwv9a"}) {
+    const auto clip = *data / "grid" / "s1" / (std::string(id) + ".mpg");
+    if (!std::filesystem::exists(clip)) continue;
+    const ClipBench b = BenchTrack(clip, {});
+    std::printf("%s: decode %.0f fps, dlib %.0f fps, track %.0f fps, mean diff %.4f\n", id,
+                b.decode_fps, b.dlib_fps, b.track_fps, b.agreement.mean_normalised_difference);
+    EXPECT_EQ(b.frames, 75);
+    EXPECT_EQ(b.agreement.frames_compared, 75) << id;
+    // Drift would show as a growing difference; dlib's own frame-to-frame jitter is ~0.01.
+    EXPECT_LT(b.agreement.mean_normalised_difference, 0.02) << id;
+  }
+}
+
+}  // namespace
+}  // namespace avp::eval

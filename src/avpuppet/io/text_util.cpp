@@ -1,0 +1,55 @@
+#include "avpuppet/io/text_util.h"
+
+#include <cstdio>
+#include <fstream>
+#include <sstream>
+#include <stdexcept>
+
+namespace avp::io::internal {
+
+namespace fs = std::filesystem;
+
+std::string ReadFileText(const fs::path& path) {
+  std::error_code ec;
+  // An ifstream happily "opens" a folder on Linux and then reads nothing; say what is wrong.
+  if (fs::is_directory(path, ec)) {
+    throw std::runtime_error(path.string() + ": is a folder, not a file");
+  }
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw std::runtime_error(path.string() + ": cannot open file for reading");
+  std::ostringstream text;
+  text << in.rdbuf();
+  if (in.bad()) throw std::runtime_error(path.string() + ": read error");
+  return std::move(text).str();
+}
+
+std::string AtLine(const fs::path& path, std::size_t line, std::string_view message) {
+  std::string out = path.string();
+  out += ':';
+  AppendInt(out, static_cast<long long>(line));
+  out += ": ";
+  out += message;
+  return out;
+}
+
+void WriteFileAtomically(const fs::path& path, std::string_view text) {
+  fs::path tmp = path;
+  tmp += ".tmp";
+  std::FILE* file = std::fopen(tmp.c_str(), "wb");
+  if (!file) throw std::runtime_error(path.string() + ": cannot create " + tmp.string());
+  const bool written = std::fwrite(text.data(), 1, text.size(), file) == text.size();
+  const bool closed = std::fclose(file) == 0;
+  std::error_code ec;
+  if (!written || !closed) {
+    fs::remove(tmp, ec);
+    throw std::runtime_error(path.string() + ": write error");
+  }
+  fs::rename(tmp, path, ec);
+  if (ec) {
+    std::error_code ignored;
+    fs::remove(tmp, ignored);
+    throw std::runtime_error(path.string() + ": cannot rename temporary file: " + ec.message());
+  }
+}
+
+}  // namespace avp::io::internal

@@ -1,0 +1,48 @@
+// The `avpuppet track` job as a library call: open a source, follow the face through every
+// frame, hand each record (with its frame) to the caller.
+#pragma once
+
+#include <functional>
+#include <memory>
+#include <vector>
+
+#include "avpuppet/core/types.h"
+#include "avpuppet/detection/face_detector.h"
+#include "avpuppet/detection/face_verifier.h"
+#include "avpuppet/landmarks/landmark_tracker.h"
+#include "avpuppet/tracking/face_tracker.h"
+#include "avpuppet/video/video_source.h"
+
+namespace avp::tracking {
+
+struct TrackingOptions {
+  detection::DetectorOptions detector;
+  landmarks::LandmarkTrackerOptions landmarks;
+  detection::VerifierOptions verifier;
+  FaceTrackerOptions tracker;
+};
+
+// Builds a FaceTracker from options (loads the models). Throws on bad options or model files.
+std::unique_ptr<FaceTracker> CreateFaceTracker(const TrackingOptions& options);
+
+struct TrackVideoResult {
+  video::StreamInfo stream;
+  std::vector<TrackRecord> records;  // one per output frame, in order
+  TrackerStats stats;
+  double seconds = 0.0;  // wall time of decode + tracking
+};
+
+// Called after each frame is tracked, in order, on the calling thread. Return false to stop.
+using FrameCallback = std::function<bool(const Frame& frame, const TrackRecord& record)>;
+
+struct TrackVideoOptions {
+  video::SourceOptions source;
+  TrackingOptions tracking;
+  bool prefetch = true;  // decode on a second thread
+};
+
+// Throws std::runtime_error for an input that cannot be opened or decoded, or models that
+// cannot be loaded.
+TrackVideoResult TrackVideo(const TrackVideoOptions& options, const FrameCallback& on_frame = {});
+
+}  // namespace avp::tracking

@@ -1,0 +1,113 @@
+// Test-only helpers shared by the video stage's tests: temporary folders, synthetic images and
+// an in-memory VideoSource.
+#pragma once
+
+#include <unistd.h>
+
+#include <atomic>
+#include <cstdint>
+#include <filesystem>
+#include <functional>
+#include <optional>
+#include <stdexcept>
+#include <string>
+#include <system_error>
+#include <utility>
+#include <vector>
+
+#include "avpuppet/core/types.h"
+#include "avpuppet/video/video_source.h"
+
+namespace avp::video::test_support {
+
+// A fresh folder under the system temp folder, removed with everything in it on destruction.
+class TempDir {
+ public:
+  TempDir() {
+    static std::atomic<int> counter{0};
+    path_ = std::filesystem::temp_directory_path() /
+            ("avp_video_test_" + std::to_string(::getpid()) + "_" + std::to_string(counter++));
+    std::filesystem::remove_all(path_);
+    std::filesystem::create_directories(path_);
+  }
+  ~TempDir() {
+    std::error_code ec;
+    std::filesystem::remove_all(path_, ec);
+  }
+  TempDir(const TempDir&) = delete;
+  TempDir& operator=(const TempDir&) = delete;
+  const std::filesystem::path& path() const { return path_; }
+
+ private:
+  std::filesystem::path path_;
+};
+
+// A smooth BGR pattern that moves with `phase`, so codecs compress it well and frames differ.
+inline Image Pattern(int width, int height, int phase) {
+  Image image(width, height, 3);
+  for (int y = 0; y < height; ++y) {
+    std::uint8_t* row = image.row(y);
+    for (int x = 0; x < width; ++x) {
+      row[3 * x + 0] = static_cast<std::uint8_t>((x + 4 * phase) & 0xff);
+      row[3 * x + 1] = static_cast<std::uint8_t>((y + 2 * phase) & 0xff);
+      row[3 * x + 2] = static_cast<std::uint8_t>(((x + y) / 2 + 8 * phase) & 0xff);
+    }
+  }
+  return image;
+}
+
+inline std::vector<std::uint8_t> Pixels(const Image& image) {
+  return {image.data(), image.data() + image.stride() * static_cast<std::size_t>(image.height())};
+}
+
+// Frames with the given timestamps. Source frame j is a (j + 1) x 1 grey image, so which source
+// frame an output shows can be read off its width after resampling. A negative `count` makes
+// the source endless (timestamps j / fps). `fail_after` >= 0 throws on that read.
+class FakeSource : public VideoSource {
+ public:
+  explicit FakeSource(std::vector<double> timestamps, double fps)
+      : timestamps_(std::move(timestamps)) {
+    info_.native_fps = fps;
+    info_.output_fps = fps;
+    info_.width = 1;
+    info_.height = 1;
+    info_.frame_count = static_cast<int>(timestamps_.size());
+    info_.description = "fake";
+  }
+  static std::vector<double> Uniform(int count, double fps) {
+    std::vector<double> ts;
+    for (int j = 0; j < count; ++j) ts.push_back(j / fps);
+    return ts;
+  }
+
+  void set_endless(bool endless) { endless_ = endless; }
+  void set_fail_after(int reads) { fail_after_ = reads; }
+  std::atomic<int>* reads() { return &reads_; }
+
+  const StreamInfo& Info() const override { return info_; }
+  bool Read(Frame* frame) override {
+    const int j = reads_.load();
+    if (fail_after_ >= 0 && j == fail_after_) throw std::runtime_error("fake decode failure");
+    double ts = 0;
+    if (endless_) {
+      ts = j / info_.native_fps;
+    } else {
+      if (static_cast<std::size_t>(j) >= timestamps_.size()) return false;
+      ts = timestamps_[static_cast<std::size_t>(j)];
+    }
+    frame->index = j;
+    frame->timestamp_s = ts;
+    frame->image = Image(j + 1, 1, 1);
+    ++reads_;
+    return true;
+  }
+
+ private:
+  std::vector<double> timestamps_;
+  StreamInfo info_;
+  bool endless_ = false;
+  int fail_after_ = -1;
+  std::atomic<int> reads_{0};
+};
+
+}  // namespace avp::video::test_support

@@ -1,0 +1,193 @@
+#include "avpuppet/video/video_writer.h"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <cstdio>
+#include <sstream>
+#include <stdexcept>
+#include <string>
+#include <system_error>
+#include <utility>
+#include <vector>
+
+#include <opencv2/core.hpp>
+#include <opencv2/imgproc.hpp>
+#include <opencv2/videoio.hpp>
+
+#include "avpuppet/video/atomic_file.h"
+#include "avpuppet/video/opencv_interop.h"
+
+namespace avp::video {
+namespace fs = std::filesystem;
+
+struct VideoWriter::Impl {
+  fs::path path;
+  fs::path partial;
+  int width = 0;
+  int height = 0;
+  cv::VideoWriter writer;
+  bool committed = false;
+
+  void Discard() {
+    try {
+      writer.release();
+    } catch (const cv::Exception&) {
+      // Nothing useful to do: the file is removed below either way.
+    }
+    std::error_code ec;
+    fs::remove(partial, ec);
+  }
+};
+
+VideoWriter::VideoWriter(fs::path path, int width, int height, double fps)
+    : impl_(std::make_unique<Impl>()) {
+  if (width <= 0 || height <= 0 || !(fps > 0) || !std::isfinite(fps)) {
+    throw std::runtime_error("invalid video size or frame rate for " + path.string());
+  }
+  impl_->path = std::move(path);
+  impl_->partial = internal::PartialPath(impl_->path);
+  impl_->width = width;
+  impl_->height = height;
+  // H.264 plays everywhere; MPEG-4 part 2 is the fallback for FFmpeg builds without an H.264
+  // encoder. Both go into the container FFmpeg picks from the (kept) .mp4 extension.
+  for (const int fourcc :
+       {cv::VideoWriter::fourcc('a', 'v', 'c', '1'), cv::VideoWriter::fourcc('m', 'p', '4', 'v')}) {
+    try {
+      if (impl_->writer.open(impl_->partial.string(), cv::CAP_FFMPEG, fourcc, fps,
+                             cv::Size(width, height), true)) {
+        return;
+      }
+    } catch (const cv::Exception&) {
+      // Try the next codec.
+    }
+    impl_->Discard();
+  }
+  throw std::runtime_error("cannot open an H.264 or MPEG-4 encoder for " + impl_->path.string());
+}
+
+VideoWriter::~VideoWriter() {
+  if (!impl_->committed) impl_->Discard();
+}
+
+void VideoWriter::Write(const Image& image) {
+  if (impl_->committed) throw std::runtime_error("write after commit: " + impl_->path.string());
+  if (image.width() != impl_->width || image.height() != impl_->height || image.channels() != 3) {
+    std::ostringstream message;
+    message << "frame " << image.width() << 'x' << image.height() << 'x' << image.channels()
+            << " does not match video " << impl_->width << 'x' << impl_->height
+            << "x3: " << impl_->path.string();
+    throw std::runtime_error(message.str());
+  }
+  impl_->writer.write(AsMat(image));
+}
+
+void VideoWriter::Commit() {
+  if (impl_->committed) return;
+  impl_->writer.release();  // flushes the encoder and writes the MP4 index
+  std::error_code ec;
+  if (!fs::is_regular_file(impl_->partial, ec) || fs::file_size(impl_->partial, ec) == 0) {
+    impl_->Discard();
+    throw std::runtime_error("video encoder wrote nothing: " + impl_->path.string());
+  }
+  fs::rename(impl_->partial, impl_->path, ec);
+  if (ec) {
+    impl_->Discard();
+    throw std::runtime_error("cannot write video: " + impl_->path.string() + ": " + ec.message());
+  }
+  impl_->committed = true;
+}
+
+// ---------------------------------------------------------------------------------------------
+// DrawTrackOverlay
+
+namespace {
+
+// cv drawing functions take fixed-point coordinates with this many fractional bits, which keeps
+// landmarks at their sub-pixel positions instead of rounding them to the pixel grid.
+constexpr int kShift = 4;
+constexpr double kScale = 1 << kShift;
+
+cv::Point Fixed(Point2 p) {
+  return {static_cast<int>(std::lround(p.x * kScale)), static_cast<int>(std::lround(p.y * kScale))};
+}
+
+struct Contour {
+  int first;
+  int last;
+  bool closed;
+};
+
+constexpr std::array<Contour, 9> kContours = {{
+    {landmark::kJawFirst, landmark::kJawLast, false},
+    {landmark::kRightBrowFirst, landmark::kRightBrowLast, false},
+    {landmark::kLeftBrowFirst, landmark::kLeftBrowLast, false},
+    {27, 30, false},  // nose bridge
+    {31, 35, false},  // lower nose
+    {landmark::kRightEyeFirst, landmark::kRightEyeLast, true},
+    {landmark::kLeftEyeFirst, landmark::kLeftEyeLast, true},
+    {landmark::kOuterLipFirst, landmark::kOuterLipLast, true},
+    {landmark::kInnerLipFirst, landmark::kInnerLipLast, true},
+}};
+
+}  // namespace
+
+Image DrawTrackOverlay(const Image& image, const TrackRecord& record) {
+  cv::Mat canvas;
+  if (image.channels() == 1) {
+    cv::cvtColor(AsMat(image), canvas, cv::COLOR_GRAY2BGR);  // colours must stay visible
+  } else {
+    canvas = AsMat(image).clone();
+  }
+  if (canvas.empty()) return ToImage(canvas);
+
+  // Line widths and text grow with the frame so overlays stay legible on 844x844 clips and
+  // unobtrusive on 360x288 GRID frames.
+  const int size = std::min(canvas.cols, canvas.rows);
+  const int thickness = std::max(1, static_cast<int>(std::lround(size / 400.0)));
+  const int radius = std::max(1, thickness + 1) * static_cast<int>(kScale);
+  const double font_scale = std::max(0.4, size / 800.0);
+
+  const cv::Scalar kBoxDetected(0, 200, 0), kBoxTracked(0, 200, 255), kLines(255, 200, 0),
+      kPoints(0, 0, 255), kText(255, 255, 255), kNoFace(0, 0, 255);
+
+  if (!record.face_box.Empty() && record.box_source != BoxSource::kNone) {
+    const Box& b = record.face_box;
+    cv::rectangle(canvas, Fixed({b.left, b.top}), Fixed({b.Right(), b.Bottom()}),
+                  record.box_source == BoxSource::kDetected ? kBoxDetected : kBoxTracked, thickness,
+                  cv::LINE_AA, kShift);
+  }
+
+  std::ostringstream label;
+  label << "frame " << record.frame;
+  if (record.success) {
+    std::vector<cv::Point> polyline;
+    for (const Contour& contour : kContours) {
+      polyline.clear();
+      for (int i = contour.first; i <= contour.last; ++i)
+        polyline.push_back(Fixed(record.landmarks[i]));
+      cv::polylines(canvas, polyline, contour.closed, kLines, thickness, cv::LINE_AA, kShift);
+    }
+    for (const Point2& p : record.landmarks.points) {
+      cv::circle(canvas, Fixed(p), radius, kPoints, cv::FILLED, cv::LINE_AA, kShift);
+    }
+    label.setf(std::ios::fixed);
+    label.precision(2);
+    label << "  conf " << record.confidence;
+  } else {
+    label << "  no face";
+  }
+  int baseline = 0;
+  const cv::Size text =
+      cv::getTextSize(label.str(), cv::FONT_HERSHEY_SIMPLEX, font_scale, thickness, &baseline);
+  const cv::Point origin(4 * thickness, 4 * thickness + text.height);
+  // A dark band behind the text keeps it readable on bright backgrounds.
+  cv::rectangle(canvas, origin + cv::Point(-2, baseline),
+                origin + cv::Point(text.width + 2, -text.height - 2), cv::Scalar(0, 0, 0),
+                cv::FILLED);
+  cv::putText(canvas, label.str(), origin, cv::FONT_HERSHEY_SIMPLEX, font_scale,
+              record.success ? kText : kNoFace, thickness, cv::LINE_AA);
+  return ToImage(canvas);
+}
+
+}  // namespace avp::video
