@@ -13,6 +13,8 @@ void TrackingFlags::Add(CLI::App& c) {
   c.add_option("--face", face,
                "Which face to follow: largest, leftmost, rightmost, or X,Y (nearest that pixel)")
       ->capture_default_str();
+  c.add_option("--haar-cascade", haar_cascade, "OpenCV Haar cascade file for the haar detector")
+      ->capture_default_str();
   c.add_option("--tracker", tracker, "Landmark tracker backend: ert")->capture_default_str();
   c.add_option("--tracker-model", tracker_model, "Landmark model file")->capture_default_str();
   c.add_option("--hog-upsample", hog_upsample, "Double the image N times before HOG (small faces)")
@@ -35,6 +37,7 @@ tracking::TrackingOptions TrackingFlags::ToOptions() const {
   tracking::TrackingOptions o;
   o.detector.backend = detection::ParseDetectorBackend(detector);
   o.detector.hog.upsample = hog_upsample;
+  o.detector.haar.cascade = haar_cascade;
   o.landmarks.backend = tracker;
   o.landmarks.model = tracker_model;
   o.tracker.face = detection::FaceChoice::Parse(face);

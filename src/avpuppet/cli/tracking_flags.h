@@ -15,8 +15,9 @@ struct TrackingFlags {
   std::string tracker = "ert";
   std::string tracker_model = landmarks::kDefaultErtModel;
   int hog_upsample = 0;
+  std::string haar_cascade = detection::HaarOptions{}.cascade.string();
   int redetect_every = 0;
-  int verify_every = 1;
+  int verify_every = 5;
   double loss_score = -1.0;
 
   void Add(CLI::App& command);

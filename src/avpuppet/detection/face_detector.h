@@ -50,9 +50,12 @@ struct HaarOptions {
   double scale_factor = 1.1;        // pyramid step of cv::CascadeClassifier::detectMultiScale
   int min_neighbors = 3;            // overlapping raw hits needed for a detection
   double min_size_fraction = 0.08;  // smallest face, as a fraction of the image's shorter side
-  // Maps a raw cascade box to the HOG convention. Measured on faces300w/train by
-  // `avpuppet calibrate-detector` (least squares over faces both detectors found).
-  BoxAdjustment to_landmark_box{0.0016, 0.0973, 0.8114, 0.8022};
+  // Maps a raw cascade box to the landmark model's convention: medians over the 1050 faces of
+  // faces300w/train (helen + afw) the alt2 cascade finds, measured by
+  // `avpuppet calibrate-detector ../shared/data/faces300w/train/{helen,afw}`; mean IoU with
+  // the model's box 0.772 raw, 0.857 mapped. (HOG boxes measured the same way: shift under
+  // 1.5%, size 0.986: already the model's convention, so they are not mapped.)
+  BoxAdjustment to_landmark_box{0.0032, 0.0551, 0.9065, 0.9065};
 };
 
 struct DetectorOptions {

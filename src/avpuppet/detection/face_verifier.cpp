@@ -14,10 +14,11 @@
 namespace avp::detection {
 
 namespace {
-// dlib's frontal detector windows are 80x80 px at pyramid level 0; a face box that size fits
-// the first level, and the second level (5/6 smaller) covers faces up to ~20% larger.
+// dlib's frontal detector windows are 80x80 px at pyramid level 0. The box to verify comes
+// from landmarks in the detector's own convention, so one level at about that size suffices;
+// a second level doubled the cost (1.2 vs 0.6 ms per call on a GRID frame) for no gain.
 constexpr double kWindowSide = 80.0;
-constexpr double kTargetFaceSide = 88.0;
+constexpr double kTargetFaceSide = 82.0;
 }  // namespace
 
 class HogFaceVerifier final : public FaceVerifier {
@@ -48,7 +49,7 @@ HogFaceVerifier::HogFaceVerifier(const VerifierOptions& options) : options_(opti
   dlib::frontal_face_detector full = dlib::get_frontal_face_detector();
   dlib::frontal_face_detector::image_scanner_type scanner;
   scanner.copy_configuration(full.get_scanner());
-  scanner.set_max_pyramid_levels(2);
+  scanner.set_max_pyramid_levels(1);
   std::vector<dlib::frontal_face_detector::feature_vector_type> weights;
   for (unsigned long i = 0; i < full.num_detectors(); ++i) weights.push_back(full.get_w(i));
   detector_ = dlib::frontal_face_detector(scanner, full.get_overlap_tester(), weights);

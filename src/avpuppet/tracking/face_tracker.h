@@ -35,8 +35,9 @@ struct FaceTrackerOptions {
   // Detect again every N frames even when tracking is fine (0: only on the first frame and
   // after a loss).
   int redetect_interval = 0;
-  // Run the appearance test every N tracked frames (1: every frame).
-  int verify_interval = 1;
+  // Run the appearance test every N tracked frames (1: every frame). It costs about as much as
+  // the landmark fit itself; a jump in the geometry triggers it at once whatever N is.
+  int verify_interval = 5;
   // Verifier score (SVM margin) below which the face counts as lost.
   double loss_score = -1.0;
   // Geometric plausibility between consecutive frames, fractions of the face box size.

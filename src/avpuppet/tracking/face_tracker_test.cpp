@@ -111,7 +111,9 @@ TEST_F(FaceTrackerTest, RefinementMovesTheDetectorBoxToTheModelsConvention) {
 
 TEST_F(FaceTrackerTest, ReportsNoFaceWhenTheFaceLeavesAndRedetectsWhenItReturns) {
   world_.face = Box{100, 100, 80, 80};
-  FaceTracker t = Make();
+  FaceTrackerOptions o;
+  o.verify_interval = 1;
+  FaceTracker t = Make(o);
   ASSERT_TRUE(Step(t).success);
   ASSERT_TRUE(Step(t).success);
   world_.face.reset();
@@ -128,6 +130,16 @@ TEST_F(FaceTrackerTest, ReportsNoFaceWhenTheFaceLeavesAndRedetectsWhenItReturns)
   EXPECT_EQ(back.box_source, BoxSource::kDetected);
   EXPECT_NEAR(back.landmarks[0].x, 300, 1e-9);
   EXPECT_EQ(t.Stats().no_face, 2);
+}
+
+TEST_F(FaceTrackerTest, ByDefaultAVanishedFaceIsNoticedWithinTheVerifyInterval) {
+  world_.face = Box{100, 100, 80, 80};
+  FaceTracker t = Make();
+  for (int i = 0; i < 7; ++i) ASSERT_TRUE(Step(t).success);
+  world_.face.reset();  // gone without a jump: the shape stays where it was
+  int stale = 0;
+  while (Step(t).success) ASSERT_LT(++stale, FaceTrackerOptions{}.verify_interval);
+  EXPECT_EQ(t.Stats().losses, 1);
 }
 
 TEST_F(FaceTrackerTest, AJumpTriggersVerificationEvenBetweenScheduledChecks) {
