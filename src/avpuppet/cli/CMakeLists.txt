@@ -4,3 +4,6 @@ target_include_directories(avpuppet PRIVATE ${PROJECT_SOURCE_DIR}/src)
 target_link_libraries(avpuppet PRIVATE avpuppet::tracking avpuppet::eval avpuppet::io
                       avpuppet::video CLI11::CLI11)
 set_target_properties(avpuppet PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})
+
+add_test(NAME cli/cli_test COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_test.sh $<TARGET_FILE:avpuppet>)
+set_tests_properties(cli/cli_test PROPERTIES LABELS "data" ENVIRONMENT "AVP_SOURCE_DIR=${PROJECT_SOURCE_DIR}")

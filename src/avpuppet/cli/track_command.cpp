@@ -2,6 +2,7 @@
 #include <atomic>
 #include <csignal>
 #include <cstdio>
+#include <filesystem>
 #include <memory>
 #include <optional>
 
@@ -42,6 +43,10 @@ int RunTrack(const TrackFlags& f) {
   if (std::string error = o.source.Check(); !error.empty()) throw std::invalid_argument(error);
   o.tracking = f.tracking.ToOptions();
 
+  for (const std::string& out : {f.output, f.overlay}) {
+    const std::filesystem::path parent = std::filesystem::path(out).parent_path();
+    if (!out.empty() && !parent.empty()) std::filesystem::create_directories(parent);
+  }
   const std::string input_name = f.camera ? "camera " + std::to_string(*f.camera) : f.input;
   io::LandmarkCsvWriter csv(f.output);
   std::unique_ptr<video::VideoWriter> overlay;

@@ -346,6 +346,7 @@ std::string SourceOptions::Check() const {
 }
 
 std::unique_ptr<VideoSource> VideoSource::Open(const SourceOptions& options) {
+  QuietFfmpegLogs();
   if (const std::string reason = options.Check(); !reason.empty()) {
     throw std::runtime_error(reason);
   }

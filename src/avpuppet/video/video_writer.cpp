@@ -42,6 +42,7 @@ struct VideoWriter::Impl {
 
 VideoWriter::VideoWriter(fs::path path, int width, int height, double fps)
     : impl_(std::make_unique<Impl>()) {
+  QuietFfmpegLogs();
   if (width <= 0 || height <= 0 || !(fps > 0) || !std::isfinite(fps)) {
     throw std::runtime_error("invalid video size or frame rate for " + path.string());
   }
