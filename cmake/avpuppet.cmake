@@ -10,7 +10,9 @@ endfunction()
 
 # avp_test(stage/foo_test SOURCES foo_test.cpp DEPS lib ... [LABELS data])
 #   A GoogleTest executable registered with CTest as stage/foo_test. Tests that read
-#   ../shared/data carry the label "data"; the rest carry "unit".
+#   ../shared/data carry the label "data"; the rest carry "unit". The sanitizer preset runs
+#   "unit" and "asan": give the label "asan" to the few short data tests that reach code the
+#   unit tests cannot (dlib models, real decoding).
 function(avp_test name)
   cmake_parse_arguments(ARG "" "" "SOURCES;DEPS;LABELS" ${ARGN})
   string(REPLACE "/" "_" target ${name})

@@ -21,12 +21,39 @@ void SortBestFirst(std::vector<Detection>* detections) {
                    [](const Detection& a, const Detection& b) { return a.score > b.score; });
 }
 
+}  // namespace
+
+bool IsNearlyUniform(const Image& image, double max_stddev) {
+  if (image.empty()) return true;
+  constexpr int kSamplesPerSide = 48;
+  const int step_x = std::max(1, image.width() / kSamplesPerSide);
+  const int step_y = std::max(1, image.height() / kSamplesPerSide);
+  double sum = 0.0, sum_sq = 0.0;
+  long n = 0;
+  for (int y = step_y / 2; y < image.height(); y += step_y) {
+    const std::uint8_t* row = image.row(y);
+    for (int x = step_x / 2; x < image.width(); x += step_x) {
+      const std::uint8_t* p = row + static_cast<std::ptrdiff_t>(x) * image.channels();
+      const double v = image.channels() == 1 ? p[0] : (p[0] + p[1] + p[2]) / 3.0;
+      sum += v;
+      sum_sq += v * v;
+      ++n;
+    }
+  }
+  const double mean = sum / static_cast<double>(n);
+  const double variance = std::max(0.0, sum_sq / static_cast<double>(n) - mean * mean);
+  return variance <= max_stddev * max_stddev;
+}
+
+namespace {
+
 class HogDetector final : public FaceDetector {
  public:
   explicit HogDetector(const HogOptions& options)
       : options_(options), detector_(dlib::get_frontal_face_detector()) {}
 
   std::vector<Detection> Detect(const Image& image) override {
+    if (IsNearlyUniform(image)) return {};
     std::vector<dlib::rect_detection> found;
     if (options_.upsample == 0) {
       WithDlibImage(image,
@@ -66,6 +93,7 @@ class HaarDetector final : public FaceDetector {
   }
 
   std::vector<Detection> Detect(const Image& image) override {
+    if (IsNearlyUniform(image)) return {};
     cv::Mat mat = video::AsMat(image);
     if (image.channels() == 3) {
       cv::cvtColor(mat, grey_, cv::COLOR_BGR2GRAY);

@@ -78,6 +78,12 @@ class FaceDetector {
   virtual std::vector<Detection> Detect(const Image& image) = 0;
 };
 
+// True when the image has almost no contrast (intensity standard deviation under
+// `max_stddev` over a sparse grid of samples): a blank frame, such as the grey frames decoders
+// emit before the first key frame, where no face can be. Detectors return nothing for it at
+// once instead of scanning (a HOG + Haar scan of a GRID frame costs ~20 ms).
+bool IsNearlyUniform(const Image& image, double max_stddev = 2.0);
+
 // Which of several detections to follow.
 struct FaceChoice {
   enum class Rule { kLargest, kNearestPoint, kLeftmost, kRightmost };

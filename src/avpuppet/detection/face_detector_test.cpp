@@ -45,6 +45,11 @@ double DetectionRate(FaceDetector& detector, const std::vector<LabelledFace>& fa
   return static_cast<double>(found) / static_cast<double>(faces.size());
 }
 
+std::vector<Detection> DetectionsOnBlank(const Image& image) {
+  DetectorOptions options;
+  return FaceDetector::Create(options)->Detect(image);
+}
+
 class HelenTest : public ::testing::Test {
  protected:
   static void SetUpTestSuite() { faces_ = new std::vector<LabelledFace>(LoadHelenTest()); }
@@ -105,6 +110,19 @@ TEST_F(HelenTest, VerifierSeparatesFacesFromShiftedBoxes) {
               tpr, faces, fpr, shifted);
   EXPECT_GE(tpr, 0.97);
   EXPECT_LE(fpr, 0.10);
+}
+
+TEST(IsNearlyUniform, TellsBlankFramesFromPictures) {
+  Image grey(64, 48, 3);
+  std::fill(grey.data(), grey.data() + grey.stride() * 48, std::uint8_t{128});
+  EXPECT_TRUE(IsNearlyUniform(grey));
+  EXPECT_TRUE(DetectionsOnBlank(grey).empty());
+  Image ramp = grey;
+  for (int y = 0; y < ramp.height(); ++y)
+    for (int x = 0; x < static_cast<int>(ramp.stride()); ++x)
+      ramp.row(y)[x] = static_cast<std::uint8_t>(2 * x / 3);
+  EXPECT_FALSE(IsNearlyUniform(ramp));
+  EXPECT_TRUE(IsNearlyUniform(Image{}));
 }
 
 TEST(FaceChoice, ParsesRulesAndRejectsNonsense) {
