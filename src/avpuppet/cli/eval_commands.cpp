@@ -2,11 +2,11 @@
 // images (folders of images with iBUG .pts files).
 #include <cstdio>
 #include <filesystem>
-#include <fstream>
 #include <memory>
 
 #include "avpuppet/cli/commands.h"
 #include "avpuppet/cli/tracking_flags.h"
+#include "avpuppet/core/atomic_file.h"
 #include "avpuppet/eval/detector_calibration.h"
 #include "avpuppet/eval/landmark_eval.h"
 
@@ -14,17 +14,6 @@ namespace avp::cli {
 namespace {
 
 namespace fs = std::filesystem;
-
-void WriteTextAtomically(const fs::path& path, const std::string& text) {
-  const fs::path tmp = fs::path(path).concat(".tmp");
-  {
-    std::ofstream out(tmp, std::ios::binary);
-    if (!out) throw std::runtime_error("cannot write " + path.string());
-    out << text;
-    if (!out.flush()) throw std::runtime_error("cannot write " + path.string());
-  }
-  fs::rename(tmp, path);
-}
 
 void PrintSummary(const char* label, const eval::ErrorSummary& s, double threshold) {
   std::printf("  %-34s faces %4d  mean %.4f  median %.4f  failure@%.2f %.3f\n", label, s.count,
@@ -65,7 +54,7 @@ int RunEvalLandmarks(const EvalFlags& f) {
       if (face.detected_by) ours.push_back(face.nme);
       if (face.dlib_nme) dlib.push_back(*face.dlib_nme);
     }
-    WriteTextAtomically(
+    WriteFileAtomically(
         f.ced, eval::CumulativeErrorSvg({{"avpuppet (" + f.tracking.detector + ")", ours, r.images},
                                          {"dlib HOG + shape_predictor", dlib, r.images}},
                                         f.ced_max));
@@ -85,7 +74,7 @@ int RunEvalLandmarks(const EvalFlags& f) {
       }
       text += "\n";
     }
-    WriteTextAtomically(f.per_face_csv, text);
+    WriteFileAtomically(f.per_face_csv, text);
   }
   return 0;
 }

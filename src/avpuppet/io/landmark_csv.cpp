@@ -1,5 +1,7 @@
 #include "avpuppet/io/landmark_csv.h"
 
+#include "avpuppet/core/atomic_file.h"
+
 #include <algorithm>
 #include <array>
 #include <cstdio>
@@ -103,8 +105,7 @@ struct LandmarkCsvWriter::Impl {
 
 LandmarkCsvWriter::LandmarkCsvWriter(fs::path path) : impl_(new Impl) {
   impl_->path = std::move(path);
-  impl_->tmp = impl_->path;
-  impl_->tmp += ".tmp";
+  impl_->tmp = PartialPath(impl_->path);
   impl_->file = std::fopen(impl_->tmp.c_str(), "wb");
   if (!impl_->file) {
     const std::string message = impl_->path.string() + ": cannot create " + impl_->tmp.string();
@@ -146,13 +147,7 @@ void LandmarkCsvWriter::Commit() {
     impl_->Abandon();
     throw std::runtime_error(impl_->path.string() + ": write error");
   }
-  std::error_code ec;
-  fs::rename(impl_->tmp, impl_->path, ec);
-  if (ec) {
-    impl_->Abandon();
-    throw std::runtime_error(impl_->path.string() +
-                             ": cannot rename temporary file: " + ec.message());
-  }
+  CommitPartial(impl_->tmp, impl_->path);
 }
 
 void WriteLandmarkCsv(const fs::path& path, const std::vector<TrackRecord>& records) {

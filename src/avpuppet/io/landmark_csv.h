@@ -19,8 +19,8 @@ namespace avp::io {
 // half-written table that looks complete.
 class LandmarkCsvWriter {
  public:
-  // Opens "<path>.tmp" (in the same folder) for writing and writes the header. Throws
-  // std::runtime_error if it cannot be created.
+  // Opens PartialPath(path) (core/atomic_file.h, same folder) for writing and writes the header.
+  // Throws std::runtime_error if it cannot be created.
   explicit LandmarkCsvWriter(std::filesystem::path path);
   ~LandmarkCsvWriter();
   LandmarkCsvWriter(const LandmarkCsvWriter&) = delete;

@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include <iterator>
+
 #include <clocale>
 #include <random>
 #include <stdexcept>
@@ -202,7 +204,7 @@ TEST(LandmarkCsv, StreamingWriterMatchesWholeTableWriter) {
     writer.Commit();
   }
   EXPECT_EQ(ReadText(dir / "a.csv"), ReadText(dir / "b.csv"));
-  EXPECT_FALSE(fs::exists(dir / "b.csv.tmp"));
+  EXPECT_EQ(std::distance(fs::directory_iterator(dir.path()), fs::directory_iterator()), 2);
 }
 
 TEST(LandmarkCsv, WriterWithoutCommitLeavesNoFileAndNoTemporary) {
@@ -212,9 +214,7 @@ TEST(LandmarkCsv, WriterWithoutCommitLeavesNoFileAndNoTemporary) {
     writer.Write(Tracked(0));
     EXPECT_FALSE(fs::exists(dir / "t.csv")) << "the final name must appear only on Commit()";
   }
-  EXPECT_FALSE(fs::exists(dir / "t.csv"));
-  EXPECT_FALSE(fs::exists(dir / "t.csv.tmp"));
-  EXPECT_TRUE(fs::is_empty(dir.path()));
+  EXPECT_TRUE(fs::is_empty(dir.path()));  // neither the table nor its temporary
 }
 
 TEST(LandmarkCsv, UncommittedWriterKeepsAnOlderTableIntact) {

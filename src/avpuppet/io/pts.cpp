@@ -1,5 +1,7 @@
 #include "avpuppet/io/pts.h"
 
+#include "avpuppet/core/atomic_file.h"
+
 #include <optional>
 #include <stdexcept>
 #include <string>
@@ -118,7 +120,7 @@ void WritePts(const fs::path& path, const Shape68& shape) {
     text += '\n';
   }
   text += "}\n";
-  internal::WriteFileAtomically(path, text);
+  WriteFileAtomically(path, text);
 }
 
 }  // namespace avp::io

@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include <iterator>
+
 #include <stdexcept>
 #include <string>
 
@@ -77,7 +79,7 @@ TEST(Pts, WriteLeavesNoTemporaryAndReplacesAnExistingFile) {
   TempDir dir;
   WriteText(dir / "a.pts", "old content");
   WritePts(dir / "a.pts", ExampleShape());
-  EXPECT_FALSE(fs::exists(dir / "a.pts.tmp"));
+  EXPECT_EQ(std::distance(fs::directory_iterator(dir.path()), fs::directory_iterator()), 1);
   EXPECT_NEAR(ReadPts(dir / "a.pts")[5].x, ExampleShape()[5].x, 1e-6);
   EXPECT_NE(ReadText(dir / "a.pts"), "old content");
 }

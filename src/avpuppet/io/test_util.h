@@ -1,4 +1,4 @@
-// Test-only helpers for the io tests: a scratch folder and whole-file text I/O.
+// Test-only helpers for the io tests: whole-file text I/O (and the shared TempDir).
 #pragma once
 
 #include <gtest/gtest.h>
@@ -7,35 +7,12 @@
 #include <fstream>
 #include <sstream>
 #include <string>
-#include <system_error>
 
-#include <unistd.h>
+#include "avpuppet/core/testing/temp_dir.h"
 
 namespace avp::io::testing {
 
-class TempDir {
- public:
-  TempDir() {
-    const ::testing::TestInfo* info = ::testing::UnitTest::GetInstance()->current_test_info();
-    std::string name = "avpuppet_io_" + std::to_string(::getpid());
-    if (info) name += std::string("_") + info->test_suite_name() + "_" + info->name();
-    path_ = std::filesystem::temp_directory_path() / name;
-    std::filesystem::remove_all(path_);
-    std::filesystem::create_directories(path_);
-  }
-  ~TempDir() {
-    std::error_code ignored;
-    std::filesystem::remove_all(path_, ignored);
-  }
-  TempDir(const TempDir&) = delete;
-  TempDir& operator=(const TempDir&) = delete;
-
-  const std::filesystem::path& path() const { return path_; }
-  std::filesystem::path operator/(const std::string& name) const { return path_ / name; }
-
- private:
-  std::filesystem::path path_;
-};
+using avp::testing::TempDir;
 
 inline void WriteText(const std::filesystem::path& path, const std::string& text) {
   std::ofstream out(path, std::ios::binary);

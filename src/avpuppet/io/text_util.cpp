@@ -32,24 +32,4 @@ std::string AtLine(const fs::path& path, std::size_t line, std::string_view mess
   return out;
 }
 
-void WriteFileAtomically(const fs::path& path, std::string_view text) {
-  fs::path tmp = path;
-  tmp += ".tmp";
-  std::FILE* file = std::fopen(tmp.c_str(), "wb");
-  if (!file) throw std::runtime_error(path.string() + ": cannot create " + tmp.string());
-  const bool written = std::fwrite(text.data(), 1, text.size(), file) == text.size();
-  const bool closed = std::fclose(file) == 0;
-  std::error_code ec;
-  if (!written || !closed) {
-    fs::remove(tmp, ec);
-    throw std::runtime_error(path.string() + ": write error");
-  }
-  fs::rename(tmp, path, ec);
-  if (ec) {
-    std::error_code ignored;
-    fs::remove(tmp, ignored);
-    throw std::runtime_error(path.string() + ": cannot rename temporary file: " + ec.message());
-  }
-}
-
 }  // namespace avp::io::internal

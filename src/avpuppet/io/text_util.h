@@ -61,8 +61,4 @@ std::string ReadFileText(const std::filesystem::path& path);
 // "<path>:<line>: <message>", the form compilers use, so editors can jump to it.
 std::string AtLine(const std::filesystem::path& path, std::size_t line, std::string_view message);
 
-// Writes `text` to "<path>.tmp" and renames it over `path`, so readers never see a partial
-// file. Throws std::runtime_error naming the file; the temporary is removed on failure.
-void WriteFileAtomically(const std::filesystem::path& path, std::string_view text);
-
 }  // namespace avp::io::internal

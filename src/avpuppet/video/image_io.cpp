@@ -14,22 +14,11 @@
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
 
-#include "avpuppet/video/atomic_file.h"
+#include "avpuppet/core/atomic_file.h"
 #include "avpuppet/video/opencv_interop.h"
 
 namespace avp::video {
 namespace fs = std::filesystem;
-
-namespace internal {
-
-fs::path PartialPath(const fs::path& path) {
-  fs::path name = path.stem();
-  name += ".partial-" + std::to_string(::getpid());
-  name += path.extension();
-  return path.parent_path() / name;
-}
-
-}  // namespace internal
 
 namespace {
 
@@ -84,7 +73,7 @@ void SaveImage(const fs::path& path, const Image& image) {
   }
   if (!encoded) throw std::runtime_error("cannot encode image: " + path.string());
 
-  const fs::path partial = internal::PartialPath(path);
+  const fs::path partial = PartialPath(path);
   {
     std::ofstream out(partial, std::ios::binary | std::ios::trunc);
     out.write(reinterpret_cast<const char*>(bytes.data()),
@@ -96,13 +85,7 @@ void SaveImage(const fs::path& path, const Image& image) {
       throw std::runtime_error("cannot write image: " + path.string());
     }
   }
-  std::error_code ec;
-  fs::rename(partial, path, ec);
-  if (ec) {
-    std::error_code ignored;
-    fs::remove(partial, ignored);
-    throw std::runtime_error("cannot write image: " + path.string() + ": " + ec.message());
-  }
+  CommitPartial(partial, path);
 }
 
 }  // namespace avp::video

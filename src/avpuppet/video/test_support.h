@@ -15,32 +15,13 @@
 #include <utility>
 #include <vector>
 
+#include "avpuppet/core/testing/temp_dir.h"
 #include "avpuppet/core/types.h"
 #include "avpuppet/video/video_source.h"
 
 namespace avp::video::test_support {
 
-// A fresh folder under the system temp folder, removed with everything in it on destruction.
-class TempDir {
- public:
-  TempDir() {
-    static std::atomic<int> counter{0};
-    path_ = std::filesystem::temp_directory_path() /
-            ("avp_video_test_" + std::to_string(::getpid()) + "_" + std::to_string(counter++));
-    std::filesystem::remove_all(path_);
-    std::filesystem::create_directories(path_);
-  }
-  ~TempDir() {
-    std::error_code ec;
-    std::filesystem::remove_all(path_, ec);
-  }
-  TempDir(const TempDir&) = delete;
-  TempDir& operator=(const TempDir&) = delete;
-  const std::filesystem::path& path() const { return path_; }
-
- private:
-  std::filesystem::path path_;
-};
+using avp::testing::TempDir;
 
 // A smooth BGR pattern that moves with `phase`, so codecs compress it well and frames differ.
 inline Image Pattern(int width, int height, int phase) {

@@ -15,7 +15,7 @@
 #include <opencv2/imgproc.hpp>
 #include <opencv2/videoio.hpp>
 
-#include "avpuppet/video/atomic_file.h"
+#include "avpuppet/core/atomic_file.h"
 #include "avpuppet/video/opencv_interop.h"
 
 namespace avp::video {
@@ -47,7 +47,7 @@ VideoWriter::VideoWriter(fs::path path, int width, int height, double fps)
     throw std::runtime_error("invalid video size or frame rate for " + path.string());
   }
   impl_->path = std::move(path);
-  impl_->partial = internal::PartialPath(impl_->path);
+  impl_->partial = PartialPath(impl_->path);
   impl_->width = width;
   impl_->height = height;
   // H.264 plays everywhere; MPEG-4 part 2 is the fallback for FFmpeg builds without an H.264
@@ -91,11 +91,7 @@ void VideoWriter::Commit() {
     impl_->Discard();
     throw std::runtime_error("video encoder wrote nothing: " + impl_->path.string());
   }
-  fs::rename(impl_->partial, impl_->path, ec);
-  if (ec) {
-    impl_->Discard();
-    throw std::runtime_error("cannot write video: " + impl_->path.string() + ": " + ec.message());
-  }
+  CommitPartial(impl_->partial, impl_->path);
   impl_->committed = true;
 }
 

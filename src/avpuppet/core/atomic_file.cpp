@@ -1,0 +1,45 @@
+#include "avpuppet/core/atomic_file.h"
+
+#include <unistd.h>
+
+#include <cstdio>
+#include <stdexcept>
+#include <string>
+#include <system_error>
+
+namespace avp {
+
+namespace fs = std::filesystem;
+
+fs::path PartialPath(const fs::path& path) {
+  fs::path name = path.stem();
+  name += ".partial-" + std::to_string(::getpid());
+  name += path.extension();
+  return path.parent_path() / name;
+}
+
+void CommitPartial(const fs::path& partial, const fs::path& path) {
+  std::error_code ec;
+  fs::rename(partial, path, ec);
+  if (ec) {
+    std::error_code ignored;
+    fs::remove(partial, ignored);
+    throw std::runtime_error(path.string() + ": cannot rename temporary file: " + ec.message());
+  }
+}
+
+void WriteFileAtomically(const fs::path& path, std::string_view text) {
+  const fs::path partial = PartialPath(path);
+  std::FILE* file = std::fopen(partial.c_str(), "wb");
+  if (!file) throw std::runtime_error(path.string() + ": cannot create " + partial.string());
+  const bool written = std::fwrite(text.data(), 1, text.size(), file) == text.size();
+  const bool closed = std::fclose(file) == 0;
+  if (!written || !closed) {
+    std::error_code ignored;
+    fs::remove(partial, ignored);
+    throw std::runtime_error(path.string() + ": write error");
+  }
+  CommitPartial(partial, path);
+}
+
+}  // namespace avp

@@ -1,0 +1,23 @@
+// Outputs appear complete or not at all: every file avpuppet writes goes to a temporary name in
+// the same folder first and is renamed into place once it is whole, so a crash, an error or
+// Ctrl-C never leaves a half-written table or video under the final name.
+#pragma once
+
+#include <filesystem>
+#include <string_view>
+
+namespace avp {
+
+// "dir/out.mp4" -> "dir/out.partial-<pid>.mp4". The extension stays last because FFmpeg and
+// OpenCV's imgcodecs choose the container/format from it; the pid keeps two processes apart.
+std::filesystem::path PartialPath(const std::filesystem::path& path);
+
+// Renames `partial` to `path`; on failure removes `partial` and throws std::runtime_error
+// naming `path`.
+void CommitPartial(const std::filesystem::path& partial, const std::filesystem::path& path);
+
+// Writes `text` to PartialPath(path), then commits it. Throws std::runtime_error naming the
+// file on any failure, leaving neither file behind.
+void WriteFileAtomically(const std::filesystem::path& path, std::string_view text);
+
+}  // namespace avp
