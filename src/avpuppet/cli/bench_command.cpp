@@ -20,16 +20,21 @@ int RunBench(const BenchFlags& f) {
   eval::BenchOptions o;
   o.tracking = f.tracking.ToOptions();
   o.repeats = f.repeats;
-  std::printf("%-28s %6s %10s %10s %10s %9s %9s %10s %10s\n", "clip", "frames", "decode/s",
-              "dlib/s", "track/s", "track/dlib", "decode/track", "mean_diff", "max_diff");
+  std::printf("%-24s %6s %9s %8s %8s %10s %12s %9s %9s %12s %11s\n", "clip", "frames", "decode/s",
+              "dlib/s", "track/s", "track/dlib", "decode/track", "mean_diff", "max_diff",
+              "track_jitter", "dlib_jitter");
   double frames = 0, decode_s = 0, dlib_s = 0, track_s = 0, diff_sum = 0;
+  double track_jitter_sum = 0, dlib_jitter_sum = 0;
   int compared = 0;
   for (const std::string& clip : f.clips) {
     const eval::ClipBench b = eval::BenchTrack(clip, o);
-    std::printf("%-28s %6d %10.0f %10.1f %10.0f %9.1fx %9.2fx %10.4f %10.4f\n",
+    std::printf("%-24s %6d %9.0f %8.1f %8.0f %9.1fx %11.2fx %9.4f %9.4f %12.4f %11.4f\n",
                 b.clip.filename().string().c_str(), b.frames, b.decode_fps, b.dlib_fps, b.track_fps,
                 b.track_fps / b.dlib_fps, b.decode_fps / b.track_fps,
-                b.agreement.mean_normalised_difference, b.agreement.max_normalised_difference);
+                b.agreement.mean_normalised_difference, b.agreement.max_normalised_difference,
+                b.track_jitter, b.dlib_jitter);
+    track_jitter_sum += b.track_jitter * b.frames;
+    dlib_jitter_sum += b.dlib_jitter * b.frames;
     frames += b.frames;
     decode_s += b.frames / b.decode_fps;
     dlib_s += b.frames / b.dlib_fps;
@@ -38,9 +43,10 @@ int RunBench(const BenchFlags& f) {
     compared += b.agreement.frames_compared;
   }
   if (f.clips.size() > 1) {
-    std::printf("%-28s %6.0f %10.0f %10.1f %10.0f %9.1fx %9.2fx %10.4f\n", "all", frames,
-                frames / decode_s, frames / dlib_s, frames / track_s, dlib_s / track_s,
-                track_s / decode_s, compared ? diff_sum / compared : 0.0);
+    std::printf("%-24s %6.0f %9.0f %8.1f %8.0f %9.1fx %11.2fx %9.4f %9s %12.4f %11.4f\n", "all",
+                frames, frames / decode_s, frames / dlib_s, frames / track_s, dlib_s / track_s,
+                track_s / decode_s, compared ? diff_sum / compared : 0.0, "",
+                track_jitter_sum / frames, dlib_jitter_sum / frames);
   }
   return 0;
 }

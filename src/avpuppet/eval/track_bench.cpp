@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <iterator>
 
 #include "avpuppet/core/geometry.h"
 #include "avpuppet/detection/dlib_interop.h"
@@ -38,6 +39,22 @@ TrackAgreement CompareTracks(const std::vector<TrackRecord>& a, const std::vecto
   }
   if (out.frames_compared) out.mean_normalised_difference = sum / out.frames_compared;
   return out;
+}
+
+double StablePointJitter(const std::vector<TrackRecord>& records) {
+  static constexpr int kStable[] = {27, 28, 29, 30, 36, 39, 42, 45};
+  double sum = 0.0;
+  int pairs = 0;
+  for (std::size_t i = 1; i < records.size(); ++i) {
+    const TrackRecord& a = records[i - 1];
+    const TrackRecord& b = records[i];
+    if (!a.success || !b.success) continue;
+    double moved = 0.0;
+    for (int k : kStable) moved += Distance(a.landmarks[k], b.landmarks[k]);
+    sum += moved / std::size(kStable) / InterocularDistance(a.landmarks);
+    ++pairs;
+  }
+  return pairs ? sum / pairs : 0.0;
 }
 
 std::vector<TrackRecord> DetectEveryFrameWithDlib(const video::SourceOptions& source_options,
@@ -109,6 +126,8 @@ ClipBench BenchTrack(const std::filesystem::path& clip, const BenchOptions& opti
   bench.dlib_fps = bench.frames / dlib_s;
   bench.track_fps = bench.frames / track_s;
   bench.agreement = CompareTracks(tracked.records, dlib_records);
+  bench.track_jitter = StablePointJitter(tracked.records);
+  bench.dlib_jitter = StablePointJitter(dlib_records);
   return bench;
 }
 

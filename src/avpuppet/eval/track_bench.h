@@ -28,6 +28,12 @@ struct TrackAgreement {
 };
 TrackAgreement CompareTracks(const std::vector<TrackRecord>& a, const std::vector<TrackRecord>& b);
 
+// Frame-to-frame motion of the points that barely move in speech - the nose bridge (27-30) and
+// the eye corners (36, 39, 42, 45) - as a share of the inter-ocular distance, averaged over
+// consecutive frames that both have a face. On a talker with a still head it is mostly the
+// tracker's own jitter, which a lip-reading avatar would show as a shaking face.
+double StablePointJitter(const std::vector<TrackRecord>& records);
+
 // dlib's documented use on every frame of a clip: HOG detection, predictor on the largest box.
 std::vector<TrackRecord> DetectEveryFrameWithDlib(const video::SourceOptions& source,
                                                   const std::filesystem::path& model,
@@ -39,7 +45,9 @@ struct ClipBench {
   double decode_fps = 0.0;
   double dlib_fps = 0.0;
   double track_fps = 0.0;
-  TrackAgreement agreement;  // track vs dlib
+  TrackAgreement agreement;   // track vs dlib
+  double track_jitter = 0.0;  // StablePointJitter of each
+  double dlib_jitter = 0.0;
   tracking::TrackerStats stats;
 };
 

@@ -22,19 +22,36 @@ TEST(CompareTracks, CountsFramesAndAveragesNormalisedDifference) {
   EXPECT_NEAR(t.mean_normalised_difference, 0.03, 1e-12);
 }
 
+TEST(StablePointJitter, IsTheMeanStepOfTheStablePointsOverInterocularDistance) {
+  TrackRecord a;
+  a.success = true;
+  a.landmarks[36] = {0, 0};
+  a.landmarks[45] = {50, 0};
+  TrackRecord b = a;
+  for (auto& p : b.landmarks.points) p.y += 1.0;  // every point 1 px down
+  TrackRecord gone;
+  EXPECT_NEAR(StablePointJitter({a, b, gone, a}), 1.0 / 50.0, 1e-12);
+  EXPECT_EQ(StablePointJitter({a}), 0.0);
+}
+
 TEST(BenchTrack, TrackingAgreesWithDetectEveryFrameOnGridClips) {
   const auto data = FindDataDir();
   if (!data) GTEST_SKIP() << "shared data (grid) not found";
-  for (const char* id : {"bbaf2n", "pbbp2n", "swwv9a"}) {
+  for (const char* id : {"bbaf2n", "pbbp2n", "lrbzzp"}) {
     const auto clip = *data / "grid" / "s1" / (std::string(id) + ".mpg");
     if (!std::filesystem::exists(clip)) continue;
     const ClipBench b = BenchTrack(clip, {});
-    std::printf("%s: decode %.0f fps, dlib %.0f fps, track %.0f fps, mean diff %.4f\n", id,
-                b.decode_fps, b.dlib_fps, b.track_fps, b.agreement.mean_normalised_difference);
+    std::printf(
+        "%s: decode %.0f fps, dlib %.0f fps, track %.0f fps, mean diff %.4f, jitter %.4f "
+        "vs dlib %.4f\n",
+        id, b.decode_fps, b.dlib_fps, b.track_fps, b.agreement.mean_normalised_difference,
+        b.track_jitter, b.dlib_jitter);
     EXPECT_EQ(b.frames, 75);
     EXPECT_EQ(b.agreement.frames_compared, 75) << id;
     // Drift would show as a growing difference; dlib's own frame-to-frame jitter is ~0.01.
     EXPECT_LT(b.agreement.mean_normalised_difference, 0.02) << id;
+    // Tracking from the previous frame, with sub-pixel points, shakes less than detecting anew.
+    EXPECT_LT(b.track_jitter, b.dlib_jitter) << id;
   }
 }
 
