@@ -57,6 +57,16 @@ else
   else
     fail "track on $clip"
   fi
+  # Several inputs: one CSV each in the -o folder; a bad one is reported, the rest still written.
+  "$bin" track "$clip" "$tmp/nope.mpg" "$data/grid/s1/pbbp2n.mpg" -o "$tmp/batch" -q 2>"$tmp/batch.err"
+  rc=$?
+  if [ $rc -ne 0 ] && [ -f "$tmp/batch/bbaf2n.csv" ] && [ -f "$tmp/batch/pbbp2n.csv" ] &&
+    grep -q "no such file: $tmp/nope.mpg" "$tmp/batch.err" && grep -q "1 of 3 inputs failed" "$tmp/batch.err"; then
+    pass "batch: good inputs written, bad one reported (exit $rc)"
+  else
+    fail "batch: rc $rc, $(ls "$tmp/batch" 2>&1), $(cat "$tmp/batch.err")"
+  fi
+  expect_error "batch with clashing names" "would both write bbaf2n.csv" "$bin" track "$clip" "$clip" -o "$tmp/batch" -q
   # An image folder: the same clip as PNG frames.
   if command -v ffmpeg >/dev/null; then
     mkdir "$tmp/frames"

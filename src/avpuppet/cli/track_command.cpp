@@ -5,6 +5,9 @@
 #include <filesystem>
 #include <memory>
 #include <optional>
+#include <set>
+#include <string>
+#include <vector>
 
 #include "avpuppet/cli/commands.h"
 #include "avpuppet/cli/tracking_flags.h"
@@ -15,11 +18,13 @@
 namespace avp::cli {
 namespace {
 
+namespace fs = std::filesystem;
+
 std::atomic<bool> g_interrupted{false};
 extern "C" void OnInterrupt(int) { g_interrupted = true; }
 
 struct TrackFlags {
-  std::string input;
+  std::vector<std::string> inputs;
   std::optional<int> camera;
   std::string output;
   std::string overlay;
@@ -30,62 +35,120 @@ struct TrackFlags {
   TrackingFlags tracking;
 };
 
-int RunTrack(const TrackFlags& f) {
-  tracking::TrackVideoOptions o;
-  if (f.camera) {
-    o.source.kind = video::SourceOptions::Kind::kCamera;
-    o.source.camera_index = *f.camera;
-  } else {
-    o.source.path = f.input;
-  }
-  o.source.resample_fps = f.fps;
-  o.source.folder_fps = f.folder_fps;
-  if (std::string error = o.source.Check(); !error.empty()) throw std::invalid_argument(error);
-  o.tracking = f.tracking.ToOptions();
+struct Job {
+  video::SourceOptions source;
+  std::string name;  // for messages
+  fs::path csv;
+  fs::path overlay;  // empty: none
+};
 
-  for (const std::string& out : {f.output, f.overlay}) {
-    const std::filesystem::path parent = std::filesystem::path(out).parent_path();
-    if (!out.empty() && !parent.empty()) std::filesystem::create_directories(parent);
-  }
-  const std::string input_name = f.camera ? "camera " + std::to_string(*f.camera) : f.input;
-  io::LandmarkCsvWriter csv(f.output);
+void CreateParent(const fs::path& path) {
+  if (!path.empty() && !path.parent_path().empty()) fs::create_directories(path.parent_path());
+}
+
+// Tracks one input; throws with a one-line message on failure, writing nothing.
+void RunJob(const Job& job, const TrackFlags& f, tracking::FaceTracker& tracker) {
+  std::unique_ptr<video::VideoSource> source = tracking::OpenSource(job.source, true);
+  const video::StreamInfo info = source->Info();
+  CreateParent(job.csv);
+  CreateParent(job.overlay);
+  io::LandmarkCsvWriter csv(job.csv);
   std::unique_ptr<video::VideoWriter> overlay;
-  Progress progress("track " + input_name, f.quiet);
-
-  std::signal(SIGINT, OnInterrupt);
+  if (!job.overlay.empty())
+    overlay = std::make_unique<video::VideoWriter>(job.overlay, info.width, info.height,
+                                                   info.output_fps > 0 ? info.output_fps : 25.0);
+  Progress progress("track " + job.name, f.quiet);
+  const int total = f.max_frames > 0                 ? f.max_frames
+                    : info.frame_count && f.fps == 0 ? *info.frame_count
+                                                     : -1;
   int found = 0;
   const tracking::TrackVideoResult result =
-      tracking::TrackVideo(o, [&](const Frame& frame, const TrackRecord& record) {
-        if (!overlay && !f.overlay.empty())
-          overlay = std::make_unique<video::VideoWriter>(
-              f.overlay, frame.image.width(), frame.image.height(), f.fps > 0 ? f.fps : 25.0);
+      tracking::TrackSource(*source, tracker, [&](const Frame& frame, const TrackRecord& record) {
         csv.Write(record);
         if (overlay) overlay->Write(video::DrawTrackOverlay(frame.image, record));
         found += record.success;
-        progress.Update(frame.index + 1, -1);
+        progress.Update(frame.index + 1, total);
         if (f.max_frames > 0 && frame.index + 1 >= f.max_frames) return false;
         return !g_interrupted.load();
       });
-  std::signal(SIGINT, SIG_DFL);
   progress.Finish();
 
   const int frames = static_cast<int>(result.records.size());
-  if (frames == 0) throw std::runtime_error("no frames could be read from " + input_name);
+  if (frames == 0) throw std::runtime_error("no frames could be read from " + job.name);
   if (found == 0)
     throw std::runtime_error("no face found in any of the " + std::to_string(frames) +
-                             " frames of " + input_name);
+                             " frames of " + job.name);
   csv.Commit();
   if (overlay) overlay->Commit();
   if (!f.quiet) {
     const tracking::TrackerStats& s = result.stats;
     std::fprintf(stderr,
                  "%s: %s, %d frames at %.2f fps; face on %d (%.1f%%); %d detections, %d losses; "
-                 "%.0f frames/s\nwrote %s%s%s\n",
-                 input_name.c_str(), result.stream.description.c_str(), frames,
-                 result.stream.output_fps, found, 100.0 * found / frames, s.detections, s.losses,
-                 frames / result.seconds, f.output.c_str(), overlay ? " and " : "",
-                 overlay ? f.overlay.c_str() : "");
+                 "%.0f frames/s; wrote %s%s%s\n",
+                 job.name.c_str(), info.description.c_str(), frames, info.output_fps, found,
+                 100.0 * found / frames, s.detections, s.losses, frames / result.seconds,
+                 job.csv.c_str(), overlay ? " and " : "", overlay ? job.overlay.c_str() : "");
   }
+}
+
+std::vector<Job> PlanJobs(const TrackFlags& f) {
+  video::SourceOptions base;
+  base.resample_fps = f.fps;
+  base.folder_fps = f.folder_fps;
+  std::vector<Job> jobs;
+  if (f.camera) {
+    Job job{base, "camera " + std::to_string(*f.camera), f.output, f.overlay};
+    job.source.kind = video::SourceOptions::Kind::kCamera;
+    job.source.camera_index = *f.camera;
+    jobs.push_back(job);
+  } else if (f.inputs.size() == 1) {
+    Job job{base, f.inputs[0], f.output, f.overlay};
+    job.source.path = f.inputs[0];
+    jobs.push_back(job);
+  } else {
+    // Several inputs: -o and --overlay name folders, one <stem>.csv / <stem>.mp4 per input.
+    if (fs::exists(f.output) && !fs::is_directory(f.output))
+      throw std::invalid_argument("with several inputs, -o names a folder; " + f.output +
+                                  " is a file");
+    std::set<std::string> stems;
+    for (const std::string& input : f.inputs) {
+      const std::string stem = fs::path(input).stem().string();
+      if (!stems.insert(stem).second)
+        throw std::invalid_argument("two inputs would both write " + stem + ".csv: " + input);
+      Job job{base, input, fs::path(f.output) / (stem + ".csv"),
+              f.overlay.empty() ? fs::path() : fs::path(f.overlay) / (stem + ".mp4")};
+      job.source.path = input;
+      jobs.push_back(job);
+    }
+  }
+  for (const Job& job : jobs)
+    if (std::string error = job.source.Check(); !error.empty()) throw std::invalid_argument(error);
+  return jobs;
+}
+
+int RunTrack(const TrackFlags& f) {
+  const std::vector<Job> jobs = PlanJobs(f);
+  // Models load once (about a second for the ERT model) for all inputs.
+  std::unique_ptr<tracking::FaceTracker> tracker =
+      tracking::CreateFaceTracker(f.tracking.ToOptions());
+  std::signal(SIGINT, OnInterrupt);
+  int failed = 0;
+  std::string first_error;
+  for (const Job& job : jobs) {
+    if (g_interrupted) break;
+    try {
+      RunJob(job, f, *tracker);
+    } catch (const std::exception& e) {
+      if (jobs.size() == 1) throw;
+      // In a batch, one bad input is reported and the others still run.
+      std::fprintf(stderr, "avpuppet: error: %s\n", e.what());
+      ++failed;
+    }
+  }
+  std::signal(SIGINT, SIG_DFL);
+  if (failed > 0)
+    throw std::runtime_error(std::to_string(failed) + " of " + std::to_string(jobs.size()) +
+                             " inputs failed");
   return 0;
 }
 
@@ -95,13 +158,16 @@ Command RegisterTrack(CLI::App& app) {
   auto flags = std::make_shared<TrackFlags>();
   CLI::App* c = app.add_subcommand(
       "track", "Track 68 facial landmarks through a video, webcam or image folder");
-  auto* input = c->add_option("input", flags->input,
-                              "Video file (anything FFmpeg reads) or folder of images");
+  auto* input = c->add_option("inputs", flags->inputs,
+                              "Video files (anything FFmpeg reads) or folders of images");
   auto* camera = c->add_option("--camera", flags->camera, "Webcam index N (/dev/videoN)");
   input->excludes(camera);
-  c->add_option("-o,--output", flags->output, "Landmark CSV to write (OpenFace column names)")
+  c->add_option("-o,--output", flags->output,
+                "Landmark CSV to write (OpenFace column names); with several inputs, a folder "
+                "for one <name>.csv each")
       ->required();
-  c->add_option("--overlay", flags->overlay, "Also write an MP4 with the landmarks drawn on it");
+  c->add_option("--overlay", flags->overlay,
+                "Also write an MP4 with the landmarks drawn on it (several inputs: a folder)");
   c->add_option("--fps", flags->fps,
                 "Resample to this frame rate (the paper: 25); 0 keeps the "
                 "source's")

@@ -11,22 +11,40 @@ std::unique_ptr<FaceTracker> CreateFaceTracker(const TrackingOptions& options) {
                                        detection::FaceVerifier::Create(options.verifier));
 }
 
-TrackVideoResult TrackVideo(const TrackVideoOptions& options, const FrameCallback& on_frame) {
-  std::unique_ptr<FaceTracker> tracker = CreateFaceTracker(options.tracking);
-  const auto start = std::chrono::steady_clock::now();
-  std::unique_ptr<video::VideoSource> source = video::VideoSource::Open(options.source);
-  if (options.prefetch) source = std::make_unique<video::PrefetchingSource>(std::move(source));
+std::unique_ptr<video::VideoSource> OpenSource(const video::SourceOptions& options, bool prefetch) {
+  std::unique_ptr<video::VideoSource> source = video::VideoSource::Open(options);
+  if (prefetch) source = std::make_unique<video::PrefetchingSource>(std::move(source));
+  return source;
+}
 
+TrackVideoResult TrackSource(video::VideoSource& source, FaceTracker& tracker,
+                             const FrameCallback& on_frame) {
+  const auto start = std::chrono::steady_clock::now();
+  tracker.Reset();
+  const TrackerStats before = tracker.Stats();
   TrackVideoResult result;
-  result.stream = source->Info();
+  result.stream = source.Info();
   if (result.stream.frame_count)
     result.records.reserve(static_cast<std::size_t>(*result.stream.frame_count));
   Frame frame;
-  while (source->Read(&frame)) {
-    result.records.push_back(tracker->Track(frame));
+  while (source.Read(&frame)) {
+    result.records.push_back(tracker.Track(frame));
     if (on_frame && !on_frame(frame, result.records.back())) break;
   }
-  result.stats = tracker->Stats();
+  const TrackerStats& after = tracker.Stats();
+  result.stats = {after.frames - before.frames,         after.tracked - before.tracked,
+                  after.detections - before.detections, after.verifications - before.verifications,
+                  after.losses - before.losses,         after.no_face - before.no_face};
+  result.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  return result;
+}
+
+TrackVideoResult TrackVideo(const TrackVideoOptions& options, const FrameCallback& on_frame) {
+  std::unique_ptr<FaceTracker> tracker = CreateFaceTracker(options.tracking);
+  // Timed from here: opening the input is part of the job, loading the models is not.
+  const auto start = std::chrono::steady_clock::now();
+  std::unique_ptr<video::VideoSource> source = OpenSource(options.source, options.prefetch);
+  TrackVideoResult result = TrackSource(*source, *tracker, on_frame);
   result.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return result;
 }

@@ -41,8 +41,17 @@ struct TrackVideoOptions {
   bool prefetch = true;  // decode on a second thread
 };
 
-// Throws std::runtime_error for an input that cannot be opened or decoded, or models that
-// cannot be loaded.
+// Opens the source described by `options` (with a prefetching wrapper if asked). Throws
+// std::runtime_error with a one-line message for an input that cannot be opened.
+std::unique_ptr<video::VideoSource> OpenSource(const video::SourceOptions& options, bool prefetch);
+
+// Follows the face through every frame of an opened source with an existing tracker (models
+// loaded once for many inputs). The tracker is Reset() first: a new input is a new sequence.
+TrackVideoResult TrackSource(video::VideoSource& source, FaceTracker& tracker,
+                             const FrameCallback& on_frame = {});
+
+// Both of the above plus CreateFaceTracker. Throws std::runtime_error for an input that cannot
+// be opened or decoded, or models that cannot be loaded.
 TrackVideoResult TrackVideo(const TrackVideoOptions& options, const FrameCallback& on_frame = {});
 
 }  // namespace avp::tracking
