@@ -69,13 +69,16 @@ bool FaceTracker::DetectAndFit(const Image& image, TrackRecord* record) {
   // A detection is verified like a tracked box, so a Haar false positive on a wall does not
   // start a track.
   ++stats_.verifications;
+  const double score = verifier_->Score(image, record->face_box);
+  if (score < options_.loss_score) return false;
+  // Only a detection that passes replaces the track's score; a rejected one must not make the
+  // track that may continue this frame look lost.
   frames_since_verification_ = 0;
-  last_score_ = verifier_->Score(image, record->face_box);
-  return last_score_ >= options_.loss_score;
+  last_score_ = score;
+  return true;
 }
 
 bool FaceTracker::TrackFromPrevious(const Image& image, TrackRecord* record) {
-  ++frames_since_detection_;
   ++stats_.tracked;
   record->face_box = landmarks_->BoxFromShape(previous_->landmarks);
   record->landmarks = landmarks_->FitFromBox(image, record->face_box);
@@ -112,6 +115,8 @@ TrackRecord FaceTracker::Track(const Frame& frame) {
     if (redetect_due) {
       detected = true;
       ok = DetectAndFit(image, &record);
+    } else {
+      ++frames_since_detection_;
     }
     // A scheduled detection that finds nothing does not end a track that still verifies.
     if (!ok) ok = TrackFromPrevious(image, &record);

@@ -21,7 +21,8 @@ Shape68 SquareShape(const Box& b) {
 }
 
 struct World {
-  std::optional<Box> face;  // where the face is in the current frame; nullopt: no face
+  std::optional<Box> face;   // where the face is in the current frame; nullopt: no face
+  std::optional<Box> decoy;  // if set, the detector reports this (a false positive) instead
   int detector_runs = 0;
 };
 
@@ -30,6 +31,7 @@ class FakeDetector : public detection::FaceDetector {
   explicit FakeDetector(World* w) : w_(w) {}
   std::vector<detection::Detection> Detect(const Image&) override {
     ++w_->detector_runs;
+    if (w_->decoy) return {{*w_->decoy, 1.0, detection::DetectorBackend::kHaar}};
     if (!w_->face) return {};
     // The detector's box is offset from the landmark model's ideal box (as Haar's is).
     Box b = *w_->face;
@@ -163,6 +165,23 @@ TEST_F(FaceTrackerTest, ScheduledRedetectionRunsEveryNFrames) {
   FaceTracker t = Make(o);
   for (int i = 0; i < 20; ++i) ASSERT_TRUE(Step(t).success);
   EXPECT_EQ(world_.detector_runs, 4);  // frames 0, 5, 10, 15
+}
+
+TEST_F(FaceTrackerTest, ARejectedScheduledDetectionLeavesAGoodTrackAlone) {
+  world_.face = Box{100, 100, 80, 80};
+  FaceTrackerOptions o;
+  o.redetect_interval = 3;
+  FaceTracker t = Make(o);
+  ASSERT_TRUE(Step(t).success);
+  world_.decoy = Box{300, 300, 60, 60};  // the detector now sees only a wall
+  for (int i = 0; i < 6; ++i) {
+    const TrackRecord r = Step(t);
+    ASSERT_TRUE(r.success) << "frame " << i;
+    EXPECT_EQ(r.box_source, BoxSource::kTracked);
+    EXPECT_NEAR(r.landmarks[0].x, world_.face->left, 1e-9);
+  }
+  EXPECT_EQ(world_.detector_runs, 3);  // frames 0, 3, 6
+  EXPECT_EQ(t.Stats().losses, 0);
 }
 
 TEST_F(FaceTrackerTest, RejectsBadOptions) {
