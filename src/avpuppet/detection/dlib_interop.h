@@ -5,6 +5,7 @@
 #pragma once
 
 #include <dlib/geometry/rectangle.h>
+#include <dlib/image_processing/frontal_face_detector.h>
 #include <dlib/image_processing/full_object_detection.h>
 #include <dlib/opencv/cv_image.h>
 
@@ -14,6 +15,11 @@
 #include "avpuppet/video/opencv_interop.h"
 
 namespace avp::detection {
+
+// dlib's frontal face detector, built once per process: get_frontal_face_detector() decodes
+// its embedded model each call (~270 ms here). Callers copy it (object_detector is not
+// thread-safe to share, but copies are independent and cheap).
+const dlib::frontal_face_detector& SharedFrontalFaceDetector();
 
 inline dlib::rectangle ToDlib(const Box& b) {
   return dlib::rectangle(std::lround(b.left), std::lround(b.top),

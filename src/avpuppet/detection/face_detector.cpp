@@ -23,6 +23,11 @@ void SortBestFirst(std::vector<Detection>* detections) {
 
 }  // namespace
 
+const dlib::frontal_face_detector& SharedFrontalFaceDetector() {
+  static const dlib::frontal_face_detector detector = dlib::get_frontal_face_detector();
+  return detector;
+}
+
 bool IsNearlyUniform(const Image& image, double max_stddev) {
   if (image.empty()) return true;
   constexpr int kSamplesPerSide = 48;
@@ -50,7 +55,7 @@ namespace {
 class HogDetector final : public FaceDetector {
  public:
   explicit HogDetector(const HogOptions& options)
-      : options_(options), detector_(dlib::get_frontal_face_detector()) {}
+      : options_(options), detector_(SharedFrontalFaceDetector()) {}
 
   std::vector<Detection> Detect(const Image& image) override {
     if (IsNearlyUniform(image)) return {};

@@ -46,7 +46,7 @@ std::unique_ptr<FaceVerifier> FaceVerifier::Create(const VerifierOptions& option
 }
 
 HogFaceVerifier::HogFaceVerifier(const VerifierOptions& options) : options_(options) {
-  dlib::frontal_face_detector full = dlib::get_frontal_face_detector();
+  const dlib::frontal_face_detector& full = SharedFrontalFaceDetector();
   dlib::frontal_face_detector::image_scanner_type scanner;
   scanner.copy_configuration(full.get_scanner());
   scanner.set_max_pyramid_levels(1);

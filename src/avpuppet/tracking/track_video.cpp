@@ -1,14 +1,18 @@
 #include "avpuppet/tracking/track_video.h"
 
 #include <chrono>
+#include <future>
 
 namespace avp::tracking {
 
 std::unique_ptr<FaceTracker> CreateFaceTracker(const TrackingOptions& options) {
-  return std::make_unique<FaceTracker>(options.tracker,
-                                       detection::FaceDetector::Create(options.detector),
-                                       landmarks::LandmarkTracker::Create(options.landmarks),
-                                       detection::FaceVerifier::Create(options.verifier));
+  // The landmark model (~0.6 s to read) loads on the second core while the detectors are built.
+  std::future<std::unique_ptr<landmarks::LandmarkTracker>> model =
+      std::async(std::launch::async, landmarks::LandmarkTracker::Create, options.landmarks);
+  auto detector = detection::FaceDetector::Create(options.detector);
+  auto verifier = detection::FaceVerifier::Create(options.verifier);
+  return std::make_unique<FaceTracker>(options.tracker, std::move(detector), model.get(),
+                                       std::move(verifier));
 }
 
 std::unique_ptr<video::VideoSource> OpenSource(const video::SourceOptions& options, bool prefetch) {
