@@ -10,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include "avpuppet/core/testing/error_of.h"
 #include "avpuppet/io/test_util.h"
 
 namespace avp::io {
@@ -103,15 +104,7 @@ std::vector<TrackRecord> RandomRecords(int n) {
   return records;
 }
 
-template <typename F>
-std::string ErrorOf(F f) {
-  try {
-    f();
-  } catch (const std::runtime_error& e) {
-    return e.what();
-  }
-  return "";
-}
+using avp::testing::ErrorOf;
 
 TEST(LandmarkCsv, HeaderHasExactlyTheDocumentedColumns) {
   TempDir dir;

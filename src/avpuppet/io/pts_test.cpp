@@ -7,6 +7,7 @@
 #include <stdexcept>
 #include <string>
 
+#include "avpuppet/core/testing/error_of.h"
 #include "avpuppet/io/test_util.h"
 
 namespace avp::io {
@@ -26,16 +27,7 @@ Shape68 ExampleShape() {
   return shape;
 }
 
-// The exception message of `f`, or "" if it did not throw std::runtime_error.
-template <typename F>
-std::string ErrorOf(F f) {
-  try {
-    f();
-  } catch (const std::runtime_error& e) {
-    return e.what();
-  }
-  return "";
-}
+using avp::testing::ErrorOf;
 
 std::string PtsText(int n, const std::string& points) {
   return "version: 1\nn_points: " + std::to_string(n) + "\n{\n" + points + "}\n";
