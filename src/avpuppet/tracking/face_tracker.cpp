@@ -34,7 +34,7 @@ FaceTracker::FaceTracker(const FaceTrackerOptions& options,
 FaceTracker::~FaceTracker() = default;
 
 void FaceTracker::Reset() {
-  previous_.reset();
+  next_box_.reset();
   last_seen_.reset();
   frames_since_detection_ = 0;
   frames_since_verification_ = 0;
@@ -66,6 +66,7 @@ bool FaceTracker::DetectAndFit(const Image& image, TrackRecord* record) {
   record->face_box = fit.box;
   record->landmarks = fit.landmarks;
   record->box_source = BoxSource::kDetected;
+  fitted_box_ = landmarks_->BoxFromShape(record->landmarks);
   // A detection is verified like a tracked box, so a Haar false positive on a wall does not
   // start a track.
   ++stats_.verifications;
@@ -80,11 +81,12 @@ bool FaceTracker::DetectAndFit(const Image& image, TrackRecord* record) {
 
 bool FaceTracker::TrackFromPrevious(const Image& image, TrackRecord* record) {
   ++stats_.tracked;
-  record->face_box = landmarks_->BoxFromShape(previous_->landmarks);
+  record->face_box = *next_box_;
   record->landmarks = landmarks_->FitFromBox(image, record->face_box);
   record->box_source = BoxSource::kTracked;
 
-  const Box fitted_box = landmarks_->BoxFromShape(record->landmarks);
+  fitted_box_ = landmarks_->BoxFromShape(record->landmarks);
+  const Box& fitted_box = fitted_box_;
   const Box& start_box = record->face_box;
   const double side = std::max(start_box.width, 1.0);
   const bool jumped =
@@ -109,7 +111,7 @@ TrackRecord FaceTracker::Track(const Frame& frame) {
 
   bool ok = false;
   bool detected = false;
-  if (previous_) {
+  if (next_box_) {
     const bool redetect_due =
         options_.redetect_interval > 0 && frames_since_detection_ + 1 >= options_.redetect_interval;
     if (redetect_due) {
@@ -125,7 +127,7 @@ TrackRecord FaceTracker::Track(const Frame& frame) {
 
   if (!ok) {
     ++stats_.no_face;
-    previous_.reset();
+    next_box_.reset();
     record.success = false;
     record.confidence = 0.0;
     record.box_source = BoxSource::kNone;
@@ -135,7 +137,7 @@ TrackRecord FaceTracker::Track(const Frame& frame) {
   }
   record.success = true;
   record.confidence = detection::ScoreToConfidence(last_score_);
-  previous_ = record;
+  next_box_ = fitted_box_;
   last_seen_ = BoundingBox(record.landmarks).Center();
   return record;
 }

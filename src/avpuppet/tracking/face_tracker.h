@@ -93,8 +93,11 @@ class FaceTracker {
   std::unique_ptr<landmarks::LandmarkTracker> landmarks_;
   std::unique_ptr<detection::FaceVerifier> verifier_;
 
-  std::optional<TrackRecord> previous_;  // last successful record of the current track
-  std::optional<Point2> last_seen_;      // centre of the last face, survives a loss
+  // BoxFromShape of the last fitted landmarks of the current track: where the next frame's fit
+  // starts. Empty when there is no track.
+  std::optional<Box> next_box_;
+  Box fitted_box_;  // BoxFromShape of the landmarks the current frame's fit produced
+  std::optional<Point2> last_seen_;  // centre of the last face, survives a loss
   int frames_since_detection_ = 0;
   int frames_since_verification_ = 0;
   double last_score_ = 0.0;
