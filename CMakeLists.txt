@@ -14,7 +14,9 @@ set(CMAKE_CXX_FLAGS_RELEASE "-O2 -DNDEBUG")
 option(AVP_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(AVP_WERROR "Treat warnings as errors" OFF)
 
-add_compile_options(-Wall -Wextra -Wpedantic -Wshadow -Wnon-virtual-dtor)
+# -Wno-missing-field-initializers: GCC warns on C++20 designated initializers that leave
+# members to their default member initializers, which is what they are for.
+add_compile_options(-Wall -Wextra -Wpedantic -Wshadow -Wnon-virtual-dtor -Wno-missing-field-initializers)
 if(AVP_WERROR)
   add_compile_options(-Werror)
 endif()
@@ -40,5 +42,6 @@ add_subdirectory(src/avpuppet/video)
 add_subdirectory(src/avpuppet/detection)
 add_subdirectory(src/avpuppet/landmarks)
 add_subdirectory(src/avpuppet/tracking)
+add_subdirectory(src/avpuppet/articulatory)
 add_subdirectory(src/avpuppet/eval)
 add_subdirectory(src/avpuppet/cli)

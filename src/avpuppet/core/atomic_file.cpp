@@ -42,4 +42,40 @@ void WriteFileAtomically(const fs::path& path, std::string_view text) {
   CommitPartial(partial, path);
 }
 
+AtomicFileWriter::AtomicFileWriter(fs::path path)
+    : path_(std::move(path)), partial_(PartialPath(path_)) {
+  file_ = std::fopen(partial_.c_str(), "wb");
+  if (!file_) throw std::runtime_error(path_.string() + ": cannot create " + partial_.string());
+  std::setvbuf(file_, nullptr, _IOFBF, 1 << 16);
+}
+
+AtomicFileWriter::~AtomicFileWriter() { Abandon(); }
+
+void AtomicFileWriter::Abandon() {
+  if (!file_) return;
+  std::fclose(file_);
+  file_ = nullptr;
+  std::error_code ignored;
+  fs::remove(partial_, ignored);
+}
+
+void AtomicFileWriter::Write(std::string_view text) {
+  if (!file_) throw std::logic_error(path_.string() + ": Write() after Commit()");
+  if (std::fwrite(text.data(), 1, text.size(), file_) != text.size())
+    throw std::runtime_error(path_.string() + ": write error");
+}
+
+void AtomicFileWriter::Commit() {
+  if (!file_) throw std::logic_error(path_.string() + ": Commit() called twice");
+  const bool ok = std::fflush(file_) == 0 && !std::ferror(file_);
+  const bool closed = std::fclose(file_) == 0;
+  file_ = nullptr;
+  if (!ok || !closed) {
+    std::error_code ignored;
+    fs::remove(partial_, ignored);
+    throw std::runtime_error(path_.string() + ": write error");
+  }
+  CommitPartial(partial_, path_);
+}
+
 }  // namespace avp

@@ -3,6 +3,7 @@
 // Ctrl-C never leaves a half-written table or video under the final name.
 #pragma once
 
+#include <cstdio>
 #include <filesystem>
 #include <string_view>
 
@@ -19,5 +20,29 @@ void CommitPartial(const std::filesystem::path& partial, const std::filesystem::
 // Writes `text` to PartialPath(path), then commits it. Throws std::runtime_error naming the
 // file on any failure, leaving neither file behind.
 void WriteFileAtomically(const std::filesystem::path& path, std::string_view text);
+
+// A file written in pieces that appears under its final name only on Commit(). Destroyed
+// without Commit() (an error, an exception, a stop), it removes its temporary file.
+class AtomicFileWriter {
+ public:
+  // Creates PartialPath(path). Throws std::runtime_error naming `path` if it cannot.
+  explicit AtomicFileWriter(std::filesystem::path path);
+  ~AtomicFileWriter();
+  AtomicFileWriter(const AtomicFileWriter&) = delete;
+  AtomicFileWriter& operator=(const AtomicFileWriter&) = delete;
+
+  // Throws std::runtime_error on a write error, std::logic_error after Commit().
+  void Write(std::string_view text);
+  // Flushes, closes and renames into place. Throws on I/O failure (and removes the partial).
+  void Commit();
+  const std::filesystem::path& path() const { return path_; }
+
+ private:
+  void Abandon();
+
+  std::filesystem::path path_;
+  std::filesystem::path partial_;
+  std::FILE* file_ = nullptr;
+};
 
 }  // namespace avp

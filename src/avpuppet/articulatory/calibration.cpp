@@ -1,0 +1,125 @@
+#include "avpuppet/articulatory/calibration.h"
+
+#include <algorithm>
+#include <stdexcept>
+#include <system_error>
+
+#include "avpuppet/io/landmark_csv.h"
+#include "avpuppet/io/pts.h"
+
+namespace avp::articulatory {
+namespace fs = std::filesystem;
+
+namespace {
+
+bool HasExtension(const fs::path& path, std::string_view extension) {
+  std::string ext = path.extension().string();
+  std::transform(ext.begin(), ext.end(), ext.begin(),
+                 [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+  return ext == extension;
+}
+
+std::vector<fs::path> PtsFiles(const fs::path& folder) {
+  std::vector<fs::path> files;
+  std::error_code ec;
+  for (fs::recursive_directory_iterator it(folder, ec), end; !ec && it != end; it.increment(ec))
+    if (it->is_regular_file() && HasExtension(it->path(), ".pts")) files.push_back(it->path());
+  std::sort(files.begin(), files.end());
+  return files;
+}
+
+}  // namespace
+
+InputKind ClassifyInput(const fs::path& path) {
+  if (HasExtension(path, ".csv")) return InputKind::kLandmarkCsv;
+  std::error_code ec;
+  if (fs::is_directory(path, ec) && !PtsFiles(path).empty()) return InputKind::kPtsFolder;
+  return InputKind::kVideo;
+}
+
+LandmarkInput LoadLandmarkInput(const std::string& path, const tracking::TrackVideoOptions& video,
+                                tracking::FaceTracker* tracker) {
+  LandmarkInput input;
+  input.name = path;
+  switch (ClassifyInput(path)) {
+    case InputKind::kLandmarkCsv:
+      input.records = io::ReadLandmarkCsv(path);
+      break;
+    case InputKind::kPtsFolder: {
+      int index = 0;
+      for (const fs::path& file : PtsFiles(path)) {
+        TrackRecord& r = input.records.emplace_back();
+        r.frame = index++;
+        r.success = true;
+        r.confidence = 1.0;
+        r.landmarks = io::ReadPts(file);  // throws naming the file on a wrong point count
+      }
+      break;
+    }
+    case InputKind::kVideo: {
+      tracking::TrackVideoOptions options = video;
+      if (options.source.path.empty()) options.source.path = path;
+      tracking::TrackVideoResult result;
+      if (tracker) {
+        auto source = tracking::OpenSource(options.source, options.prefetch);
+        result = tracking::TrackSource(*source, *tracker);
+      } else {
+        result = tracking::TrackVideo(options);
+      }
+      input.records = std::move(result.records);
+      input.stream = result.stream;
+      break;
+    }
+  }
+  return input;
+}
+
+std::vector<Shape68> SuccessfulShapes(const std::vector<LandmarkInput>& inputs) {
+  std::vector<Shape68> shapes;
+  for (const LandmarkInput& input : inputs)
+    for (const TrackRecord& r : input.records)
+      if (r.success) shapes.push_back(r.landmarks);
+  return shapes;
+}
+
+Camera CameraFor(const LandmarkInput& input, const ArticulatoryModel& model) {
+  if (input.stream && input.stream->width > 0 && input.stream->height > 0)
+    return Camera::ForImage(input.stream->width, input.stream->height);
+  Camera camera;
+  double x = 0.0, y = 0.0;
+  int n = 0;
+  for (const TrackRecord& r : input.records) {
+    if (!r.success) continue;
+    const ArticulatoryFit fit = FitShape(model, r.landmarks, {.iterations = 1});
+    x += fit.head_to_image.tx;
+    y += fit.head_to_image.ty;
+    ++n;
+  }
+  if (n > 0) {
+    camera.cx = x / n;
+    camera.cy = y / n;
+  }
+  return camera;
+}
+
+ParamsRecord ComputeParams(const ArticulatoryModel& model, const TrackRecord& record,
+                           const Camera& camera, const FitOptions& options) {
+  ParamsRecord out;
+  out.frame = record.frame;
+  out.timestamp_s = record.timestamp_s;
+  out.confidence = record.confidence;
+  out.success = record.success;
+  if (!record.success) return out;
+  const ArticulatoryFit fit = FitShape(model, record.landmarks, options);
+  out.head_to_image = fit.head_to_image;
+  out.pose = PoseFromSimilarity(fit.head_to_image, kHeadCanthalWidth, camera);
+  out.parameters = fit.parameters;
+  out.fit_error = fit.rms_error;
+  out.has_landmarks = true;
+  out.landmarks = record.landmarks;
+  out.has_reconstruction = true;
+  out.reconstruction = model.Reconstruct(fit.parameters, fit.head_to_image);
+  return out;
+}
+
+}  // namespace avp::articulatory

@@ -1,0 +1,48 @@
+// The articulatory stage as jobs: gather training shapes from whatever the user has (landmark
+// tables, folders of .pts, videos tracked on the fly), and turn tracked frames into parameter
+// rows with a model.
+#pragma once
+
+#include <filesystem>
+#include <functional>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "avpuppet/articulatory/articulatory_model.h"
+#include "avpuppet/articulatory/params_table.h"
+#include "avpuppet/core/types.h"
+#include "avpuppet/tracking/track_video.h"
+
+namespace avp::articulatory {
+
+// One input's frames: a landmark CSV (`avpuppet track` or OpenFace), a folder of .pts files
+// (searched recursively), or a video / image folder / camera tracked on the fly.
+struct LandmarkInput {
+  std::string name;                         // the path as given
+  std::vector<TrackRecord> records;         // in frame order; .pts files: one record each, success
+  std::optional<video::StreamInfo> stream;  // known when the input was tracked here
+};
+
+enum class InputKind { kLandmarkCsv, kPtsFolder, kVideo };
+// By extension and content: *.csv -> table; a folder holding .pts files -> annotations;
+// anything else -> a video source.
+InputKind ClassifyInput(const std::filesystem::path& path);
+
+// Reads or tracks one input. Throws std::runtime_error with a one-line message naming the
+// input (bad table, a .pts with the wrong point count, an undecodable video).
+LandmarkInput LoadLandmarkInput(const std::string& path, const tracking::TrackVideoOptions& video,
+                                tracking::FaceTracker* tracker = nullptr);
+
+// The successful frames of all inputs, in order.
+std::vector<Shape68> SuccessfulShapes(const std::vector<LandmarkInput>& inputs);
+
+// The camera to express the pose in: the stream's size when it is known, otherwise OpenFace's
+// default focal length with the principal point at the mean head position of the track.
+Camera CameraFor(const LandmarkInput& input, const ArticulatoryModel& model);
+
+// One frame through the model. A failed frame stays failed (no parameters).
+ParamsRecord ComputeParams(const ArticulatoryModel& model, const TrackRecord& record,
+                           const Camera& camera, const FitOptions& options);
+
+}  // namespace avp::articulatory

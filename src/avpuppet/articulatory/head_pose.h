@@ -1,0 +1,74 @@
+// Rigid head motion in 2D: the similarity (scale, in-plane rotation, translation) that carries a
+// face from the articulatory model's head frame into the image, estimated from the landmarks
+// that speech does not move (eye corners, nose bridge and tip), and its reading as an
+// OpenFace-style pose in millimetres.
+#pragma once
+
+#include <array>
+#include <span>
+
+#include "avpuppet/core/types.h"
+
+namespace avp::articulatory {
+
+// The stable points of the iBUG scheme: the four eye corners and the nose bridge down to the
+// tip. Speech moves none of them (the nostrils, 31-35, follow the upper lip and are left out).
+inline constexpr std::array<int, 8> kStablePoints = {36, 39, 42, 45, 27, 28, 29, 30};
+
+// image = scale * R(roll) * head + (tx, ty), with R(roll) the rotation by `roll` radians in
+// image axes (x right, y down): a positive roll turns the face clockwise on screen.
+struct Similarity2 {
+  double scale = 1.0;
+  double roll = 0.0;
+  double tx = 0.0;
+  double ty = 0.0;
+
+  Point2 Apply(Point2 head) const;
+  Point2 Invert(Point2 image) const;
+  friend bool operator==(const Similarity2&, const Similarity2&) = default;
+};
+
+// The similarity minimising sum_i |S(from_i) - to_i|^2 (Umeyama's closed form). The spans must
+// have the same size, at least two points, and `from` must not be degenerate (all points equal);
+// throws std::invalid_argument otherwise.
+Similarity2 FitSimilarity(std::span<const Point2> from, std::span<const Point2> to);
+
+// Points of `shape` at the given indices.
+template <std::size_t N>
+std::array<Point2, N> Gather(const Shape68& shape, const std::array<int, N>& indices) {
+  std::array<Point2, N> out{};
+  for (std::size_t i = 0; i < N; ++i) out[i] = shape[indices[i]];
+  return out;
+}
+
+// A pinhole camera for turning a 2D similarity into a pose in millimetres. Without calibration
+// the focal length follows OpenFace's default (500 px for a 640 px wide image) and the principal
+// point is the image centre.
+struct Camera {
+  double focal_px = 500.0;
+  double cx = 320.0;
+  double cy = 240.0;
+
+  static Camera ForImage(int width, int height);
+};
+
+// The adult outer-eye-corner distance (biocanthal width) that sets the depth scale: about 90 mm.
+inline constexpr double kOuterCanthalWidthMm = 90.0;
+
+// OpenFace's pose columns: translation of the head frame's origin in millimetres in camera
+// coordinates (x right, y down, z forward) and rotation about the optical axis in radians.
+// Depth comes from the apparent size of the outer eye corner distance (weak perspective), so
+// Tz is as good as the 90 mm assumption for this face; its changes over a video are exact up
+// to that factor.
+struct HeadPose {
+  double tx_mm = 0.0;
+  double ty_mm = 0.0;
+  double tz_mm = 0.0;
+  double rz_rad = 0.0;
+};
+
+// `head_canthal_width` is the model's outer-eye-corner distance in head-frame units.
+HeadPose PoseFromSimilarity(const Similarity2& head_to_image, double head_canthal_width,
+                            const Camera& camera);
+
+}  // namespace avp::articulatory

@@ -1,0 +1,182 @@
+#include "avpuppet/articulatory/params_table.h"
+
+#include <array>
+#include <charconv>
+#include <optional>
+#include <string>
+
+#include "avpuppet/io/csv_reader.h"
+
+namespace avp::articulatory {
+namespace {
+
+void AppendNumber(std::string& out, double value, int decimals) {
+  char buf[64];
+  auto result = std::to_chars(buf, buf + sizeof buf, value, std::chars_format::fixed, decimals);
+  if (result.ec != std::errc()) result = std::to_chars(buf, buf + sizeof buf, value);
+  out.append(buf, result.ptr);
+}
+
+constexpr std::array<const char*, 7> kPoseColumns = {"pose_Tx", "pose_Ty", "pose_Tz",   "pose_Rz",
+                                                     "head_x",  "head_y",  "head_scale"};
+constexpr int kPoseColumnCount = 7;
+
+int LandmarkSets(LandmarkColumns landmarks) {
+  switch (landmarks) {
+    case LandmarkColumns::kNone:
+      return 0;
+    case LandmarkColumns::kObserved:
+    case LandmarkColumns::kModel:
+      return 1;
+    case LandmarkColumns::kBoth:
+      return 2;
+  }
+  return 0;
+}
+
+std::string Header(LandmarkColumns landmarks) {
+  std::string h = "frame,timestamp,confidence,success";
+  for (int i = 0; i < kPoseColumnCount; ++i) (h += ',') += kPoseColumns[i];
+  for (std::string_view name : kParameterNames) (h += ',') += name;
+  h += ",fit_error";
+  const char* prefixes[2][2] = {{"x_", "y_"}, {"mx_", "my_"}};
+  for (int set = 0; set < LandmarkSets(landmarks); ++set)
+    for (const char* axis : prefixes[set])
+      for (int i = 0; i < kLandmarkCount; ++i) (h += ',') += axis + std::to_string(i);
+  return h + "\n";
+}
+
+void AppendShape(std::string& row, const Shape68& shape) {
+  for (const Point2& p : shape.points) {
+    row += ',';
+    AppendNumber(row, p.x, 3);
+  }
+  for (const Point2& p : shape.points) {
+    row += ',';
+    AppendNumber(row, p.y, 3);
+  }
+}
+
+}  // namespace
+
+ParamsCsvWriter::ParamsCsvWriter(std::filesystem::path path, LandmarkColumns landmarks)
+    : file_(std::move(path)), landmarks_(landmarks) {
+  file_.Write(Header(landmarks_));
+}
+
+void ParamsCsvWriter::Write(const ParamsRecord& r) {
+  std::string& row = row_;
+  row.clear();
+  row += std::to_string(r.frame);
+  row += ',';
+  AppendNumber(row, r.timestamp_s, 6);
+  row += ',';
+  AppendNumber(row, r.confidence, 4);
+  row += r.success ? ",1" : ",0";
+  const int cells =
+      kPoseColumnCount + kParameterCount + 1 + LandmarkSets(landmarks_) * 2 * kLandmarkCount;
+  if (!r.success) {
+    row.append(static_cast<std::size_t>(cells), ',');
+  } else {
+    const HeadPose& p = r.pose;
+    for (double v : {p.tx_mm, p.ty_mm, p.tz_mm}) {
+      row += ',';
+      AppendNumber(row, v, 2);
+    }
+    row += ',';
+    AppendNumber(row, p.rz_rad, 5);
+    const Similarity2& s = r.head_to_image;
+    for (double v : {s.tx, s.ty}) {
+      row += ',';
+      AppendNumber(row, v, 3);
+    }
+    row += ',';
+    AppendNumber(row, s.scale, 6);
+    for (double v : r.parameters) {
+      row += ',';
+      AppendNumber(row, v, 4);
+    }
+    row += ',';
+    AppendNumber(row, r.fit_error, 4);
+    switch (landmarks_) {
+      case LandmarkColumns::kNone:
+        break;
+      case LandmarkColumns::kObserved:
+        AppendShape(row, r.landmarks);
+        break;
+      case LandmarkColumns::kModel:
+        AppendShape(row, r.reconstruction);
+        break;
+      case LandmarkColumns::kBoth:
+        AppendShape(row, r.landmarks);
+        AppendShape(row, r.reconstruction);
+        break;
+    }
+  }
+  row += '\n';
+  file_.Write(row);
+}
+
+void ParamsCsvWriter::Commit() { file_.Commit(); }
+
+std::vector<ParamsRecord> ReadParamsCsv(const std::filesystem::path& path) {
+  io::CsvReader csv(path);
+  const std::size_t frame = csv.Column("frame"), timestamp = csv.Column("timestamp"),
+                    success = csv.Column("success");
+  const std::optional<std::size_t> confidence = csv.FindColumn("confidence");
+  std::array<std::size_t, kPoseColumnCount> pose{};
+  for (int i = 0; i < kPoseColumnCount; ++i) pose[i] = csv.Column(kPoseColumns[i]);
+  std::array<std::size_t, kParameterCount> parameters{};
+  for (int k = 0; k < kParameterCount; ++k) parameters[k] = csv.Column(kParameterNames[k]);
+  const std::optional<std::size_t> fit_error = csv.FindColumn("fit_error");
+  // Landmark columns: all 136 of a set, or none.
+  const auto find_shape = [&](const char* x, const char* y) {
+    std::optional<std::array<std::size_t, 2 * kLandmarkCount>> columns;
+    if (!csv.FindColumn(std::string(x) + "0")) return columns;
+    columns.emplace();
+    for (int i = 0; i < kLandmarkCount; ++i) {
+      (*columns)[2 * i] = csv.Column(x + std::to_string(i));
+      (*columns)[2 * i + 1] = csv.Column(y + std::to_string(i));
+    }
+    return columns;
+  };
+  const auto observed = find_shape("x_", "y_");
+  const auto model = find_shape("mx_", "my_");
+  const auto read_shape = [&](const std::array<std::size_t, 2 * kLandmarkCount>& columns) {
+    Shape68 shape;
+    for (int i = 0; i < kLandmarkCount; ++i)
+      shape[i] = {csv.Number(columns[2 * i]), csv.Number(columns[2 * i + 1])};
+    return shape;
+  };
+
+  std::vector<ParamsRecord> records;
+  while (csv.Next()) {
+    ParamsRecord& r = records.emplace_back();
+    r.frame = static_cast<int>(csv.Integer(frame));
+    if (r.frame < 0) throw csv.BadValue(frame);
+    if (records.size() > 1 && r.frame <= records[records.size() - 2].frame)
+      throw csv.Error("frame " + std::to_string(r.frame) + " does not follow frame " +
+                      std::to_string(records[records.size() - 2].frame));
+    r.timestamp_s = csv.Number(timestamp);
+    if (confidence) r.confidence = csv.Number(*confidence);
+    r.success = csv.Flag(success);
+    if (!r.success) continue;
+    r.pose = {csv.Number(pose[0]), csv.Number(pose[1]), csv.Number(pose[2]), csv.Number(pose[3])};
+    r.head_to_image = {csv.Number(pose[6]), r.pose.rz_rad, csv.Number(pose[4]),
+                       csv.Number(pose[5])};
+    if (!(r.head_to_image.scale > 0.0)) throw csv.BadValue(pose[6]);
+    for (int k = 0; k < kParameterCount; ++k) r.parameters[k] = csv.Number(parameters[k]);
+    if (fit_error) r.fit_error = csv.Number(*fit_error);
+    if (observed) {
+      r.has_landmarks = true;
+      r.landmarks = read_shape(*observed);
+    }
+    if (model) {
+      r.has_reconstruction = true;
+      r.reconstruction = read_shape(*model);
+    }
+  }
+  return records;
+}
+
+}  // namespace avp::articulatory

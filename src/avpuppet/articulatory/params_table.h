@@ -1,0 +1,66 @@
+// Per-frame pose and articulatory parameters: the table `avpuppet params` writes and
+// `avpuppet render` reads. One row per frame:
+//   frame, timestamp, confidence, success,
+//   pose_Tx, pose_Ty, pose_Tz, pose_Rz          OpenFace naming: mm, camera frame; radians
+//   head_x, head_y, head_scale                  the head-to-image similarity: px, px/unit
+//   jaw1, lips1, lips2, lips3, eyebrow          SD units of the speaker model
+//   fit_error                                   RMS model residual, % outer-eye-corner distance
+//   [x_0..x_67, y_0..y_67]                      landmarks (observed or model), optional
+//   [mx_0..mx_67, my_0..my_67]                  model reconstruction when both are kept
+// Frames with success = 0 have empty cells after `success`.
+#pragma once
+
+#include <filesystem>
+#include <memory>
+#include <vector>
+
+#include "avpuppet/articulatory/articulatory_model.h"
+#include "avpuppet/articulatory/head_pose.h"
+#include "avpuppet/core/atomic_file.h"
+#include "avpuppet/core/types.h"
+
+namespace avp::articulatory {
+
+struct ParamsRecord {
+  int frame = 0;
+  double timestamp_s = 0.0;
+  double confidence = 0.0;
+  bool success = false;
+  HeadPose pose;
+  Similarity2 head_to_image;
+  Parameters parameters{};
+  double fit_error = 0.0;
+  bool has_landmarks = false;  // landmarks below were read or are to be written
+  Shape68 landmarks;           // observed, image pixels
+  bool has_reconstruction = false;
+  Shape68 reconstruction;  // the model's shape from the parameters, image pixels
+};
+
+// Which landmark columns to write.
+enum class LandmarkColumns {
+  kNone,      // parameters only
+  kObserved,  // x_/y_ = the tracked points
+  kModel,     // x_/y_ = the model's reconstruction (denoised, the paper's "gold standard")
+  kBoth,      // x_/y_ observed, mx_/my_ model
+};
+
+// Streams rows to `path` through a temporary file; the table appears only on Commit().
+class ParamsCsvWriter {
+ public:
+  ParamsCsvWriter(std::filesystem::path path, LandmarkColumns landmarks);
+  void Write(const ParamsRecord& record);
+  void Commit();
+
+ private:
+  AtomicFileWriter file_;
+  LandmarkColumns landmarks_;
+  std::string row_;
+};
+
+// Reads a params table. The columns frame, timestamp, success, the pose and head columns and
+// the five parameters are required; landmark columns are read when present. Throws
+// std::runtime_error naming the file and line for a missing column, a wrong cell count, a
+// non-numeric or non-finite value, or frames that do not increase.
+std::vector<ParamsRecord> ReadParamsCsv(const std::filesystem::path& path);
+
+}  // namespace avp::articulatory

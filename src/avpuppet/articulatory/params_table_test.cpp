@@ -1,0 +1,120 @@
+#include "avpuppet/articulatory/params_table.h"
+
+#include <gtest/gtest.h>
+
+#include <fstream>
+
+#include "avpuppet/articulatory/calibration.h"
+#include "avpuppet/articulatory/testing/synthetic_face.h"
+#include "avpuppet/core/testing/error_of.h"
+#include "avpuppet/core/testing/temp_dir.h"
+
+namespace avp::articulatory {
+namespace {
+
+using avp::testing::ErrorOf;
+using avp::testing::TempDir;
+
+struct Fixture {
+  std::vector<TrackRecord> track;
+  ArticulatoryModel model;
+};
+
+Fixture Make() {
+  Fixture f;
+  std::vector<Shape68> shapes;
+  int index = 0;
+  for (const auto& frame : testing::SyntheticSequence({.frames = 200})) {
+    TrackRecord& r = f.track.emplace_back();
+    r.frame = index;
+    r.timestamp_s = index / 25.0;
+    r.success = index % 17 != 5;  // a few failed frames
+    r.confidence = r.success ? 0.9 : 0.0;
+    r.landmarks = frame.observed;
+    if (r.success) shapes.push_back(frame.observed);
+    ++index;
+  }
+  f.model = TrainModel(shapes, {});
+  return f;
+}
+
+void WriteText(const std::filesystem::path& path, const std::string& text) {
+  std::ofstream(path) << text;
+}
+
+TEST(ParamsTable, RoundTripKeepsParametersPoseAndLandmarks) {
+  const Fixture f = Make();
+  TempDir dir;
+  const Camera camera = Camera::ForImage(640, 480);
+  std::vector<ParamsRecord> written;
+  ParamsCsvWriter writer(dir / "p.csv", LandmarkColumns::kBoth);
+  for (const TrackRecord& r : f.track) {
+    written.push_back(ComputeParams(f.model, r, camera, {}));
+    writer.Write(written.back());
+  }
+  EXPECT_FALSE(std::filesystem::exists(dir / "p.csv"));  // not before Commit
+  writer.Commit();
+  const std::vector<ParamsRecord> back = ReadParamsCsv(dir / "p.csv");
+  ASSERT_EQ(back.size(), written.size());
+  for (std::size_t i = 0; i < back.size(); ++i) {
+    EXPECT_EQ(back[i].frame, written[i].frame);
+    EXPECT_EQ(back[i].success, written[i].success);
+    if (!back[i].success) {
+      EXPECT_FALSE(back[i].has_landmarks);
+      continue;
+    }
+    for (int k = 0; k < kParameterCount; ++k)
+      EXPECT_NEAR(back[i].parameters[k], written[i].parameters[k], 5e-5);
+    EXPECT_NEAR(back[i].pose.tz_mm, written[i].pose.tz_mm, 5e-3);
+    EXPECT_NEAR(back[i].head_to_image.scale, written[i].head_to_image.scale, 1e-6);
+    ASSERT_TRUE(back[i].has_landmarks && back[i].has_reconstruction);
+    EXPECT_NEAR(back[i].landmarks[57].y, written[i].landmarks[57].y, 5e-4);
+    EXPECT_NEAR(back[i].reconstruction[57].y, written[i].reconstruction[57].y, 5e-4);
+  }
+}
+
+TEST(ParamsTable, ParametersOnlyTableHasNoLandmarkColumns) {
+  const Fixture f = Make();
+  TempDir dir;
+  ParamsCsvWriter writer(dir / "p.csv", LandmarkColumns::kNone);
+  for (const TrackRecord& r : f.track) writer.Write(ComputeParams(f.model, r, {}, {}));
+  writer.Commit();
+  std::ifstream in(dir / "p.csv");
+  std::string header;
+  std::getline(in, header);
+  EXPECT_EQ(header,
+            "frame,timestamp,confidence,success,pose_Tx,pose_Ty,pose_Tz,pose_Rz,head_x,head_y,"
+            "head_scale,jaw1,lips1,lips2,lips3,eyebrow,fit_error");
+  EXPECT_FALSE(ReadParamsCsv(dir / "p.csv")[0].has_landmarks);
+}
+
+TEST(ParamsTable, BadTablesNameTheLine) {
+  TempDir dir;
+  const std::string header =
+      "frame,timestamp,confidence,success,pose_Tx,pose_Ty,pose_Tz,pose_Rz,head_x,head_y,"
+      "head_scale,jaw1,lips1,lips2,lips3,eyebrow,fit_error\n";
+  const std::string row = "0,0.0,0.9,1,1,2,500,0.01,320,240,2,0.5,0.1,-0.2,0.3,0.0,1.2\n";
+  const auto error_for = [&](const std::string& text) {
+    WriteText(dir / "bad.csv", text);
+    return ErrorOf([&] { ReadParamsCsv(dir / "bad.csv"); });
+  };
+  EXPECT_EQ(error_for(header + row), "");
+  EXPECT_NE(error_for("").find("empty file"), std::string::npos);
+  EXPECT_NE(error_for("frame,timestamp,success\n0,0,1\n").find(":1: missing column 'pose_Tx'"),
+            std::string::npos);
+  EXPECT_NE(error_for(header + "0,0.0,0.9,1,1,2\n").find(":2: expected 17 cells, found 6"),
+            std::string::npos);
+  std::string nan_row = row;
+  nan_row.replace(nan_row.find("0.5"), 3, "nan");
+  EXPECT_NE(error_for(header + nan_row).find(":2: bad value 'nan' in column 'jaw1'"),
+            std::string::npos);
+  std::string text_row = row;
+  text_row.replace(text_row.find("0.1,"), 3, "abc");
+  EXPECT_NE(error_for(header + text_row).find("column 'lips1'"), std::string::npos);
+  EXPECT_NE(error_for(header + row + row).find(":3: frame 0 does not follow frame 0"),
+            std::string::npos);
+  EXPECT_NE(error_for(header + "-1" + row.substr(1)).find("column 'frame'"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace avp::articulatory

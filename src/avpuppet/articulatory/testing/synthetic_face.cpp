@@ -1,0 +1,121 @@
+#include "avpuppet/articulatory/testing/synthetic_face.h"
+
+#include <cmath>
+#include <numbers>
+
+namespace avp::articulatory::testing {
+
+Shape68 NeutralFace() {
+  Shape68 s;
+  for (int i = 0; i <= 16; ++i) {
+    const double t = std::numbers::pi * i / 16.0;
+    s[i] = {-83.0 * std::cos(t), -10.0 + 130.0 * std::sin(t)};
+  }
+  for (int i = 0; i < 5; ++i) {
+    const double x = -75.0 + 15.0 * i;
+    const double arc = 8.0 * std::sin(std::numbers::pi * (i + 0.5) / 5.0);
+    s[17 + i] = {x, -42.0 - arc};
+    s[26 - i] = {-x, -42.0 - arc};
+  }
+  for (int i = 0; i < 4; ++i) s[27 + i] = {0.0, -20.0 + 20.0 * i};
+  const double nostril_x[] = {-18, -9, 0, 9, 18}, nostril_y[] = {50, 53, 55, 53, 50};
+  for (int i = 0; i < 5; ++i) s[31 + i] = {nostril_x[i], nostril_y[i]};
+  const Point2 right_eye[] = {{-50, -15}, {-38, -22}, {-26, -22}, {-14, -15}, {-26, -9}, {-38, -9}};
+  for (int i = 0; i < 6; ++i) s[36 + i] = right_eye[i];
+  // The left eye mirrors the right: 42 (inner) .. 45 (outer), 46, 47 below.
+  const int mirror[] = {39, 38, 37, 36, 41, 40};
+  for (int i = 0; i < 6; ++i) s[42 + i] = {-s[mirror[i]].x, s[mirror[i]].y};
+  const Point2 outer[] = {{-35, 80}, {-22, 73}, {-9, 69}, {0, 71}, {9, 69},   {22, 73},
+                          {35, 80},  {22, 90},  {10, 95}, {0, 96}, {-10, 95}, {-22, 90}};
+  for (int i = 0; i < 12; ++i) s[48 + i] = outer[i];
+  const Point2 inner[] = {{-30, 80}, {-10, 78}, {0, 78.5}, {10, 78},
+                          {30, 80},  {10, 82},  {0, 82.5}, {-10, 82}};
+  for (int i = 0; i < 8; ++i) s[60 + i] = inner[i];
+  return s;
+}
+
+Shape68 Articulate(const TrueArticulation& a) {
+  Shape68 s = NeutralFace();
+  const auto move = [&](int i, double dx, double dy) { s[i] = s[i] + Point2{dx, dy}; };
+  // Jaw: rotation about the condyles, seen from the front as a drop growing towards the chin.
+  for (int i = 0; i <= 16; ++i) move(i, 0.0, a.jaw_drop * std::sin(std::numbers::pi * i / 16.0));
+  for (int i : {55, 56, 57, 58, 59}) move(i, 0.0, 0.9 * a.jaw_drop);
+  for (int i : {65, 66, 67}) move(i, 0.0, 0.85 * a.jaw_drop);
+  for (int i : {48, 54, 60, 64}) move(i, 0.0, 0.45 * a.jaw_drop);
+  // Rounding: the lips gather towards the midline and open a little vertically.
+  for (int i = 48; i <= 67; ++i) {
+    const double up = s[i].y < 80.0 ? -1.0 : (s[i].y > 80.0 ? 1.0 : 0.0);
+    const double outer = i < 60 ? 0.3 : 0.1;
+    move(i, -a.rounding * s[i].x / 35.0, outer * up * a.rounding);
+  }
+  for (int i : {65, 66, 67}) move(i, 0.0, -a.lower_lip_raise);
+  for (int i : {55, 56, 57, 58, 59}) move(i, 0.0, -0.7 * a.lower_lip_raise);
+  for (int i : {48, 54, 60, 64}) move(i, 0.0, -0.3 * a.lower_lip_raise);
+  for (int i : {49, 50, 51, 52, 53}) move(i, 0.0, -a.upper_lip_raise);
+  for (int i : {61, 62, 63}) move(i, 0.0, -0.8 * a.upper_lip_raise);
+  for (int i : {48, 54, 60, 64}) move(i, 0.0, -0.3 * a.upper_lip_raise);
+  for (int i = 31; i <= 35; ++i) move(i, 0.0, -0.15 * a.upper_lip_raise);
+  for (int i = 17; i <= 26; ++i) move(i, 0.0, -a.brow_raise);
+  for (int i : {37, 38, 43, 44}) move(i, 0.0, -0.1 * a.brow_raise);
+  return s;
+}
+
+namespace {
+
+// A smooth zero-mean track: three sinusoids of random frequency (0.3-3 Hz at 25 fps) and phase.
+struct Track {
+  double amplitude[3], frequency[3], phase[3];
+  double operator()(int frame) const {
+    double v = 0.0;
+    for (int k = 0; k < 3; ++k)
+      v += amplitude[k] * std::sin(2.0 * std::numbers::pi * frequency[k] * frame / 25.0 + phase[k]);
+    return v;
+  }
+};
+
+Track RandomTrack(std::mt19937& rng, double sd) {
+  std::uniform_real_distribution<double> frequency(0.3, 3.0), phase(0.0, 2.0 * std::numbers::pi);
+  Track t{};
+  // Three sinusoids of amplitude A have SD A * sqrt(3/2).
+  const double a = sd / std::sqrt(1.5);
+  for (int k = 0; k < 3; ++k) {
+    t.amplitude[k] = a;
+    t.frequency[k] = frequency(rng);
+    t.phase[k] = phase(rng);
+  }
+  return t;
+}
+
+}  // namespace
+
+std::vector<SyntheticFrame> SyntheticSequence(const SyntheticOptions& options) {
+  std::mt19937 rng(options.seed);
+  const Track jaw = RandomTrack(rng, 6.0), round = RandomTrack(rng, 3.0),
+              lower = RandomTrack(rng, 2.0), upper = RandomTrack(rng, 1.6),
+              brow = RandomTrack(rng, 2.0);
+  const Track scale = RandomTrack(rng, 0.25), roll = RandomTrack(rng, 0.07),
+              tx = RandomTrack(rng, 30.0), ty = RandomTrack(rng, 20.0);
+  std::normal_distribution<double> noise(0.0, options.noise_px);
+  std::vector<SyntheticFrame> frames(static_cast<std::size_t>(options.frames));
+  for (int f = 0; f < options.frames; ++f) {
+    SyntheticFrame& frame = frames[static_cast<std::size_t>(f)];
+    // Jaw drop only opens (a closed jaw cannot close further): shift the track up.
+    frame.truth = {std::abs(jaw(f)), round(f), lower(f), upper(f), brow(f)};
+    if (options.rigid_motion)
+      frame.head_to_image = {2.0 + scale(f), roll(f), 320.0 + tx(f), 240.0 + ty(f)};
+    else
+      frame.head_to_image = {2.0, 0.0, 320.0, 240.0};
+    const Shape68 head = Articulate(frame.truth);
+    for (int i = 0; i < kLandmarkCount; ++i) {
+      const Point2 p = frame.head_to_image.Apply(head[i]);
+      frame.observed[i] = {p.x + noise(rng), p.y + noise(rng)};
+    }
+  }
+  return frames;
+}
+
+Parameters TrueSigns(const TrueArticulation& a) {
+  return {a.jaw_drop, a.rounding, a.lower_lip_raise, a.upper_lip_raise, a.brow_raise};
+}
+
+}  // namespace avp::articulatory::testing
