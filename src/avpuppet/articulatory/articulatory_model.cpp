@@ -6,6 +6,7 @@
 #include <chrono>
 #include <cmath>
 #include <ctime>
+#include <limits>
 #include <stdexcept>
 #include <string>
 
@@ -144,6 +145,47 @@ Vector RobustFrameScores(const Matrix& aligned) {
   return (sum / static_cast<double>(aligned.cols())).cwiseSqrt();
 }
 
+// One guided-PCA step: the first principal component of `columns` of the residual, as a
+// unit-variance score; the regression of every coordinate on it; the sign for which
+// `sign_test(loading)` is positive. The step's part is removed from the residual.
+template <typename SignTest>
+Vector GuidedStep(Matrix& residual, const std::vector<int>& columns, SignTest sign_test,
+                  std::string_view name) {
+  const Eigen::Index n = residual.rows();
+  Matrix subset(n, static_cast<Eigen::Index>(columns.size()));
+  for (std::size_t j = 0; j < columns.size(); ++j)
+    subset.col(static_cast<Eigen::Index>(j)) = residual.col(columns[j]);
+  const Eigen::SelfAdjointEigenSolver<Matrix> pca(subset.transpose() * subset);
+  const Vector direction = pca.eigenvectors().col(pca.eigenvectors().cols() - 1);
+  Vector score = subset * direction;
+  const double sd = std::sqrt(score.squaredNorm() / static_cast<double>(n));
+  if (!(sd > 1e-9))
+    throw std::invalid_argument("the training shapes do not move the " + std::string(name) +
+                                " points");
+  score /= sd;
+  Vector loading = residual.transpose() * score / static_cast<double>(n);
+  if (sign_test(loading) < 0.0) {
+    loading = -loading;
+    score = -score;
+  }
+  residual -= score * loading.transpose();
+  return loading;
+}
+
+std::vector<int> Coordinates(std::span<const int> points, bool x, bool y) {
+  std::vector<int> columns;
+  for (int p : points) {
+    if (x) columns.push_back(X(p));
+    if (y) columns.push_back(Y(p));
+  }
+  return columns;
+}
+
+// The nose tip's displacement from the outer eye corners' midpoint that a loading describes.
+Point2 NoseTipShift(const Vector& v) {
+  return {v[X(30)] - 0.5 * (v[X(36)] + v[X(45)]), v[Y(30)] - 0.5 * (v[Y(36)] + v[Y(45)])};
+}
+
 ArticulatoryModel GuidedPca(const Matrix& aligned, int residual_components) {
   const int n = static_cast<int>(aligned.rows());
   ArticulatoryModel model;
@@ -152,32 +194,28 @@ ArticulatoryModel GuidedPca(const Matrix& aligned, int residual_components) {
   const double total = residual.squaredNorm();
   if (!(total > 0.0)) throw std::invalid_argument("the training shapes do not move");
   model.variance.total_variance = total / n;
-  model.loadings.resize(kCoordinateCount, kParameterCount);
 
+  // Out-of-plane head rotation first: a turn moves the nose ridge sideways against the eyes, a
+  // nod moves it up and down. Speech moves neither, so removing them first keeps yaw out of
+  // the lip parameters and pitch out of jaw1.
+  const std::span<const int> ridge = kNoseRidgePoints;
+  model.rotation_loadings.resize(kCoordinateCount, kRotationCount);
+  model.rotation_loadings.col(kYaw) = GuidedStep(
+      residual, Coordinates(ridge, true, false), [](const Vector& l) { return NoseTipShift(l).x; },
+      "nose (yaw)");
+  model.rotation_loadings.col(kPitch) = GuidedStep(
+      residual, Coordinates(ridge, false, true), [](const Vector& l) { return NoseTipShift(l).y; },
+      "nose (pitch)");
+  for (int r = 0; r < kRotationCount; ++r)
+    model.variance.rotation_share[r] = n * model.rotation_loadings.col(r).squaredNorm() / total;
+
+  model.loadings.resize(kCoordinateCount, kParameterCount);
   for (int k = 0; k < kParameterCount; ++k) {
     const auto parameter = static_cast<Parameter>(k);
-    const std::span<const int> points = ParameterPoints(parameter);
-    Matrix subset(n, 2 * static_cast<int>(points.size()));
-    for (std::size_t j = 0; j < points.size(); ++j) {
-      subset.col(2 * static_cast<int>(j)) = residual.col(X(points[j]));
-      subset.col(2 * static_cast<int>(j) + 1) = residual.col(Y(points[j]));
-    }
-    const Eigen::SelfAdjointEigenSolver<Matrix> pca(subset.transpose() * subset);
-    const Vector direction = pca.eigenvectors().col(pca.eigenvectors().cols() - 1);
-    Vector score = subset * direction;
-    const double sd = std::sqrt(score.squaredNorm() / n);
-    if (!(sd > 1e-9))
-      throw std::invalid_argument("the training shapes do not move the " +
-                                  std::string(kParameterNames[k]) + " points");
-    score /= sd;
-    Vector loading = residual.transpose() * score / n;
-    if (SignTest(parameter, loading) < 0.0) {
-      loading = -loading;
-      score = -score;
-    }
-    residual -= score * loading.transpose();
-    model.loadings.col(k) = loading;
-    model.variance.share[k] = n * loading.squaredNorm() / total;
+    model.loadings.col(k) = GuidedStep(
+        residual, Coordinates(ParameterPoints(parameter), true, true),
+        [parameter](const Vector& l) { return SignTest(parameter, l); }, kParameterNames[k]);
+    model.variance.share[k] = n * model.loadings.col(k).squaredNorm() / total;
   }
   model.variance.residual_share = residual.squaredNorm() / total;
 
@@ -216,10 +254,12 @@ Shape68 ArticulatoryModel::Reconstruct(const Parameters& parameters) const {
   return ToShape(mean + loadings * p);
 }
 
-Shape68 ArticulatoryModel::Reconstruct(const Parameters& parameters,
+Shape68 ArticulatoryModel::Reconstruct(const Parameters& parameters, const Rotation& rotation,
                                        const Similarity2& head_to_image) const {
-  Shape68 shape = Reconstruct(parameters);
-  for (Point2& p : shape.points) p = head_to_image.Apply(p);
+  const Eigen::Map<const Eigen::Matrix<double, kParameterCount, 1>> p(parameters.data());
+  const Eigen::Map<const Eigen::Matrix<double, kRotationCount, 1>> r(rotation.data());
+  Shape68 shape = ToShape(mean + loadings * p + rotation_loadings * r);
+  for (Point2& point : shape.points) point = head_to_image.Apply(point);
   return shape;
 }
 
@@ -229,6 +269,18 @@ Parameters ArticulatoryModel::InnerLipOpeningGradient() const {
   Parameters gradient{};
   for (int k = 0; k < kParameterCount; ++k) gradient[k] = InnerOpening(loadings.col(k));
   return gradient;
+}
+
+std::pair<double, double> ArticulatoryModel::RotationAngles(const Rotation& rotation) const {
+  const Eigen::Map<const Eigen::Matrix<double, kRotationCount, 1>> r(rotation.data());
+  const Point2 tip = NoseTipShift(rotation_loadings * r);
+  const double depth = kNoseTipDepth;
+  const auto angle = [depth](double shift) {
+    return std::asin(std::clamp(shift / depth, -1.0, 1.0));
+  };
+  // Camera axes (x right, y down, z forward), the nose tip in front of the eyes: a nod down
+  // (positive Rx) moves it down, a turn with positive Ry moves it left.
+  return {angle(tip.y), angle(-tip.x)};
 }
 
 ArticulatoryModel TrainModel(std::span<const Shape68> shapes, const TrainingOptions& options) {
@@ -274,35 +326,43 @@ double InnerLipOpening(const Shape68& head_shape) { return InnerOpening(ToVector
 
 ArticulatoryFit FitShape(const ArticulatoryModel& model, const Shape68& observed,
                          const FitOptions& options) {
-  using Matrix5 = Eigen::Matrix<double, kParameterCount, kParameterCount>;
-  using Vector5 = Eigen::Matrix<double, kParameterCount, 1>;
-  const auto& L = model.loadings;
-  Matrix5 normal = L.transpose() * L;
-  normal.diagonal().array() += options.prior_weight;
-  const Eigen::LDLT<Matrix5> unconstrained(normal);
+  constexpr int kUnknowns = kRotationCount + kParameterCount;
+  using MatrixN = Eigen::Matrix<double, kUnknowns, kUnknowns>;
+  using VectorN = Eigen::Matrix<double, kUnknowns, 1>;
+  Eigen::Matrix<double, Eigen::Dynamic, kUnknowns> basis(kCoordinateCount, kUnknowns);
+  basis << model.rotation_loadings, model.loadings;
+  MatrixN normal = basis.transpose() * basis;
+  // The prior and the bound are on the articulatory parameters; head rotation is free.
+  normal.diagonal().tail<kParameterCount>().array() += options.prior_weight;
+  const Eigen::LDLT<MatrixN> unconstrained(normal);
   const bool bounded = options.bound > 0.0;
+  VectorN lower = VectorN::Constant(-std::numeric_limits<double>::infinity());
+  VectorN upper = VectorN::Constant(std::numeric_limits<double>::infinity());
+  if (bounded) {
+    lower.tail<kParameterCount>().setConstant(-options.bound);
+    upper.tail<kParameterCount>().setConstant(options.bound);
+  }
 
   ArticulatoryFit fit;
-  Vector5 p = Vector5::Zero();
+  VectorN p = VectorN::Zero();
   const auto stable_observed = Gather(observed, kStablePoints);
   Vector head;
   const int iterations = std::max(1, options.iterations);
   for (int iteration = 0; iteration < iterations; ++iteration) {
-    const Shape68 model_shape = ToShape(model.mean + L * p);
+    const Shape68 model_shape = ToShape(model.mean + basis * p);
     fit.head_to_image = FitSimilarity(Gather(model_shape, kStablePoints), stable_observed);
     head = ToVector(ToHeadFrame(observed, fit.head_to_image));
-    const Vector5 rhs = L.transpose() * (head - model.mean);
+    const VectorN rhs = basis.transpose() * (head - model.mean);
     p = unconstrained.solve(rhs);
-    if (bounded && p.cwiseAbs().maxCoeff() > options.bound) {
-      // Box-constrained least squares by cyclic coordinate descent: the problem is a convex
-      // quadratic in five variables, so this converges to the exact constrained optimum.
-      p = p.cwiseMax(-options.bound).cwiseMin(options.bound);
-      for (int sweep = 0; sweep < 200; ++sweep) {
+    if ((p.array() < lower.array()).any() || (p.array() > upper.array()).any()) {
+      // Box-constrained least squares by cyclic coordinate descent: a convex quadratic in
+      // seven variables, so this converges to the exact constrained optimum.
+      p = p.cwiseMax(lower).cwiseMin(upper);
+      for (int sweep = 0; sweep < 500; ++sweep) {
         double change = 0.0;
-        for (int j = 0; j < kParameterCount; ++j) {
+        for (int j = 0; j < kUnknowns; ++j) {
           const double others = normal.row(j).dot(p) - normal(j, j) * p[j];
-          const double value =
-              std::clamp((rhs[j] - others) / normal(j, j), -options.bound, options.bound);
+          const double value = std::clamp((rhs[j] - others) / normal(j, j), lower[j], upper[j]);
           change = std::max(change, std::abs(value - p[j]));
           p[j] = value;
         }
@@ -310,9 +370,10 @@ ArticulatoryFit FitShape(const ArticulatoryModel& model, const Shape68& observed
       }
     }
   }
-  for (int k = 0; k < kParameterCount; ++k) fit.parameters[k] = p[k];
-  fit.clamped = bounded && p.cwiseAbs().maxCoeff() >= options.bound - 1e-12;
-  fit.rms_error = std::sqrt((head - model.mean - L * p).squaredNorm() / kLandmarkCount);
+  for (int r = 0; r < kRotationCount; ++r) fit.rotation[r] = p[r];
+  for (int k = 0; k < kParameterCount; ++k) fit.parameters[k] = p[kRotationCount + k];
+  fit.clamped = bounded && p.tail<kParameterCount>().cwiseAbs().maxCoeff() >= options.bound - 1e-12;
+  fit.rms_error = std::sqrt((head - model.mean - basis * p).squaredNorm() / kLandmarkCount);
   return fit;
 }
 

@@ -23,6 +23,7 @@
 #include <span>
 #include <string>
 #include <string_view>
+#include <utility>
 #include <vector>
 
 #include <Eigen/Core>
@@ -45,10 +46,26 @@ std::span<const int> ParameterPoints(Parameter parameter);
 
 using Parameters = std::array<double, kParameterCount>;
 
+// Out-of-plane head rotation, which a 2D similarity cannot remove: turning (yaw) and nodding
+// (pitch) move the nose ridge against the eye corners. The model takes them out first, by the
+// same guided PCA on the nose ridge (x coordinates for yaw, then y for pitch), so that they do
+// not leak into the speech parameters. In SD units; positive yaw moves the nose tip to image
+// right, positive pitch moves it down.
+inline constexpr int kRotationCount = 2;
+inline constexpr std::array<std::string_view, kRotationCount> kRotationNames = {"head_yaw",
+                                                                                "head_pitch"};
+enum RotationComponent : int { kYaw = 0, kPitch = 1 };
+inline constexpr std::array<int, 4> kNoseRidgePoints = {27, 28, 29, 30};
+using Rotation = std::array<double, kRotationCount>;
+// How far the nose tip stands in front of the outer eye corners, head units (about 35 mm for
+// a 90 mm canthal width): turns the nose tip's shift into approximate rotation angles.
+inline constexpr double kNoseTipDepth = 100.0 * 35.0 / 90.0;
+
 struct VarianceReport {
   double total_variance = 0.0;              // mean squared head-frame deviation per frame, units^2
+  Rotation rotation_share{};                // the head rotation components' share of total_variance
   Parameters share{};                       // each parameter's share of total_variance
-  double residual_share = 0.0;              // 1 - sum(share)
+  double residual_share = 0.0;              // 1 - sum(rotation_share) - sum(share)
   std::vector<double> residual_components;  // shares of the residual taken by its first PCs
 };
 
@@ -66,13 +83,18 @@ struct ArticulatoryModel {
   TrainingProvenance provenance;
   Eigen::VectorXd mean;                                             // kCoordinateCount, head frame
   Eigen::Matrix<double, Eigen::Dynamic, kParameterCount> loadings;  // kCoordinateCount x 5
+  Eigen::Matrix<double, Eigen::Dynamic, kRotationCount> rotation_loadings;  // x 2
   VarianceReport variance;
 
   Shape68 MeanShape() const;
   // The head-frame shape the parameters alone describe (the paper's "gold standard").
   Shape68 Reconstruct(const Parameters& parameters) const;
-  // The same, placed in the image.
-  Shape68 Reconstruct(const Parameters& parameters, const Similarity2& head_to_image) const;
+  // The same turned by the head rotation and placed in the image.
+  Shape68 Reconstruct(const Parameters& parameters, const Rotation& rotation,
+                      const Similarity2& head_to_image) const;
+  // Approximate pitch and yaw in radians (OpenFace's pose_Rx, pose_Ry: camera axes x right,
+  // y down, z forward) from the nose tip's shift that `rotation` describes and kNoseTipDepth.
+  std::pair<double, double> RotationAngles(const Rotation& rotation) const;
   // Derivative of the head-frame inner-lip opening (mean of 67-61, 66-62, 65-63 in y) with
   // respect to each parameter, and its value at the mean: the opening is linear in the
   // parameters.
@@ -108,6 +130,7 @@ struct FitOptions {
 
 struct ArticulatoryFit {
   Similarity2 head_to_image;
+  Rotation rotation{};
   Parameters parameters{};
   // RMS distance between the observed points and the model's reconstruction, head units
   // (percent of the outer eye corner distance).

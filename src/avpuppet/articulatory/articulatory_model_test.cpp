@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 #include <limits>
 #include <vector>
 
@@ -111,6 +112,9 @@ TEST_F(SyntheticModel, RigidMotionIsRemoved) {
 
 TEST_F(SyntheticModel, VarianceReportAddsUpAndExplainsTheMotion) {
   double sum = model_->variance.residual_share;
+  for (double share : model_->variance.rotation_share) sum += share;
+  // No head rotation in the synthetic sequence: those components take only noise.
+  EXPECT_LT(model_->variance.rotation_share[kYaw] + model_->variance.rotation_share[kPitch], 0.01);
   for (double share : model_->variance.share) {
     EXPECT_GT(share, 0.0);
     sum += share;
@@ -128,7 +132,7 @@ TEST_F(SyntheticModel, ReconstructionDenoises) {
   for (const SyntheticFrame& f : SyntheticSequence({.frames = 600, .seed = 7})) {
     const ArticulatoryFit fit = FitShape(*model_, f.observed);
     const Shape68 clean = testing::Articulate(f.truth);
-    const Shape68 rebuilt = model_->Reconstruct(fit.parameters, fit.head_to_image);
+    const Shape68 rebuilt = model_->Reconstruct(fit.parameters, fit.rotation, fit.head_to_image);
     for (int i = 0; i < kLandmarkCount; ++i) {
       const Point2 truth = f.head_to_image.Apply(clean[i]);
       observed_error += std::hypot(f.observed[i].x - truth.x, f.observed[i].y - truth.y);
@@ -163,6 +167,49 @@ TEST_F(SyntheticModel, InnerLipOpeningIsLinearInTheParameters) {
   EXPECT_NEAR(InnerLipOpening(model_->Reconstruct(p)), predicted, 1e-9);
   EXPECT_GT(gradient[kJaw1], 0.0);   // opening the jaw opens the lips
   EXPECT_LT(gradient[kLips2], 0.0);  // lips2 closes them
+}
+
+TEST(HeadRotation, IsSeparatedFromSpeechAndMeasured) {
+  // Turning and nodding by 0.08 rad (4.6 degrees) SD, peaks near 12 degrees: the 2D similarity
+  // cannot remove it, the rotation components must. They are linear; at 0.15 rad SD the
+  // projection's second-order terms outgrow the lip movements and lips2 is lost (measured).
+  const std::vector<SyntheticFrame> train = SyntheticSequence({.rotation_sd = 0.08});
+  const ArticulatoryModel model = TrainModel(Observed(train), {});
+  const std::vector<SyntheticFrame> test =
+      SyntheticSequence({.frames = 600, .rotation_sd = 0.08, .seed = 7});
+  std::vector<double> fitted[kParameterCount], truth[kParameterCount];
+  std::vector<double> pitch, true_pitch, yaw, true_yaw;
+  for (const SyntheticFrame& f : test) {
+    const ArticulatoryFit fit = FitShape(model, f.observed);
+    const Parameters true_values = testing::TrueSigns(f.truth);
+    for (int k = 0; k < kParameterCount; ++k) {
+      fitted[k].push_back(fit.parameters[k]);
+      truth[k].push_back(true_values[k]);
+    }
+    const auto [rx, ry] = model.RotationAngles(fit.rotation);
+    pitch.push_back(rx);
+    yaw.push_back(ry);
+    true_pitch.push_back(f.pitch);
+    true_yaw.push_back(f.yaw);
+  }
+  for (int k = 0; k < kParameterCount; ++k) {
+    SCOPED_TRACE(std::string(kParameterNames[k]));
+    EXPECT_GT(Correlation(fitted[k], truth[k]), 0.9);
+  }
+  EXPECT_GT(Correlation(pitch, true_pitch), 0.95);
+  EXPECT_GT(Correlation(yaw, true_yaw), 0.95);
+  // Angles in radians, with the sign of the camera axes, to within the nose-depth assumption.
+  double slope_yaw = 0, slope_pitch = 0, norm_yaw = 0, norm_pitch = 0;
+  for (std::size_t i = 0; i < yaw.size(); ++i) {
+    slope_yaw += yaw[i] * true_yaw[i];
+    norm_yaw += true_yaw[i] * true_yaw[i];
+    slope_pitch += pitch[i] * true_pitch[i];
+    norm_pitch += true_pitch[i] * true_pitch[i];
+  }
+  std::printf("rotation slopes: yaw %.3f pitch %.3f\n", slope_yaw / norm_yaw,
+              slope_pitch / norm_pitch);
+  EXPECT_NEAR(slope_yaw / norm_yaw, 1.0, 0.3);
+  EXPECT_NEAR(slope_pitch / norm_pitch, 1.0, 0.3);
 }
 
 TEST(TrainModel, RejectsTooFewOrNonFiniteShapes) {

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <stdexcept>
 #include <system_error>
+#include <tuple>
 
 #include "avpuppet/io/landmark_csv.h"
 #include "avpuppet/io/pts.h"
@@ -113,12 +114,13 @@ ParamsRecord ComputeParams(const ArticulatoryModel& model, const TrackRecord& re
   const ArticulatoryFit fit = FitShape(model, record.landmarks, options);
   out.head_to_image = fit.head_to_image;
   out.pose = PoseFromSimilarity(fit.head_to_image, kHeadCanthalWidth, camera);
+  std::tie(out.pose.rx_rad, out.pose.ry_rad) = model.RotationAngles(fit.rotation);
   out.parameters = fit.parameters;
   out.fit_error = fit.rms_error;
   out.has_landmarks = true;
   out.landmarks = record.landmarks;
   out.has_reconstruction = true;
-  out.reconstruction = model.Reconstruct(fit.parameters, fit.head_to_image);
+  out.reconstruction = model.Reconstruct(fit.parameters, fit.rotation, fit.head_to_image);
   return out;
 }
 

@@ -11,9 +11,13 @@
 
 namespace avp::articulatory {
 
-// The stable points of the iBUG scheme: the four eye corners and the nose bridge down to the
-// tip. Speech moves none of them (the nostrils, 31-35, follow the upper lip and are left out).
-inline constexpr std::array<int, 8> kStablePoints = {36, 39, 42, 45, 27, 28, 29, 30};
+// The stable points of the iBUG scheme: the four eye corners and the nasion (top of the nose
+// bridge). Speech moves none of them, and they lie at about the same depth, so the similarity
+// fitted to them follows the face plane. The paper also used the nose tip; we leave the tip
+// (and the rest of the ridge, 28-30) to the articulatory model's out-of-plane rotation
+// components: it stands well in front of the eyes, and in the similarity fit a turn or a nod
+// leaks into the roll and scale (on the synthetic face, a third of the rotation was lost).
+inline constexpr std::array<int, 5> kStablePoints = {36, 39, 42, 45, 27};
 
 // image = scale * R(roll) * head + (tx, ty), with R(roll) the rotation by `roll` radians in
 // image axes (x right, y down): a positive roll turns the face clockwise on screen.
@@ -64,7 +68,9 @@ struct HeadPose {
   double tx_mm = 0.0;
   double ty_mm = 0.0;
   double tz_mm = 0.0;
-  double rz_rad = 0.0;
+  double rx_rad = 0.0;  // pitch, positive nods down (set by the articulatory model, see there)
+  double ry_rad = 0.0;  // yaw
+  double rz_rad = 0.0;  // roll: the similarity's rotation
 };
 
 // `head_canthal_width` is the model's outer-eye-corner distance in head-frame units.

@@ -78,6 +78,13 @@ std::string ModelToJson(const ArticulatoryModel& model) {
                           {"variance_share", model.variance.share[k]}});
   }
   j["parameters"] = parameters;
+  json rotations = json::array();
+  for (int r = 0; r < kRotationCount; ++r)
+    rotations.push_back({{"name", kRotationNames[r]},
+                         {"points", json(kNoseRidgePoints)},
+                         {"loading", PointsJson(model.rotation_loadings.col(r))},
+                         {"variance_share", model.variance.rotation_share[r]}});
+  j["rotations"] = rotations;
   j["variance"] = {{"total", model.variance.total_variance},
                    {"residual_share", model.variance.residual_share},
                    {"residual_components", model.variance.residual_components}};
@@ -129,6 +136,20 @@ ArticulatoryModel ModelFromJson(const std::string& text, const std::string& sour
     model.loadings.col(k) = ReadPoints(Field(p, "loading", source), source, name + ".loading");
     model.variance.share[k] = Number(Field(p, "variance_share", source), source, name);
   }
+  const json& rotations = Field(j, "rotations", source);
+  if (!rotations.is_array() || rotations.size() != kRotationCount)
+    Fail(source, "rotations must list " + std::to_string(kRotationCount) + " entries");
+  model.rotation_loadings.resize(kCoordinateCount, kRotationCount);
+  for (int r = 0; r < kRotationCount; ++r) {
+    const json& rotation = rotations[static_cast<std::size_t>(r)];
+    const std::string name(kRotationNames[r]);
+    if (Field(rotation, "name", source) != name)
+      Fail(source, "rotation " + std::to_string(r) + " must be " + name);
+    model.rotation_loadings.col(r) =
+        ReadPoints(Field(rotation, "loading", source), source, name + ".loading");
+    model.variance.rotation_share[r] =
+        Number(Field(rotation, "variance_share", source), source, name);
+  }
   const json& variance = Field(j, "variance", source);
   model.variance.total_variance = Number(Field(variance, "total", source), source, "total");
   model.variance.residual_share =
@@ -162,13 +183,20 @@ std::string FormatVarianceReport(const ArticulatoryModel& model) {
   if (model.provenance.frames_rejected > 0)
     out << ", " << model.provenance.frames_rejected << " outliers dropped";
   out << "):\n";
+  for (int r = 0; r < kRotationCount; ++r)
+    out << "  " << kRotationNames[r] << std::string(11 - kRotationNames[r].size(), ' ')
+        << 100.0 * model.variance.rotation_share[r] << " %  (out-of-plane head rotation)\n";
+  double rotation = 0.0;
+  for (double share : model.variance.rotation_share) rotation += share;
   for (int k = 0; k < kParameterCount; ++k) {
-    out << "  " << kParameterNames[k] << std::string(9 - kParameterNames[k].size(), ' ')
-        << 100.0 * model.variance.share[k] << " %\n";
+    out << "  " << kParameterNames[k] << std::string(11 - kParameterNames[k].size(), ' ')
+        << 100.0 * model.variance.share[k] << " %  ("
+        << 100.0 * model.variance.share[k] / (1.0 - rotation) << " % without head rotation)\n";
     sum += model.variance.share[k];
   }
-  out << "  together " << 100.0 * sum << " %\n";
-  out << "  residual " << 100.0 * model.variance.residual_share << " %";
+  out << "  together   " << 100.0 * sum << " %  (" << 100.0 * sum / (1.0 - rotation)
+      << " % without head rotation)\n";
+  out << "  residual   " << 100.0 * model.variance.residual_share << " %";
   if (!model.variance.residual_components.empty()) {
     out << " (its first components:";
     for (double c : model.variance.residual_components) out << " " << 100.0 * c << " %";

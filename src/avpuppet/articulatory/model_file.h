@@ -7,6 +7,7 @@
 //    "mean": [[x, y] x 68],
 //    "parameters": [{"name": "jaw1", "points": [...], "loading": [[dx, dy] x 68],
 //                    "variance_share": ...}, ...],
+//    "rotations": [{"name": "head_yaw", "points": [27..30], "loading": ..., ...}, ...],
 //    "variance": {"total": ..., "residual_share": ..., "residual_components": [...]}}
 //
 // Numbers are written with enough digits to read back bit for bit.

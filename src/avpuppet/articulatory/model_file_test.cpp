@@ -28,6 +28,8 @@ TEST(ModelFile, RoundTripIsExact) {
   const ArticulatoryModel back = LoadModel(dir / "m.json");
   EXPECT_EQ(back.mean, model.mean);
   EXPECT_EQ(back.loadings, model.loadings);
+  EXPECT_EQ(back.rotation_loadings, model.rotation_loadings);
+  EXPECT_EQ(back.variance.rotation_share, model.variance.rotation_share);
   EXPECT_EQ(back.variance.share, model.variance.share);
   EXPECT_EQ(back.variance.residual_share, model.variance.residual_share);
   EXPECT_EQ(back.variance.residual_components, model.variance.residual_components);

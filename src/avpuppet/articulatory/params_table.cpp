@@ -17,9 +17,10 @@ void AppendNumber(std::string& out, double value, int decimals) {
   out.append(buf, result.ptr);
 }
 
-constexpr std::array<const char*, 7> kPoseColumns = {"pose_Tx", "pose_Ty", "pose_Tz",   "pose_Rz",
-                                                     "head_x",  "head_y",  "head_scale"};
-constexpr int kPoseColumnCount = 7;
+constexpr int kPoseColumnCount = 9;
+constexpr std::array<const char*, kPoseColumnCount> kPoseColumns = {
+    "pose_Tx", "pose_Ty", "pose_Tz", "pose_Rx",   "pose_Ry",
+    "pose_Rz", "head_x",  "head_y",  "head_scale"};
 
 int LandmarkSets(LandmarkColumns landmarks) {
   switch (landmarks) {
@@ -83,8 +84,10 @@ void ParamsCsvWriter::Write(const ParamsRecord& r) {
       row += ',';
       AppendNumber(row, v, 2);
     }
-    row += ',';
-    AppendNumber(row, p.rz_rad, 5);
+    for (double v : {p.rx_rad, p.ry_rad, p.rz_rad}) {
+      row += ',';
+      AppendNumber(row, v, 5);
+    }
     const Similarity2& s = r.head_to_image;
     for (double v : {s.tx, s.ty}) {
       row += ',';
@@ -161,10 +164,11 @@ std::vector<ParamsRecord> ReadParamsCsv(const std::filesystem::path& path) {
     if (confidence) r.confidence = csv.Number(*confidence);
     r.success = csv.Flag(success);
     if (!r.success) continue;
-    r.pose = {csv.Number(pose[0]), csv.Number(pose[1]), csv.Number(pose[2]), csv.Number(pose[3])};
-    r.head_to_image = {csv.Number(pose[6]), r.pose.rz_rad, csv.Number(pose[4]),
-                       csv.Number(pose[5])};
-    if (!(r.head_to_image.scale > 0.0)) throw csv.BadValue(pose[6]);
+    r.pose = {csv.Number(pose[0]), csv.Number(pose[1]), csv.Number(pose[2]),
+              csv.Number(pose[3]), csv.Number(pose[4]), csv.Number(pose[5])};
+    r.head_to_image = {csv.Number(pose[8]), r.pose.rz_rad, csv.Number(pose[6]),
+                       csv.Number(pose[7])};
+    if (!(r.head_to_image.scale > 0.0)) throw csv.BadValue(pose[8]);
     for (int k = 0; k < kParameterCount; ++k) r.parameters[k] = csv.Number(parameters[k]);
     if (fit_error) r.fit_error = csv.Number(*fit_error);
     if (observed) {

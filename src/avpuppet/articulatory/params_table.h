@@ -1,7 +1,8 @@
 // Per-frame pose and articulatory parameters: the table `avpuppet params` writes and
 // `avpuppet render` reads. One row per frame:
 //   frame, timestamp, confidence, success,
-//   pose_Tx, pose_Ty, pose_Tz, pose_Rz          OpenFace naming: mm, camera frame; radians
+//   pose_Tx, pose_Ty, pose_Tz                   OpenFace naming: mm, camera frame
+//   pose_Rx, pose_Ry, pose_Rz                   radians (Rx, Ry approximate, from the nose)
 //   head_x, head_y, head_scale                  the head-to-image similarity: px, px/unit
 //   jaw1, lips1, lips2, lips3, eyebrow          SD units of the speaker model
 //   fit_error                                   RMS model residual, % outer-eye-corner distance

@@ -82,18 +82,20 @@ TEST(ParamsTable, ParametersOnlyTableHasNoLandmarkColumns) {
   std::ifstream in(dir / "p.csv");
   std::string header;
   std::getline(in, header);
-  EXPECT_EQ(header,
-            "frame,timestamp,confidence,success,pose_Tx,pose_Ty,pose_Tz,pose_Rz,head_x,head_y,"
-            "head_scale,jaw1,lips1,lips2,lips3,eyebrow,fit_error");
+  EXPECT_EQ(
+      header,
+      "frame,timestamp,confidence,success,pose_Tx,pose_Ty,pose_Tz,pose_Rx,pose_Ry,pose_Rz,head_x,"
+      "head_y,head_scale,jaw1,lips1,lips2,lips3,eyebrow,fit_error");
   EXPECT_FALSE(ReadParamsCsv(dir / "p.csv")[0].has_landmarks);
 }
 
 TEST(ParamsTable, BadTablesNameTheLine) {
   TempDir dir;
   const std::string header =
-      "frame,timestamp,confidence,success,pose_Tx,pose_Ty,pose_Tz,pose_Rz,head_x,head_y,"
-      "head_scale,jaw1,lips1,lips2,lips3,eyebrow,fit_error\n";
-  const std::string row = "0,0.0,0.9,1,1,2,500,0.01,320,240,2,0.5,0.1,-0.2,0.3,0.0,1.2\n";
+      "frame,timestamp,confidence,success,pose_Tx,pose_Ty,pose_Tz,pose_Rx,pose_Ry,pose_Rz,head_x,"
+      "head_y,head_scale,jaw1,lips1,lips2,lips3,eyebrow,fit_error\n";
+  const std::string row =
+      "0,0.0,0.9,1,1,2,500,0.02,-0.03,0.01,320,240,2,0.5,0.1,-0.2,0.3,0.0,1.2\n";
   const auto error_for = [&](const std::string& text) {
     WriteText(dir / "bad.csv", text);
     return ErrorOf([&] { ReadParamsCsv(dir / "bad.csv"); });
@@ -102,7 +104,7 @@ TEST(ParamsTable, BadTablesNameTheLine) {
   EXPECT_NE(error_for("").find("empty file"), std::string::npos);
   EXPECT_NE(error_for("frame,timestamp,success\n0,0,1\n").find(":1: missing column 'pose_Tx'"),
             std::string::npos);
-  EXPECT_NE(error_for(header + "0,0.0,0.9,1,1,2\n").find(":2: expected 17 cells, found 6"),
+  EXPECT_NE(error_for(header + "0,0.0,0.9,1,1,2\n").find(":2: expected 19 cells, found 6"),
             std::string::npos);
   std::string nan_row = row;
   nan_row.replace(nan_row.find("0.5"), 3, "nan");

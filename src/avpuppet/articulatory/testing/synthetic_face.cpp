@@ -60,6 +60,20 @@ Shape68 Articulate(const TrueArticulation& a) {
   return s;
 }
 
+double PointDepth(int i) {
+  if (i <= 16) {  // the jaw line: behind the eyes at the ears, in front at the chin
+    const double t = std::sin(std::numbers::pi * i / 16.0);
+    return 60.0 - 80.0 * t;
+  }
+  if (i <= 26) return -12.0;                                   // brows
+  if (i <= 30) return -10.0 - 29.0 * (i - 27) / 3.0;           // nose ridge down to the tip at -39
+  if (i <= 35) return -22.0;                                   // nostrils
+  if (i == 36 || i == 45) return 0.0;                          // outer eye corners
+  if (i <= 47) return -6.0;                                    // the rest of the eyes
+  if (i == 48 || i == 54 || i == 60 || i == 64) return -20.0;  // lip corners
+  return -28.0;                                                // lips
+}
+
 namespace {
 
 // A smooth zero-mean track: three sinusoids of random frequency (0.3-3 Hz at 25 fps) and phase.
@@ -95,6 +109,8 @@ std::vector<SyntheticFrame> SyntheticSequence(const SyntheticOptions& options) {
               brow = RandomTrack(rng, 2.0);
   const Track scale = RandomTrack(rng, 0.25), roll = RandomTrack(rng, 0.07),
               tx = RandomTrack(rng, 30.0), ty = RandomTrack(rng, 20.0);
+  const Track yaw = RandomTrack(rng, options.rotation_sd),
+              pitch = RandomTrack(rng, options.rotation_sd);
   std::normal_distribution<double> noise(0.0, options.noise_px);
   std::vector<SyntheticFrame> frames(static_cast<std::size_t>(options.frames));
   for (int f = 0; f < options.frames; ++f) {
@@ -105,9 +121,18 @@ std::vector<SyntheticFrame> SyntheticSequence(const SyntheticOptions& options) {
       frame.head_to_image = {2.0 + scale(f), roll(f), 320.0 + tx(f), 240.0 + ty(f)};
     else
       frame.head_to_image = {2.0, 0.0, 320.0, 240.0};
+    frame.yaw = yaw(f);
+    frame.pitch = pitch(f);
     const Shape68 head = Articulate(frame.truth);
+    const double cy = std::cos(frame.yaw), sy = std::sin(frame.yaw);
+    const double cp = std::cos(frame.pitch), sp = std::sin(frame.pitch);
     for (int i = 0; i < kLandmarkCount; ++i) {
-      const Point2 p = frame.head_to_image.Apply(head[i]);
+      // Rotate about the head's vertical axis, then about its horizontal axis (camera axes x
+      // right, y down, z forward), and project orthographically.
+      const double x = head[i].x, y = head[i].y, z = PointDepth(i);
+      const double x1 = cy * x + sy * z, z1 = -sy * x + cy * z;
+      const double y2 = cp * y - sp * z1;
+      const Point2 p = frame.head_to_image.Apply({x1, y2});
       frame.observed[i] = {p.x + noise(rng), p.y + noise(rng)};
     }
   }

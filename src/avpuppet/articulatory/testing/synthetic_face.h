@@ -25,8 +25,13 @@ struct TrueArticulation {
 Shape68 NeutralFace();
 Shape68 Articulate(const TrueArticulation& articulation);
 
+// Depth of each point in head units, negative towards the camera (the nose tip 39 units in front
+// of the outer eye corners, the jaw angles behind them), for out-of-plane rotation.
+double PointDepth(int index);
+
 struct SyntheticFrame {
   TrueArticulation truth;
+  double yaw = 0.0, pitch = 0.0;  // radians, camera axes: positive pitch nods down
   Similarity2 head_to_image;
   Shape68 observed;  // image pixels: articulated, moved, plus noise
 };
@@ -35,6 +40,7 @@ struct SyntheticOptions {
   int frames = 1500;
   double noise_px = 0.3;     // Gaussian, per coordinate
   bool rigid_motion = true;  // scale 1.5-2.5 px/unit, roll +-0.15 rad, drifting translation
+  double rotation_sd = 0.0;  // SD of yaw and pitch, radians (orthographic projection)
   unsigned seed = 1;
 };
 
