@@ -14,5 +14,8 @@ Command RegisterTrack(CLI::App& app);
 Command RegisterEvalLandmarks(CLI::App& app);
 Command RegisterCalibrateDetector(CLI::App& app);
 Command RegisterBench(CLI::App& app);
+Command RegisterTrainModel(CLI::App& app);
+Command RegisterParams(CLI::App& app);
+Command RegisterEvalClosures(CLI::App& app);
 
 }  // namespace avp::cli

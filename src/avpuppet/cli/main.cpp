@@ -20,6 +20,9 @@ int main(int argc, char** argv) {
     commands.emplace_back(app.get_subcommands({})[before], std::move(run));
   };
   add(avp::cli::RegisterTrack);
+  add(avp::cli::RegisterTrainModel);
+  add(avp::cli::RegisterParams);
+  add(avp::cli::RegisterEvalClosures);
   add(avp::cli::RegisterEvalLandmarks);
   add(avp::cli::RegisterCalibrateDetector);
   add(avp::cli::RegisterBench);

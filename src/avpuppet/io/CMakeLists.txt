@@ -1,4 +1,4 @@
-avp_library(io SOURCES pts.cpp imglab_xml.cpp landmark_csv.cpp csv_reader.cpp text_util.cpp
+avp_library(io SOURCES pts.cpp imglab_xml.cpp landmark_csv.cpp csv_reader.cpp grid_align.cpp text_util.cpp
             DEPS avpuppet::core PRIVATE_DEPS dlib::dlib)
 
 # Synthetic-input tests are "unit" so the asan preset (label unit only) exercises the parsers
@@ -8,3 +8,4 @@ avp_test(io/pts_data_test SOURCES pts_data_test.cpp DEPS avpuppet::io LABELS dat
 avp_test(io/imglab_xml_test SOURCES imglab_xml_test.cpp DEPS avpuppet::io)
 avp_test(io/imglab_xml_data_test SOURCES imglab_xml_data_test.cpp DEPS avpuppet::io LABELS data)
 avp_test(io/landmark_csv_test SOURCES landmark_csv_test.cpp DEPS avpuppet::io)
+avp_test(io/grid_align_test SOURCES grid_align_test.cpp DEPS avpuppet::io)

@@ -1,0 +1,341 @@
+// avpuppet train-model | params | eval-closures: landmarks -> the speaker's articulatory model
+// -> per-frame pose and speech parameters, and the check that lips close on bilabials.
+#include <algorithm>
+#include <atomic>
+#include <csignal>
+#include <cstdio>
+#include <filesystem>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "avpuppet/articulatory/calibration.h"
+#include "avpuppet/articulatory/model_file.h"
+#include "avpuppet/articulatory/params_table.h"
+#include "avpuppet/cli/commands.h"
+#include "avpuppet/cli/tracking_flags.h"
+#include "avpuppet/eval/closure_eval.h"
+#include "avpuppet/io/grid_align.h"
+#include "avpuppet/io/landmark_csv.h"
+
+namespace avp::cli {
+namespace {
+
+namespace fs = std::filesystem;
+using articulatory::ArticulatoryModel;
+
+std::atomic<bool> g_interrupted{false};
+extern "C" void OnParamsInterrupt(int) { g_interrupted = true; }
+
+void CreateParent(const fs::path& path) {
+  if (!path.parent_path().empty()) fs::create_directories(path.parent_path());
+}
+
+// The inputs' landmarks, tracking videos with one tracker created on first need.
+struct InputLoader {
+  const TrackingFlags& tracking;
+  double fps = 0.0;
+  bool quiet = false;
+  std::unique_ptr<tracking::FaceTracker> tracker;
+
+  articulatory::LandmarkInput Load(const std::string& path) {
+    tracking::TrackVideoOptions options;
+    options.source.path = path;
+    options.source.resample_fps = fps;
+    if (articulatory::ClassifyInput(path) == articulatory::InputKind::kVideo) {
+      if (std::string error = options.source.Check(); !error.empty())
+        throw std::invalid_argument(error);
+      if (!tracker) tracker = tracking::CreateFaceTracker(tracking.ToOptions());
+      if (!quiet) std::fprintf(stderr, "tracking %s\n", path.c_str());
+    }
+    articulatory::LandmarkInput input =
+        articulatory::LoadLandmarkInput(path, options, tracker.get());
+    const auto found = std::count_if(input.records.begin(), input.records.end(),
+                                     [](const TrackRecord& r) { return r.success; });
+    if (found == 0) throw std::runtime_error("no face in any frame of " + path);
+    return input;
+  }
+};
+
+articulatory::FitOptions FitFlags(double bound, double prior) {
+  articulatory::FitOptions options;
+  options.bound = bound;
+  options.prior_weight = prior;
+  return options;
+}
+
+// ---------------------------------------------------------------------------------------------
+struct TrainFlags {
+  std::vector<std::string> inputs;
+  std::string output;
+  std::string speaker;
+  double outlier_z = articulatory::TrainingOptions{}.outlier_z;
+  double fps = 0.0;
+  bool quiet = false;
+  TrackingFlags tracking;
+};
+
+int RunTrainModel(const TrainFlags& f) {
+  CreateParent(f.output);
+  // Fail on an unwritable output before any tracking.
+  { AtomicFileWriter probe(f.output); }
+  InputLoader loader{f.tracking, f.fps, f.quiet, nullptr};
+  std::vector<articulatory::LandmarkInput> inputs;
+  for (const std::string& path : f.inputs) inputs.push_back(loader.Load(path));
+  articulatory::TrainingOptions options;
+  options.speaker = f.speaker;
+  options.inputs = f.inputs;
+  options.outlier_z = f.outlier_z;
+  const ArticulatoryModel model =
+      articulatory::TrainModel(articulatory::SuccessfulShapes(inputs), options);
+  articulatory::SaveModel(f.output, model);
+  std::printf("%s", articulatory::FormatVarianceReport(model).c_str());
+  if (!f.quiet) std::fprintf(stderr, "wrote %s\n", f.output.c_str());
+  return 0;
+}
+
+// ---------------------------------------------------------------------------------------------
+struct ParamsFlags {
+  std::string input;
+  std::string output;
+  std::string model;
+  std::string save_model;
+  std::string landmarks = "observed";
+  std::string image_size;
+  double bound = 3.0;
+  double prior = 0.0;
+  double fps = 0.0;
+  bool quiet = false;
+  TrackingFlags tracking;
+};
+
+articulatory::LandmarkColumns ParseLandmarkColumns(const std::string& name) {
+  if (name == "observed") return articulatory::LandmarkColumns::kObserved;
+  if (name == "model") return articulatory::LandmarkColumns::kModel;
+  if (name == "both") return articulatory::LandmarkColumns::kBoth;
+  if (name == "none") return articulatory::LandmarkColumns::kNone;
+  throw std::invalid_argument("--landmarks must be observed, model, both or none, not " + name);
+}
+
+std::optional<articulatory::Camera> ParseImageSize(const std::string& text) {
+  if (text.empty()) return std::nullopt;
+  int width = 0, height = 0;
+  char x = 0, rest = 0;
+  if (std::sscanf(text.c_str(), "%d%c%d%c", &width, &x, &height, &rest) != 3 || x != 'x' ||
+      width <= 0 || height <= 0)
+    throw std::invalid_argument("--image-size must be WIDTHxHEIGHT, e.g. 720x576, not " + text);
+  return articulatory::Camera::ForImage(width, height);
+}
+
+int RunParams(const ParamsFlags& f) {
+  const articulatory::LandmarkColumns columns = ParseLandmarkColumns(f.landmarks);
+  const std::optional<articulatory::Camera> given_camera = ParseImageSize(f.image_size);
+  const articulatory::FitOptions fit = FitFlags(f.bound, f.prior);
+  std::optional<ArticulatoryModel> model;
+  if (!f.model.empty()) model = articulatory::LoadModel(f.model);
+  CreateParent(f.output);
+  // Created now, so an unwritable output fails before any work; it appears only on Commit().
+  articulatory::ParamsCsvWriter writer(f.output, columns);
+  int frames = 0, found = 0;
+  const auto write = [&](const ArticulatoryModel& m, const TrackRecord& record,
+                         const articulatory::Camera& camera) {
+    writer.Write(articulatory::ComputeParams(m, record, camera, fit));
+    ++frames;
+    found += record.success;
+  };
+
+  const bool video = articulatory::ClassifyInput(f.input) == articulatory::InputKind::kVideo;
+  if (model && video) {
+    // Streaming: each frame is tracked, fitted and written; nothing accumulates.
+    video::SourceOptions source;
+    source.path = f.input;
+    source.resample_fps = f.fps;
+    if (std::string error = source.Check(); !error.empty()) throw std::invalid_argument(error);
+    auto tracker = tracking::CreateFaceTracker(f.tracking.ToOptions());
+    auto stream = tracking::OpenSource(source, true);
+    const video::StreamInfo info = stream->Info();
+    const articulatory::Camera camera =
+        given_camera.value_or(articulatory::Camera::ForImage(info.width, info.height));
+    Progress progress("params " + f.input, f.quiet);
+    std::signal(SIGINT, OnParamsInterrupt);
+    tracking::TrackSource(*stream, *tracker, [&](const Frame& frame, const TrackRecord& record) {
+      write(*model, record, camera);
+      progress.Update(frame.index + 1, info.frame_count.value_or(-1));
+      return !g_interrupted.load();
+    });
+    std::signal(SIGINT, SIG_DFL);
+    progress.Finish();
+    if (g_interrupted) throw std::runtime_error("interrupted; nothing written");
+  } else {
+    InputLoader loader{f.tracking, f.fps, f.quiet, nullptr};
+    const articulatory::LandmarkInput input = loader.Load(f.input);
+    if (!model) {
+      // Calibrate on the input itself: a personal model with no annotation.
+      articulatory::TrainingOptions options;
+      options.speaker = fs::path(f.input).stem().string();
+      options.inputs = {f.input};
+      model = articulatory::TrainModel(articulatory::SuccessfulShapes({input}), options);
+      if (!f.quiet)
+        std::fprintf(stderr, "calibrated on %s:\n%s", f.input.c_str(),
+                     articulatory::FormatVarianceReport(*model).c_str());
+      if (!f.save_model.empty()) articulatory::SaveModel(f.save_model, *model);
+    }
+    const articulatory::Camera camera =
+        given_camera.value_or(articulatory::CameraFor(input, *model));
+    for (const TrackRecord& record : input.records) write(*model, record, camera);
+  }
+  if (found == 0) throw std::runtime_error("no face in any frame of " + f.input);
+  writer.Commit();
+  if (!f.quiet)
+    std::fprintf(stderr, "%s: %d frames, %d with parameters; wrote %s\n", f.input.c_str(), frames,
+                 found, f.output.c_str());
+  return 0;
+}
+
+// ---------------------------------------------------------------------------------------------
+struct ClosureFlags {
+  std::string dir;
+  std::string tracks;
+  std::string model;
+  double range_fraction = eval::ClosureOptions{}.range_fraction;
+  bool quiet = false;
+  TrackingFlags tracking;
+};
+
+std::optional<fs::path> FindBeside(const fs::path& dir, const std::string& stem,
+                                   std::initializer_list<const char*> extensions) {
+  for (const char* ext : extensions)
+    if (fs::path candidate = dir / (stem + ext); fs::exists(candidate)) return candidate;
+  return std::nullopt;
+}
+
+int RunEvalClosures(const ClosureFlags& f) {
+  if (!fs::is_directory(f.dir)) throw std::invalid_argument(f.dir + " is not a folder");
+  std::vector<fs::path> aligns;
+  for (const auto& entry : fs::directory_iterator(f.dir))
+    if (entry.path().extension() == ".align") aligns.push_back(entry.path());
+  std::sort(aligns.begin(), aligns.end());
+  if (aligns.empty()) throw std::invalid_argument("no .align files in " + f.dir);
+
+  InputLoader loader{f.tracking, 0.0, true, nullptr};
+  std::vector<eval::AlignedClip> clips;
+  Progress progress("eval-closures", f.quiet);
+  for (const fs::path& align : aligns) {
+    const std::string stem = align.stem().string();
+    std::optional<fs::path> source =
+        f.tracks.empty() ? FindBeside(f.dir, stem, {".mpg", ".mp4", ".avi", ".mov", ".mkv"})
+                         : FindBeside(f.tracks, stem, {".csv"});
+    if (!source) {
+      if (!f.quiet)
+        std::fprintf(stderr, "skipping %s: no %s beside it\n", align.c_str(),
+                     f.tracks.empty() ? "video" : "landmark CSV");
+      continue;
+    }
+    eval::AlignedClip& clip = clips.emplace_back();
+    clip.name = stem;
+    clip.words = io::ReadGridAlign(align);
+    clip.track = loader.Load(source->string()).records;
+    progress.Update(static_cast<int>(clips.size()), static_cast<int>(aligns.size()));
+  }
+  progress.Finish();
+  if (clips.empty()) throw std::runtime_error("no clip in " + f.dir + " has a video and an .align");
+
+  ArticulatoryModel model;
+  if (!f.model.empty()) {
+    model = articulatory::LoadModel(f.model);
+  } else {
+    std::vector<Shape68> shapes;
+    for (const eval::AlignedClip& clip : clips)
+      for (const TrackRecord& r : clip.track)
+        if (r.success) shapes.push_back(r.landmarks);
+    articulatory::TrainingOptions options;
+    options.speaker = fs::path(f.dir).filename().string();
+    model = articulatory::TrainModel(shapes, options);
+    std::printf("speaker model calibrated on the clips themselves\n%s",
+                articulatory::FormatVarianceReport(model).c_str());
+  }
+  eval::ClosureOptions options;
+  options.range_fraction = f.range_fraction;
+  std::printf("%s",
+              eval::FormatClosureReport(eval::EvaluateClosures(model, clips, options)).c_str());
+  return 0;
+}
+
+}  // namespace
+
+Command RegisterTrainModel(CLI::App& app) {
+  auto flags = std::make_shared<TrainFlags>();
+  CLI::App* c = app.add_subcommand(
+      "train-model", "Learn a speaker's articulatory model (jaw1, lips1-3, eyebrow) by guided PCA");
+  c->add_option("inputs", flags->inputs,
+                "Landmark CSVs from 'avpuppet track', folders of .pts files, or videos (tracked "
+                "here)")
+      ->required();
+  c->add_option("-o,--output", flags->output, "Model file to write (JSON)")->required();
+  c->add_option("--speaker", flags->speaker, "Name stored in the model, e.g. 'GRID s1'");
+  c->add_option("--outlier-z", flags->outlier_z,
+                "Drop frames whose RMS robust z-score exceeds this (tracking failures); 0 keeps "
+                "all")
+      ->capture_default_str()
+      ->check(CLI::NonNegativeNumber);
+  c->add_option("--fps", flags->fps, "Resample videos to this frame rate; 0 keeps the source's")
+      ->check(CLI::NonNegativeNumber);
+  c->add_flag("-q,--quiet", flags->quiet, "No progress on stderr");
+  flags->tracking.Add(*c);
+  return [flags] { return RunTrainModel(*flags); };
+}
+
+Command RegisterParams(CLI::App& app) {
+  auto flags = std::make_shared<ParamsFlags>();
+  CLI::App* c = app.add_subcommand(
+      "params", "Per-frame head pose and articulatory parameters from a video or landmark CSV");
+  c->add_option("input", flags->input, "A video, or a landmark CSV from 'avpuppet track'")
+      ->required();
+  c->add_option("-o,--output", flags->output, "Parameter CSV to write")->required();
+  c->add_option("--model", flags->model,
+                "Speaker model from 'avpuppet train-model'; without it, the model is calibrated "
+                "on the input itself");
+  c->add_option("--save-model", flags->save_model,
+                "Without --model: also write the model calibrated on the input");
+  c->add_option("--landmarks", flags->landmarks,
+                "Landmark columns: observed (tracked points), model (denoised reconstruction), "
+                "both, none")
+      ->capture_default_str();
+  c->add_option("--bound", flags->bound, "Keep each parameter within +-N SD; 0: unbounded")
+      ->capture_default_str()
+      ->check(CLI::NonNegativeNumber);
+  c->add_option("--prior", flags->prior,
+                "Weight of a N(0,1) prior on the parameters (ridge); 0: plain least squares")
+      ->capture_default_str()
+      ->check(CLI::NonNegativeNumber);
+  c->add_option("--image-size", flags->image_size,
+                "WIDTHxHEIGHT of the video a landmark CSV came from (for pose_T* in mm)");
+  c->add_option("--fps", flags->fps, "Resample a video to this frame rate; 0 keeps the source's")
+      ->check(CLI::NonNegativeNumber);
+  c->add_flag("-q,--quiet", flags->quiet, "No progress or summary on stderr");
+  flags->tracking.Add(*c);
+  return [flags] { return RunParams(*flags); };
+}
+
+Command RegisterEvalClosures(CLI::App& app) {
+  auto flags = std::make_shared<ClosureFlags>();
+  CLI::App* c = app.add_subcommand(
+      "eval-closures",
+      "On GRID clips with .align files: do the lips close on bilabial words, and only there?");
+  c->add_option("dir", flags->dir, "Folder of GRID clips (ID.mpg + ID.align)")->required();
+  c->add_option("--tracks", flags->tracks,
+                "Folder of landmark CSVs (ID.csv from 'avpuppet track') to use instead of "
+                "tracking the videos");
+  c->add_option("--model", flags->model,
+                "Speaker model; without it, calibrated on the clips themselves");
+  c->add_option("--range-fraction", flags->range_fraction,
+                "Closure threshold: the speaker's closed level plus this fraction of the range")
+      ->capture_default_str()
+      ->check(CLI::Range(0.0, 1.0));
+  c->add_flag("-q,--quiet", flags->quiet, "No progress on stderr");
+  flags->tracking.Add(*c);
+  return [flags] { return RunEvalClosures(*flags); };
+}
+
+}  // namespace avp::cli
