@@ -120,23 +120,24 @@ Matrix AlignToHeadFrame(std::span<const Shape68> shapes) {
   return aligned;
 }
 
-double Median(std::vector<double> values) {
-  const auto middle = values.begin() + static_cast<std::ptrdiff_t>(values.size() / 2);
-  std::nth_element(values.begin(), middle, values.end());
-  return *middle;
+double Quantile(std::vector<double>& values, double q) {
+  const auto at = values.begin() + static_cast<std::ptrdiff_t>(q * (values.size() - 1));
+  std::nth_element(values.begin(), at, values.end());
+  return *at;
 }
 
-// Per frame, the RMS over all coordinates of the robust z-score (distance from the median in
-// units of 1.4826 MAD, the SD of a normal sample).
+// Per frame, the RMS over all coordinates of a robust z-score: the distance from the median in
+// units of the 10-90 % quantile range / 2.563 (the SD of a normal sample). The wide quantile
+// range, not the MAD, because a talker's coordinates are bimodal (rest and speech): in a short
+// clip that is mostly rest, the MAD would make every wide opening look like an outlier.
 Vector RobustFrameScores(const Matrix& aligned) {
   const Eigen::Index n = aligned.rows();
   Vector sum = Vector::Zero(n);
   std::vector<double> column(static_cast<std::size_t>(n));
   for (Eigen::Index c = 0; c < aligned.cols(); ++c) {
     for (Eigen::Index i = 0; i < n; ++i) column[static_cast<std::size_t>(i)] = aligned(i, c);
-    const double median = Median(column);
-    for (double& v : column) v = std::abs(v - median);
-    const double sd = std::max(1.4826 * Median(column), 1e-6);
+    const double median = Quantile(column, 0.5);
+    const double sd = std::max((Quantile(column, 0.9) - Quantile(column, 0.1)) / 2.563, 1e-6);
     for (Eigen::Index i = 0; i < n; ++i) {
       const double z = (aligned(i, c) - median) / sd;
       sum[i] += z * z;

@@ -106,9 +106,9 @@ struct TrainingOptions {
   std::string speaker;
   std::vector<std::string> inputs;
   // Frames far from the rest are tracking failures, not speech: a frame whose head-frame
-  // coordinates have an RMS robust z-score (|x - median| / (1.4826 MAD), per coordinate over
-  // the training set) above this is dropped before the PCA. Speech stays well below it (an
-  // ordinary frame scores about 1). 0 keeps every frame.
+  // coordinates have an RMS robust z-score (|x - median| / SD estimated from the 10-90 %
+  // quantile range, per coordinate over the training set) above this is dropped before the
+  // PCA. Speech stays well below it (an ordinary frame scores about 1). 0 keeps every frame.
   double outlier_z = 4.0;
   int residual_components = 3;
 };
