@@ -1,10 +1,12 @@
 // avpuppet bench track: frames per second of decode, dlib's documented use and avpuppet's
 // tracker on the same clips in one process, with their ratios and the landmark agreement.
 #include <cstdio>
+#include <filesystem>
 #include <memory>
 
 #include "avpuppet/cli/commands.h"
 #include "avpuppet/cli/tracking_flags.h"
+#include "avpuppet/eval/params_bench.h"
 #include "avpuppet/eval/track_bench.h"
 
 namespace avp::cli {
@@ -51,6 +53,18 @@ int RunBench(const BenchFlags& f) {
   return 0;
 }
 
+int RunBenchParams(const BenchFlags& f) {
+  std::vector<std::filesystem::path> clips(f.clips.begin(), f.clips.end());
+  const eval::ParamsBench b = eval::BenchParams(clips, f.tracking.ToOptions(), f.repeats);
+  std::printf("%d frames with a face\n", b.frames);
+  std::printf("  track (baseline)   %10.0f frames/s\n", b.track_fps);
+  std::printf("  train model        %10.3f s  (%.0f frames/s)\n", b.train_seconds,
+              b.frames / b.train_seconds);
+  std::printf("  fit parameters     %10.0f frames/s  = %.1fx tracking, %.2f %% of its time\n",
+              b.fit_fps, b.fit_fps / b.track_fps, 100.0 * b.track_fps / b.fit_fps);
+  return 0;
+}
+
 }  // namespace
 
 Command RegisterBench(CLI::App& app) {
@@ -64,7 +78,16 @@ Command RegisterBench(CLI::App& app) {
       ->capture_default_str()
       ->check(CLI::PositiveNumber);
   f->tracking.Add(*c);
-  return [f] { return RunBench(*f); };
+  CLI::App* p = bench->add_subcommand(
+      "params", "Articulatory model training and per-frame fitting against tracking, one process");
+  p->add_option("clips", f->clips, "Video clips of one speaker")
+      ->required()
+      ->check(CLI::ExistingFile);
+  p->add_option("--repeats", f->repeats, "Runs of the fits; the fastest counts")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
+  f->tracking.Add(*p);
+  return [f, p] { return p->parsed() ? RunBenchParams(*f) : RunBench(*f); };
 }
 
 }  // namespace avp::cli

@@ -1,4 +1,4 @@
-avp_library(eval SOURCES landmark_eval.cpp detector_calibration.cpp track_bench.cpp closure_eval.cpp
+avp_library(eval SOURCES landmark_eval.cpp detector_calibration.cpp track_bench.cpp closure_eval.cpp params_bench.cpp
             DEPS avpuppet::core avpuppet::tracking avpuppet::io avpuppet::video avpuppet::articulatory
             PRIVATE_DEPS dlib::dlib)
 avp_test(eval/landmark_eval_test SOURCES landmark_eval_test.cpp DEPS avpuppet::eval LABELS data)
