@@ -91,6 +91,7 @@ int RunTrainModel(const TrainFlags& f) {
       articulatory::TrainModel(articulatory::SuccessfulShapes(inputs), options);
   articulatory::SaveModel(f.output, model);
   std::printf("%s", articulatory::FormatVarianceReport(model).c_str());
+  std::fflush(stdout);
   if (!f.quiet) std::fprintf(stderr, "wrote %s\n", f.output.c_str());
   return 0;
 }
