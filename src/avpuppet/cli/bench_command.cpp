@@ -8,6 +8,7 @@
 #include "avpuppet/cli/tracking_flags.h"
 #include "avpuppet/eval/params_bench.h"
 #include "avpuppet/eval/track_bench.h"
+#include "avpuppet/puppet/puppet_bench.h"
 
 namespace avp::cli {
 namespace {
@@ -65,6 +66,25 @@ int RunBenchParams(const BenchFlags& f) {
   return 0;
 }
 
+int RunBenchPuppet(const BenchFlags& f) {
+  std::printf("%-24s %6s %9s %9s %8s %9s %9s %10s  %s\n", "clip", "frames", "size", "decode/s",
+              "track/s", "render/s", "job/s", "puppet/s", "renderer");
+  const auto scratch = std::filesystem::temp_directory_path();
+  for (const std::string& clip : f.clips) {
+    const puppet::PuppetBench b =
+        puppet::BenchPuppet(clip, f.tracking.ToOptions(), puppet::RenderJobOptions{}, scratch);
+    const std::string size = std::to_string(b.width) + "x" + std::to_string(b.height);
+    std::printf("%-24s %6d %9s %9.0f %8.0f %9.1f %9.1f %10.1f  %s\n",
+                std::filesystem::path(clip).filename().string().c_str(), b.frames, size.c_str(),
+                b.decode_fps, b.track_fps, b.render_fps, b.job_fps, b.puppet_fps,
+                b.backend.c_str());
+  }
+  std::printf(
+      "(avatar 720x576; puppet/s = frames / (track + render job); real time is the clip's "
+      "frame rate)\n");
+  return 0;
+}
+
 }  // namespace
 
 Command RegisterBench(CLI::App& app) {
@@ -87,7 +107,14 @@ Command RegisterBench(CLI::App& app) {
       ->capture_default_str()
       ->check(CLI::PositiveNumber);
   f->tracking.Add(*p);
-  return [f, p] { return p->parsed() ? RunBenchParams(*f) : RunBench(*f); };
+  CLI::App* pp = bench->add_subcommand(
+      "puppet", "The whole puppet job against decode-only, tracking and render-only, one process");
+  pp->add_option("clips", f->clips, "Video clips")->required()->check(CLI::ExistingFile);
+  f->tracking.Add(*pp);
+  return [f, p, pp] {
+    if (pp->parsed()) return RunBenchPuppet(*f);
+    return p->parsed() ? RunBenchParams(*f) : RunBench(*f);
+  };
 }
 
 }  // namespace avp::cli

@@ -23,6 +23,8 @@ int main(int argc, char** argv) {
   add(avp::cli::RegisterTrainModel);
   add(avp::cli::RegisterParams);
   add(avp::cli::RegisterEvalClosures);
+  add(avp::cli::RegisterRender);
+  add(avp::cli::RegisterPuppet);
   add(avp::cli::RegisterEvalLandmarks);
   add(avp::cli::RegisterCalibrateDetector);
   add(avp::cli::RegisterBench);

@@ -1,0 +1,220 @@
+#include "avpuppet/avatar/controls.h"
+
+#include <nlohmann/json.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <fstream>
+#include <sstream>
+#include <stdexcept>
+
+namespace avp::avatar {
+namespace {
+
+using articulatory::kParameterCount;
+using articulatory::kParameterNames;
+using articulatory::ParamsRecord;
+using nlohmann::json;
+
+constexpr const char* kFormat = "avpuppet-avatar-mapping";
+
+int ParameterIndex(const std::string& name, const std::string& flag) {
+  for (int k = 0; k < kParameterCount; ++k)
+    if (kParameterNames[k] == name) return k;
+  throw std::invalid_argument(flag + ": unknown parameter '" + name +
+                              "' (jaw1, lips1, lips2, lips3, eyebrow)");
+}
+
+std::pair<std::string, double> SplitAssignment(const std::string& text, const std::string& flag,
+                                               std::string_view unit) {
+  const std::size_t eq = text.find('=');
+  if (eq == std::string::npos)
+    throw std::invalid_argument(flag + " " + text + ": expected NAME=VALUE");
+  std::string value = text.substr(eq + 1);
+  if (!unit.empty() && value.size() > unit.size() &&
+      value.compare(value.size() - unit.size(), unit.size(), unit) == 0)
+    value.resize(value.size() - unit.size());
+  std::size_t used = 0;
+  double number = 0.0;
+  try {
+    number = std::stod(value, &used);
+  } catch (const std::exception&) {
+    used = 0;
+  }
+  if (used == 0 || used != value.size() || !std::isfinite(number))
+    throw std::invalid_argument(flag + " " + text + ": '" + text.substr(eq + 1) +
+                                "' is not a number");
+  return {text.substr(0, eq), number};
+}
+
+}  // namespace
+
+double ChannelMap::Apply(double value) const { return std::clamp(offset + gain * value, min, max); }
+
+ChannelMap* AvatarMapping::Find(const std::string& parameter) {
+  if (parameter == "jaw1") return &jaw1;
+  if (parameter == "lips1") return &lips1;
+  if (parameter == "lips2") return &lips2;
+  if (parameter == "lips3") return &lips3;
+  if (parameter == "eyebrow") return &eyebrow;
+  return nullptr;
+}
+
+AvatarMapping LoadMapping(const std::filesystem::path& path) {
+  std::ifstream in(path);
+  if (!in) throw std::runtime_error("cannot read mapping " + path.string());
+  std::ostringstream text;
+  text << in.rdbuf();
+  json j;
+  try {
+    j = json::parse(text.str());
+  } catch (const json::parse_error& e) {
+    throw std::runtime_error(path.string() + ": not valid JSON (" + e.what() + ")");
+  }
+  if (!j.is_object() || j.value("format", "") != kFormat)
+    throw std::runtime_error(path.string() + ": not an avatar mapping (format is not \"" + kFormat +
+                             "\")");
+  AvatarMapping mapping;
+  const auto number = [&](const json& v, const std::string& field) {
+    if (!v.is_number() || !std::isfinite(v.get<double>()))
+      throw std::runtime_error(path.string() + ": " + field + " must be a finite number");
+    return v.get<double>();
+  };
+  for (auto it = j.begin(); it != j.end(); ++it) {
+    const std::string& key = it.key();
+    if (key == "format" || key == "version") continue;
+    if (key == "head_rotation") {
+      mapping.head_rotation = number(*it, key);
+    } else if (key == "head_translation") {
+      mapping.head_translation = number(*it, key);
+    } else if (ChannelMap* channel = mapping.Find(key)) {
+      if (!it->is_object())
+        throw std::runtime_error(path.string() + ": " + key + " must be an object");
+      for (auto f = it->begin(); f != it->end(); ++f) {
+        const std::string field = key + "." + f.key();
+        if (f.key() == "gain")
+          channel->gain = number(*f, field);
+        else if (f.key() == "offset")
+          channel->offset = number(*f, field);
+        else if (f.key() == "min")
+          channel->min = number(*f, field);
+        else if (f.key() == "max")
+          channel->max = number(*f, field);
+        else
+          throw std::runtime_error(path.string() + ": unknown field " + field);
+      }
+      if (channel->min > channel->max)
+        throw std::runtime_error(path.string() + ": " + key + ".min is above its max");
+    } else {
+      throw std::runtime_error(path.string() + ": unknown field " + key);
+    }
+  }
+  return mapping;
+}
+
+std::string MappingToJson(const AvatarMapping& mapping) {
+  json j;
+  j["format"] = kFormat;
+  j["version"] = AvatarMapping::kFormatVersion;
+  AvatarMapping copy = mapping;
+  for (std::string_view name : kParameterNames) {
+    const ChannelMap& c = *copy.Find(std::string(name));
+    j[std::string(name)] = {{"gain", c.gain}, {"offset", c.offset}, {"min", c.min}, {"max", c.max}};
+  }
+  j["head_rotation"] = mapping.head_rotation;
+  j["head_translation"] = mapping.head_translation;
+  return j.dump(2) + "\n";
+}
+
+void ApplyGainOverride(AvatarMapping& mapping, const std::string& assignment) {
+  const auto [name, value] = SplitAssignment(assignment, "--gain", "");
+  ChannelMap* channel = mapping.Find(name);
+  if (!channel) ParameterIndex(name, "--gain");  // throws the message with the valid names
+  channel->gain = value;
+}
+
+void AddDelay(Manipulations& m, const std::string& assignment) {
+  const auto [name, value] = SplitAssignment(assignment, "--delay", "ms");
+  ParameterIndex(name, "--delay");
+  if (value < 0) throw std::invalid_argument("--delay " + assignment + ": must not be negative");
+  m.delay_ms[name] = value;
+}
+
+void AddScale(Manipulations& m, const std::string& assignment) {
+  const auto [name, value] = SplitAssignment(assignment, "--scale", "");
+  ParameterIndex(name, "--scale");
+  m.scale[name] = value;
+}
+
+void AddFreeze(Manipulations& m, const std::string& parameter) {
+  ParameterIndex(parameter, "--freeze");
+  m.freeze.push_back(parameter);
+}
+
+void Manipulate(std::vector<ParamsRecord>& track, const Manipulations& m) {
+  for (int k = 0; k < kParameterCount; ++k) {
+    const std::string name(kParameterNames[k]);
+    if (const auto it = m.delay_ms.find(name); it != m.delay_ms.end() && it->second > 0) {
+      // value(t) = original(t - delay), from the last face at or before that time.
+      std::vector<std::pair<double, double>> original;
+      for (const ParamsRecord& r : track)
+        if (r.success) original.emplace_back(r.timestamp_s, r.parameters[k]);
+      const double delay = it->second / 1000.0;
+      std::size_t j = 0;
+      for (ParamsRecord& r : track) {
+        if (!r.success || original.empty()) continue;
+        const double t = r.timestamp_s - delay;
+        while (j + 1 < original.size() && original[j + 1].first <= t + 1e-9) ++j;
+        r.parameters[k] = t < original.front().first ? original.front().second : original[j].second;
+      }
+    }
+    if (const auto it = m.scale.find(name); it != m.scale.end())
+      for (ParamsRecord& r : track) r.parameters[k] *= it->second;
+    if (std::find(m.freeze.begin(), m.freeze.end(), name) != m.freeze.end())
+      for (ParamsRecord& r : track) r.parameters[k] = 0.0;
+  }
+}
+
+std::vector<AvatarControls> ControlsForTrack(const std::vector<ParamsRecord>& track,
+                                             const AvatarMapping& mapping) {
+  // The head's mean position (mm, camera frame): the avatar moves about its own centre as the
+  // speaker moves about theirs.
+  double mean_x = 0, mean_y = 0, mean_z = 0;
+  int faces = 0;
+  for (const ParamsRecord& r : track)
+    if (r.success) {
+      mean_x += r.pose.tx_mm;
+      mean_y += r.pose.ty_mm;
+      mean_z += r.pose.tz_mm;
+      ++faces;
+    }
+  if (faces > 0) mean_x /= faces, mean_y /= faces, mean_z /= faces;
+
+  std::vector<AvatarControls> controls;
+  controls.reserve(track.size());
+  AvatarControls last;
+  AvatarMapping m = mapping;
+  for (const ParamsRecord& r : track) {
+    if (r.success) {
+      AvatarControls c;
+      c.jaw_deg = m.jaw1.Apply(r.parameters[articulatory::kJaw1]);
+      c.lip_rounding = m.lips1.Apply(r.parameters[articulatory::kLips1]);
+      c.lip_closing = m.lips2.Apply(r.parameters[articulatory::kLips2]);
+      c.upper_lip_raise = m.lips3.Apply(r.parameters[articulatory::kLips3]);
+      c.brow_raise = m.eyebrow.Apply(r.parameters[articulatory::kEyebrow]);
+      // Without eyelid or tongue estimates (the appearance stage), lids stay open and the
+      // tongue follows the jaw.
+      c.head.rx = m.head_rotation * r.pose.rx_rad;
+      c.head.ry = m.head_rotation * r.pose.ry_rad;
+      c.head.rz = m.head_rotation * r.pose.rz_rad;
+      c.head.tx = m.head_translation * (r.pose.tx_mm - mean_x);
+      c.head.ty = m.head_translation * (r.pose.ty_mm - mean_y);
+      c.head.tz = m.head_translation * (r.pose.tz_mm - mean_z);
+      last = c;
+    }
+    controls.push_back(last);
+  }
+  return controls;
+}
+
+}  // namespace avp::avatar

@@ -1,0 +1,72 @@
+// From a speaker's parameters (params.csv rows, SD units of the speaker's model) to the
+// avatar's controls, and the manipulations researchers make on the way (delay, freeze, scale).
+//
+// Each control is clamp(offset + gain * parameter, min, max). The defaults make the speaker's
+// mean (all parameters 0) a slightly open, relaxed mouth and +-3 SD the range of clear speech;
+// a JSON file overrides any of them, `--gain jaw1=1.2` style flags override the gains.
+#pragma once
+
+#include <filesystem>
+#include <map>
+#include <string>
+#include <vector>
+
+#include "avpuppet/articulatory/params_table.h"
+#include "avpuppet/avatar/head.h"
+
+namespace avp::avatar {
+
+struct ChannelMap {
+  double gain = 1.0;
+  double offset = 0.0;
+  double min = -1e9;
+  double max = 1e9;
+  double Apply(double value) const;
+};
+
+struct AvatarMapping {
+  static constexpr int kFormatVersion = 1;
+  ChannelMap jaw1{4.5, 5.0, 0.0, 28.0};     // -> jaw rotation, degrees
+  ChannelMap lips1{0.35, 0.0, -1.0, 1.2};   // -> lip rounding
+  ChannelMap lips2{0.30, 0.25, 0.0, 1.0};   // -> lip closing
+  ChannelMap lips3{1.2, 0.0, -3.0, 5.0};    // -> upper lip raise, mm
+  ChannelMap eyebrow{2.0, 0.0, -4.0, 8.0};  // -> brow raise, mm
+  double head_rotation = 1.0;               // gain on pose_Rx, pose_Ry, pose_Rz
+  double head_translation = 1.0;            // gain on the head's movement about its mean, mm
+
+  ChannelMap* Find(const std::string& parameter);
+};
+
+// The mapping file: {"format": "avpuppet-avatar-mapping", "version": 1,
+//   "jaw1": {"gain": .., "offset": .., "min": .., "max": ..}, ..., "head_rotation": ..,
+//   "head_translation": ..}. Absent fields keep their defaults. Throws std::runtime_error
+// naming the file and field on bad input.
+AvatarMapping LoadMapping(const std::filesystem::path& path);
+std::string MappingToJson(const AvatarMapping& mapping);
+
+// "jaw1=1.2" -> gain of jaw1. Throws std::invalid_argument naming the flag.
+void ApplyGainOverride(AvatarMapping& mapping, const std::string& assignment);
+
+// Manipulations of the parameter tracks, applied before the mapping.
+struct Manipulations {
+  std::map<std::string, double> delay_ms;  // parameter -> delay (the avatar moves later)
+  std::map<std::string, double> scale;     // parameter -> factor on its deviation from the mean
+  std::vector<std::string> freeze;         // parameters held at the speaker's mean (0 SD)
+};
+// "jaw1=80ms" / "jaw1=80" (delay), "lips2=0.5" (scale), "lips1" (freeze). Throws
+// std::invalid_argument naming the flag and the valid parameter names.
+void AddDelay(Manipulations& m, const std::string& assignment);
+void AddScale(Manipulations& m, const std::string& assignment);
+void AddFreeze(Manipulations& m, const std::string& parameter);
+
+// Applies the manipulations to a whole track (frames in order). Frames without a face keep no
+// parameters; a delayed parameter at a time before the track starts takes the first value.
+void Manipulate(std::vector<articulatory::ParamsRecord>& track, const Manipulations& m);
+
+// Per-frame controls for a whole track. Frames without a face hold the last face's controls (the
+// avatar does not vanish); before the first face, the rest pose. Head translation is relative
+// to the track's mean head position.
+std::vector<AvatarControls> ControlsForTrack(const std::vector<articulatory::ParamsRecord>& track,
+                                             const AvatarMapping& mapping);
+
+}  // namespace avp::avatar

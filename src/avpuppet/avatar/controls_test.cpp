@@ -1,0 +1,100 @@
+#include "avpuppet/avatar/controls.h"
+
+#include <gtest/gtest.h>
+
+#include <fstream>
+
+#include "avpuppet/core/testing/error_of.h"
+#include "avpuppet/core/testing/temp_dir.h"
+
+namespace avp::avatar {
+namespace {
+
+using articulatory::ParamsRecord;
+
+std::vector<ParamsRecord> Track(int frames) {
+  std::vector<ParamsRecord> track(static_cast<std::size_t>(frames));
+  for (int i = 0; i < frames; ++i) {
+    ParamsRecord& r = track[static_cast<std::size_t>(i)];
+    r.frame = i;
+    r.timestamp_s = i / 25.0;
+    r.success = true;
+    r.head_to_image = {2.0, 0.0, 300.0, 200.0};
+    r.pose.tz_mm = 600.0;
+    r.parameters = {std::sin(i * 0.3), 0.1 * i, -0.5, 0.2, 0.0};
+  }
+  return track;
+}
+
+TEST(ChannelMap, AppliesGainOffsetAndClamp) {
+  const ChannelMap c{2.0, 1.0, 0.0, 4.0};
+  EXPECT_DOUBLE_EQ(c.Apply(1.0), 3.0);
+  EXPECT_DOUBLE_EQ(c.Apply(5.0), 4.0);
+  EXPECT_DOUBLE_EQ(c.Apply(-5.0), 0.0);
+}
+
+TEST(Controls, JawFollowsJaw1AndMissingFacesHoldTheLastPose) {
+  std::vector<ParamsRecord> track = Track(10);
+  track[5].success = false;
+  const std::vector<AvatarControls> c = ControlsForTrack(track, {});
+  ASSERT_EQ(c.size(), 10u);
+  EXPECT_GT(c[3].jaw_deg, c[0].jaw_deg);  // sin(0.9) > sin(0)
+  EXPECT_DOUBLE_EQ(c[5].jaw_deg, c[4].jaw_deg);
+}
+
+TEST(Manipulate, DelayShiftsOneParameterInTime) {
+  std::vector<ParamsRecord> track = Track(20);
+  const std::vector<ParamsRecord> original = track;
+  Manipulations m;
+  AddDelay(m, "jaw1=80ms");  // two frames at 25 fps
+  Manipulate(track, m);
+  for (int i = 2; i < 20; ++i)
+    EXPECT_DOUBLE_EQ(track[i].parameters[0], original[i - 2].parameters[0]) << i;
+  EXPECT_DOUBLE_EQ(track[0].parameters[0], original[0].parameters[0]);
+  for (int i = 0; i < 20; ++i) EXPECT_DOUBLE_EQ(track[i].parameters[1], original[i].parameters[1]);
+}
+
+TEST(Manipulate, FreezeAndScale) {
+  std::vector<ParamsRecord> track = Track(5);
+  Manipulations m;
+  AddFreeze(m, "lips1");
+  AddScale(m, "lips2=0.5");
+  Manipulate(track, m);
+  for (const ParamsRecord& r : track) {
+    EXPECT_DOUBLE_EQ(r.parameters[1], 0.0);
+    EXPECT_DOUBLE_EQ(r.parameters[2], -0.25);
+  }
+}
+
+TEST(Manipulate, BadFlagsNameTheProblem) {
+  Manipulations m;
+  EXPECT_THROW(AddDelay(m, "jaw9=80ms"), std::invalid_argument);
+  EXPECT_THROW(AddDelay(m, "jaw1=fast"), std::invalid_argument);
+  EXPECT_THROW(AddDelay(m, "jaw1=-5"), std::invalid_argument);
+  EXPECT_THROW(AddScale(m, "lips2"), std::invalid_argument);
+  EXPECT_THROW(AddFreeze(m, "tongue"), std::invalid_argument);
+  AvatarMapping mapping;
+  ApplyGainOverride(mapping, "jaw1=1.2");
+  EXPECT_DOUBLE_EQ(mapping.jaw1.gain, 1.2);
+  EXPECT_THROW(ApplyGainOverride(mapping, "chin=2"), std::invalid_argument);
+}
+
+TEST(Mapping, FileRoundTripAndErrors) {
+  testing::TempDir dir;
+  AvatarMapping mapping;
+  mapping.lips2.offset = 0.4;
+  mapping.head_translation = 0.0;
+  std::ofstream(dir / "m.json") << MappingToJson(mapping);
+  const AvatarMapping back = LoadMapping(dir / "m.json");
+  EXPECT_DOUBLE_EQ(back.lips2.offset, 0.4);
+  EXPECT_DOUBLE_EQ(back.head_translation, 0.0);
+  EXPECT_DOUBLE_EQ(back.jaw1.gain, mapping.jaw1.gain);
+  std::ofstream(dir / "bad.json")
+      << R"({"format": "avpuppet-avatar-mapping", "jaw1": {"gian": 2}})";
+  EXPECT_NE(
+      testing::ErrorOf([&] { LoadMapping(dir / "bad.json"); }).find("unknown field jaw1.gian"),
+      std::string::npos);
+}
+
+}  // namespace
+}  // namespace avp::avatar

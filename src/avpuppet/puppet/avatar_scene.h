@@ -1,0 +1,25 @@
+// The avatar's posed parts arranged for the renderer: the camera for each view, the light, and
+// the translucent skin of the side view that shows the tongue (the paper's Figure 7).
+#pragma once
+
+#include <string>
+
+#include "avpuppet/avatar/head.h"
+#include "avpuppet/render/renderer.h"
+
+namespace avp::puppet {
+
+enum class View { kFront, kSide, kSideTranslucent };
+// "front", "side", "xray" (side with translucent skin). Throws std::invalid_argument.
+View ParseView(const std::string& name);
+
+struct SceneOptions {
+  View view = View::kFront;
+  render::Vec3 background = {0.05f, 0.06f, 0.08f};  // linear RGB
+};
+
+// A scene drawing `meshes` (which must outlive it) moved by `motion`.
+render::Scene AvatarScene(const avatar::HeadMeshes& meshes, const avatar::HeadMotion& motion,
+                          const SceneOptions& options, int width, int height);
+
+}  // namespace avp::puppet

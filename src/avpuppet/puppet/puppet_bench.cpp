@@ -1,0 +1,85 @@
+#include "avpuppet/puppet/puppet_bench.h"
+
+#include <chrono>
+#include <system_error>
+
+#include "avpuppet/articulatory/calibration.h"
+#include "avpuppet/avatar/head.h"
+#include "avpuppet/render/renderer.h"
+#include "avpuppet/video/video_source.h"
+
+namespace avp::puppet {
+
+PuppetBench BenchPuppet(const std::filesystem::path& clip,
+                        const tracking::TrackingOptions& tracking, const RenderJobOptions& options,
+                        const std::filesystem::path& scratch) {
+  using Clock = std::chrono::steady_clock;
+  const auto since = [](Clock::time_point t) {
+    return std::chrono::duration<double>(Clock::now() - t).count();
+  };
+  PuppetBench bench;
+
+  // Decode only.
+  video::SourceOptions source;
+  source.path = clip.string();
+  {
+    auto stream = video::VideoSource::Open(source);
+    bench.width = stream->Info().width;
+    bench.height = stream->Info().height;
+    Frame frame;
+    const auto t = Clock::now();
+    int n = 0;
+    while (stream->Read(&frame)) ++n;
+    bench.decode_fps = n / since(t);
+  }
+
+  // Track, calibrate, fit: what puppet does before rendering.
+  auto tracker = tracking::CreateFaceTracker(tracking);
+  const auto t_track = Clock::now();
+  tracking::TrackVideoOptions video;
+  video.source = source;
+  const articulatory::LandmarkInput input =
+      articulatory::LoadLandmarkInput(clip.string(), video, tracker.get());
+  const auto model = articulatory::TrainModel(articulatory::SuccessfulShapes({input}), {});
+  const articulatory::Camera camera = articulatory::CameraFor(input, model);
+  std::vector<articulatory::ParamsRecord> track;
+  for (const TrackRecord& r : input.records)
+    track.push_back(articulatory::ComputeParams(model, r, camera, {}));
+  const double track_seconds = since(t_track);
+  bench.frames = static_cast<int>(track.size());
+  bench.track_fps = bench.frames / track_seconds;
+
+  // Render only, on this thread.
+  {
+    render::RendererOptions ro;
+    ro.width = options.width;
+    ro.height = options.height;
+    ro.msaa = options.msaa;
+    ro.backend = options.backend;
+    auto renderer = render::Renderer::Create(ro);
+    bench.backend = renderer->backend() + " (" + renderer->gl_renderer() + ")";
+    const auto controls = avatar::ControlsForTrack(track, options.mapping);
+    avatar::Head head;
+    renderer->Render(AvatarScene(head.Pose(controls[0]), controls[0].head, options.scene,
+                                 options.width, options.height));  // warm-up
+    const auto t = Clock::now();
+    for (const avatar::AvatarControls& c : controls)
+      renderer->Render(
+          AvatarScene(head.Pose(c), c.head, options.scene, options.width, options.height));
+    bench.render_fps = bench.frames / since(t);
+  }
+
+  // The render job as puppet runs it: render thread, encode thread, audio mux.
+  RenderJobOptions job = options;
+  job.source = clip;
+  job.audio = clip;
+  const std::filesystem::path out = scratch / "bench-puppet.mp4";
+  const RenderJobResult result = RenderAvatarVideo(track, out, job);
+  bench.job_fps = bench.frames / result.seconds;
+  bench.puppet_fps = bench.frames / (track_seconds + result.seconds);
+  std::error_code ignored;
+  std::filesystem::remove(out, ignored);
+  return bench;
+}
+
+}  // namespace avp::puppet

@@ -1,0 +1,229 @@
+#include "avpuppet/puppet/render_job.h"
+
+#include <opencv2/imgproc.hpp>
+
+#include <unistd.h>
+#include <algorithm>
+#include <chrono>
+#include <condition_variable>
+#include <deque>
+#include <exception>
+#include <mutex>
+#include <optional>
+#include <stdexcept>
+#include <system_error>
+#include <thread>
+
+#include "avpuppet/avatar/head.h"
+#include "avpuppet/render/renderer.h"
+#include "avpuppet/video/audio_mux.h"
+#include "avpuppet/video/opencv_interop.h"
+#include "avpuppet/video/video_source.h"
+#include "avpuppet/video/video_writer.h"
+
+namespace avp::puppet {
+namespace fs = std::filesystem;
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double Since(Clock::time_point start) {
+  return std::chrono::duration<double>(Clock::now() - start).count();
+}
+
+// A bounded queue between two threads; Close() ends it, Abort() wakes both sides for good.
+template <typename T>
+class Channel {
+ public:
+  explicit Channel(std::size_t capacity) : capacity_(capacity) {}
+  bool Push(T value) {
+    std::unique_lock lock(mutex_);
+    not_full_.wait(lock, [&] { return items_.size() < capacity_ || aborted_; });
+    if (aborted_) return false;
+    items_.push_back(std::move(value));
+    not_empty_.notify_one();
+    return true;
+  }
+  std::optional<T> Pop() {
+    std::unique_lock lock(mutex_);
+    not_empty_.wait(lock, [&] { return !items_.empty() || closed_ || aborted_; });
+    if (aborted_ || items_.empty()) return std::nullopt;
+    T value = std::move(items_.front());
+    items_.pop_front();
+    not_full_.notify_one();
+    return value;
+  }
+  void Close() {
+    std::lock_guard lock(mutex_);
+    closed_ = true;
+    not_empty_.notify_all();
+  }
+  void Abort() {
+    std::lock_guard lock(mutex_);
+    aborted_ = true;
+    not_empty_.notify_all();
+    not_full_.notify_all();
+  }
+
+ private:
+  std::size_t capacity_;
+  std::mutex mutex_;
+  std::condition_variable not_empty_, not_full_;
+  std::deque<T> items_;
+  bool closed_ = false, aborted_ = false;
+};
+
+// speaker | avatar, the speaker scaled to the avatar's height; widths kept even for H.264.
+Image SideBySide(const Image& speaker, const Image& avatar) {
+  const int h = avatar.height();
+  int w = static_cast<int>(std::lround(double(speaker.width()) * h / speaker.height()));
+  w += w % 2;
+  Image out(w + avatar.width(), h, 3);
+  cv::Mat canvas = video::AsMat(out);
+  cv::resize(video::AsMat(speaker), canvas(cv::Rect(0, 0, w, h)), cv::Size(w, h), 0, 0,
+             cv::INTER_AREA);
+  video::AsMat(avatar).copyTo(canvas(cv::Rect(w, 0, avatar.width(), h)));
+  return out;
+}
+
+fs::path VideoOnlyPath(const fs::path& output) {
+  fs::path name = output.stem();
+  name += ".video-" + std::to_string(::getpid()) + ".mp4";
+  return output.parent_path() / name;
+}
+
+}  // namespace
+
+double TrackFps(const std::vector<articulatory::ParamsRecord>& track) {
+  std::vector<double> steps;
+  for (std::size_t i = 1; i < track.size(); ++i) {
+    const double step = track[i].timestamp_s - track[i - 1].timestamp_s;
+    if (step > 0) steps.push_back(step);
+  }
+  if (steps.empty()) return 25.0;
+  std::nth_element(steps.begin(), steps.begin() + static_cast<std::ptrdiff_t>(steps.size() / 2),
+                   steps.end());
+  return 1.0 / steps[steps.size() / 2];
+}
+
+RenderJobResult RenderAvatarVideo(std::vector<articulatory::ParamsRecord> track,
+                                  const fs::path& output, const RenderJobOptions& options) {
+  const auto start = Clock::now();
+  if (std::none_of(track.begin(), track.end(), [](const auto& r) { return r.success; }))
+    throw std::runtime_error("no frame of the track has a face: nothing to animate");
+  RenderJobResult result;
+  result.fps = options.fps > 0 ? options.fps : TrackFps(track);
+  result.frames = static_cast<int>(track.size());
+
+  // Everything that can fail before the work: the audio source, the speaker video, the
+  // renderer, the output file.
+  std::optional<video::AudioStream> audio;
+  if (!options.audio.empty()) {
+    audio = video::ProbeAudio(options.audio);
+    if (!audio) result.audio_notice = options.audio.string() + " has no audio: the video is silent";
+  }
+  std::unique_ptr<video::VideoSource> speaker;
+  int out_width = options.width;
+  if (options.side_by_side) {
+    if (options.source.empty()) throw std::runtime_error("--side-by-side needs the source video");
+    video::SourceOptions source;
+    source.path = options.source.string();
+    source.resample_fps = options.fps;
+    speaker = std::make_unique<video::PrefetchingSource>(video::VideoSource::Open(source));
+    const video::StreamInfo& info = speaker->Info();
+    int w = static_cast<int>(std::lround(double(info.width) * options.height / info.height));
+    out_width += w + w % 2;
+  }
+  render::RendererOptions renderer_options;
+  renderer_options.width = options.width;
+  renderer_options.height = options.height;
+  renderer_options.msaa = options.msaa;
+  renderer_options.backend = options.backend;
+  if (std::string error = renderer_options.Check(); !error.empty())
+    throw std::invalid_argument(error);
+  std::unique_ptr<render::Renderer> renderer = render::Renderer::Create(renderer_options);
+  result.backend = renderer->backend() + " (" + renderer->gl_renderer() + ")";
+  if (!output.parent_path().empty()) fs::create_directories(output.parent_path());
+  const bool mux = audio.has_value();
+  const fs::path video_path = mux ? VideoOnlyPath(output) : output;
+  auto writer =
+      std::make_unique<video::VideoWriter>(video_path, out_width, options.height, result.fps);
+
+  avatar::Manipulate(track, options.manipulations);
+  const std::vector<avatar::AvatarControls> controls =
+      avatar::ControlsForTrack(track, options.mapping);
+
+  // render thread -> encode thread (this one).
+  Channel<Image> frames(4);
+  std::exception_ptr render_error;
+  double render_busy = 0.0;
+  std::thread render_thread([&] {
+    try {
+      avatar::Head head;
+      Frame source_frame;
+      for (std::size_t i = 0; i < controls.size(); ++i) {
+        if (options.cancelled && options.cancelled()) break;
+        const auto t0 = Clock::now();
+        const avatar::HeadMeshes& meshes = head.Pose(controls[i]);
+        Image image = renderer->Render(
+            AvatarScene(meshes, controls[i].head, options.scene, options.width, options.height));
+        render_busy += Since(t0);
+        if (speaker) {
+          // A source shorter than the track (it should not be) repeats its last frame.
+          if (speaker->Read(&source_frame) || !source_frame.image.empty())
+            image = SideBySide(source_frame.image, image);
+          else
+            throw std::runtime_error(options.source.string() + ": no frames to show");
+        }
+        if (!frames.Push(std::move(image))) break;
+      }
+    } catch (...) {
+      render_error = std::current_exception();
+      frames.Abort();
+      return;
+    }
+    frames.Close();
+  });
+
+  int written = 0;
+  double encode_busy = 0.0;
+  std::exception_ptr encode_error;
+  try {
+    while (std::optional<Image> image = frames.Pop()) {
+      const auto t0 = Clock::now();
+      writer->Write(*image);
+      encode_busy += Since(t0);
+      ++written;
+      if (options.progress) options.progress(written, result.frames);
+    }
+  } catch (...) {
+    encode_error = std::current_exception();
+    frames.Abort();
+  }
+  render_thread.join();
+  if (render_error) std::rethrow_exception(render_error);
+  if (encode_error) std::rethrow_exception(encode_error);
+  if (written != result.frames) throw std::runtime_error("interrupted; nothing written");
+  writer->Commit();
+  writer.reset();
+  result.render_seconds = render_busy;
+  result.encode_seconds = encode_busy;
+
+  if (mux) {
+    // The track's first frame is at its first timestamp: the audio starts there too.
+    try {
+      video::MuxAudio(video_path, options.audio, output, std::max(0.0, track.front().timestamp_s));
+    } catch (...) {
+      std::error_code ignored;
+      fs::remove(video_path, ignored);
+      throw;
+    }
+    std::error_code ignored;
+    fs::remove(video_path, ignored);
+    result.audio = true;
+  }
+  result.seconds = Since(start);
+  return result;
+}
+
+}  // namespace avp::puppet

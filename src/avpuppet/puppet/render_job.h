@@ -1,0 +1,56 @@
+// The avatar video: a parameter track -> posed head -> rendered frames -> H.264 MP4, with the
+// source's audio muxed in. Rendering and encoding run on their own threads, so with the
+// caller's producer (decode and tracking) the job keeps both cores busy.
+#pragma once
+
+#include <filesystem>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "avpuppet/articulatory/params_table.h"
+#include "avpuppet/avatar/controls.h"
+#include "avpuppet/puppet/avatar_scene.h"
+
+namespace avp::puppet {
+
+struct RenderJobOptions {
+  int width = 720;
+  int height = 576;
+  SceneOptions scene;
+  std::string backend = "auto";  // renderer backend: auto, egl, osmesa
+  int msaa = 4;
+  double fps = 0.0;  // 0: from the track's timestamps
+  avatar::AvatarMapping mapping;
+  avatar::Manipulations manipulations;
+  // The speaker's video: with side_by_side, each output frame is speaker | avatar (frame i of
+  // the source beside row i of the track, so the track must come from this source).
+  std::filesystem::path source;
+  bool side_by_side = false;
+  // Where the sound comes from (usually `source`); empty: a silent video.
+  std::filesystem::path audio;
+  std::function<void(int done, int total)> progress;
+  std::function<bool()> cancelled;  // polled per frame
+};
+
+struct RenderJobResult {
+  int frames = 0;
+  double fps = 0.0;
+  bool audio = false;           // muxed
+  std::string audio_notice;     // why not, when not
+  std::string backend;          // renderer backend and GL renderer
+  double seconds = 0.0;         // wall time of the whole job
+  double render_seconds = 0.0;  // posing + rendering only (render thread busy time)
+  double encode_seconds = 0.0;  // encoding only (encode thread busy time)
+};
+
+// Throws std::runtime_error (one line) on an unwritable output, a renderer that cannot start,
+// a track without any face, or a failed mux; nothing is left under `output` then.
+RenderJobResult RenderAvatarVideo(std::vector<articulatory::ParamsRecord> track,
+                                  const std::filesystem::path& output,
+                                  const RenderJobOptions& options);
+
+// The frame rate a track was sampled at: the median timestamp step.
+double TrackFps(const std::vector<articulatory::ParamsRecord>& track);
+
+}  // namespace avp::puppet

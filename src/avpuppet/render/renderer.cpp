@@ -1,0 +1,712 @@
+#include "avpuppet/render/renderer.h"
+
+#include <malloc.h>
+#include <Eigen/Dense>
+
+#include <algorithm>
+#include <cmath>
+#include <cstddef>
+#include <limits>
+#include <numbers>
+#include <stdexcept>
+#include <string>
+#include <unordered_map>
+#include <utility>
+#include <vector>
+
+#include "avpuppet/render/gl_api.h"
+#include "avpuppet/render/gl_context.h"
+
+namespace avp::render {
+namespace {
+
+constexpr int kMaxImageSide = 16384;
+// Buffers of a mesh that has not been drawn for this many renders are freed: meshes are keyed
+// by address, and a caller that makes new meshes would otherwise grow the cache for ever.
+constexpr long kEvictAfterRenders = 60;
+
+constexpr char kVertexShader[] = R"(#version 330 core
+layout(location = 0) in vec3 a_position;
+layout(location = 1) in vec3 a_normal;
+layout(location = 2) in vec4 a_color;
+
+uniform mat4 u_clip_from_world;
+uniform mat4 u_world_from_model;
+uniform mat3 u_normal_world_from_model;
+uniform float u_opacity;
+
+out vec3 v_position_world;
+out vec3 v_normal_world;
+out vec4 v_color;
+
+void main() {
+  vec4 position_world = u_world_from_model * vec4(a_position, 1.0);
+  v_position_world = position_world.xyz;
+  v_normal_world = u_normal_world_from_model * a_normal;
+  v_color = vec4(a_color.rgb, a_color.a * u_opacity);
+  gl_Position = u_clip_from_world * position_world;
+}
+)";
+
+// Blinn-Phong per fragment, both sides lit, in linear light; the result is sRGB-encoded here
+// rather than by an sRGB framebuffer (see CreateFramebuffers).
+constexpr char kFragmentShader[] = R"(#version 330 core
+in vec3 v_position_world;
+in vec3 v_normal_world;
+in vec4 v_color;
+
+uniform vec3 u_eye_world;
+uniform vec3 u_to_light_world;  // unit length
+uniform float u_ambient;
+uniform float u_diffuse;
+uniform float u_specular;
+uniform float u_shininess;
+
+out vec4 frag_color;
+
+void main() {
+  vec3 to_eye = normalize(u_eye_world - v_position_world);
+  float normal_length = length(v_normal_world);
+  vec3 n = normal_length > 1e-12 ? v_normal_world / normal_length : to_eye;
+  if (!gl_FrontFacing) n = -n;
+  float n_dot_l = max(dot(n, u_to_light_world), 0.0);
+  vec3 half_vector = normalize(u_to_light_world + to_eye);
+  float highlight = n_dot_l > 0.0 ? pow(max(dot(n, half_vector), 0.0), u_shininess) : 0.0;
+  vec3 lit = v_color.rgb * (u_ambient + u_diffuse * n_dot_l) + vec3(u_specular * highlight);
+  lit = clamp(lit, 0.0, 1.0);
+  vec3 encoded = mix(12.92 * lit, 1.055 * pow(lit, vec3(1.0 / 2.4)) - 0.055,
+                     step(vec3(0.0031308), lit));
+  frag_color = vec4(encoded, v_color.a);
+}
+)";
+
+using Matrix4 = Eigen::Matrix4f;  // column-major, like Mat4
+using Vector3 = Eigen::Vector3f;
+
+Vector3 ToEigen(const Vec3& v) { return {v[0], v[1], v[2]}; }
+Matrix4 ToEigen(const Mat4& m) { return Eigen::Map<const Matrix4>(m.data()); }
+Mat4 FromEigen(const Matrix4& m) {
+  Mat4 out{};
+  Eigen::Map<Matrix4>(out.data()) = m;
+  return out;
+}
+
+bool AllFinite(const Vec3& v) {
+  return std::isfinite(v[0]) && std::isfinite(v[1]) && std::isfinite(v[2]);
+}
+
+void CheckCamera(const Camera& camera) {
+  if (!AllFinite(camera.eye) || !AllFinite(camera.target) || !AllFinite(camera.up)) {
+    throw std::runtime_error("camera eye, target and up must be finite");
+  }
+  if (!(camera.fov_y_deg > 0.0f && camera.fov_y_deg < 180.0f)) {
+    throw std::runtime_error("camera fov_y_deg must be in (0, 180), got " +
+                             std::to_string(camera.fov_y_deg));
+  }
+  if (!(camera.near_plane > 0.0f && camera.far_plane > camera.near_plane &&
+        std::isfinite(camera.far_plane))) {
+    throw std::runtime_error("camera planes must satisfy 0 < near < far, got near " +
+                             std::to_string(camera.near_plane) + ", far " +
+                             std::to_string(camera.far_plane));
+  }
+}
+
+// clip_from_world with the image's y axis flipped: OpenGL's window origin is the bottom-left
+// corner and glReadPixels returns the bottom row first, so rendering upside down makes the
+// read-back rows come out top row first, as Image wants them, without a copy. The flip turns
+// the screen-space winding round, which Impl compensates with glFrontFace(GL_CW).
+Matrix4 ClipFromWorldFlipped(const Camera& camera, int width, int height) {
+  const float aspect = static_cast<float>(width) / static_cast<float>(height);
+  Matrix4 flip = Matrix4::Identity();
+  flip(1, 1) = -1.0f;
+  return flip *
+         ToEigen(Perspective(camera.fov_y_deg, aspect, camera.near_plane, camera.far_plane)) *
+         ToEigen(LookAt(camera.eye, camera.target, camera.up));
+}
+
+std::string GlErrorName(GLenum error) {
+  switch (error) {
+    case GL_INVALID_ENUM:
+      return "GL_INVALID_ENUM";
+    case GL_INVALID_VALUE:
+      return "GL_INVALID_VALUE";
+    case GL_INVALID_OPERATION:
+      return "GL_INVALID_OPERATION";
+    case GL_INVALID_FRAMEBUFFER_OPERATION:
+      return "GL_INVALID_FRAMEBUFFER_OPERATION";
+    case GL_OUT_OF_MEMORY:
+      return "GL_OUT_OF_MEMORY";
+    default:
+      return "GL error " + std::to_string(error);
+  }
+}
+
+std::string FirstLine(std::string text) {
+  const std::size_t end = text.find('\n');
+  if (end != std::string::npos) text.resize(end);
+  return text;
+}
+
+// Makes the context current for one call and releases it when the call ends, however it ends.
+class CurrentContext {
+ public:
+  explicit CurrentContext(GlContext& context) : context_(context) { context_.MakeCurrent(); }
+  ~CurrentContext() { context_.Release(); }
+  CurrentContext(const CurrentContext&) = delete;
+  CurrentContext& operator=(const CurrentContext&) = delete;
+
+ private:
+  GlContext& context_;
+};
+
+// llvmpipe allocates and frees several megabytes on every frame (shaded vertices, the binned
+// scene). With glibc's default, adaptive thresholds that memory goes back to the kernel when it
+// is freed and is faulted in again, page by page, on the next frame; on the 2-core virtual
+// machines this project runs on, that cost about half the frame time (a 15k-triangle frame:
+// 31 ms -> 15 ms without antialiasing). Fixed thresholds keep it in the heap for reuse. The
+// setting is process-wide: allocations below 32 MiB come from the heap, and up to 64 MiB of
+// free memory at its top is retained.
+void KeepFreedMemoryInTheHeap() {
+  static const bool done = [] {
+    mallopt(M_MMAP_THRESHOLD, 32 << 20);
+    mallopt(M_TRIM_THRESHOLD, 64 << 20);
+    return true;
+  }();
+  (void)done;
+}
+
+}  // namespace
+
+std::string RendererOptions::Check() const {
+  if (width < 1 || width > kMaxImageSide || height < 1 || height > kMaxImageSide) {
+    return "renderer image size must be 1.." + std::to_string(kMaxImageSide) +
+           " pixels a side, got " + std::to_string(width) + "x" + std::to_string(height);
+  }
+  if (msaa != 0 && msaa != 1 && msaa != 2 && msaa != 4 && msaa != 8 && msaa != 16) {
+    return "renderer msaa must be 0, 1, 2, 4, 8 or 16 samples, got " + std::to_string(msaa);
+  }
+  if (backend != "auto" && backend != "egl" && backend != "osmesa") {
+    return "unknown renderer backend '" + backend + "' (expected auto, egl or osmesa)";
+  }
+  return "";
+}
+
+struct Renderer::Impl {
+  // GPU buffers of one Mesh, and what is needed to tell whether its indices changed.
+  struct MeshBuffers {
+    GLuint vertex_array = 0;
+    GLuint vertex_buffer = 0;
+    GLuint index_buffer = 0;
+    std::size_t vertex_capacity_bytes = 0;
+    std::size_t index_capacity_bytes = 0;
+    std::vector<std::uint32_t> indices;  // as last uploaded
+    std::uint32_t max_index = 0;
+    long uploaded_in_render = -1;  // render number of the last vertex upload
+    // Found while uploading, for sorting and the translucent pass.
+    Vector3 center_in_model = Vector3::Zero();  // bounding-box centre
+    bool has_translucent_vertex = false;
+  };
+
+  // One item to draw this frame.
+  struct Draw {
+    const DrawItem* item = nullptr;
+    const MeshBuffers* buffers = nullptr;
+    float view_depth = 0;  // distance of the bounding-box centre along the view direction
+  };
+
+  RendererOptions options;
+  std::unique_ptr<GlContext> context;
+  GlApi gl;
+  std::string gl_renderer;
+  std::string gl_version;
+
+  GLuint program = 0;
+  GLint u_clip_from_world = -1;
+  GLint u_world_from_model = -1;
+  GLint u_normal_world_from_model = -1;
+  GLint u_opacity = -1;
+  GLint u_eye_world = -1;
+  GLint u_to_light_world = -1;
+  GLint u_ambient = -1;
+  GLint u_diffuse = -1;
+  GLint u_specular = -1;
+  GLint u_shininess = -1;
+
+  // GL objects are not deleted one by one: destroying the context frees them all (it shares
+  // nothing), and it may be destroyed on a thread where it is not current.
+  // Drawn into: multisampled when options.msaa > 1, else the resolve target itself.
+  GLuint draw_framebuffer = 0;
+  // Single-sample colour, read back by glReadPixels.
+  GLuint resolve_framebuffer = 0;
+
+  std::unordered_map<const Mesh*, MeshBuffers> meshes;
+  long render_count = 0;
+
+  Impl(const RendererOptions& options_in, std::unique_ptr<GlContext> context_in)
+      : options(options_in), context(std::move(context_in)) {
+    gl.Load(*context);
+    gl_renderer = String(GL_RENDERER);
+    gl_version = String(GL_VERSION);
+    GLint major = 0;
+    GLint minor = 0;
+    gl.GetIntegerv(GL_MAJOR_VERSION, &major);
+    gl.GetIntegerv(GL_MINOR_VERSION, &minor);
+    if (major * 10 + minor < 33) {
+      throw std::runtime_error(context->backend() + ": OpenGL " + gl_version +
+                               " is older than 3.3");
+    }
+    CreateProgram();
+    CreateFramebuffers();
+    CheckGlError("setting up the renderer");
+  }
+
+  std::string String(GLenum name) const {
+    const GLubyte* text = gl.GetString(name);
+    return text == nullptr ? std::string() : std::string(reinterpret_cast<const char*>(text));
+  }
+
+  void CheckGlError(const std::string& during) const {
+    const GLenum error = gl.GetError();
+    if (error != GL_NO_ERROR) {
+      throw std::runtime_error(context->backend() + ": " + GlErrorName(error) + " while " + during);
+    }
+  }
+
+  GLuint CompileShader(GLenum type, const char* source) {
+    const GLuint shader = gl.CreateShader(type);
+    gl.ShaderSource(shader, 1, &source, nullptr);
+    gl.CompileShader(shader);
+    GLint compiled = GL_FALSE;
+    gl.GetShaderiv(shader, GL_COMPILE_STATUS, &compiled);
+    if (compiled != GL_TRUE) {
+      std::string log(4096, '\0');
+      GLsizei length = 0;
+      gl.GetShaderInfoLog(shader, static_cast<GLsizei>(log.size()), &length, log.data());
+      log.resize(static_cast<std::size_t>(length));
+      gl.DeleteShader(shader);
+      throw std::runtime_error(context->backend() +
+                               ": shader compilation failed: " + FirstLine(log));
+    }
+    return shader;
+  }
+
+  void CreateProgram() {
+    const GLuint vertex_shader = CompileShader(GL_VERTEX_SHADER, kVertexShader);
+    const GLuint fragment_shader = CompileShader(GL_FRAGMENT_SHADER, kFragmentShader);
+    program = gl.CreateProgram();
+    gl.AttachShader(program, vertex_shader);
+    gl.AttachShader(program, fragment_shader);
+    gl.LinkProgram(program);
+    gl.DeleteShader(vertex_shader);
+    gl.DeleteShader(fragment_shader);
+    GLint linked = GL_FALSE;
+    gl.GetProgramiv(program, GL_LINK_STATUS, &linked);
+    if (linked != GL_TRUE) {
+      std::string log(4096, '\0');
+      GLsizei length = 0;
+      gl.GetProgramInfoLog(program, static_cast<GLsizei>(log.size()), &length, log.data());
+      log.resize(static_cast<std::size_t>(length));
+      throw std::runtime_error(context->backend() + ": shader linking failed: " + FirstLine(log));
+    }
+    u_clip_from_world = gl.GetUniformLocation(program, "u_clip_from_world");
+    u_world_from_model = gl.GetUniformLocation(program, "u_world_from_model");
+    u_normal_world_from_model = gl.GetUniformLocation(program, "u_normal_world_from_model");
+    u_opacity = gl.GetUniformLocation(program, "u_opacity");
+    u_eye_world = gl.GetUniformLocation(program, "u_eye_world");
+    u_to_light_world = gl.GetUniformLocation(program, "u_to_light_world");
+    u_ambient = gl.GetUniformLocation(program, "u_ambient");
+    u_diffuse = gl.GetUniformLocation(program, "u_diffuse");
+    u_specular = gl.GetUniformLocation(program, "u_specular");
+    u_shininess = gl.GetUniformLocation(program, "u_shininess");
+  }
+
+  GLuint NewRenderbuffer(int samples, GLenum format) {
+    GLuint renderbuffer = 0;
+    gl.GenRenderbuffers(1, &renderbuffer);
+    gl.BindRenderbuffer(GL_RENDERBUFFER, renderbuffer);
+    if (samples > 1) {
+      gl.RenderbufferStorageMultisample(GL_RENDERBUFFER, samples, format, options.width,
+                                        options.height);
+    } else {
+      gl.RenderbufferStorage(GL_RENDERBUFFER, format, options.width, options.height);
+    }
+    return renderbuffer;
+  }
+
+  GLuint NewFramebuffer(GLuint color, GLuint depth, const char* what) {
+    GLuint framebuffer = 0;
+    gl.GenFramebuffers(1, &framebuffer);
+    gl.BindFramebuffer(GL_FRAMEBUFFER, framebuffer);
+    gl.FramebufferRenderbuffer(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_RENDERBUFFER, color);
+    if (depth != 0) {
+      gl.FramebufferRenderbuffer(GL_FRAMEBUFFER, GL_DEPTH_ATTACHMENT, GL_RENDERBUFFER, depth);
+    }
+    const GLenum status = gl.CheckFramebufferStatus(GL_FRAMEBUFFER);
+    if (status != GL_FRAMEBUFFER_COMPLETE) {
+      throw std::runtime_error(context->backend() + ": the " + what +
+                               " framebuffer is incomplete (status " + std::to_string(status) +
+                               ")");
+    }
+    return framebuffer;
+  }
+
+  void CreateFramebuffers() {
+    GLint max_size = 0;
+    gl.GetIntegerv(GL_MAX_RENDERBUFFER_SIZE, &max_size);
+    if (options.width > max_size || options.height > max_size) {
+      throw std::runtime_error(
+          context->backend() + ": image size " + std::to_string(options.width) + "x" +
+          std::to_string(options.height) + " exceeds the maximum of " + std::to_string(max_size));
+    }
+    const int samples = options.msaa > 1 ? options.msaa : 0;
+    if (samples > 0) {
+      GLint max_samples = 0;
+      gl.GetIntegerv(GL_MAX_SAMPLES, &max_samples);
+      if (samples > max_samples) {
+        throw std::runtime_error(context->backend() + ": msaa " + std::to_string(samples) +
+                                 " is not supported by " + gl_renderer + " (at most " +
+                                 std::to_string(max_samples) + ")");
+      }
+    }
+    // Plain 8-bit colour buffers holding sRGB-encoded values, so blending and the multisample
+    // resolve average encoded values, as most real-time renderers do. sRGB buffers would
+    // average light (slightly brighter edges and translucent mixes), but on llvmpipe they made
+    // a 4x MSAA frame of 15k triangles about 25 % slower (per-sample conversions).
+    const GLuint resolve_color = NewRenderbuffer(0, GL_RGBA8);
+    if (samples > 0) {
+      resolve_framebuffer = NewFramebuffer(resolve_color, 0, "resolve");
+      const GLuint color = NewRenderbuffer(samples, GL_RGBA8);
+      const GLuint depth = NewRenderbuffer(samples, GL_DEPTH_COMPONENT24);
+      draw_framebuffer = NewFramebuffer(color, depth, "multisampled");
+    } else {
+      const GLuint depth = NewRenderbuffer(0, GL_DEPTH_COMPONENT24);
+      resolve_framebuffer = NewFramebuffer(resolve_color, depth, "colour");
+      draw_framebuffer = resolve_framebuffer;
+    }
+  }
+
+  void ReleaseMeshBuffers(MeshBuffers& buffers) {
+    gl.DeleteVertexArrays(1, &buffers.vertex_array);
+    gl.DeleteBuffers(1, &buffers.vertex_buffer);
+    gl.DeleteBuffers(1, &buffers.index_buffer);
+  }
+
+  // Uploads the mesh's vertices (every render: the head deforms every frame) and its indices
+  // (only when they differ from the last upload), and measures what sorting needs.
+  const MeshBuffers& Upload(const Mesh& mesh) {
+    auto [it, inserted] = meshes.try_emplace(&mesh);
+    MeshBuffers& buffers = it->second;
+    if (inserted) {
+      gl.GenVertexArrays(1, &buffers.vertex_array);
+      gl.GenBuffers(1, &buffers.vertex_buffer);
+      gl.GenBuffers(1, &buffers.index_buffer);
+      gl.BindVertexArray(buffers.vertex_array);
+      gl.BindBuffer(GL_ARRAY_BUFFER, buffers.vertex_buffer);
+      // The element array binding is part of the vertex array object's state.
+      gl.BindBuffer(GL_ELEMENT_ARRAY_BUFFER, buffers.index_buffer);
+      const auto stride = static_cast<GLsizei>(sizeof(Vertex));
+      gl.EnableVertexAttribArray(0);
+      gl.VertexAttribPointer(0, 3, GL_FLOAT, GL_FALSE, stride,
+                             reinterpret_cast<const void*>(offsetof(Vertex, position)));
+      gl.EnableVertexAttribArray(1);
+      gl.VertexAttribPointer(1, 3, GL_FLOAT, GL_FALSE, stride,
+                             reinterpret_cast<const void*>(offsetof(Vertex, normal)));
+      gl.EnableVertexAttribArray(2);
+      gl.VertexAttribPointer(2, 4, GL_FLOAT, GL_FALSE, stride,
+                             reinterpret_cast<const void*>(offsetof(Vertex, color)));
+    } else {
+      gl.BindVertexArray(buffers.vertex_array);
+    }
+    if (buffers.uploaded_in_render == render_count) return buffers;  // drawn twice this frame
+    buffers.uploaded_in_render = render_count;
+
+    if (mesh.indices.size() % 3 != 0) {
+      throw std::runtime_error("mesh index count " + std::to_string(mesh.indices.size()) +
+                               " is not a multiple of 3");
+    }
+    // A full comparison, not just size and address: callers may edit indices in place, and
+    // comparing 45k indices costs a few microseconds.
+    if (buffers.indices != mesh.indices) {
+      buffers.indices = mesh.indices;
+      buffers.max_index =
+          mesh.indices.empty() ? 0 : *std::max_element(mesh.indices.begin(), mesh.indices.end());
+      const std::size_t bytes = mesh.indices.size() * sizeof(std::uint32_t);
+      if (bytes > buffers.index_capacity_bytes) {
+        buffers.index_capacity_bytes = bytes;
+        gl.BufferData(GL_ELEMENT_ARRAY_BUFFER, static_cast<GLsizeiptr>(bytes), mesh.indices.data(),
+                      GL_STATIC_DRAW);
+      } else if (bytes > 0) {
+        gl.BufferSubData(GL_ELEMENT_ARRAY_BUFFER, 0, static_cast<GLsizeiptr>(bytes),
+                         mesh.indices.data());
+      }
+    }
+    if (!mesh.indices.empty() && buffers.max_index >= mesh.vertices.size()) {
+      throw std::runtime_error("mesh index " + std::to_string(buffers.max_index) +
+                               " is out of range for " + std::to_string(mesh.vertices.size()) +
+                               " vertices");
+    }
+
+    // No orphaning: Render() waits for the rasteriser before it returns (glReadPixels), so by
+    // the next upload no draw still reads this buffer and glBufferSubData is a plain copy.
+    // Orphaning would make llvmpipe allocate and free the whole buffer every frame.
+    const std::size_t bytes = mesh.vertices.size() * sizeof(Vertex);
+    gl.BindBuffer(GL_ARRAY_BUFFER, buffers.vertex_buffer);
+    if (bytes > buffers.vertex_capacity_bytes) {
+      buffers.vertex_capacity_bytes = bytes;
+      gl.BufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(bytes), mesh.vertices.data(),
+                    GL_STREAM_DRAW);
+    } else if (bytes > 0) {
+      gl.BufferSubData(GL_ARRAY_BUFFER, 0, static_cast<GLsizeiptr>(bytes), mesh.vertices.data());
+    }
+
+    Vector3 low = Vector3::Constant(std::numeric_limits<float>::max());
+    Vector3 high = Vector3::Constant(std::numeric_limits<float>::lowest());
+    bool translucent = false;
+    for (const Vertex& vertex : mesh.vertices) {
+      const Vector3 p(vertex.position[0], vertex.position[1], vertex.position[2]);
+      low = low.cwiseMin(p);
+      high = high.cwiseMax(p);
+      translucent = translucent || vertex.color[3] < 1.0f;
+    }
+    buffers.center_in_model =
+        mesh.vertices.empty() ? Vector3::Zero() : Vector3(0.5f * (low + high));
+    buffers.has_translucent_vertex = translucent;
+    return buffers;
+  }
+
+  void SetItemUniforms(const DrawItem& item) {
+    const Matrix4 world_from_model = ToEigen(item.model);
+    const Eigen::Matrix3f linear = world_from_model.topLeftCorner<3, 3>();
+    const float determinant = linear.determinant();
+    if (!std::isfinite(determinant) || std::abs(determinant) < 1e-30f) {
+      throw std::runtime_error("draw item model matrix is singular or not finite");
+    }
+    const Eigen::Matrix3f normal_from_model = linear.inverse().transpose();
+    gl.UniformMatrix4fv(u_world_from_model, 1, GL_FALSE, world_from_model.data());
+    gl.UniformMatrix3fv(u_normal_world_from_model, 1, GL_FALSE, normal_from_model.data());
+    gl.Uniform1f(u_opacity, std::clamp(item.opacity, 0.0f, 1.0f));
+  }
+
+  void DrawElements(const Draw& draw) {
+    if (draw.item->cull_back_faces) {
+      gl.Enable(GL_CULL_FACE);
+    } else {
+      gl.Disable(GL_CULL_FACE);
+    }
+    gl.BindVertexArray(draw.buffers->vertex_array);
+    gl.DrawElements(GL_TRIANGLES, static_cast<GLsizei>(draw.item->mesh->indices.size()),
+                    GL_UNSIGNED_INT, nullptr);
+  }
+
+  Image Render(const Scene& scene) {
+    CheckCamera(scene.camera);
+    const Matrix4 clip_from_world =
+        ClipFromWorldFlipped(scene.camera, options.width, options.height);
+    const Matrix4 camera_from_world =
+        ToEigen(LookAt(scene.camera.eye, scene.camera.target, scene.camera.up));
+    Vector3 to_light = ToEigen(scene.light.direction);
+    if (!(to_light.norm() > 0.0f) || !to_light.allFinite()) {
+      throw std::runtime_error("light direction must be a finite non-zero vector");
+    }
+    to_light.normalize();
+
+    const CurrentContext current(*context);
+    ++render_count;
+
+    std::vector<Draw> opaque;
+    std::vector<Draw> translucent;
+    for (const DrawItem& item : scene.items) {
+      if (item.mesh == nullptr) throw std::runtime_error("draw item has no mesh");
+      const MeshBuffers& buffers = Upload(*item.mesh);
+      if (item.mesh->indices.empty() || !(item.opacity > 0.0f)) continue;
+      const Vector3 center_in_world =
+          (ToEigen(item.model) * buffers.center_in_model.homogeneous()).head<3>();
+      const float view_depth = -(camera_from_world * center_in_world.homogeneous()).z();
+      const Draw draw{&item, &buffers, view_depth};
+      if (item.opacity < 1.0f || buffers.has_translucent_vertex) {
+        translucent.push_back(draw);
+      } else {
+        opaque.push_back(draw);
+      }
+    }
+    std::stable_sort(translucent.begin(), translucent.end(),
+                     [](const Draw& a, const Draw& b) { return a.view_depth > b.view_depth; });
+
+    gl.BindFramebuffer(GL_FRAMEBUFFER, draw_framebuffer);
+    gl.Viewport(0, 0, options.width, options.height);
+    gl.Enable(GL_DEPTH_TEST);
+    gl.FrontFace(GL_CW);  // see ClipFromWorldFlipped
+    gl.CullFace(GL_BACK);
+    gl.Enable(GL_MULTISAMPLE);
+    gl.ColorMask(GL_TRUE, GL_TRUE, GL_TRUE, GL_TRUE);
+    gl.DepthMask(GL_TRUE);
+    gl.ClearColor(SrgbFromLinear(scene.background[0]), SrgbFromLinear(scene.background[1]),
+                  SrgbFromLinear(scene.background[2]), 1.0f);
+    gl.ClearDepth(1.0);
+    gl.Clear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
+
+    gl.UseProgram(program);
+    gl.UniformMatrix4fv(u_clip_from_world, 1, GL_FALSE, clip_from_world.data());
+    gl.Uniform3fv(u_eye_world, 1, scene.camera.eye.data());
+    gl.Uniform3fv(u_to_light_world, 1, to_light.data());
+    gl.Uniform1f(u_ambient, scene.light.ambient);
+    gl.Uniform1f(u_diffuse, scene.light.diffuse);
+    gl.Uniform1f(u_specular, scene.light.specular);
+    gl.Uniform1f(u_shininess, std::max(scene.light.shininess, 1e-3f));
+
+    gl.Disable(GL_BLEND);
+    gl.DepthFunc(GL_LESS);
+    for (const Draw& draw : opaque) {
+      SetItemUniforms(*draw.item);
+      DrawElements(draw);
+    }
+
+    gl.BlendFuncSeparate(GL_SRC_ALPHA, GL_ONE_MINUS_SRC_ALPHA, GL_ONE, GL_ONE_MINUS_SRC_ALPHA);
+    for (const Draw& draw : translucent) {
+      SetItemUniforms(*draw.item);
+      // Depth only: the item's nearest surface.
+      gl.Disable(GL_BLEND);
+      gl.ColorMask(GL_FALSE, GL_FALSE, GL_FALSE, GL_FALSE);
+      gl.DepthMask(GL_TRUE);
+      gl.DepthFunc(GL_LESS);
+      DrawElements(draw);
+      // Colour at exactly that surface (same vertex shader, so the same depths), blended.
+      gl.Enable(GL_BLEND);
+      gl.ColorMask(GL_TRUE, GL_TRUE, GL_TRUE, GL_TRUE);
+      gl.DepthMask(GL_FALSE);
+      gl.DepthFunc(GL_LEQUAL);
+      DrawElements(draw);
+    }
+    gl.Disable(GL_BLEND);
+    gl.DepthMask(GL_TRUE);
+    gl.BindVertexArray(0);
+
+    if (draw_framebuffer != resolve_framebuffer) {
+      gl.BindFramebuffer(GL_READ_FRAMEBUFFER, draw_framebuffer);
+      gl.BindFramebuffer(GL_DRAW_FRAMEBUFFER, resolve_framebuffer);
+      gl.BlitFramebuffer(0, 0, options.width, options.height, 0, 0, options.width, options.height,
+                         GL_COLOR_BUFFER_BIT, GL_NEAREST);
+    }
+    gl.BindFramebuffer(GL_READ_FRAMEBUFFER, resolve_framebuffer);
+    gl.ReadBuffer(GL_COLOR_ATTACHMENT0);
+    gl.PixelStorei(GL_PACK_ALIGNMENT, 1);
+    Image image(options.width, options.height, 3);
+    gl.ReadPixels(0, 0, options.width, options.height, GL_BGR, GL_UNSIGNED_BYTE, image.data());
+    gl.BindFramebuffer(GL_FRAMEBUFFER, 0);
+    CheckGlError("rendering");
+
+    EvictUnusedMeshes();
+    return image;
+  }
+
+  void EvictUnusedMeshes() {
+    for (auto it = meshes.begin(); it != meshes.end();) {
+      if (render_count - it->second.uploaded_in_render > kEvictAfterRenders) {
+        ReleaseMeshBuffers(it->second);
+        it = meshes.erase(it);
+      } else {
+        ++it;
+      }
+    }
+  }
+};
+
+std::unique_ptr<Renderer> Renderer::Create(const RendererOptions& options) {
+  if (const std::string reason = options.Check(); !reason.empty()) {
+    throw std::runtime_error(reason);
+  }
+  KeepFreedMemoryInTheHeap();
+  const auto make = [&options](std::unique_ptr<GlContext> (*create_context)()) {
+    auto impl = std::make_unique<Impl>(options, create_context());
+    impl->context->Release();  // see the thread-safety note in renderer.h
+    return impl;
+  };
+  std::unique_ptr<Impl> impl;
+  if (options.backend == "egl") {
+    impl = make(CreateEglContext);
+  } else if (options.backend == "osmesa") {
+    impl = make(CreateOsMesaContext);
+  } else {
+    try {
+      impl = make(CreateEglContext);
+    } catch (const std::exception& egl_error) {
+      try {
+        impl = make(CreateOsMesaContext);
+      } catch (const std::exception& osmesa_error) {
+        throw std::runtime_error(std::string("cannot create a renderer with EGL or OSMesa: ") +
+                                 egl_error.what() + "; " + osmesa_error.what());
+      }
+    }
+  }
+  return std::unique_ptr<Renderer>(new Renderer(std::move(impl)));
+}
+
+Renderer::Renderer(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
+
+Renderer::~Renderer() = default;
+
+Image Renderer::Render(const Scene& scene) { return impl_->Render(scene); }
+const std::string& Renderer::backend() const { return impl_->context->backend(); }
+const std::string& Renderer::gl_renderer() const { return impl_->gl_renderer; }
+const std::string& Renderer::gl_version() const { return impl_->gl_version; }
+const RendererOptions& Renderer::options() const { return impl_->options; }
+
+Mat4 LookAt(const Vec3& eye, const Vec3& target, const Vec3& up) {
+  const Vector3 eye_world = ToEigen(eye);
+  const Vector3 view = ToEigen(target) - eye_world;
+  if (!(view.norm() > 0.0f)) throw std::runtime_error("camera eye and target coincide");
+  const Vector3 forward = view.normalized();
+  const Vector3 side_unnormalised = forward.cross(ToEigen(up));
+  if (!(side_unnormalised.norm() > 1e-6f * ToEigen(up).norm())) {
+    throw std::runtime_error("camera up is zero or parallel to the view direction");
+  }
+  const Vector3 side = side_unnormalised.normalized();
+  const Vector3 true_up = side.cross(forward);
+  Matrix4 camera_from_world = Matrix4::Identity();
+  camera_from_world.block<1, 3>(0, 0) = side.transpose();
+  camera_from_world.block<1, 3>(1, 0) = true_up.transpose();
+  camera_from_world.block<1, 3>(2, 0) = -forward.transpose();
+  camera_from_world(0, 3) = -side.dot(eye_world);
+  camera_from_world(1, 3) = -true_up.dot(eye_world);
+  camera_from_world(2, 3) = forward.dot(eye_world);
+  return FromEigen(camera_from_world);
+}
+
+Mat4 Perspective(float fov_y_deg, float aspect, float near_plane, float far_plane) {
+  const float f = 1.0f / std::tan(0.5f * fov_y_deg * std::numbers::pi_v<float> / 180.0f);
+  Matrix4 clip_from_camera = Matrix4::Zero();
+  clip_from_camera(0, 0) = f / aspect;
+  clip_from_camera(1, 1) = f;
+  clip_from_camera(2, 2) = (far_plane + near_plane) / (near_plane - far_plane);
+  clip_from_camera(2, 3) = 2.0f * far_plane * near_plane / (near_plane - far_plane);
+  clip_from_camera(3, 2) = -1.0f;
+  return FromEigen(clip_from_camera);
+}
+
+Point2 ProjectToImage(const Camera& camera, int width, int height, const Vec3& point_in_world) {
+  CheckCamera(camera);
+  const float aspect = static_cast<float>(width) / static_cast<float>(height);
+  const Matrix4 clip_from_world =
+      ToEigen(Perspective(camera.fov_y_deg, aspect, camera.near_plane, camera.far_plane)) *
+      ToEigen(LookAt(camera.eye, camera.target, camera.up));
+  const Eigen::Vector4f clip = clip_from_world * ToEigen(point_in_world).homogeneous();
+  const double x_ndc = clip.x() / clip.w();
+  const double y_ndc = clip.y() / clip.w();
+  // NDC -1..1 spans the image's outer pixel edges; pixel centres sit at half-integers in
+  // OpenGL's window coordinates and at integers in ours.
+  return {0.5 * (x_ndc + 1.0) * width - 0.5, 0.5 * (1.0 - y_ndc) * height - 0.5};
+}
+
+float SrgbFromLinear(float linear) {
+  if (!(linear < 1.0f)) return 1.0f;  // exactly, where float rounding would give 1 - 1 ulp
+  const float c = std::max(linear, 0.0f);
+  return c <= 0.0031308f ? 12.92f * c : 1.055f * std::pow(c, 1.0f / 2.4f) - 0.055f;
+}
+
+float LinearFromSrgb(float srgb) {
+  if (!(srgb < 1.0f)) return 1.0f;
+  const float c = std::max(srgb, 0.0f);
+  return c <= 0.04045f ? c / 12.92f : std::pow((c + 0.055f) / 1.055f, 2.4f);
+}
+
+}  // namespace avp::render
