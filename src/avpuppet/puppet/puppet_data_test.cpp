@@ -7,7 +7,7 @@
 #include "avpuppet/core/data_dir.h"
 #include "avpuppet/core/testing/temp_dir.h"
 #include "avpuppet/puppet/render_job.h"
-#include "avpuppet/video/audio_mux.h"
+#include "avpuppet/video/ffprobe.h"
 
 namespace avp::puppet {
 namespace {

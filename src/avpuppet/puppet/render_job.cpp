@@ -16,10 +16,10 @@
 
 #include "avpuppet/avatar/head.h"
 #include "avpuppet/render/renderer.h"
-#include "avpuppet/video/audio_mux.h"
+#include "avpuppet/video/ffprobe.h"
+#include "avpuppet/video/ffmpeg_encoder.h"
 #include "avpuppet/video/opencv_interop.h"
 #include "avpuppet/video/video_source.h"
-#include "avpuppet/video/video_writer.h"
 
 namespace avp::puppet {
 namespace fs = std::filesystem;
@@ -86,12 +86,6 @@ Image SideBySide(const Image& speaker, const Image& avatar) {
   return out;
 }
 
-fs::path VideoOnlyPath(const fs::path& output) {
-  fs::path name = output.stem();
-  name += ".video-" + std::to_string(::getpid()) + ".mp4";
-  return output.parent_path() / name;
-}
-
 }  // namespace
 
 double TrackFps(const std::vector<articulatory::ParamsRecord>& track) {
@@ -144,10 +138,18 @@ RenderJobResult RenderAvatarVideo(std::vector<articulatory::ParamsRecord> track,
   std::unique_ptr<render::Renderer> renderer = render::Renderer::Create(renderer_options);
   result.backend = renderer->backend() + " (" + renderer->gl_renderer() + ")";
   if (!output.parent_path().empty()) fs::create_directories(output.parent_path());
-  const bool mux = audio.has_value();
-  const fs::path video_path = mux ? VideoOnlyPath(output) : output;
-  auto writer =
-      std::make_unique<video::VideoWriter>(video_path, out_width, options.height, result.fps);
+  // One ffmpeg pass encodes the frames and muxes the sound; the track's first frame is at its
+  // first timestamp, so the audio starts there too.
+  video::EncoderOptions encoder_options;
+  encoder_options.width = out_width;
+  encoder_options.height = options.height;
+  encoder_options.fps = result.fps;
+  if (audio) {
+    encoder_options.audio = options.audio;
+    encoder_options.audio_codec = audio->codec;
+    encoder_options.audio_start_s = std::max(0.0, track.front().timestamp_s);
+  }
+  auto writer = std::make_unique<video::FfmpegEncoder>(output, encoder_options);
 
   avatar::Manipulate(track, options.manipulations);
   const std::vector<avatar::AvatarControls> controls =
@@ -209,19 +211,7 @@ RenderJobResult RenderAvatarVideo(std::vector<articulatory::ParamsRecord> track,
   result.render_seconds = render_busy;
   result.encode_seconds = encode_busy;
 
-  if (mux) {
-    // The track's first frame is at its first timestamp: the audio starts there too.
-    try {
-      video::MuxAudio(video_path, options.audio, output, std::max(0.0, track.front().timestamp_s));
-    } catch (...) {
-      std::error_code ignored;
-      fs::remove(video_path, ignored);
-      throw;
-    }
-    std::error_code ignored;
-    fs::remove(video_path, ignored);
-    result.audio = true;
-  }
+  result.audio = audio.has_value();
   result.seconds = Since(start);
   return result;
 }

@@ -41,7 +41,7 @@ struct RenderJobResult {
   std::string backend;          // renderer backend and GL renderer
   double seconds = 0.0;         // wall time of the whole job
   double render_seconds = 0.0;  // posing + rendering only (render thread busy time)
-  double encode_seconds = 0.0;  // encoding only (encode thread busy time)
+  double encode_seconds = 0.0;  // handing frames to the encoder (encode thread busy time)
 };
 
 // Throws std::runtime_error (one line) on an unwritable output, a renderer that cannot start,

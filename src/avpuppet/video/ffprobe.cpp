@@ -1,4 +1,4 @@
-#include "avpuppet/video/audio_mux.h"
+#include "avpuppet/video/ffprobe.h"
 
 #include <fcntl.h>
 #include <spawn.h>
@@ -10,8 +10,6 @@
 #include <stdexcept>
 #include <string_view>
 #include <system_error>
-
-#include "avpuppet/core/atomic_file.h"
 
 extern char** environ;
 
@@ -122,34 +120,6 @@ double ProbeVideoDuration(const fs::path& path) {
   } catch (const std::exception&) {
     throw std::runtime_error(path.string() + ": no duration");
   }
-}
-
-void MuxAudio(const fs::path& video_only, const fs::path& audio_source, const fs::path& output,
-              double audio_start_s) {
-  const std::optional<AudioStream> audio = ProbeAudio(audio_source);
-  if (!audio) throw std::runtime_error(audio_source.string() + ": no audio stream");
-  const fs::path partial = PartialPath(output);
-  std::vector<std::string> args = {"ffmpeg", "-nostdin",         "-v", "error", "-y",
-                                   "-i",     video_only.string()};
-  if (audio_start_s > 0.0) {
-    args.push_back("-ss");
-    args.push_back(std::to_string(audio_start_s));
-  }
-  args.insert(args.end(),
-              {"-i", audio_source.string(), "-map", "0:v:0", "-map", "1:a:0", "-c:v", "copy"});
-  if (audio->codec == "aac")
-    args.insert(args.end(), {"-c:a", "copy"});
-  else
-    args.insert(args.end(), {"-c:a", "aac", "-b:a", "160k"});
-  args.insert(args.end(), {"-shortest", "-movflags", "+faststart", "-f", "mp4", partial.string()});
-  const ProgramResult r = RunProgram(args);
-  if (r.status != 0) {
-    std::error_code ignored;
-    fs::remove(partial, ignored);
-    throw std::runtime_error(output.string() + ": cannot mux the audio of " +
-                             audio_source.string() + " (" + r.last_error_line + ")");
-  }
-  CommitPartial(partial, output);
 }
 
 }  // namespace avp::video

@@ -1,0 +1,45 @@
+// H.264 (+ AAC audio) MP4 through Debian's `ffmpeg` program: raw BGR frames go down a pipe,
+// x264 encodes them with a preset chosen for speed, and the source's audio is muxed in the same
+// pass (copied if AAC, else re-encoded to AAC). The file appears under its final name only on
+// Commit().
+#pragma once
+
+#include <filesystem>
+#include <memory>
+#include <string>
+
+#include "avpuppet/core/types.h"
+
+namespace avp::video {
+
+struct EncoderOptions {
+  int width = 0, height = 0;  // even
+  double fps = 25.0;
+  std::string preset = "superfast";  // x264 preset: speed first, the avatar compresses well
+  int crf = 20;                      // x264 quality (lower: better, larger)
+  std::filesystem::path audio;       // empty: no audio
+  std::string audio_codec;           // the audio stream's codec ("aac": copied)
+  double audio_start_s = 0.0;        // where in `audio` the video's first frame is
+};
+
+class FfmpegEncoder {
+ public:
+  // Starts ffmpeg writing to a temporary name beside `path`. Throws std::runtime_error if it
+  // cannot start or the folder is not writable.
+  FfmpegEncoder(std::filesystem::path path, const EncoderOptions& options);
+  ~FfmpegEncoder();
+  FfmpegEncoder(const FfmpegEncoder&) = delete;
+  FfmpegEncoder& operator=(const FfmpegEncoder&) = delete;
+
+  // A BGR image of the configured size. Throws std::runtime_error if ffmpeg has stopped.
+  void Write(const Image& image);
+  // Ends the stream, waits for ffmpeg and renames the file into place. Throws with ffmpeg's
+  // last message on failure.
+  void Commit();
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace avp::video
