@@ -16,8 +16,8 @@
 
 #include "avpuppet/avatar/head.h"
 #include "avpuppet/render/renderer.h"
-#include "avpuppet/video/ffprobe.h"
 #include "avpuppet/video/ffmpeg_encoder.h"
+#include "avpuppet/video/ffprobe.h"
 #include "avpuppet/video/opencv_interop.h"
 #include "avpuppet/video/video_source.h"
 
