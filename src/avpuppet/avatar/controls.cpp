@@ -175,6 +175,62 @@ void Manipulate(std::vector<ParamsRecord>& track, const Manipulations& m) {
   }
 }
 
+namespace {
+
+AvatarControls MapRecord(const ParamsRecord& r, const articulatory::Parameters& p,
+                         const AvatarMapping& m, double mean_x, double mean_y, double mean_z) {
+  AvatarControls c;
+  c.jaw_deg = m.jaw1.Apply(p[articulatory::kJaw1]);
+  c.lip_rounding = m.lips1.Apply(p[articulatory::kLips1]);
+  c.lip_closing = m.lips2.Apply(p[articulatory::kLips2]);
+  c.upper_lip_raise = m.lips3.Apply(p[articulatory::kLips3]);
+  c.brow_raise = m.eyebrow.Apply(p[articulatory::kEyebrow]);
+  // Without eyelid or tongue estimates (the appearance stage), lids stay open and the tongue
+  // follows the jaw.
+  c.head.rx = m.head_rotation * r.pose.rx_rad;
+  c.head.ry = m.head_rotation * r.pose.ry_rad;
+  c.head.rz = m.head_rotation * r.pose.rz_rad;
+  c.head.tx = m.head_translation * (r.pose.tx_mm - mean_x);
+  c.head.ty = m.head_translation * (r.pose.ty_mm - mean_y);
+  c.head.tz = m.head_translation * (r.pose.tz_mm - mean_z);
+  return c;
+}
+
+}  // namespace
+
+ControlStream::ControlStream(const AvatarMapping& mapping, const Manipulations& manipulations)
+    : mapping_(mapping), manipulations_(manipulations), history_(kParameterCount) {}
+
+AvatarControls ControlStream::Next(const ParamsRecord& r) {
+  if (!r.success) return last_;
+  if (!have_reference_) {
+    reference_ = r.pose;
+    have_reference_ = true;
+  }
+  articulatory::Parameters p = r.parameters;
+  for (int k = 0; k < kParameterCount; ++k) {
+    const std::string name(kParameterNames[k]);
+    if (const auto it = manipulations_.delay_ms.find(name);
+        it != manipulations_.delay_ms.end() && it->second > 0) {
+      auto& h = history_[static_cast<std::size_t>(k)];
+      h.emplace_back(r.timestamp_s, p[k]);
+      const double t = r.timestamp_s - it->second / 1000.0;
+      // The last value at or before t; keep one entry at or before t for the next frames.
+      std::size_t j = 0;
+      while (j + 1 < h.size() && h[j + 1].first <= t + 1e-9) ++j;
+      p[k] = h[j].second;
+      h.erase(h.begin(), h.begin() + static_cast<std::ptrdiff_t>(j));
+    }
+    if (const auto it = manipulations_.scale.find(name); it != manipulations_.scale.end())
+      p[k] *= it->second;
+    if (std::find(manipulations_.freeze.begin(), manipulations_.freeze.end(), name) !=
+        manipulations_.freeze.end())
+      p[k] = 0.0;
+  }
+  last_ = MapRecord(r, p, mapping_, reference_.tx_mm, reference_.ty_mm, reference_.tz_mm);
+  return last_;
+}
+
 std::vector<AvatarControls> ControlsForTrack(const std::vector<ParamsRecord>& track,
                                              const AvatarMapping& mapping) {
   // The head's mean position (mm, camera frame): the avatar moves about its own centre as the
@@ -196,20 +252,7 @@ std::vector<AvatarControls> ControlsForTrack(const std::vector<ParamsRecord>& tr
   AvatarMapping m = mapping;
   for (const ParamsRecord& r : track) {
     if (r.success) {
-      AvatarControls c;
-      c.jaw_deg = m.jaw1.Apply(r.parameters[articulatory::kJaw1]);
-      c.lip_rounding = m.lips1.Apply(r.parameters[articulatory::kLips1]);
-      c.lip_closing = m.lips2.Apply(r.parameters[articulatory::kLips2]);
-      c.upper_lip_raise = m.lips3.Apply(r.parameters[articulatory::kLips3]);
-      c.brow_raise = m.eyebrow.Apply(r.parameters[articulatory::kEyebrow]);
-      // Without eyelid or tongue estimates (the appearance stage), lids stay open and the
-      // tongue follows the jaw.
-      c.head.rx = m.head_rotation * r.pose.rx_rad;
-      c.head.ry = m.head_rotation * r.pose.ry_rad;
-      c.head.rz = m.head_rotation * r.pose.rz_rad;
-      c.head.tx = m.head_translation * (r.pose.tx_mm - mean_x);
-      c.head.ty = m.head_translation * (r.pose.ty_mm - mean_y);
-      c.head.tz = m.head_translation * (r.pose.tz_mm - mean_z);
+      const AvatarControls c = MapRecord(r, r.parameters, m, mean_x, mean_y, mean_z);
       last = c;
     }
     controls.push_back(last);

@@ -69,4 +69,21 @@ void Manipulate(std::vector<articulatory::ParamsRecord>& track, const Manipulati
 std::vector<AvatarControls> ControlsForTrack(const std::vector<articulatory::ParamsRecord>& track,
                                              const AvatarMapping& mapping);
 
+// The same, one frame at a time, for a track that is still being tracked: the delay looks back
+// into the frames already seen, and head translation is relative to the first face's position
+// (the mean is not known yet).
+class ControlStream {
+ public:
+  ControlStream(const AvatarMapping& mapping, const Manipulations& manipulations);
+  AvatarControls Next(const articulatory::ParamsRecord& record);
+
+ private:
+  AvatarMapping mapping_;
+  Manipulations manipulations_;
+  std::vector<std::vector<std::pair<double, double>>> history_;  // per parameter: (t, value)
+  bool have_reference_ = false;
+  articulatory::HeadPose reference_;
+  AvatarControls last_;
+};
+
 }  // namespace avp::avatar

@@ -79,6 +79,27 @@ TEST(Manipulate, BadFlagsNameTheProblem) {
   EXPECT_THROW(ApplyGainOverride(mapping, "chin=2"), std::invalid_argument);
 }
 
+TEST(ControlStream, MatchesTheWholeTrackMapping) {
+  // Frame by frame, with the same manipulations, the speech controls are those of the batch
+  // mapping (head translation differs by design: first face against the mean).
+  std::vector<ParamsRecord> track = Track(30);
+  track[7].success = false;
+  Manipulations m;
+  AddDelay(m, "jaw1=80ms");
+  AddScale(m, "lips2=0.5");
+  AddFreeze(m, "lips1");
+  std::vector<ParamsRecord> manipulated = track;
+  Manipulate(manipulated, m);
+  const std::vector<AvatarControls> batch = ControlsForTrack(manipulated, {});
+  ControlStream stream({}, m);
+  for (std::size_t i = 0; i < track.size(); ++i) {
+    const AvatarControls c = stream.Next(track[i]);
+    EXPECT_DOUBLE_EQ(c.jaw_deg, batch[i].jaw_deg) << i;
+    EXPECT_DOUBLE_EQ(c.lip_rounding, batch[i].lip_rounding) << i;
+    EXPECT_DOUBLE_EQ(c.lip_closing, batch[i].lip_closing) << i;
+  }
+}
+
 TEST(Mapping, FileRoundTripAndErrors) {
   testing::TempDir dir;
   AvatarMapping mapping;

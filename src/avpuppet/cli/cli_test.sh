@@ -154,6 +154,14 @@ else
   else
     fail "render from params"
   fi
+  # With a model, puppet streams: decode, track, render and encode at once.
+  if "$bin" puppet "$clip" --model "$tmp/s1.json" -o "$tmp/streamed.mp4" --side-by-side --delay jaw1=40ms -q; then
+    n=$(ffprobe -v error -count_frames -select_streams v:0 -show_entries stream=width,nb_read_frames -of csv=p=0 "$tmp/streamed.mp4")
+    a=$(ffprobe -v error -select_streams a:0 -show_entries stream=codec_name -of csv=p=0 "$tmp/streamed.mp4")
+    [ "$n" = "1440,75" ] && [ "$a" = "aac" ] && pass "puppet --model (streamed)" || fail "streamed puppet: $n / $a"
+  else
+    fail "puppet --model"
+  fi
   ffmpeg -loglevel error -i "$clip" -an -c:v copy "$tmp/silent.mpg"
   "$bin" puppet "$tmp/silent.mpg" -o "$tmp/silent.mp4" -q 2>"$tmp/notice.txt" \
     && grep -q "no audio: the video is silent" "$tmp/notice.txt" \

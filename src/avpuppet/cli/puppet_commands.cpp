@@ -154,8 +154,42 @@ int RunPuppet(const PuppetFlags& f) {
   std::optional<articulatory::ArticulatoryModel> model;
   if (!f.model.empty()) model = articulatory::LoadModel(f.model);
 
-  // Track once (landmarks only, no frames kept), calibrate if needed, fit every frame.
   auto tracker = tracking::CreateFaceTracker(f.tracking.ToOptions());
+  if (model && f.params_out.empty()) {
+    // With a model nothing needs the whole track first: decode, track + fit, render and encode
+    // run at once, frame by frame.
+    auto source = tracking::OpenSource(video.source, true);
+    const video::StreamInfo info = source->Info();
+    const articulatory::Camera camera = articulatory::Camera::ForImage(info.width, info.height);
+    options.source = f.input;
+    options.audio = f.input;
+    const bool side_by_side = options.side_by_side;
+    const puppet::ParamsProducer produce = [&](const auto& emit) {
+      tracking::TrackSource(*source, *tracker, [&](const Frame& frame, const TrackRecord& r) {
+        puppet::StreamItem item;
+        item.record = articulatory::ComputeParams(*model, r, camera, {});
+        if (side_by_side) item.frame = frame.image;
+        return emit(std::move(item));
+      });
+    };
+    Progress progress("puppet", f.avatar.quiet);
+    options.progress = [&](int done, int) { progress.Update(done, info.frame_count.value_or(-1)); };
+    options.cancelled = [] { return g_stop.load(); };
+    std::signal(SIGINT, OnPuppetInterrupt);
+    const puppet::RenderJobResult r =
+        puppet::RenderAvatarStream(produce, info.output_fps, f.output, options);
+    std::signal(SIGINT, SIG_DFL);
+    progress.Finish();
+    if (!r.audio_notice.empty())
+      std::fprintf(stderr, "avpuppet: notice: %s\n", r.audio_notice.c_str());
+    if (!f.avatar.quiet)
+      std::fprintf(stderr, "wrote %s: %d frames at %.2f fps%s, streamed; %.1f s (%.0f frames/s)\n",
+                   f.output.c_str(), r.frames, r.fps, r.audio ? " with audio" : ", silent",
+                   r.seconds, r.frames / r.seconds);
+    return 0;
+  }
+
+  // Track once (landmarks only, no frames kept), calibrate if needed, fit every frame.
   if (!f.avatar.quiet) std::fprintf(stderr, "tracking %s\n", f.input.c_str());
   const articulatory::LandmarkInput input =
       articulatory::LoadLandmarkInput(f.input, video, tracker.get());

@@ -86,6 +86,30 @@ Image SideBySide(const Image& speaker, const Image& avatar) {
   return out;
 }
 
+// The renderer the options ask for; records which one it is.
+std::unique_ptr<render::Renderer> CreateRenderer(const RenderJobOptions& options,
+                                                 RenderJobResult& result) {
+  render::RendererOptions renderer_options;
+  renderer_options.width = options.width;
+  renderer_options.height = options.height;
+  renderer_options.msaa = options.msaa;
+  renderer_options.backend = options.backend;
+  if (std::string error = renderer_options.Check(); !error.empty())
+    throw std::invalid_argument(error);
+  std::unique_ptr<render::Renderer> renderer = render::Renderer::Create(renderer_options);
+  result.backend = renderer->backend() + " (" + renderer->gl_renderer() + ")";
+  return renderer;
+}
+
+// The audio stream to mux, or nothing (with a notice) when the source has none.
+std::optional<video::AudioStream> ProbeSound(const RenderJobOptions& options,
+                                             RenderJobResult& result) {
+  if (options.audio.empty()) return std::nullopt;
+  std::optional<video::AudioStream> audio = video::ProbeAudio(options.audio);
+  if (!audio) result.audio_notice = options.audio.string() + " has no audio: the video is silent";
+  return audio;
+}
+
 }  // namespace
 
 double TrackFps(const std::vector<articulatory::ParamsRecord>& track) {
@@ -111,11 +135,7 @@ RenderJobResult RenderAvatarVideo(std::vector<articulatory::ParamsRecord> track,
 
   // Everything that can fail before the work: the audio source, the speaker video, the
   // renderer, the output file.
-  std::optional<video::AudioStream> audio;
-  if (!options.audio.empty()) {
-    audio = video::ProbeAudio(options.audio);
-    if (!audio) result.audio_notice = options.audio.string() + " has no audio: the video is silent";
-  }
+  const std::optional<video::AudioStream> audio = ProbeSound(options, result);
   std::unique_ptr<video::VideoSource> speaker;
   int out_width = options.width;
   if (options.side_by_side) {
@@ -128,15 +148,7 @@ RenderJobResult RenderAvatarVideo(std::vector<articulatory::ParamsRecord> track,
     int w = static_cast<int>(std::lround(double(info.width) * options.height / info.height));
     out_width += w + w % 2;
   }
-  render::RendererOptions renderer_options;
-  renderer_options.width = options.width;
-  renderer_options.height = options.height;
-  renderer_options.msaa = options.msaa;
-  renderer_options.backend = options.backend;
-  if (std::string error = renderer_options.Check(); !error.empty())
-    throw std::invalid_argument(error);
-  std::unique_ptr<render::Renderer> renderer = render::Renderer::Create(renderer_options);
-  result.backend = renderer->backend() + " (" + renderer->gl_renderer() + ")";
+  std::unique_ptr<render::Renderer> renderer = CreateRenderer(options, result);
   if (!output.parent_path().empty()) fs::create_directories(output.parent_path());
   // One ffmpeg pass encodes the frames and muxes the sound; the track's first frame is at its
   // first timestamp, so the audio starts there too.
@@ -212,6 +224,104 @@ RenderJobResult RenderAvatarVideo(std::vector<articulatory::ParamsRecord> track,
   result.encode_seconds = encode_busy;
 
   result.audio = audio.has_value();
+  result.seconds = Since(start);
+  return result;
+}
+
+RenderJobResult RenderAvatarStream(const ParamsProducer& produce, double fps,
+                                   const fs::path& output, const RenderJobOptions& options) {
+  const auto start = Clock::now();
+  RenderJobResult result;
+  result.fps = fps > 0 ? fps : 25.0;
+  const std::optional<video::AudioStream> audio = ProbeSound(options, result);
+  std::unique_ptr<render::Renderer> renderer = CreateRenderer(options, result);
+  if (!output.parent_path().empty()) fs::create_directories(output.parent_path());
+
+  // producer thread -> render thread -> encoder (this thread).
+  Channel<StreamItem> items(4);
+  Channel<std::pair<Image, double>> frames(4);
+  std::exception_ptr produce_error, render_error;
+  int faces = 0;
+  std::thread producer([&] {
+    try {
+      produce([&](StreamItem item) {
+        if (options.cancelled && options.cancelled()) return false;
+        return items.Push(std::move(item));
+      });
+    } catch (...) {
+      produce_error = std::current_exception();
+      items.Abort();
+      frames.Abort();
+      return;
+    }
+    items.Close();
+  });
+  double render_busy = 0.0;
+  std::thread render_thread([&] {
+    try {
+      avatar::Head head;
+      avatar::ControlStream stream(options.mapping, options.manipulations);
+      while (std::optional<StreamItem> item = items.Pop()) {
+        const auto t0 = Clock::now();
+        faces += item->record.success;
+        const avatar::AvatarControls c = stream.Next(item->record);
+        Image image = renderer->Render(
+            AvatarScene(head.Pose(c), c.head, options.scene, options.width, options.height));
+        render_busy += Since(t0);
+        if (options.side_by_side && !item->frame.empty()) image = SideBySide(item->frame, image);
+        if (!frames.Push({std::move(image), item->record.timestamp_s})) break;
+      }
+    } catch (...) {
+      render_error = std::current_exception();
+      items.Abort();
+      frames.Abort();
+      return;
+    }
+    frames.Close();
+  });
+
+  std::unique_ptr<video::FfmpegEncoder> writer;
+  std::exception_ptr encode_error;
+  double encode_busy = 0.0;
+  try {
+    while (std::optional<std::pair<Image, double>> frame = frames.Pop()) {
+      if (!writer) {
+        // The first frame's time is where the sound starts.
+        video::EncoderOptions encoder_options;
+        encoder_options.width = frame->first.width();
+        encoder_options.height = frame->first.height();
+        encoder_options.fps = result.fps;
+        if (audio) {
+          encoder_options.audio = options.audio;
+          encoder_options.audio_codec = audio->codec;
+          encoder_options.audio_start_s = std::max(0.0, frame->second);
+        }
+        writer = std::make_unique<video::FfmpegEncoder>(output, encoder_options);
+      }
+      const auto t0 = Clock::now();
+      writer->Write(frame->first);
+      encode_busy += Since(t0);
+      ++result.frames;
+      if (options.progress) options.progress(result.frames, -1);
+    }
+  } catch (...) {
+    encode_error = std::current_exception();
+    items.Abort();
+    frames.Abort();
+  }
+  producer.join();
+  render_thread.join();
+  if (produce_error) std::rethrow_exception(produce_error);
+  if (render_error) std::rethrow_exception(render_error);
+  if (encode_error) std::rethrow_exception(encode_error);
+  if (options.cancelled && options.cancelled())
+    throw std::runtime_error("interrupted; nothing written");
+  if (!writer || faces == 0)
+    throw std::runtime_error("no frame of the input has a face: nothing to animate");
+  writer->Commit();
+  result.audio = audio.has_value();
+  result.render_seconds = render_busy;
+  result.encode_seconds = encode_busy;
   result.seconds = Since(start);
   return result;
 }

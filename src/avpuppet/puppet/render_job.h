@@ -50,6 +50,20 @@ RenderJobResult RenderAvatarVideo(std::vector<articulatory::ParamsRecord> track,
                                   const std::filesystem::path& output,
                                   const RenderJobOptions& options);
 
+// The streaming form, for a track still being made: `produce` runs on its own thread and calls
+// `emit` for each frame in order (with the decoded frame when options.side_by_side, to show the
+// speaker without decoding twice); emit returns false once the job is abandoned. Decode,
+// tracking, rendering and encoding then all run at once. Head translation is relative to the
+// first face (see avatar::ControlStream). `fps` is the input's frame rate.
+struct StreamItem {
+  articulatory::ParamsRecord record;
+  Image frame;  // empty unless side by side
+};
+using ParamsProducer = std::function<void(const std::function<bool(StreamItem)>& emit)>;
+RenderJobResult RenderAvatarStream(const ParamsProducer& produce, double fps,
+                                   const std::filesystem::path& output,
+                                   const RenderJobOptions& options);
+
 // The frame rate a track was sampled at: the median timestamp step.
 double TrackFps(const std::vector<articulatory::ParamsRecord>& track);
 
