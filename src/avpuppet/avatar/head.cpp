@@ -31,6 +31,14 @@ Rgb Mix(const Rgb& a, const Rgb& b, double t) {
   return {a.r + (b.r - a.r) * t, a.g + (b.g - a.g) * t, a.b + (b.b - a.b) * t};
 }
 
+// Colours in this file are written as sRGB values (as picked on a screen); the renderer works in
+// linear light. Converted once, when the rest geometry is built, not per frame.
+Rgb Linear(const Rgb& c) {
+  return {render::LinearFromSrgb(static_cast<float>(c.r)),
+          render::LinearFromSrgb(static_cast<float>(c.g)),
+          render::LinearFromSrgb(static_cast<float>(c.b))};
+}
+
 double Clamp01(double t) { return std::clamp(t, 0.0, 1.0); }
 double Smooth(double edge0, double edge1, double x) {
   const double t = Clamp01((x - edge0) / (edge1 - edge0));
@@ -175,7 +183,7 @@ void AddGridIndices(std::vector<std::uint32_t>& indices, std::uint32_t first, in
 }
 
 // The teeth of one jaw: a band along a parabolic arch, front face, back face and biting edge.
-Head::Rest::Part MakeTeeth(double top, double bottom, double front_z, bool upper) {
+Head::Rest::Part MakeTeeth(double top, double bottom, double front_z) {
   Head::Rest::Part part;
   constexpr int kColumns = 24;
   constexpr double kHalfWidth = 22.0, kDepth = 28.0, kThickness = 5.5;
@@ -195,7 +203,6 @@ Head::Rest::Part MakeTeeth(double top, double bottom, double front_z, bool upper
     }
   }
   AddGridIndices(part.indices, 0, 4, kColumns, false);
-  (void)upper;
   return part;
 }
 
@@ -345,7 +352,7 @@ Head::Head(const Options& options) {
           const auto [xo, yo] = outline_point(phi);
           const double t = std::pow(ring.t, 1.35);
           // Approach the outline slowly: the height field is steep there.
-          const double s = 1.0 - std::pow(1.0 - t, 1.6) * (1.0 - t * 0.0);
+          const double s = 1.0 - std::pow(1.0 - t, 1.6);
           const double x = xl + (xo - xl) * s, y = yl + (yo - yl) * s;
           v.p = {x, y, FaceDepth(x, y)};
           v.colour = SkinColour(v.p);
@@ -416,23 +423,26 @@ Head::Head(const Options& options) {
   rest->eye = MakeEye();
   rest->brows = MakeBrows();
   const double lip_z = FaceDepth(0, kMouthY) + kLipBulge[0];
-  rest->teeth_upper = MakeTeeth(kMouthY + 9.0, kMouthY - 0.8, lip_z - 4.5, true);
-  rest->teeth_lower = MakeTeeth(kMouthY - 9.0, kMouthY - 0.3, lip_z - 6.5, false);
+  rest->teeth_upper = MakeTeeth(kMouthY + 9.0, kMouthY - 0.8, lip_z - 4.5);
+  rest->teeth_lower = MakeTeeth(kMouthY - 9.0, kMouthY - 0.3, lip_z - 6.5);
+  for (Rest::SkinVertex& v : rest->skin) v.colour = Linear(v.colour);
+  for (Rest::Part* part :
+       {&rest->eye, &rest->brows, &rest->neck, &rest->teeth_upper, &rest->teeth_lower})
+    for (Rgb& c : part->colour) c = Linear(c);
   rest_ = std::move(rest);
 }
 
 namespace {
 
-// Colours here are written as sRGB values (as picked on a screen); the renderer works in linear
-// light.
+// `c` is linear (see Linear()).
 Vertex MakeVertex(const V3& p, const Rgb& c, float alpha = 1.0f) {
   Vertex v{};
   v.position[0] = static_cast<float>(p.x);
   v.position[1] = static_cast<float>(p.y);
   v.position[2] = static_cast<float>(p.z);
-  v.color[0] = render::LinearFromSrgb(static_cast<float>(c.r));
-  v.color[1] = render::LinearFromSrgb(static_cast<float>(c.g));
-  v.color[2] = render::LinearFromSrgb(static_cast<float>(c.b));
+  v.color[0] = static_cast<float>(c.r);
+  v.color[1] = static_cast<float>(c.g);
+  v.color[2] = static_cast<float>(c.b);
   v.color[3] = alpha;
   return v;
 }
@@ -574,6 +584,8 @@ const HeadMeshes& Head::Pose(const AvatarControls& controls) {
   Mesh& lids = posed_.lids;
   lids.vertices.clear();
   lids.indices.clear();
+  static const Rgb lash = Linear(Rgb{0.2, 0.13, 0.1});
+  static const Rgb lid = Linear(Mix(kSkin, Rgb{0.8, 0.6, 0.5}, 0.3));
   for (int e = 0; e < 2; ++e) {
     // e = 0: the avatar's left eye (+x), e = 1: its right.
     const V3 centre{e == 0 ? kEyeX : -kEyeX, kEyeY, kEyeZ};
@@ -609,8 +621,7 @@ const HeadMeshes& Head::Pose(const AvatarControls& controls) {
           const V3 d{std::sin(psi), std::cos(psi) * std::sin(a), std::cos(psi) * std::cos(a)};
           // The edge row carries the lashes' dark line; a thicker lid margin sits just behind.
           const double radius = kLidRadius + (r == 0 ? 0.0 : 0.6);
-          const Rgb colour = r == 0 ? Rgb{0.2, 0.13, 0.1} : Mix(kSkin, Rgb{0.8, 0.6, 0.5}, 0.3);
-          Vertex v = MakeVertex(centre + d * radius, colour);
+          Vertex v = MakeVertex(centre + d * radius, r == 0 ? lash : lid);
           v.normal[0] = static_cast<float>(d.x);
           v.normal[1] = static_cast<float>(d.y);
           v.normal[2] = static_cast<float>(d.z);
@@ -643,6 +654,15 @@ const HeadMeshes& Head::Pose(const AvatarControls& controls) {
   tongue.indices.clear();
   {
     constexpr int kSections = 14, kAround = 16;
+    // Lighter on top, darker underneath: one colour per position around the section.
+    static const std::array<Rgb, kAround> tongue_colours = [] {
+      std::array<Rgb, kAround> colours;
+      for (int a = 0; a < kAround; ++a)
+        colours[static_cast<std::size_t>(a)] =
+            Linear(Mix(Rgb{0.78, 0.40, 0.42}, Rgb{0.62, 0.28, 0.30},
+                       0.5 - 0.5 * std::sin(2.0 * kPi * a / kAround)));
+      return colours;
+    }();
     for (int s = 0; s < kSections; ++s) {
       // Catmull-Rom through the five control points.
       const double u = 4.0 * s / (kSections - 1);
@@ -666,8 +686,7 @@ const HeadMeshes& Head::Pose(const AvatarControls& controls) {
         const double up = std::sin(ang);
         const V3 offset{half_w * std::cos(ang), half_h * (up > 0 ? up : 0.8 * up), 0.0};
         const V3 p = KeepInside(c + offset, half_h, jaw);
-        const Rgb colour = Mix(Rgb{0.78, 0.40, 0.42}, Rgb{0.62, 0.28, 0.30}, 0.5 - 0.5 * up);
-        tongue.vertices.push_back(MakeVertex(p, colour));
+        tongue.vertices.push_back(MakeVertex(p, tongue_colours[static_cast<std::size_t>(a)]));
       }
     }
     AddGridIndices(tongue.indices, 0, kSections, kAround, true);

@@ -94,7 +94,7 @@ TEST(Head, TongueNeverLeavesTheMouth) {
   // Checked against the posed skin itself, independently of the tongue's own clamp: the skin
   // with its mouth bag is one closed surface, and the mouth is outside the solid it encloses,
   // behind the lips. A tongue point inside the solid has gone through the cheek, chin or
-  // palate; one in front of the lips has left the mouth.
+  // palate.
   Head head;
   int checked = 0;
   for (double jaw : {0.0, 28.0})
@@ -106,10 +106,6 @@ TEST(Head, TongueNeverLeavesTheMouth) {
             c.jaw_deg = jaw;
             c.tongue = {jaw > 0 ? 3.0 : -3.0, tb, td, ttv, tth};
             const HeadMeshes& m = head.Pose(c);
-            double lips_z = 1e9;
-            for (const render::Vertex& v : m.skin.vertices)
-              if (std::abs(v.position[0]) < 3 && std::abs(v.position[1] + 32) < 20)
-                lips_z = std::min(lips_z, double(v.position[2]));
             for (std::size_t i = 0; i < m.tongue.vertices.size(); i += 5) {
               const float* p = m.tongue.vertices[i].position;
               ASSERT_FALSE(InsideClosedMesh(m.skin, {p[0], p[1], p[2]}))
@@ -117,7 +113,6 @@ TEST(Head, TongueNeverLeavesTheMouth) {
                   << tb << " td " << td << " ttv " << ttv << " tth " << tth;
               ++checked;
             }
-            (void)lips_z;
           }
   EXPECT_GT(checked, 1000);
 }

@@ -28,10 +28,6 @@ using articulatory::ArticulatoryModel;
 std::atomic<bool> g_interrupted{false};
 extern "C" void OnParamsInterrupt(int) { g_interrupted = true; }
 
-void CreateParent(const fs::path& path) {
-  if (!path.parent_path().empty()) fs::create_directories(path.parent_path());
-}
-
 // The inputs' landmarks, tracking videos with one tracker created on first need.
 struct InputLoader {
   const TrackingFlags& tracking;
@@ -77,9 +73,7 @@ struct TrainFlags {
 };
 
 int RunTrainModel(const TrainFlags& f) {
-  CreateParent(f.output);
-  // Fail on an unwritable output before any tracking.
-  { AtomicFileWriter probe(f.output); }
+  CheckWritable(f.output);  // before any tracking
   InputLoader loader{f.tracking, f.fps, f.quiet, nullptr};
   std::vector<articulatory::LandmarkInput> inputs;
   for (const std::string& path : f.inputs) inputs.push_back(loader.Load(path));

@@ -85,12 +85,6 @@ struct AvatarFlags {
   }
 };
 
-void CheckWritable(const std::string& output) {
-  const fs::path path(output);
-  if (!path.parent_path().empty()) fs::create_directories(path.parent_path());
-  AtomicFileWriter probe(path);  // removed again when it goes out of scope
-}
-
 int RunRenderJob(std::vector<articulatory::ParamsRecord> track, const std::string& output,
                  puppet::RenderJobOptions options, bool quiet, const std::string& label) {
   Progress progress(label, quiet);

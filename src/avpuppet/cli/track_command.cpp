@@ -42,10 +42,6 @@ struct Job {
   fs::path overlay;  // empty: none
 };
 
-void CreateParent(const fs::path& path) {
-  if (!path.empty() && !path.parent_path().empty()) fs::create_directories(path.parent_path());
-}
-
 // Tracks one input; throws with a one-line message on failure, writing nothing.
 void RunJob(const Job& job, const TrackFlags& f, tracking::FaceTracker& tracker) {
   std::unique_ptr<video::VideoSource> source = tracking::OpenSource(job.source, true);

@@ -1,5 +1,7 @@
 #include "avpuppet/cli/tracking_flags.h"
 
+#include "avpuppet/core/atomic_file.h"
+
 #include <unistd.h>
 
 #include <chrono>
@@ -69,6 +71,16 @@ void Progress::Update(int done, int total) {
 void Progress::Finish() {
   if (printed_) std::fprintf(stderr, "\n");
   printed_ = false;
+}
+
+void CreateParent(const std::filesystem::path& path) {
+  if (!path.empty() && !path.parent_path().empty())
+    std::filesystem::create_directories(path.parent_path());
+}
+
+void CheckWritable(const std::filesystem::path& path) {
+  CreateParent(path);
+  AtomicFileWriter probe(path);  // removed again when it goes out of scope
 }
 
 }  // namespace avp::cli

@@ -3,6 +3,7 @@
 
 #include <CLI/CLI.hpp>
 
+#include <filesystem>
 #include <string>
 
 #include "avpuppet/tracking/track_video.h"
@@ -24,6 +25,12 @@ struct TrackingFlags {
   // Throws std::invalid_argument with a one-line message for bad values.
   tracking::TrackingOptions ToOptions() const;
 };
+
+// Creates the folder `path` will be written in, if it has one.
+void CreateParent(const std::filesystem::path& path);
+// CreateParent, then creates and removes the output's temporary file: an output that cannot be
+// written fails here, before any work, with the file's name.
+void CheckWritable(const std::filesystem::path& path);
 
 // Progress to stderr, rewritten in place, at most every 0.2 s; silent when quiet or when stderr
 // is not a terminal.
