@@ -1,7 +1,7 @@
 avp_library(articulatory
             SOURCES head_pose.cpp articulatory_model.cpp model_file.cpp params_table.cpp
                     calibration.cpp
-            DEPS avpuppet::core avpuppet::io avpuppet::tracking Eigen3::Eigen
+            DEPS avpuppet::core avpuppet::io avpuppet::tracking avpuppet::appearance Eigen3::Eigen
             PRIVATE_DEPS nlohmann_json::nlohmann_json)
 avp_library(articulatory_testing SOURCES testing/synthetic_face.cpp DEPS avpuppet::articulatory)
 

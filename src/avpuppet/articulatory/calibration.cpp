@@ -1,5 +1,7 @@
 #include "avpuppet/articulatory/calibration.h"
 
+#include "avpuppet/appearance/eyelids.h"
+
 #include <algorithm>
 #include <stdexcept>
 #include <system_error>
@@ -39,7 +41,8 @@ InputKind ClassifyInput(const fs::path& path) {
 }
 
 LandmarkInput LoadLandmarkInput(const std::string& path, const tracking::TrackVideoOptions& video,
-                                tracking::FaceTracker* tracker) {
+                                tracking::FaceTracker* tracker,
+                                const tracking::FrameCallback& on_frame) {
   LandmarkInput input;
   input.name = path;
   switch (ClassifyInput(path)) {
@@ -63,9 +66,9 @@ LandmarkInput LoadLandmarkInput(const std::string& path, const tracking::TrackVi
       tracking::TrackVideoResult result;
       if (tracker) {
         auto source = tracking::OpenSource(options.source, options.prefetch);
-        result = tracking::TrackSource(*source, *tracker);
+        result = tracking::TrackSource(*source, *tracker, on_frame);
       } else {
-        result = tracking::TrackVideo(options);
+        result = tracking::TrackVideo(options, on_frame);
       }
       input.records = std::move(result.records);
       input.stream = result.stream;
@@ -104,7 +107,8 @@ Camera CameraFor(const LandmarkInput& input, const ArticulatoryModel& model) {
 }
 
 ParamsRecord ComputeParams(const ArticulatoryModel& model, const TrackRecord& record,
-                           const Camera& camera, const FitOptions& options) {
+                           const Camera& camera, const FitOptions& options,
+                           const appearance::FaceState* image) {
   ParamsRecord out;
   out.frame = record.frame;
   out.timestamp_s = record.timestamp_s;
@@ -121,7 +125,33 @@ ParamsRecord ComputeParams(const ArticulatoryModel& model, const TrackRecord& re
   out.landmarks = record.landmarks;
   out.has_reconstruction = true;
   out.reconstruction = model.Reconstruct(fit.parameters, fit.rotation, fit.head_to_image);
+  if (image && image->eyes_measured) {
+    out.eyelid = image->eyelid;
+  } else {
+    // The model's mean shape is the speaker's average face: its eyes are the open reference.
+    Shape68 mean;
+    for (int i = 0; i < kLandmarkCount; ++i) mean[i] = {model.mean[2 * i], model.mean[2 * i + 1]};
+    using appearance::Region;
+    out.eyelid = {
+        appearance::LandmarkClosure(appearance::EyeOpening(record.landmarks, Region::kEyeLeft),
+                                    appearance::EyeOpening(mean, Region::kEyeLeft)),
+        appearance::LandmarkClosure(appearance::EyeOpening(record.landmarks, Region::kEyeRight),
+                                    appearance::EyeOpening(mean, Region::kEyeRight))};
+  }
+  out.tongue = {fit.parameters[kJaw1], 0.0, 0.0, 0.0, 0.0};
+  if (image && image->tongue_measured)
+    for (std::size_t k = 0; k < 4; ++k) out.tongue[k + 1] = image->tongue[k];
   return out;
+}
+
+std::string AppearanceSources(const appearance::AppearanceModel* appearance) {
+  const bool eyes = appearance && appearance->eyelid, tongue = appearance && appearance->tongue;
+  std::string text =
+      eyes ? "eyelids from the eye appearance map" : "eyelids from the lid landmarks";
+  text += tongue ? ", tongue from the mouth appearance map (tongue_jh = jaw1)"
+                 : ", tongue follows the jaw only (tongue_jh = jaw1, the rest 0)";
+  if (!appearance) text += " (no appearance model)";
+  return text;
 }
 
 }  // namespace avp::articulatory

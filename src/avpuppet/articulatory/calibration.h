@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "avpuppet/appearance/appearance_model.h"
 #include "avpuppet/articulatory/articulatory_model.h"
 #include "avpuppet/articulatory/params_table.h"
 #include "avpuppet/core/types.h"
@@ -30,9 +31,11 @@ enum class InputKind { kLandmarkCsv, kPtsFolder, kVideo };
 InputKind ClassifyInput(const std::filesystem::path& path);
 
 // Reads or tracks one input. Throws std::runtime_error with a one-line message naming the
-// input (bad table, a .pts with the wrong point count, an undecodable video).
+// input (bad table, a .pts with the wrong point count, an undecodable video). A video's frames
+// are also handed to `on_frame` as they are tracked.
 LandmarkInput LoadLandmarkInput(const std::string& path, const tracking::TrackVideoOptions& video,
-                                tracking::FaceTracker* tracker = nullptr);
+                                tracking::FaceTracker* tracker = nullptr,
+                                const tracking::FrameCallback& on_frame = {});
 
 // The successful frames of all inputs, in order.
 std::vector<Shape68> SuccessfulShapes(const std::vector<LandmarkInput>& inputs);
@@ -41,8 +44,16 @@ std::vector<Shape68> SuccessfulShapes(const std::vector<LandmarkInput>& inputs);
 // default focal length with the principal point at the mean head position of the track.
 Camera CameraFor(const LandmarkInput& input, const ArticulatoryModel& model);
 
-// One frame through the model. A failed frame stays failed (no parameters).
+// One frame through the model. A failed frame stays failed (no parameters). Eyelids and tongue
+// come from `image` (the appearance maps' reading of this frame) where it measured them;
+// otherwise the eyelids from the lid landmarks against the model's mean eye, and the tongue
+// from the jaw alone (tb, td, ttv, tth at rest). tongue_jh is jaw1 either way.
 ParamsRecord ComputeParams(const ArticulatoryModel& model, const TrackRecord& record,
-                           const Camera& camera, const FitOptions& options);
+                           const Camera& camera, const FitOptions& options,
+                           const appearance::FaceState* image = nullptr);
+
+// Where a params table's eyelids and tongue come from, for the output's header line:
+// "eyelids from the eye appearance map, tongue follows the jaw only (no tongue map)".
+std::string AppearanceSources(const appearance::AppearanceModel* appearance);
 
 }  // namespace avp::articulatory

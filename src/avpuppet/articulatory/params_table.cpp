@@ -2,6 +2,7 @@
 
 #include <array>
 #include <charconv>
+#include <cmath>
 #include <optional>
 #include <string>
 
@@ -22,6 +23,16 @@ constexpr std::array<const char*, kPoseColumnCount> kPoseColumns = {
     "pose_Tx", "pose_Ty", "pose_Tz", "pose_Rx",   "pose_Ry",
     "pose_Rz", "head_x",  "head_y",  "head_scale"};
 
+constexpr int kAppearanceColumnCount = 7;
+constexpr std::array<const char*, kAppearanceColumnCount> kAppearanceColumns = {
+    "eyelid_l", "eyelid_r", "tongue_jh", "tongue_tb", "tongue_td", "tongue_ttv", "tongue_tth"};
+
+// An empty cell for a value not measured.
+void AppendOptional(std::string& out, double value, int decimals) {
+  out += ',';
+  if (std::isfinite(value)) AppendNumber(out, value, decimals);
+}
+
 int LandmarkSets(LandmarkColumns landmarks) {
   switch (landmarks) {
     case LandmarkColumns::kNone:
@@ -39,6 +50,7 @@ std::string Header(LandmarkColumns landmarks) {
   std::string h = "frame,timestamp,confidence,success";
   for (int i = 0; i < kPoseColumnCount; ++i) (h += ',') += kPoseColumns[i];
   for (std::string_view name : kParameterNames) (h += ',') += name;
+  for (const char* name : kAppearanceColumns) (h += ',') += name;
   h += ",fit_error";
   const char* prefixes[2][2] = {{"x_", "y_"}, {"mx_", "my_"}};
   for (int set = 0; set < LandmarkSets(landmarks); ++set)
@@ -74,8 +86,8 @@ void ParamsCsvWriter::Write(const ParamsRecord& r) {
   row += ',';
   AppendNumber(row, r.confidence, 4);
   row += r.success ? ",1" : ",0";
-  const int cells =
-      kPoseColumnCount + kParameterCount + 1 + LandmarkSets(landmarks_) * 2 * kLandmarkCount;
+  const int cells = kPoseColumnCount + kParameterCount + kAppearanceColumnCount + 1 +
+                    LandmarkSets(landmarks_) * 2 * kLandmarkCount;
   if (!r.success) {
     row.append(static_cast<std::size_t>(cells), ',');
   } else {
@@ -99,6 +111,8 @@ void ParamsCsvWriter::Write(const ParamsRecord& r) {
       row += ',';
       AppendNumber(row, v, 4);
     }
+    for (double v : r.eyelid) AppendOptional(row, v, 4);
+    for (double v : r.tongue) AppendOptional(row, v, 4);
     row += ',';
     AppendNumber(row, r.fit_error, 4);
     switch (landmarks_) {
@@ -132,6 +146,12 @@ std::vector<ParamsRecord> ReadParamsCsv(const std::filesystem::path& path) {
   std::array<std::size_t, kParameterCount> parameters{};
   for (int k = 0; k < kParameterCount; ++k) parameters[k] = csv.Column(kParameterNames[k]);
   const std::optional<std::size_t> fit_error = csv.FindColumn("fit_error");
+  std::array<std::optional<std::size_t>, kAppearanceColumnCount> appearance;
+  for (int k = 0; k < kAppearanceColumnCount; ++k)
+    appearance[std::size_t(k)] = csv.FindColumn(kAppearanceColumns[std::size_t(k)]);
+  const auto optional_number = [&](const std::optional<std::size_t>& column) {
+    return column && !csv.Empty(*column) ? csv.Number(*column) : ParamsRecord::kUnknown;
+  };
   // Landmark columns: all 136 of a set, or none.
   const auto find_shape = [&](const char* x, const char* y) {
     std::optional<std::array<std::size_t, 2 * kLandmarkCount>> columns;
@@ -170,6 +190,8 @@ std::vector<ParamsRecord> ReadParamsCsv(const std::filesystem::path& path) {
                        csv.Number(pose[7])};
     if (!(r.head_to_image.scale > 0.0)) throw csv.BadValue(pose[8]);
     for (int k = 0; k < kParameterCount; ++k) r.parameters[k] = csv.Number(parameters[k]);
+    for (std::size_t k = 0; k < 2; ++k) r.eyelid[k] = optional_number(appearance[k]);
+    for (std::size_t k = 0; k < 5; ++k) r.tongue[k] = optional_number(appearance[k + 2]);
     if (fit_error) r.fit_error = csv.Number(*fit_error);
     if (observed) {
       r.has_landmarks = true;

@@ -5,13 +5,21 @@
 //   pose_Rx, pose_Ry, pose_Rz                   radians (Rx, Ry approximate, from the nose)
 //   head_x, head_y, head_scale                  the head-to-image similarity: px, px/unit
 //   jaw1, lips1, lips2, lips3, eyebrow          SD units of the speaker model
+//   eyelid_l, eyelid_r                          the subject's own eyes: 0 open as at rest .. 1
+//                                               closed (appearance map, or the lid landmarks)
+//   tongue_jh, tongue_tb, tongue_td,            Badin's tongue parameters: jh is jaw1 (JH
+//   tongue_ttv, tongue_tth                      follows the jaw); the others from the mouth's
+//                                               appearance map, or 0 (rest) without one
 //   fit_error                                   RMS model residual, % outer-eye-corner distance
 //   [x_0..x_67, y_0..y_67]                      landmarks (observed or model), optional
 //   [mx_0..mx_67, my_0..my_67]                  model reconstruction when both are kept
-// Frames with success = 0 have empty cells after `success`.
+// Frames with success = 0 have empty cells after `success`; an eyelid or tongue cell is also
+// empty where the appearance map could not read the frame (its crop left the image, say).
 #pragma once
 
+#include <array>
 #include <filesystem>
+#include <limits>
 #include <memory>
 #include <vector>
 
@@ -30,6 +38,10 @@ struct ParamsRecord {
   HeadPose pose;
   Similarity2 head_to_image;
   Parameters parameters{};
+  static constexpr double kUnknown = std::numeric_limits<double>::quiet_NaN();
+  std::array<double, 2> eyelid{kUnknown, kUnknown};  // left, right; NaN: not measured
+  std::array<double, 5> tongue{kUnknown, kUnknown, kUnknown, kUnknown,
+                               kUnknown};  // jh tb td ttv tth
   double fit_error = 0.0;
   bool has_landmarks = false;  // landmarks below were read or are to be written
   Shape68 landmarks;           // observed, image pixels
@@ -59,7 +71,8 @@ class ParamsCsvWriter {
 };
 
 // Reads a params table. The columns frame, timestamp, success, the pose and head columns and
-// the five parameters are required; landmark columns are read when present. Throws
+// the five parameters are required; eyelid, tongue and landmark columns are read when present
+// (empty eyelid and tongue cells: NaN). Throws
 // std::runtime_error naming the file and line for a missing column, a wrong cell count, a
 // non-numeric or non-finite value, or frames that do not increase.
 std::vector<ParamsRecord> ReadParamsCsv(const std::filesystem::path& path);

@@ -2,6 +2,9 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
+
 #include <fstream>
 
 #include "avpuppet/articulatory/calibration.h"
@@ -70,7 +73,34 @@ TEST(ParamsTable, RoundTripKeepsParametersPoseAndLandmarks) {
     ASSERT_TRUE(back[i].has_landmarks && back[i].has_reconstruction);
     EXPECT_NEAR(back[i].landmarks[57].y, written[i].landmarks[57].y, 5e-4);
     EXPECT_NEAR(back[i].reconstruction[57].y, written[i].reconstruction[57].y, 5e-4);
+    for (std::size_t e = 0; e < 2; ++e) EXPECT_NEAR(back[i].eyelid[e], written[i].eyelid[e], 5e-5);
+    // Without an appearance model the tongue follows the jaw: jh is jaw1, the rest at rest.
+    EXPECT_NEAR(back[i].tongue[0], written[i].parameters[kJaw1], 5e-5);
+    for (std::size_t k = 1; k < 5; ++k) EXPECT_EQ(back[i].tongue[k], 0.0);
   }
+}
+
+TEST(ParamsTable, AppearanceReadingsAndGapsRoundTrip) {
+  const Fixture f = Make();
+  TempDir dir;
+  ParamsCsvWriter writer(dir / "p.csv", LandmarkColumns::kNone);
+  appearance::FaceState state;
+  state.eyes_measured = state.tongue_measured = true;
+  state.eyelid = {0.25, appearance::FaceState::kUnknown};  // the right eye's crop failed
+  state.tongue = {1.5, -0.5, 0.75, appearance::FaceState::kUnknown};
+  const TrackRecord& face =
+      *std::find_if(f.track.begin(), f.track.end(), [](const TrackRecord& r) { return r.success; });
+  const ParamsRecord written = ComputeParams(f.model, face, {}, {}, &state);
+  writer.Write(written);
+  writer.Commit();
+  const ParamsRecord back = ReadParamsCsv(dir / "p.csv").at(0);
+  EXPECT_EQ(back.eyelid[0], 0.25);
+  EXPECT_TRUE(std::isnan(back.eyelid[1]));  // an empty cell, not a made-up value
+  EXPECT_NEAR(back.tongue[0], written.parameters[kJaw1], 5e-5);
+  EXPECT_EQ(back.tongue[1], 1.5);
+  EXPECT_EQ(back.tongue[2], -0.5);
+  EXPECT_EQ(back.tongue[3], 0.75);
+  EXPECT_TRUE(std::isnan(back.tongue[4]));
 }
 
 TEST(ParamsTable, ParametersOnlyTableHasNoLandmarkColumns) {
@@ -85,7 +115,8 @@ TEST(ParamsTable, ParametersOnlyTableHasNoLandmarkColumns) {
   EXPECT_EQ(
       header,
       "frame,timestamp,confidence,success,pose_Tx,pose_Ty,pose_Tz,pose_Rx,pose_Ry,pose_Rz,head_x,"
-      "head_y,head_scale,jaw1,lips1,lips2,lips3,eyebrow,fit_error");
+      "head_y,head_scale,jaw1,lips1,lips2,lips3,eyebrow,eyelid_l,eyelid_r,tongue_jh,tongue_tb,"
+      "tongue_td,tongue_ttv,tongue_tth,fit_error");
   EXPECT_FALSE(ReadParamsCsv(dir / "p.csv")[0].has_landmarks);
 }
 

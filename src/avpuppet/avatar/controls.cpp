@@ -178,15 +178,26 @@ void Manipulate(std::vector<ParamsRecord>& track, const Manipulations& m) {
 namespace {
 
 AvatarControls MapRecord(const ParamsRecord& r, const articulatory::Parameters& p,
-                         const AvatarMapping& m, double mean_x, double mean_y, double mean_z) {
+                         const AvatarMapping& m, double mean_x, double mean_y, double mean_z,
+                         const AvatarControls& previous) {
   AvatarControls c;
   c.jaw_deg = m.jaw1.Apply(p[articulatory::kJaw1]);
   c.lip_rounding = m.lips1.Apply(p[articulatory::kLips1]);
   c.lip_closing = m.lips2.Apply(p[articulatory::kLips2]);
   c.upper_lip_raise = m.lips3.Apply(p[articulatory::kLips3]);
   c.brow_raise = m.eyebrow.Apply(p[articulatory::kEyebrow]);
-  // Without eyelid or tongue estimates (the appearance stage), lids stay open and the tongue
-  // follows the jaw.
+  // Eyelids and tongue go across as measured (both are already in the avatar's units). A value
+  // the frame did not give (its crop failed; an older table without the columns) holds the last
+  // one. tongue_jh is not applied: the avatar's jaw rotation already carries the tongue.
+  const auto measured = [](double value, double last) {
+    return std::isfinite(value) ? value : last;
+  };
+  c.eyelid_left = measured(r.eyelid[0], previous.eyelid_left);
+  c.eyelid_right = measured(r.eyelid[1], previous.eyelid_right);
+  c.tongue.tb = measured(r.tongue[1], previous.tongue.tb);
+  c.tongue.td = measured(r.tongue[2], previous.tongue.td);
+  c.tongue.ttv = measured(r.tongue[3], previous.tongue.ttv);
+  c.tongue.tth = measured(r.tongue[4], previous.tongue.tth);
   c.head.rx = m.head_rotation * r.pose.rx_rad;
   c.head.ry = m.head_rotation * r.pose.ry_rad;
   c.head.rz = m.head_rotation * r.pose.rz_rad;
@@ -227,7 +238,7 @@ AvatarControls ControlStream::Next(const ParamsRecord& r) {
         manipulations_.freeze.end())
       p[k] = 0.0;
   }
-  last_ = MapRecord(r, p, mapping_, reference_.tx_mm, reference_.ty_mm, reference_.tz_mm);
+  last_ = MapRecord(r, p, mapping_, reference_.tx_mm, reference_.ty_mm, reference_.tz_mm, last_);
   return last_;
 }
 
@@ -252,7 +263,7 @@ std::vector<AvatarControls> ControlsForTrack(const std::vector<ParamsRecord>& tr
   AvatarMapping m = mapping;
   for (const ParamsRecord& r : track) {
     if (r.success) {
-      const AvatarControls c = MapRecord(r, r.parameters, m, mean_x, mean_y, mean_z);
+      const AvatarControls c = MapRecord(r, r.parameters, m, mean_x, mean_y, mean_z, last);
       last = c;
     }
     controls.push_back(last);

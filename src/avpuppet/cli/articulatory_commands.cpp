@@ -10,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include "avpuppet/appearance/appearance_model.h"
 #include "avpuppet/articulatory/calibration.h"
 #include "avpuppet/articulatory/model_file.h"
 #include "avpuppet/articulatory/params_table.h"
@@ -35,7 +36,8 @@ struct InputLoader {
   bool quiet = false;
   std::unique_ptr<tracking::FaceTracker> tracker;
 
-  articulatory::LandmarkInput Load(const std::string& path) {
+  articulatory::LandmarkInput Load(const std::string& path,
+                                   const tracking::FrameCallback& on_frame = {}) {
     tracking::TrackVideoOptions options;
     options.source.path = path;
     options.source.resample_fps = fps;
@@ -46,7 +48,7 @@ struct InputLoader {
       if (!quiet) std::fprintf(stderr, "tracking %s\n", path.c_str());
     }
     articulatory::LandmarkInput input =
-        articulatory::LoadLandmarkInput(path, options, tracker.get());
+        articulatory::LoadLandmarkInput(path, options, tracker.get(), on_frame);
     const auto found = std::count_if(input.records.begin(), input.records.end(),
                                      [](const TrackRecord& r) { return r.success; });
     if (found == 0) throw std::runtime_error("no face in any frame of " + path);
@@ -96,6 +98,7 @@ struct ParamsFlags {
   std::string output;
   std::string model;
   std::string save_model;
+  std::string appearance;
   std::string landmarks = "observed";
   std::string image_size;
   double bound = 3.0;
@@ -129,18 +132,31 @@ int RunParams(const ParamsFlags& f) {
   const articulatory::FitOptions fit = FitFlags(f.bound, f.prior);
   std::optional<ArticulatoryModel> model;
   if (!f.model.empty()) model = articulatory::LoadModel(f.model);
+  std::optional<appearance::AppearanceModel> looks;
+  if (!f.appearance.empty()) looks = appearance::LoadAppearanceModel(f.appearance);
+  const bool video = articulatory::ClassifyInput(f.input) == articulatory::InputKind::kVideo;
+  if (looks && !video)
+    throw std::invalid_argument("--appearance reads the pixels: give the video, not " + f.input);
   CreateParent(f.output);
   // Created now, so an unwritable output fails before any work; it appears only on Commit().
   articulatory::ParamsCsvWriter writer(f.output, columns);
   int frames = 0, found = 0;
   const auto write = [&](const ArticulatoryModel& m, const TrackRecord& record,
-                         const articulatory::Camera& camera) {
-    writer.Write(articulatory::ComputeParams(m, record, camera, fit));
+                         const articulatory::Camera& camera, const appearance::FaceState* state) {
+    writer.Write(articulatory::ComputeParams(m, record, camera, fit, state));
     ++frames;
     found += record.success;
   };
+  // The appearance maps read each frame as it passes (the pixels are not kept).
+  const auto read_appearance = [&](const Frame& frame, const TrackRecord& record) {
+    return looks && record.success
+               ? appearance::EstimateAppearance(*looks, frame.image, record.landmarks)
+               : appearance::FaceState{};
+  };
+  if (!f.quiet)
+    std::fprintf(stderr, "params: %s\n",
+                 articulatory::AppearanceSources(looks ? &*looks : nullptr).c_str());
 
-  const bool video = articulatory::ClassifyInput(f.input) == articulatory::InputKind::kVideo;
   if (model && video) {
     // Streaming: each frame is tracked, fitted and written; nothing accumulates.
     video::SourceOptions source;
@@ -155,7 +171,8 @@ int RunParams(const ParamsFlags& f) {
     Progress progress("params " + f.input, f.quiet);
     std::signal(SIGINT, OnParamsInterrupt);
     tracking::TrackSource(*stream, *tracker, [&](const Frame& frame, const TrackRecord& record) {
-      write(*model, record, camera);
+      const appearance::FaceState state = read_appearance(frame, record);
+      write(*model, record, camera, looks ? &state : nullptr);
       progress.Update(frame.index + 1, info.frame_count.value_or(-1));
       return !g_interrupted.load();
     });
@@ -164,7 +181,14 @@ int RunParams(const ParamsFlags& f) {
     if (g_interrupted) throw std::runtime_error("interrupted; nothing written");
   } else {
     InputLoader loader{f.tracking, f.fps, f.quiet, nullptr};
-    const articulatory::LandmarkInput input = loader.Load(f.input);
+    std::vector<appearance::FaceState> states;
+    const articulatory::LandmarkInput input = loader.Load(
+        f.input, looks
+                     ? tracking::FrameCallback([&](const Frame& frame, const TrackRecord& record) {
+                         states.push_back(read_appearance(frame, record));
+                         return true;
+                       })
+                     : tracking::FrameCallback());
     if (!model) {
       // Calibrate on the input itself: a personal model with no annotation.
       articulatory::TrainingOptions options;
@@ -178,7 +202,8 @@ int RunParams(const ParamsFlags& f) {
     }
     const articulatory::Camera camera =
         given_camera.value_or(articulatory::CameraFor(input, *model));
-    for (const TrackRecord& record : input.records) write(*model, record, camera);
+    for (std::size_t i = 0; i < input.records.size(); ++i)
+      write(*model, input.records[i], camera, looks ? &states.at(i) : nullptr);
   }
   if (found == 0) throw std::runtime_error("no face in any frame of " + f.input);
   writer.Commit();
@@ -293,6 +318,9 @@ Command RegisterParams(CLI::App& app) {
                 "on the input itself");
   c->add_option("--save-model", flags->save_model,
                 "Without --model: also write the model calibrated on the input");
+  c->add_option("--appearance", flags->appearance,
+                "Appearance model from 'avpuppet train-appearance': eyelids and tongue from the "
+                "pixels (without it: eyelids from the lid landmarks, the tongue follows the jaw)");
   c->add_option("--landmarks", flags->landmarks,
                 "Landmark columns: observed (tracked points), model (denoised reconstruction), "
                 "both, none")

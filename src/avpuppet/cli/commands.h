@@ -19,5 +19,8 @@ Command RegisterParams(CLI::App& app);
 Command RegisterEvalClosures(CLI::App& app);
 Command RegisterRender(CLI::App& app);
 Command RegisterPuppet(CLI::App& app);
+Command RegisterSelectFrames(CLI::App& app);
+Command RegisterAnnotate(CLI::App& app);
+Command RegisterTrainAppearance(CLI::App& app);
 
 }  // namespace avp::cli

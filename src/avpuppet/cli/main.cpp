@@ -25,6 +25,9 @@ int main(int argc, char** argv) {
   add(avp::cli::RegisterEvalClosures);
   add(avp::cli::RegisterRender);
   add(avp::cli::RegisterPuppet);
+  add(avp::cli::RegisterSelectFrames);
+  add(avp::cli::RegisterAnnotate);
+  add(avp::cli::RegisterTrainAppearance);
   add(avp::cli::RegisterEvalLandmarks);
   add(avp::cli::RegisterCalibrateDetector);
   add(avp::cli::RegisterBench);

@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "avpuppet/appearance/appearance_model.h"
 #include "avpuppet/articulatory/calibration.h"
 #include "avpuppet/articulatory/model_file.h"
 #include "avpuppet/articulatory/params_table.h"
@@ -128,6 +129,7 @@ struct PuppetFlags {
   std::string input;
   std::string output;
   std::string model;
+  std::string appearance;
   std::string params_out;
   AvatarFlags avatar;
   TrackingFlags tracking;
@@ -147,6 +149,15 @@ int RunPuppet(const PuppetFlags& f) {
   if (std::string error = video.source.Check(); !error.empty()) throw std::invalid_argument(error);
   std::optional<articulatory::ArticulatoryModel> model;
   if (!f.model.empty()) model = articulatory::LoadModel(f.model);
+  std::optional<appearance::AppearanceModel> looks;
+  if (!f.appearance.empty()) looks = appearance::LoadAppearanceModel(f.appearance);
+  const auto read_appearance = [&](const Frame& frame, const TrackRecord& r) {
+    return looks && r.success ? appearance::EstimateAppearance(*looks, frame.image, r.landmarks)
+                              : appearance::FaceState{};
+  };
+  if (!f.avatar.quiet)
+    std::fprintf(stderr, "puppet: %s\n",
+                 articulatory::AppearanceSources(looks ? &*looks : nullptr).c_str());
 
   auto tracker = tracking::CreateFaceTracker(f.tracking.ToOptions());
   if (model && f.params_out.empty()) {
@@ -161,7 +172,8 @@ int RunPuppet(const PuppetFlags& f) {
     const puppet::ParamsProducer produce = [&](const auto& emit) {
       tracking::TrackSource(*source, *tracker, [&](const Frame& frame, const TrackRecord& r) {
         puppet::StreamItem item;
-        item.record = articulatory::ComputeParams(*model, r, camera, {});
+        const appearance::FaceState state = read_appearance(frame, r);
+        item.record = articulatory::ComputeParams(*model, r, camera, {}, looks ? &state : nullptr);
         if (side_by_side) item.frame = frame.image;
         return emit(std::move(item));
       });
@@ -183,10 +195,15 @@ int RunPuppet(const PuppetFlags& f) {
     return 0;
   }
 
-  // Track once (landmarks only, no frames kept), calibrate if needed, fit every frame.
+  // Track once (landmarks and the appearance readings, no frames kept), calibrate if needed,
+  // fit every frame.
   if (!f.avatar.quiet) std::fprintf(stderr, "tracking %s\n", f.input.c_str());
-  const articulatory::LandmarkInput input =
-      articulatory::LoadLandmarkInput(f.input, video, tracker.get());
+  std::vector<appearance::FaceState> states;
+  const articulatory::LandmarkInput input = articulatory::LoadLandmarkInput(
+      f.input, video, tracker.get(), [&](const Frame& frame, const TrackRecord& r) {
+        if (looks) states.push_back(read_appearance(frame, r));
+        return true;
+      });
   const auto faces = std::count_if(input.records.begin(), input.records.end(),
                                    [](const TrackRecord& r) { return r.success; });
   if (faces == 0) throw std::runtime_error("no face in any frame of " + f.input);
@@ -202,8 +219,9 @@ int RunPuppet(const PuppetFlags& f) {
   const articulatory::Camera camera = articulatory::CameraFor(input, *model);
   std::vector<articulatory::ParamsRecord> track;
   track.reserve(input.records.size());
-  for (const TrackRecord& r : input.records)
-    track.push_back(articulatory::ComputeParams(*model, r, camera, {}));
+  for (std::size_t i = 0; i < input.records.size(); ++i)
+    track.push_back(articulatory::ComputeParams(*model, input.records[i], camera, {},
+                                                looks ? &states.at(i) : nullptr));
   if (!f.params_out.empty()) {
     articulatory::ParamsCsvWriter writer(f.params_out, articulatory::LandmarkColumns::kObserved);
     for (const articulatory::ParamsRecord& r : track) writer.Write(r);
@@ -240,6 +258,9 @@ Command RegisterPuppet(CLI::App& app) {
       ->required();
   c->add_option("--model", f->model,
                 "Speaker model from 'avpuppet train-model'; without it, calibrated on the input");
+  c->add_option("--appearance", f->appearance,
+                "Appearance model from 'avpuppet train-appearance': eyelids and tongue from the "
+                "pixels (without it: eyelids from the lid landmarks, the tongue follows the jaw)");
   c->add_option("--params-out", f->params_out, "Also write the per-frame parameters (CSV)");
   c->add_flag("--side-by-side", f->avatar.side_by_side, "Speaker | avatar in each frame");
   c->add_option("--fps", f->avatar.fps, "Resample the input to this frame rate; 0 keeps it")

@@ -1,0 +1,207 @@
+// The annotation server over real HTTP on 127.0.0.1, on a synthetic selection folder.
+#include "avpuppet/annotate/annotation_server.h"
+
+#include <gtest/gtest.h>
+#include <httplib.h>
+#include <nlohmann/json.hpp>
+#include <opencv2/imgcodecs.hpp>
+
+#include <fstream>
+#include <iterator>
+#include <thread>
+
+#include "avpuppet/annotate/testing/fixture_selection.h"
+#include "avpuppet/core/testing/error_of.h"
+#include "avpuppet/core/testing/temp_dir.h"
+
+namespace avp::annotate {
+namespace {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+std::string ReadFile(const fs::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  return std::string(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+}
+
+// A server on a free port, serving on its own thread for the test's lifetime.
+class AnnotationServerTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    testing::WriteFixtureSelection(dir_.path());
+    server_ = std::make_unique<AnnotationServer>(dir_.path(), AnnotationServerOptions{.port = 0});
+    const int port = server_->Bind();
+    thread_ = std::thread([this] { server_->Serve(); });
+    client_ = std::make_unique<httplib::Client>("127.0.0.1", port);
+    client_->set_read_timeout(60);  // the first avatar creates the GL context
+  }
+  void TearDown() override {
+    server_->Stop();
+    thread_.join();
+  }
+
+  // The avatar view's PNG for `query`, decoded; empty if the reply is not a PNG image.
+  cv::Mat Avatar(const std::string& query) {
+    const auto reply = client_->Get("/api/avatar.png?" + query);
+    if (!reply || reply->status != 200) return {};
+    EXPECT_EQ(reply->get_header_value("Content-Type"), "image/png");
+    const std::vector<unsigned char> bytes(reply->body.begin(), reply->body.end());
+    return cv::imdecode(bytes, cv::IMREAD_COLOR);
+  }
+
+  int Status(const httplib::Result& reply) { return reply ? reply->status : -1; }
+
+  int Post(const std::string& body) {
+    return Status(client_->Post("/api/labels", body, "application/json"));
+  }
+
+  avp::testing::TempDir dir_;
+  std::unique_ptr<AnnotationServer> server_;
+  std::thread thread_;
+  std::unique_ptr<httplib::Client> client_;
+};
+
+double Difference(const cv::Mat& a, const cv::Mat& b) {
+  return cv::norm(a, b, cv::NORM_L1) / static_cast<double>(a.total());
+}
+
+TEST_F(AnnotationServerTest, ServesThePage) {
+  const auto reply = client_->Get("/");
+  ASSERT_EQ(Status(reply), 200);
+  EXPECT_NE(reply->get_header_value("Content-Type").find("text/html"), std::string::npos);
+  EXPECT_NE(reply->body.find("id=\"avatar\""), std::string::npos);
+  EXPECT_NE(reply->body.find("/api/selection"), std::string::npos);
+}
+
+TEST_F(AnnotationServerTest, ListsTheSelectionWithItsLabels) {
+  const auto reply = client_->Get("/api/selection");
+  ASSERT_EQ(Status(reply), 200);
+  const json j = json::parse(reply->body);
+  EXPECT_EQ(j["total"], 4);
+  EXPECT_EQ(j["labelled"], 0);
+  ASSERT_EQ(j["items"].size(), 4u);
+  EXPECT_EQ(j["items"][0]["id"], "eye_l-000");
+  EXPECT_EQ(j["items"][0]["label"]["source"], "landmarks");
+  EXPECT_DOUBLE_EQ(j["items"][0]["label"]["eyelid"].get<double>(), 0.15);
+  EXPECT_EQ(j["items"][2]["region"], "mouth");
+  EXPECT_TRUE(j["items"][2]["label"].is_null());
+  EXPECT_EQ(j["items"][3]["crop_url"], "/crops/mouth-003.png");
+}
+
+TEST_F(AnnotationServerTest, ServesCropsAndNothingElseOfTheFolder) {
+  const auto crop = client_->Get("/crops/mouth-002.png");
+  ASSERT_EQ(Status(crop), 200);
+  EXPECT_EQ(crop->body, ReadFile(dir_ / "crops/mouth-002.png"));
+  EXPECT_EQ(Status(client_->Get("/crops/mouth-999.png")), 404);
+  EXPECT_EQ(Status(client_->Get("/crops/../selection.json")), 404);
+  EXPECT_EQ(Status(client_->Get("/crops/..%2Fselection.json")), 404);
+  EXPECT_EQ(Status(client_->Get("/crops/..%2Fannotations.json%00.png")), 404);
+  EXPECT_EQ(Status(client_->Get("/crops/%2e%2e%2f%2e%2e%2fetc%2fpasswd.png")), 404);
+  EXPECT_EQ(Status(client_->Get("/selection.json")), 404);
+  EXPECT_EQ(Status(client_->Get("/annotations.json")), 404);
+}
+
+TEST_F(AnnotationServerTest, AvatarFollowsTheEyelid) {
+  const cv::Mat open = Avatar("region=eye_l&eyelid=0");
+  const cv::Mat closed = Avatar("region=eye_l&eyelid=1");
+  ASSERT_FALSE(open.empty());
+  ASSERT_FALSE(closed.empty());
+  EXPECT_EQ(open.cols, kAvatarViewWidth);
+  EXPECT_EQ(open.rows, kAvatarViewHeight);
+  EXPECT_GT(Difference(open, closed), 1.0);
+  // The same values give the same picture.
+  EXPECT_EQ(Difference(open, Avatar("region=eye_l&eyelid=0")), 0.0);
+}
+
+TEST_F(AnnotationServerTest, AvatarFollowsTheTongue) {
+  const cv::Mat back = Avatar("region=mouth&tb=-2");
+  const cv::Mat front = Avatar("region=mouth&tb=2&td=0&ttv=0&tth=0");
+  ASSERT_FALSE(back.empty());
+  ASSERT_FALSE(front.empty());
+  EXPECT_GT(Difference(back, front), 0.5);
+}
+
+TEST_F(AnnotationServerTest, AvatarRejectsBadQueries) {
+  EXPECT_EQ(Status(client_->Get("/api/avatar.png")), 400);
+  EXPECT_EQ(Status(client_->Get("/api/avatar.png?region=nose")), 400);
+  EXPECT_EQ(Status(client_->Get("/api/avatar.png?region=eye_l&eyelid=2")), 400);
+  EXPECT_EQ(Status(client_->Get("/api/avatar.png?region=mouth&tb=abc")), 400);
+  EXPECT_EQ(Status(client_->Get("/api/avatar.png?region=mouth&ttv=-3.5")), 400);
+}
+
+TEST_F(AnnotationServerTest, SavingWritesAnnotationsAsAPersonsLabels) {
+  ASSERT_EQ(Post(R"({"eye_r-001": {"eyelid": 0.42}})"), 200);
+  const auto reply = client_->Post(
+      "/api/labels",
+      R"({"mouth-002": {"tongue_tb": 1.5, "tongue_td": -0.25, "tongue_ttv": 0.75, "tongue_tth": 0}})",
+      "application/json");
+  ASSERT_EQ(Status(reply), 200);
+  const json j = json::parse(reply->body);
+  EXPECT_EQ(j["labelled"], 2);
+  EXPECT_EQ(j["labels"]["mouth-002"]["source"], "person");
+
+  const appearance::Annotations saved =
+      appearance::ReadAnnotations(dir_.path(), appearance::ReadSelection(dir_.path()));
+  EXPECT_DOUBLE_EQ(*saved.labels.at("eye_r-001").eyelid, 0.42);
+  EXPECT_EQ(saved.labels.at("eye_r-001").source, "person");
+  EXPECT_EQ(*saved.labels.at("mouth-002").tongue, (std::array<double, 4>{1.5, -0.25, 0.75, 0}));
+  EXPECT_EQ(saved.labels.at("mouth-002").source, "person");
+  // Untouched: the pre-filled eyelid of the other eye.
+  EXPECT_EQ(saved.labels.at("eye_l-000").source, "landmarks");
+  EXPECT_FALSE(saved.labels.count("mouth-003"));
+}
+
+TEST_F(AnnotationServerTest, BadLabelsAre400AndLeaveTheFileAlone) {
+  const std::string before = ReadFile(dir_ / "annotations.json");
+  const auto reply =
+      client_->Post("/api/labels", R"({"eye_x-123": {"eyelid": 0.5}})", "application/json");
+  ASSERT_EQ(Status(reply), 400);
+  EXPECT_EQ(json::parse(reply->body)["error"], "item 'eye_x-123': no such item in the selection");
+  EXPECT_EQ(Post(R"({"eye_l-000": {"eyelid": 1.01}})"), 400);
+  EXPECT_EQ(Post(R"({"mouth-002": {"tongue_tb": 4, "tongue_td": 0, "tongue_ttv": 0,
+                                   "tongue_tth": 0}})"),
+            400);
+  EXPECT_EQ(Post(R"({"eye_l-000": {"eyelid": 0.5}, "mouth-002": {"eyelid": 0.5}})"), 400);
+  EXPECT_EQ(Post("not json"), 400);
+  EXPECT_EQ(Status(client_->Post("/api/labels", R"({"eye_l-000": {"eyelid": 0.5}})", "text/plain")),
+            415);
+  EXPECT_EQ(ReadFile(dir_ / "annotations.json"), before);
+}
+
+TEST_F(AnnotationServerTest, TheFileOnDiskIsTheTruth) {
+  // A label changed behind the server's back shows on the page and survives the next save.
+  appearance::Selection selection = appearance::ReadSelection(dir_.path());
+  appearance::Annotations edited = appearance::ReadAnnotations(dir_.path(), selection);
+  edited.labels["mouth-003"] = {std::nullopt, std::array<double, 4>{1, 2, 3, -3}, "person"};
+  appearance::WriteAnnotations(dir_.path(), selection, edited);
+  ASSERT_EQ(Post(R"({"eye_l-000": {"eyelid": 0.5}})"), 200);
+  const json j = json::parse(client_->Get("/api/selection")->body);
+  EXPECT_EQ(j["items"][3]["label"]["tongue_ttv"], 3.0);
+  EXPECT_EQ(j["labelled"], 2);
+}
+
+TEST(AnnotationServer, RefusesAFolderWithoutASelection) {
+  avp::testing::TempDir dir;
+  const std::string error = avp::testing::ErrorOf([&] { AnnotationServer(dir.path(), {}); });
+  EXPECT_NE(error.find("no selection.json"), std::string::npos) << error;
+}
+
+TEST(AnnotationServer, RefusesAnnotationsOfAnotherSelection) {
+  avp::testing::TempDir dir;
+  appearance::Selection selection = testing::WriteFixtureSelection(dir.path());
+  // Rewrite the selection with one item fewer: the old annotations no longer match it.
+  selection.items.pop_back();
+  appearance::WriteSelection(dir.path(), &selection);
+  const std::string error = avp::testing::ErrorOf([&] { AnnotationServer(dir.path(), {}); });
+  EXPECT_NE(error.find("annotations.json"), std::string::npos) << error;
+}
+
+TEST(AnnotationServerOptions, CheckNamesTheBadOption) {
+  EXPECT_EQ(AnnotationServerOptions{}.Check(), "");
+  EXPECT_NE(AnnotationServerOptions{.port = 70000}.Check(), "");
+  EXPECT_NE(AnnotationServerOptions{.backend = "vulkan"}.Check(), "");
+}
+
+}  // namespace
+}  // namespace avp::annotate

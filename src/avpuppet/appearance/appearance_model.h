@@ -1,0 +1,63 @@
+// A speaker's appearance model: the linear maps from eye and mouth DCT coefficients to eyelid
+// closure and tongue parameters, trained from an annotated selection (`avpuppet
+// train-appearance`), stored as versioned JSON, and applied per frame.
+#pragma once
+
+#include <array>
+#include <filesystem>
+#include <limits>
+#include <optional>
+#include <string>
+
+#include "avpuppet/appearance/features.h"
+#include "avpuppet/appearance/linear_map.h"
+#include "avpuppet/appearance/selection_file.h"
+#include "avpuppet/core/types.h"
+
+namespace avp::appearance {
+
+// What the image tells about one frame; NaN where it tells nothing (no map, or the region's crop
+// failed).
+struct FaceState {
+  static constexpr double kUnknown = std::numeric_limits<double>::quiet_NaN();
+  bool eyes_measured = false;    // the model has an eyelid map (values NaN where a crop failed)
+  bool tongue_measured = false;  // the model has a tongue map
+  std::array<double, 2> eyelid{kUnknown, kUnknown};  // left, right: 0 open .. 1 closed
+  std::array<double, 4> tongue{kUnknown, kUnknown, kUnknown, kUnknown};  // tb, td, ttv, tth
+};
+
+struct AppearanceModel {
+  static constexpr int kFormatVersion = 1;
+  std::string speaker;
+  FeatureOptions features;
+  // Both eyes share one map (the left eye's patch is mirrored): twice the training samples.
+  std::optional<LinearMap> eyelid;
+  std::optional<LinearMap> tongue;  // 4 outputs: tb, td, ttv, tth
+  std::optional<MapReport> eyelid_report;
+  std::optional<MapReport> tongue_report;
+};
+
+struct AppearanceTrainingOptions {
+  CrossValidationOptions cv;
+  int min_labels = 10;  // a map needs at least this many labelled items
+};
+
+// Trains every map that has labels. Throws std::runtime_error if none has enough.
+AppearanceModel TrainAppearance(const Selection& selection, const Annotations& annotations,
+                                const AppearanceTrainingOptions& options);
+
+// The cross-validated accuracy, one line per parameter.
+std::string FormatAppearanceReport(const AppearanceModel& model);
+
+std::string AppearanceModelToJson(const AppearanceModel& model);
+void SaveAppearanceModel(const std::filesystem::path& path, const AppearanceModel& model);
+// Throws std::runtime_error naming the file: not a model, a newer version, maps whose sizes do
+// not match the stored feature options.
+AppearanceModel LoadAppearanceModel(const std::filesystem::path& path);
+
+// One frame. Predictions are clamped to the parameters' ranges (eyelid 0..1, tongue +-3).
+// `failures`, if given, receives why a region gave nothing ("eye_l: leaves the image").
+FaceState EstimateAppearance(const AppearanceModel& model, const Image& image, const Shape68& shape,
+                             std::string* failures = nullptr);
+
+}  // namespace avp::appearance

@@ -1,0 +1,43 @@
+#include "avpuppet/appearance/eyelids.h"
+
+#include <algorithm>
+#include <cmath>
+
+namespace avp::appearance {
+namespace {
+
+double Distance(const Point2& a, const Point2& b) { return std::hypot(a.x - b.x, a.y - b.y); }
+
+double Median(std::vector<double> values) {
+  if (values.empty()) return 0.0;
+  const auto mid = values.begin() + static_cast<std::ptrdiff_t>(values.size() / 2);
+  std::nth_element(values.begin(), mid, values.end());
+  return *mid;
+}
+
+}  // namespace
+
+double EyeOpening(const Shape68& s, Region eye) {
+  // dlib order per eye: outer corner, two upper lid points, inner corner, two lower lid points
+  // (the right eye 36-41 from the image's left; the left eye 42-47).
+  const int b = eye == Region::kEyeLeft ? 42 : 36;
+  const double width = Distance(s[b], s[b + 3]);
+  if (!(width > 1e-6)) return 0.0;
+  return (Distance(s[b + 1], s[b + 5]) + Distance(s[b + 2], s[b + 4])) / (2.0 * width);
+}
+
+std::array<double, 2> OpenEyeReference(const std::vector<Shape68>& shapes) {
+  std::vector<double> left, right;
+  for (const Shape68& s : shapes) {
+    left.push_back(EyeOpening(s, Region::kEyeLeft));
+    right.push_back(EyeOpening(s, Region::kEyeRight));
+  }
+  return {Median(left), Median(right)};
+}
+
+double LandmarkClosure(double opening, double open_reference) {
+  if (!(open_reference > 1e-6)) return 0.0;
+  return std::clamp(1.0 - opening / open_reference, 0.0, 1.0);
+}
+
+}  // namespace avp::appearance

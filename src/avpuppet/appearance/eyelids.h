@@ -1,0 +1,26 @@
+// The landmark-only eyelid estimate: how far the lid points have closed on the eye, against the
+// speaker's open eye. It needs no training and no pixels, but a 68-point tracker sees a blink
+// only as far as its lid points follow the lid (dlib's rarely close fully), so it serves as the
+// fallback and as the automatic first label that a person corrects.
+#pragma once
+
+#include <array>
+#include <vector>
+
+#include "avpuppet/appearance/features.h"
+#include "avpuppet/core/types.h"
+
+namespace avp::appearance {
+
+// The lid opening of one eye, as a fraction of its width: the mean of the two upper-lower lid
+// point distances over the corner-to-corner distance (about 0.3 open, 0 closed).
+double EyeOpening(const Shape68& shape, Region eye);
+
+// The speaker's open level for each eye (left, right): the median opening over frames, which
+// blinks (a few percent of frames) barely move.
+std::array<double, 2> OpenEyeReference(const std::vector<Shape68>& shapes);
+
+// Closure 0 (as open as the reference, or wider) .. 1 (lid points together).
+double LandmarkClosure(double opening, double open_reference);
+
+}  // namespace avp::appearance
