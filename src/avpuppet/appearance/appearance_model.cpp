@@ -242,4 +242,17 @@ FaceState EstimateAppearance(const AppearanceModel& model, const Image& image, c
   return state;
 }
 
+FaceState AppearanceReader::Read(const Image& image, const Shape68& shape) {
+  std::string failures;
+  FaceState state = EstimateAppearance(*model_, image, shape, &failures);
+  if (!failures.empty() && unreadable_++ == 0) first_ = failures;
+  return state;
+}
+
+std::string AppearanceReader::Summary() const {
+  if (unreadable_ == 0) return "";
+  return std::to_string(unreadable_) + (unreadable_ == 1 ? " frame" : " frames") +
+         " unreadable (first: " + first_ + "); their eyelid or tongue cells are empty";
+}
+
 }  // namespace avp::appearance

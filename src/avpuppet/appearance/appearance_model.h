@@ -60,4 +60,21 @@ AppearanceModel LoadAppearanceModel(const std::filesystem::path& path);
 FaceState EstimateAppearance(const AppearanceModel& model, const Image& image, const Shape68& shape,
                              std::string* failures = nullptr);
 
+// EstimateAppearance over a video, frame by frame, keeping count of the frames it could not
+// read, for the job's summary.
+class AppearanceReader {
+ public:
+  explicit AppearanceReader(const AppearanceModel& model) : model_(&model) {}
+  FaceState Read(const Image& image, const Shape68& shape);
+  int unreadable() const { return unreadable_; }
+  // "" when every frame was read, else e.g. "12 frames unreadable (first: eye_l: too small
+  // (12.0 px < 15 px)); their eyelid or tongue cells are empty".
+  std::string Summary() const;
+
+ private:
+  const AppearanceModel* model_;
+  int unreadable_ = 0;
+  std::string first_;
+};
+
 }  // namespace avp::appearance

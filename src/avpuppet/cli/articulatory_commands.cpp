@@ -134,6 +134,8 @@ int RunParams(const ParamsFlags& f) {
   if (!f.model.empty()) model = articulatory::LoadModel(f.model);
   std::optional<appearance::AppearanceModel> looks;
   if (!f.appearance.empty()) looks = appearance::LoadAppearanceModel(f.appearance);
+  std::optional<appearance::AppearanceReader> reader;
+  if (looks) reader.emplace(*looks);
   const bool video = articulatory::ClassifyInput(f.input) == articulatory::InputKind::kVideo;
   if (looks && !video)
     throw std::invalid_argument("--appearance reads the pixels: give the video, not " + f.input);
@@ -149,9 +151,8 @@ int RunParams(const ParamsFlags& f) {
   };
   // The appearance maps read each frame as it passes (the pixels are not kept).
   const auto read_appearance = [&](const Frame& frame, const TrackRecord& record) {
-    return looks && record.success
-               ? appearance::EstimateAppearance(*looks, frame.image, record.landmarks)
-               : appearance::FaceState{};
+    return reader && record.success ? reader->Read(frame.image, record.landmarks)
+                                    : appearance::FaceState{};
   };
   if (!f.quiet)
     std::fprintf(stderr, "params: %s\n",
@@ -207,6 +208,8 @@ int RunParams(const ParamsFlags& f) {
   }
   if (found == 0) throw std::runtime_error("no face in any frame of " + f.input);
   writer.Commit();
+  if (reader && reader->unreadable() > 0)
+    std::fprintf(stderr, "avpuppet: notice: appearance: %s\n", reader->Summary().c_str());
   if (!f.quiet)
     std::fprintf(stderr, "%s: %d frames, %d with parameters; wrote %s\n", f.input.c_str(), frames,
                  found, f.output.c_str());

@@ -107,7 +107,7 @@ else
     fail "train-model on 5 tracks"
   fi
   if "$bin" params "$clip" --model "$tmp/s1.json" -o "$tmp/p.csv" --landmarks none -q; then
-    head -1 "$tmp/p.csv" | grep -q '^frame,timestamp,confidence,success,pose_Tx,pose_Ty,pose_Tz,pose_Rx,pose_Ry,pose_Rz,head_x,head_y,head_scale,jaw1,lips1,lips2,lips3,eyebrow,fit_error$' \
+    head -1 "$tmp/p.csv" | grep -q '^frame,timestamp,confidence,success,pose_Tx,pose_Ty,pose_Tz,pose_Rx,pose_Ry,pose_Rz,head_x,head_y,head_scale,jaw1,lips1,lips2,lips3,eyebrow,eyelid_l,eyelid_r,tongue_jh,tongue_tb,tongue_td,tongue_ttv,tongue_tth,fit_error$' \
       && pass "params header" || fail "params header: $(head -1 "$tmp/p.csv")"
     rows=$(awk -F, 'NR > 1 && $4 == 1 && $14 != ""' "$tmp/p.csv" | wc -l)
     [ "$rows" -eq 75 ] && pass "params on every frame" || fail "params on $rows of 75 frames"
@@ -172,6 +172,46 @@ else
   expect_error "render from a landmark CSV" "missing column 'pose_Tx'" "$bin" render "$tmp/tracks/bbaf2n.csv" -o "$tmp/e.mp4" -q
   expect_error "puppet to an unwritable path" "cannot create" "$bin" puppet "$clip" -o /proc/nope/a.mp4 -q
   [ -z "$(ls "$tmp" | grep -E '^e\.mp4$|partial|video-')" ] && pass "no output after render errors" || fail "left: $(ls "$tmp")"
+  # Appearance: select frames from five clips, train on the landmark-labelled eyes, apply.
+  clips5=()
+  for id in bbaf2n bbal6n bbaz4n bbbm1s bbbs5s; do clips5+=("$data/grid/s1/$id.mpg"); done
+  if "$bin" select-frames "${clips5[@]}" -o "$tmp/sel" -q >"$tmp/select.txt"; then
+    n=$(ls "$tmp/sel/crops" | wc -l)
+    [ -s "$tmp/sel/selection.json" ] && [ -s "$tmp/sel/annotations.json" ] && [ -s "$tmp/sel/contact_sheet.png" ] \
+      && [ "$n" -ge 24 ] && pass "select-frames: $n crops, selection, annotations, contact sheet" || fail "select-frames output: $(ls "$tmp/sel")"
+  else
+    fail "select-frames"
+  fi
+  expect_error "select-frames into a used folder" "already exists and is not empty" "$bin" select-frames "$clip" -o "$tmp/sel" -q
+  if "$bin" train-appearance "$tmp/sel" -o "$tmp/look.json" >"$tmp/train.txt"; then
+    grep -q "eyelid      R^2" "$tmp/train.txt" && grep -q "the tongue follows the jaw" "$tmp/train.txt" \
+      && pass "train-appearance: eyelid map, no tongue labels" || fail "train-appearance report: $(cat "$tmp/train.txt")"
+  else
+    fail "train-appearance"
+  fi
+  "$bin" params "$clip" -o "$tmp/ap.csv" --appearance "$tmp/look.json" --landmarks none 2>"$tmp/ap.err" \
+    && grep -q "eyelids from the eye appearance map, tongue follows the jaw only" "$tmp/ap.err" \
+    && [ "$(awk -F, 'NR > 1 && $19 != "" && $20 != ""' "$tmp/ap.csv" | wc -l)" -eq 75 ] \
+    && pass "params --appearance: eyelids on all 75 frames" || fail "params --appearance: $(cat "$tmp/ap.err")"
+  "$bin" params "$clip" -o "$tmp/lm.csv" 2>"$tmp/lm.err" && grep -q "eyelids from the lid landmarks.*(no appearance model)" "$tmp/lm.err" \
+    && pass "params says where eyelids come from without --appearance" || fail "params header line: $(cat "$tmp/lm.err")"
+  "$bin" puppet "$clip" --model "$tmp/s1.json" --appearance "$tmp/look.json" -o "$tmp/ap.mp4" -q \
+    && [ -s "$tmp/ap.mp4" ] && pass "puppet --appearance" || fail "puppet --appearance"
+  ffmpeg -loglevel error -i "$clip" -vf scale=180:144 "$tmp/small.mp4"
+  "$bin" params "$tmp/small.mp4" -o "$tmp/small.csv" --appearance "$tmp/look.json" -q 2>"$tmp/small.err" \
+    && grep -q "75 frames unreadable (first: eye_l: too small" "$tmp/small.err" \
+    && [ "$(awk -F, 'NR > 1 && $4 == 1 && $19 == ""' "$tmp/small.csv" | wc -l)" -eq 75 ] \
+    && pass "faces too small for the eye crops: empty eyelid cells and a notice" || fail "small faces: $(cat "$tmp/small.err")"
+  expect_error "params --appearance on a landmark table" "--appearance reads the pixels" "$bin" params "$tmp/tracks/bbaf2n.csv" --model "$tmp/s1.json" --appearance "$tmp/look.json" -o "$tmp/e.csv" -q
+  expect_error "params with an articulatory model as --appearance" "not an avpuppet-appearance-model file" "$bin" params "$clip" --appearance "$tmp/s1.json" -o "$tmp/e.csv" -q
+  expect_error "train-appearance without a selection" "selection.json: cannot open" "$bin" train-appearance "$tmp" -o "$tmp/m.json"
+  cp -r "$tmp/sel" "$tmp/sel2"
+  sed -i 's/"selection": "[0-9a-f]*"/"selection": "0123456789abcdef"/' "$tmp/sel2/annotations.json"
+  expect_error "annotations of another selection" "belongs to another selection" "$bin" train-appearance "$tmp/sel2" -o "$tmp/m.json"
+  cp "$tmp/sel/annotations.json" "$tmp/sel2/annotations.json"
+  sed -i 's/"eye_l-001"/"eye_l-999"/' "$tmp/sel2/annotations.json"
+  expect_error "annotation of an unknown item" "eye_l-999, which is not in the selection" "$bin" train-appearance "$tmp/sel2" -o "$tmp/m.json"
+  [ -z "$(ls "$tmp" | grep -E '^e\.csv$|^m\.json$|partial')" ] && pass "no output after appearance errors" || fail "left: $(ls "$tmp")"
   mkdir "$tmp/grid"
   for id in bbaf2n bbal6n bbaz4n bbbm1s bbbs5s; do ln -s "$data/grid/s1/$id.align" "$tmp/grid/"; done
   if "$bin" eval-closures "$tmp/grid" --tracks "$tmp/tracks" -q >"$tmp/closures.txt"; then

@@ -151,9 +151,14 @@ int RunPuppet(const PuppetFlags& f) {
   if (!f.model.empty()) model = articulatory::LoadModel(f.model);
   std::optional<appearance::AppearanceModel> looks;
   if (!f.appearance.empty()) looks = appearance::LoadAppearanceModel(f.appearance);
+  std::optional<appearance::AppearanceReader> reader;
+  if (looks) reader.emplace(*looks);
   const auto read_appearance = [&](const Frame& frame, const TrackRecord& r) {
-    return looks && r.success ? appearance::EstimateAppearance(*looks, frame.image, r.landmarks)
-                              : appearance::FaceState{};
+    return reader && r.success ? reader->Read(frame.image, r.landmarks) : appearance::FaceState{};
+  };
+  const auto appearance_notice = [&] {
+    if (reader && reader->unreadable() > 0)
+      std::fprintf(stderr, "avpuppet: notice: appearance: %s\n", reader->Summary().c_str());
   };
   if (!f.avatar.quiet)
     std::fprintf(stderr, "puppet: %s\n",
@@ -188,6 +193,7 @@ int RunPuppet(const PuppetFlags& f) {
     progress.Finish();
     if (!r.audio_notice.empty())
       std::fprintf(stderr, "avpuppet: notice: %s\n", r.audio_notice.c_str());
+    appearance_notice();
     if (!f.avatar.quiet)
       std::fprintf(stderr, "wrote %s: %d frames at %.2f fps%s, streamed; %.1f s (%.0f frames/s)\n",
                    f.output.c_str(), r.frames, r.fps, r.audio ? " with audio" : ", silent",
@@ -229,6 +235,7 @@ int RunPuppet(const PuppetFlags& f) {
   }
   options.source = f.input;
   options.audio = f.input;
+  appearance_notice();
   return RunRenderJob(std::move(track), f.output, options, f.avatar.quiet, "puppet");
 }
 
