@@ -1,8 +1,10 @@
 // The 2D DCT-II (orthonormal, as OpenCV's cv::dct) restricted to the low-frequency block: only
-// the first k x k coefficients are computed, as C_k X C_k^T with precomputed basis rows, which
-// for a 32 x 20 patch and k = 15 costs a fraction of the full transform and works for any patch
-// size (cv::dct needs even sizes).
+// the first k x k coefficients are computed, as C_k X C_k^T with precomputed basis rows (two
+// small vectorised matrix products). It works for any patch size (cv::dct needs even sizes) and
+// `avpuppet bench params` times it against cv::dct on the eye patch.
 #pragma once
+
+#include <Eigen/Core>
 
 #include <vector>
 
@@ -25,8 +27,8 @@ class PartialDct {
 
  private:
   int rows_, cols_, block_;
-  std::vector<double> row_basis_;  // block x rows
-  std::vector<double> col_basis_;  // block x cols
+  Eigen::MatrixXf row_basis_;  // block x rows
+  Eigen::MatrixXf col_basis_;  // cols x block (transposed)
 };
 
 }  // namespace avp::appearance

@@ -26,7 +26,8 @@ void ExpectMatchesOpenCv(const std::vector<float>& input, int rows, int cols, in
   const std::vector<double> ours = PartialDct(rows, cols, block).Block(input);
   for (int k = 0; k < block; ++k)
     for (int l = 0; l < block; ++l)
-      ASSERT_NEAR(ours[std::size_t(k * block + l)], out.at<double>(k, l), 1e-9)
+      // Float arithmetic on 0..255 inputs: coefficients up to ~6000, agreement to 1e-3.
+      ASSERT_NEAR(ours[std::size_t(k * block + l)], out.at<double>(k, l), 1e-3)
           << rows << "x" << cols << " coefficient (" << k << ", " << l << ")";
 }
 
@@ -39,8 +40,8 @@ TEST(PartialDct, MatchesOpenCvOnRandomPatches) {
 TEST(PartialDct, ConstantPatchHasOnlyDc) {
   const std::vector<float> flat(20 * 32, 7.0f);
   const std::vector<double> block = PartialDct(20, 32, 15).Block(flat);
-  EXPECT_NEAR(block[0], 7.0 * std::sqrt(20.0 * 32.0), 1e-9);
-  for (std::size_t i = 1; i < block.size(); ++i) EXPECT_NEAR(block[i], 0.0, 1e-9);
+  EXPECT_NEAR(block[0], 7.0 * std::sqrt(20.0 * 32.0), 1e-4);
+  for (std::size_t i = 1; i < block.size(); ++i) EXPECT_NEAR(block[i], 0.0, 1e-5);
 }
 
 TEST(PartialDct, CosineGoesToItsOwnCoefficient) {

@@ -63,6 +63,10 @@ int RunBenchParams(const BenchFlags& f) {
               b.frames / b.train_seconds);
   std::printf("  fit parameters     %10.0f frames/s  = %.1fx tracking, %.2f %% of its time\n",
               b.fit_fps, b.fit_fps / b.track_fps, 100.0 * b.track_fps / b.fit_fps);
+  std::printf("  appearance features%10.0f frames/s  = %.1fx tracking, %.1f %% of its time\n",
+              b.features_fps, b.features_fps / b.track_fps, 100.0 * b.track_fps / b.features_fps);
+  std::printf("  eye DCT block      %10.0f /s partial, %.0f /s cv::dct + cut = %.2fx\n",
+              b.partial_dct_per_s, b.opencv_dct_per_s, b.partial_dct_per_s / b.opencv_dct_per_s);
   return 0;
 }
 

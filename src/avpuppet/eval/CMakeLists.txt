@@ -1,5 +1,6 @@
 avp_library(eval SOURCES landmark_eval.cpp detector_calibration.cpp track_bench.cpp closure_eval.cpp params_bench.cpp
             DEPS avpuppet::core avpuppet::tracking avpuppet::io avpuppet::video avpuppet::articulatory
+                 avpuppet::appearance
             PRIVATE_DEPS dlib::dlib)
 avp_test(eval/landmark_eval_test SOURCES landmark_eval_test.cpp DEPS avpuppet::eval LABELS data)
 avp_test(eval/track_bench_test SOURCES track_bench_test.cpp DEPS avpuppet::eval LABELS data)
