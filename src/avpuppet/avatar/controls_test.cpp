@@ -42,6 +42,33 @@ TEST(Controls, JawFollowsJaw1AndMissingFacesHoldTheLastPose) {
   EXPECT_DOUBLE_EQ(c[5].jaw_deg, c[4].jaw_deg);
 }
 
+TEST(Controls, EyelidsAndTongueGoAcrossAndGapsHoldTheLastValue) {
+  std::vector<ParamsRecord> track = Track(4);
+  track[0].eyelid = {0.2, 0.3};
+  track[0].tongue = {0.5, 1.0, -1.0, 0.5, -0.5};
+  track[1].eyelid = {0.9, ParamsRecord::kUnknown};  // the right eye's crop failed
+  track[1].tongue = {0.5, ParamsRecord::kUnknown, -2.0, 0.5, -0.5};
+  for (const std::vector<AvatarControls>& c : {ControlsForTrack(track, {}), [&] {
+                                                 ControlStream stream({}, {});
+                                                 std::vector<AvatarControls> out;
+                                                 for (const ParamsRecord& r : track)
+                                                   out.push_back(stream.Next(r));
+                                                 return out;
+                                               }()}) {
+    EXPECT_DOUBLE_EQ(c[0].eyelid_left, 0.2);
+    EXPECT_DOUBLE_EQ(c[0].eyelid_right, 0.3);
+    EXPECT_DOUBLE_EQ(c[0].tongue.tb, 1.0);
+    EXPECT_DOUBLE_EQ(c[0].tongue.tth, -0.5);
+    EXPECT_DOUBLE_EQ(c[0].tongue.jh, 0.0);  // the jaw rotation carries the tongue already
+    EXPECT_DOUBLE_EQ(c[1].eyelid_left, 0.9);
+    EXPECT_DOUBLE_EQ(c[1].eyelid_right, 0.3);  // held
+    EXPECT_DOUBLE_EQ(c[1].tongue.tb, 1.0);     // held
+    EXPECT_DOUBLE_EQ(c[1].tongue.td, -2.0);
+    // A table without the columns (all NaN from the start): lids open, tongue at rest.
+    EXPECT_DOUBLE_EQ(ControlsForTrack(Track(2), {})[1].eyelid_left, 0.0);
+  }
+}
+
 TEST(Manipulate, DelayShiftsOneParameterInTime) {
   std::vector<ParamsRecord> track = Track(20);
   const std::vector<ParamsRecord> original = track;
