@@ -7,6 +7,7 @@
 #include <array>
 #include <span>
 
+#include "avpuppet/core/geometry.h"
 #include "avpuppet/core/types.h"
 
 namespace avp::articulatory {
@@ -19,23 +20,10 @@ namespace avp::articulatory {
 // leaks into the roll and scale (on the synthetic face, a third of the rotation was lost).
 inline constexpr std::array<int, 5> kStablePoints = {36, 39, 42, 45, 27};
 
-// image = scale * R(roll) * head + (tx, ty), with R(roll) the rotation by `roll` radians in
-// image axes (x right, y down): a positive roll turns the face clockwise on screen.
-struct Similarity2 {
-  double scale = 1.0;
-  double roll = 0.0;
-  double tx = 0.0;
-  double ty = 0.0;
-
-  Point2 Apply(Point2 head) const;
-  Point2 Invert(Point2 image) const;
-  friend bool operator==(const Similarity2&, const Similarity2&) = default;
-};
-
-// The similarity minimising sum_i |S(from_i) - to_i|^2 (Umeyama's closed form). The spans must
-// have the same size, at least two points, and `from` must not be degenerate (all points equal);
-// throws std::invalid_argument otherwise.
-Similarity2 FitSimilarity(std::span<const Point2> from, std::span<const Point2> to);
+// The 2D similarity and its least-squares fit live in core (geometry.h): the landmark models use
+// them too.
+using avp::FitSimilarity;
+using avp::Similarity2;
 
 // Points of `shape` at the given indices.
 template <std::size_t N>

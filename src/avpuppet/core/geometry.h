@@ -37,6 +37,24 @@ struct ScaleTranslation {
 ScaleTranslation FitScaleTranslation(std::span<const Point2> model,
                                      std::span<const Point2> observed);
 
+// to = scale * R(roll) * from + (tx, ty), with R(roll) the rotation by `roll` radians in
+// image axes (x right, y down): a positive roll turns the face clockwise on screen.
+struct Similarity2 {
+  double scale = 1.0;
+  double roll = 0.0;
+  double tx = 0.0;
+  double ty = 0.0;
+
+  Point2 Apply(Point2 from) const;
+  Point2 Invert(Point2 to) const;
+  friend bool operator==(const Similarity2&, const Similarity2&) = default;
+};
+
+// The similarity minimising sum_i |S(from_i) - to_i|^2 (Umeyama's closed form). The spans must
+// have the same size, at least two points, and `from` must not be degenerate (all points equal);
+// throws std::invalid_argument otherwise.
+Similarity2 FitSimilarity(std::span<const Point2> from, std::span<const Point2> to);
+
 // Whether a detector's box is on the face annotated by `truth`: its centre lies inside the
 // landmarks' bounding box and its size is within a factor of two of that box's larger side.
 // The matching rule of eval-landmarks and the detection tests.
