@@ -1,6 +1,7 @@
 add_executable(avpuppet main.cpp tracking_flags.cpp track_command.cpp eval_commands.cpp
                bench_command.cpp articulatory_commands.cpp puppet_commands.cpp
-               annotate_command.cpp appearance_commands.cpp)
+               annotate_command.cpp appearance_commands.cpp
+               landmark_model_commands.cpp)
 target_include_directories(avpuppet PRIVATE ${PROJECT_SOURCE_DIR}/src)
 target_link_libraries(avpuppet PRIVATE avpuppet::tracking avpuppet::articulatory avpuppet::puppet avpuppet::eval avpuppet::io
                       avpuppet::annotate avpuppet::appearance

@@ -22,5 +22,6 @@ Command RegisterPuppet(CLI::App& app);
 Command RegisterSelectFrames(CLI::App& app);
 Command RegisterAnnotate(CLI::App& app);
 Command RegisterTrainAppearance(CLI::App& app);
+Command RegisterTrainAsm(CLI::App& app);
 
 }  // namespace avp::cli

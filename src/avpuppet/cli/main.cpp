@@ -28,6 +28,7 @@ int main(int argc, char** argv) {
   add(avp::cli::RegisterSelectFrames);
   add(avp::cli::RegisterAnnotate);
   add(avp::cli::RegisterTrainAppearance);
+  add(avp::cli::RegisterTrainAsm);
   add(avp::cli::RegisterEvalLandmarks);
   add(avp::cli::RegisterCalibrateDetector);
   add(avp::cli::RegisterBench);

@@ -77,7 +77,11 @@ LandmarkEvalReport EvaluateLandmarks(const std::vector<LabelledImage>& images,
   auto model = landmarks::LandmarkTracker::Create(options.tracking.landmarks);
   dlib::frontal_face_detector dlib_detector = dlib::get_frontal_face_detector();
   dlib::shape_predictor dlib_predictor;
-  dlib::deserialize(options.tracking.landmarks.model.string()) >> dlib_predictor;
+  // The baseline is dlib's documented use with dlib's own model, whatever backend is measured.
+  dlib::deserialize(options.tracking.landmarks.backend == "ert"
+                        ? options.tracking.landmarks.model.string()
+                        : std::string(landmarks::kDefaultErtModel)) >>
+      dlib_predictor;
   const int refine = options.tracking.tracker.refine_iterations;
 
   LandmarkEvalReport report;

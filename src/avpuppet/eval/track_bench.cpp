@@ -110,7 +110,11 @@ ClipBench BenchTrack(const std::filesystem::path& clip, const BenchOptions& opti
 
   double dlib_s = 0.0;
   const std::vector<TrackRecord> dlib_records =
-      DetectEveryFrameWithDlib(source, options.tracking.landmarks.model, &dlib_s);
+      DetectEveryFrameWithDlib(source,
+                               options.tracking.landmarks.backend == "ert"
+                                   ? options.tracking.landmarks.model
+                                   : std::filesystem::path(landmarks::kDefaultErtModel),
+                               &dlib_s);
 
   tracking::TrackVideoOptions track_options;
   track_options.source = source;

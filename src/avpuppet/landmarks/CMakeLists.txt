@@ -1,5 +1,7 @@
-avp_library(landmarks SOURCES ert_model.cpp landmark_tracker.cpp
-            DEPS avpuppet::core PRIVATE_DEPS dlib::dlib)
+avp_library(landmarks SOURCES ert_model.cpp landmark_tracker.cpp asm_model.cpp
+            DEPS avpuppet::core Eigen3::Eigen PRIVATE_DEPS avpuppet::video dlib::dlib)
 avp_test(landmarks/ert_model_test SOURCES ert_model_test.cpp
          DEPS avpuppet::landmarks avpuppet::detection avpuppet::io avpuppet::video
          LABELS data asan)
+avp_test(landmarks/asm_model_test SOURCES asm_model_test.cpp
+         DEPS avpuppet::landmarks avpuppet::io avpuppet::video LABELS data)

@@ -3,6 +3,7 @@
 #include <filesystem>
 #include <stdexcept>
 
+#include "avpuppet/landmarks/asm_model.h"
 #include "avpuppet/landmarks/ert_model.h"
 
 namespace avp::landmarks {
@@ -22,11 +23,33 @@ class ErtTracker final : public LandmarkTracker {
   ErtModel model_;
 };
 
+class AsmTracker final : public LandmarkTracker {
+ public:
+  explicit AsmTracker(AsmModel model) : model_(std::move(model)) {}
+
+  Shape68 FitFromBox(const Image& image, const Box& face_box) const override {
+    return AsmSearch(model_, image, ShapeInBox(model_, face_box));
+  }
+
+  // The previous frame's shape is close: the coarsest level would only blur it.
+  Shape68 FitFromShape(const Image& image, const Shape68& previous) const override {
+    return AsmSearch(model_, image, previous, model_.levels - 2);
+  }
+
+  Box BoxFromShape(const Shape68& shape) const override { return AsmBoxFromShape(model_, shape); }
+
+ private:
+  AsmModel model_;
+};
+
 }  // namespace
 
 std::string LandmarkTrackerOptions::Check() const {
-  if (backend != "ert") return "unknown landmark tracker '" + backend + "' (expected ert)";
+  if (backend != "ert" && backend != "asm")
+    return "unknown landmark tracker '" + backend + "' (expected ert or asm)";
   if (model.empty()) return "no landmark model file given";
+  if (backend == "asm" && model == kDefaultErtModel)
+    return "--tracker asm needs --tracker-model: an ASM from 'avpuppet train-asm'";
   return {};
 }
 
@@ -35,6 +58,7 @@ std::unique_ptr<LandmarkTracker> LandmarkTracker::Create(const LandmarkTrackerOp
   if (!std::filesystem::exists(options.model))
     throw std::runtime_error("landmark model not found: " + options.model.string() +
                              (options.model == kDefaultErtModel ? " (install libdlib-data)" : ""));
+  if (options.backend == "asm") return std::make_unique<AsmTracker>(LoadAsmModel(options.model));
   return std::make_unique<ErtTracker>(ErtModel::Load(options.model));
 }
 

@@ -5,7 +5,7 @@
 //  - "ert": dlib's ensemble of regression trees (Kazemi & Sullivan 2014) with the 68-point model
 //           Debian ships in libdlib-data. Evaluated by our own cascade walker (ErtModel) so the
 //           points keep sub-pixel precision, which dlib's integer full_object_detection drops.
-//  - "asm": the paper's Active Shape Model (a later issue).
+//  - "asm": the paper's Active Shape Model (asm_model.h), trained with `avpuppet train-asm`.
 //
 // Thread safety: Fit* are const and may be called from several threads at once.
 #pragma once
