@@ -89,11 +89,12 @@ async function run(page) {
   assert.equal(await sliderValue(page, 'eyelid'), 0.73);
   assert.equal(await page.getByTestId('value-eyelid').textContent(), '0.73');
   assert.equal(await page.getByTestId('status').getAttribute('data-state'), 'dirty');
-  await page.waitForFunction((old) => document.getElementById('avatar').src !== new URL(old, location.href).href,
-                             openSrc);
+  // The avatar is re-requested once the slider rests (a slow key press may show a value on the
+  // way): wait for the final one.
+  await page.waitForFunction(() => /eyelid=0\.73/.test(document.getElementById('avatar').src));
   await imagesLoaded(page);
   const closedSrc = await avatarSrc(page);
-  assert.match(closedSrc, /eyelid=0\.73/);
+  assert.equal(closedSrc, '/api/avatar.png?region=eye_l&eyelid=0.73');
   assert.notDeepEqual(await bytesOf(closedSrc), await bytesOf(openSrc),
                       'the avatar image changes with the eyelid');
   await page.getByTestId('save').click();

@@ -1,6 +1,7 @@
 #include "avpuppet/annotate/annotation_server.h"
 
 #include <httplib.h>
+#include <sys/socket.h>
 #include <nlohmann/json.hpp>
 
 #include <chrono>
@@ -144,6 +145,12 @@ void AnnotationServer::Stop() {
 }
 
 void AnnotationServer::AddRoutes() {
+  // httplib's default also sets SO_REUSEPORT, which would let a second `annotate` share the
+  // port and half the requests; SO_REUSEADDR alone still allows a quick restart.
+  http_->set_socket_options([](socket_t sock) {
+    const int yes = 1;
+    ::setsockopt(sock, SOL_SOCKET, SO_REUSEADDR, &yes, sizeof(yes));
+  });
   http_->set_payload_max_length(1 << 20);  // a save is a few hundred bytes
   // Log only what went wrong: the annotator watches the page, not the terminal.
   http_->set_logger([](const httplib::Request& request, const httplib::Response& response) {

@@ -31,9 +31,9 @@ class AnnotationServerTest : public ::testing::Test {
   void SetUp() override {
     testing::WriteFixtureSelection(dir_.path());
     server_ = std::make_unique<AnnotationServer>(dir_.path(), AnnotationServerOptions{.port = 0});
-    const int port = server_->Bind();
+    port_ = server_->Bind();
     thread_ = std::thread([this] { server_->Serve(); });
-    client_ = std::make_unique<httplib::Client>("127.0.0.1", port);
+    client_ = std::make_unique<httplib::Client>("127.0.0.1", port_);
     client_->set_read_timeout(60);  // the first avatar creates the GL context
   }
   void TearDown() override {
@@ -58,6 +58,7 @@ class AnnotationServerTest : public ::testing::Test {
 
   avp::testing::TempDir dir_;
   std::unique_ptr<AnnotationServer> server_;
+  int port_ = 0;
   std::thread thread_;
   std::unique_ptr<httplib::Client> client_;
 };
@@ -179,6 +180,15 @@ TEST_F(AnnotationServerTest, TheFileOnDiskIsTheTruth) {
   const json j = json::parse(client_->Get("/api/selection")->body);
   EXPECT_EQ(j["items"][3]["label"]["tongue_ttv"], 3.0);
   EXPECT_EQ(j["labelled"], 2);
+}
+
+TEST_F(AnnotationServerTest, RefusesAPortInUse) {
+  // Another server on the same folder and port must fail, not share the port.
+  AnnotationServerOptions options;
+  options.port = port_;
+  AnnotationServer second(dir_.path(), options);
+  EXPECT_NE(avp::testing::ErrorOf([&] { second.Bind(); }).find("cannot listen on 127.0.0.1:"),
+            std::string::npos);
 }
 
 TEST(AnnotationServer, RefusesAFolderWithoutASelection) {

@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <future>
+#include <numbers>
 #include <stdexcept>
 #include <utility>
 #include <vector>
@@ -30,15 +31,16 @@ constexpr render::Vec3 kMouthCentre = {0.0f, -36.0f, 62.0f};
 constexpr float kMouthSpanMm = 90.0f;  // image width at the midline: lips to the tongue root
 constexpr float kCameraDistanceMm = 640.0f;
 
-// A camera `distance` from `centre` along `direction` (unit) whose image is `span` wide there.
+// A camera kCameraDistanceMm from `centre` along `direction` (unit) whose image is `span` mm
+// wide there.
 render::Camera Framing(const render::Vec3& centre, const render::Vec3& direction, float span,
                        int width, int height) {
   render::Camera camera;
   for (int k = 0; k < 3; ++k) camera.eye[k] = centre[k] + kCameraDistanceMm * direction[k];
   camera.target = centre;
   const float half_height = 0.5f * span * static_cast<float>(height) / static_cast<float>(width);
-  camera.fov_y_deg =
-      static_cast<float>(2.0 * std::atan(half_height / kCameraDistanceMm) * 180.0 / M_PI);
+  camera.fov_y_deg = static_cast<float>(2.0 * std::atan(half_height / kCameraDistanceMm) * 180.0 /
+                                        std::numbers::pi);
   camera.near_plane = 300.0f;
   camera.far_plane = 1000.0f;
   return camera;
