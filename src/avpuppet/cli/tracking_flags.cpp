@@ -17,7 +17,10 @@ void TrackingFlags::Add(CLI::App& c) {
       ->capture_default_str();
   c.add_option("--haar-cascade", haar_cascade, "OpenCV Haar cascade file for the haar detector")
       ->capture_default_str();
-  c.add_option("--tracker", tracker, "Landmark tracker backend: ert (dlib's model) or asm (needs --tracker-model from train-asm)")->capture_default_str();
+  c.add_option(
+       "--tracker", tracker,
+       "Landmark tracker backend: ert (dlib's model) or asm (needs --tracker-model from train-asm)")
+      ->capture_default_str();
   c.add_option("--tracker-model", tracker_model, "Landmark model file")->capture_default_str();
   c.add_option("--hog-upsample", hog_upsample, "Double the image N times before HOG (small faces)")
       ->capture_default_str()
