@@ -4,7 +4,7 @@ add_executable(avpuppet main.cpp tracking_flags.cpp track_command.cpp eval_comma
                landmark_model_commands.cpp)
 target_include_directories(avpuppet PRIVATE ${PROJECT_SOURCE_DIR}/src)
 target_link_libraries(avpuppet PRIVATE avpuppet::tracking avpuppet::articulatory avpuppet::puppet avpuppet::eval avpuppet::io
-                      avpuppet::annotate avpuppet::appearance
+                      avpuppet::annotate avpuppet::appearance avpuppet::personal
                       avpuppet::video CLI11::CLI11)
 set_target_properties(avpuppet PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})
 

@@ -1,5 +1,6 @@
-// avpuppet train-asm: the paper's tracker, an Active Shape Model trained on annotated images
-// (landmarks/asm_model.h), usable everywhere with --tracker asm --tracker-model FILE.
+// avpuppet train-asm | train-tracker | eval-tracker: the paper's tracker, an Active Shape Model
+// trained on annotated images (landmarks/asm_model.h), usable everywhere with --tracker asm
+// --tracker-model FILE.
 #include <chrono>
 #include <cstdio>
 #include <memory>
@@ -9,9 +10,11 @@
 #include "avpuppet/cli/commands.h"
 #include "avpuppet/cli/tracking_flags.h"
 #include "avpuppet/eval/landmark_eval.h"
+#include "avpuppet/eval/tracker_comparison.h"
 #include "avpuppet/io/pts.h"
 #include "avpuppet/landmarks/asm_model.h"
 #include "avpuppet/landmarks/ert_model.h"
+#include "avpuppet/personal/personal_tracker.h"
 #include "avpuppet/video/image_io.h"
 
 namespace avp::cli {
@@ -59,7 +62,97 @@ int RunTrainAsm(const TrainAsmFlags& f) {
   return 0;
 }
 
+struct TrainTrackerFlags {
+  std::vector<std::string> videos;
+  std::string output;
+  std::string backend = "asm";
+  double min_confidence = 0.5;
+  bool no_denoise = false;
+  int max_frames = 2000;
+  double fps = 0.0;
+  bool quiet = false;
+  TrackingFlags tracking;
+};
+
+int RunTrainTracker(const TrainTrackerFlags& f) {
+  personal::PersonalTrackerOptions options;
+  options.backend = f.backend;
+  options.generic = f.tracking.ToOptions();
+  options.min_confidence = f.min_confidence;
+  options.denoise = !f.no_denoise;
+  options.max_frames = f.max_frames;
+  options.resample_fps = f.fps;
+  if (!f.quiet) options.log = [](const std::string& m) { std::fprintf(stderr, "%s\n", m.c_str()); };
+  CheckWritable(f.output);
+  const personal::PersonalTrackerResult r =
+      personal::TrainPersonalTracker(f.videos, f.output, options);
+  std::printf(
+      "%d frames, %d with a face, %d trusted (confidence >= %.2f, residual test); trained "
+      "a personal %s on %d%s in %.1f s; wrote %s (use --tracker %s --tracker-model %s)\n",
+      r.frames, r.faces, r.trusted, f.min_confidence, f.backend.c_str(), r.used,
+      options.denoise ? " denoised frames" : " frames", r.seconds, f.output.c_str(),
+      f.backend.c_str(), f.output.c_str());
+  return 0;
+}
+
+struct EvalTrackerFlags {
+  std::vector<std::string> clips;
+  TrackingFlags tracking;
+};
+
+int RunEvalTracker(const EvalTrackerFlags& f) {
+  const std::vector<std::filesystem::path> clips(f.clips.begin(), f.clips.end());
+  const eval::TrackerComparison c =
+      eval::CompareTrackers(clips, tracking::TrackingOptions{}, f.tracking.ToOptions());
+  std::printf("%d clips, %d frames with a face from both\n", c.clips, c.frames);
+  std::printf("  agreement with the generic tracker  mean NME %.4f\n", c.agreement);
+  std::printf(
+      "  jitter in the leading silences (%d frame pairs), mean landmark movement / eye "
+      "distance:\n    generic %.4f   %s %.4f   (%.2fx)\n",
+      c.still_frames, c.jitter_a, f.tracking.tracker.c_str(), c.jitter_b,
+      c.jitter_b / std::max(c.jitter_a, 1e-12));
+  std::printf("  tracking time: generic %.1f s, %s %.1f s\n", c.seconds_a,
+              f.tracking.tracker.c_str(), c.seconds_b);
+  return 0;
+}
+
 }  // namespace
+
+Command RegisterTrainTracker(CLI::App& app) {
+  auto f = std::make_shared<TrainTrackerFlags>();
+  CLI::App* c = app.add_subcommand(
+      "train-tracker",
+      "Train a personal landmark tracker on a speaker's videos, labelled by the generic tracker");
+  c->add_option("videos", f->videos, "Videos of the speaker")->required();
+  c->add_option("-o,--output", f->output, "Tracker model to write")->required();
+  c->add_option("--backend", f->backend, "asm (Active Shape Model) or ert (dlib's trainer)")
+      ->capture_default_str();
+  c->add_option("--min-confidence", f->min_confidence, "Tracking confidence a frame needs")
+      ->capture_default_str()
+      ->check(CLI::Range(0.0, 1.0));
+  c->add_flag("--no-denoise", f->no_denoise,
+              "Train on the tracked landmarks as they are, not on the articulatory model's "
+              "reconstruction");
+  c->add_option("--max-frames", f->max_frames, "Train on at most this many frames, evenly spaced")
+      ->capture_default_str()
+      ->check(CLI::Range(50, 100000));
+  c->add_option("--fps", f->fps, "Resample the videos to this frame rate; 0 keeps the source's")
+      ->check(CLI::NonNegativeNumber);
+  c->add_flag("-q,--quiet", f->quiet, "No progress on stderr");
+  f->tracking.Add(*c);
+  return [f] { return RunTrainTracker(*f); };
+}
+
+Command RegisterEvalTracker(CLI::App& app) {
+  auto f = std::make_shared<EvalTrackerFlags>();
+  CLI::App* c = app.add_subcommand(
+      "eval-tracker",
+      "Compare a tracker (the tracking flags) with the generic one on GRID clips: agreement and "
+      "jitter where the face is still");
+  c->add_option("clips", f->clips, "GRID videos with their .align beside them")->required();
+  f->tracking.Add(*c);
+  return [f] { return RunEvalTracker(*f); };
+}
 
 Command RegisterTrainAsm(CLI::App& app) {
   auto f = std::make_shared<TrainAsmFlags>();

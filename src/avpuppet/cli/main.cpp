@@ -29,6 +29,8 @@ int main(int argc, char** argv) {
   add(avp::cli::RegisterAnnotate);
   add(avp::cli::RegisterTrainAppearance);
   add(avp::cli::RegisterTrainAsm);
+  add(avp::cli::RegisterTrainTracker);
+  add(avp::cli::RegisterEvalTracker);
   add(avp::cli::RegisterEvalLandmarks);
   add(avp::cli::RegisterCalibrateDetector);
   add(avp::cli::RegisterBench);

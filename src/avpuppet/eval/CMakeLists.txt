@@ -1,4 +1,5 @@
 avp_library(eval SOURCES landmark_eval.cpp detector_calibration.cpp track_bench.cpp closure_eval.cpp params_bench.cpp
+                 tracker_comparison.cpp
             DEPS avpuppet::core avpuppet::tracking avpuppet::io avpuppet::video avpuppet::articulatory
                  avpuppet::appearance
             PRIVATE_DEPS dlib::dlib)
