@@ -217,7 +217,8 @@ else
   mkdir -p "$tmp/nopts"
   expect_error "train-asm on a folder without annotations" "nopts" "$bin" train-asm "$tmp/nopts" -o "$tmp/m.asm" -q
   expect_error "--tracker asm without a model" "needs --tracker-model" "$bin" track "$clip" -o "$tmp/e.csv" --tracker asm -q
-  expect_error "--tracker asm with an ERT file" "not an avpuppet ASM model" "$bin" track "$clip" -o "$tmp/e.csv" --tracker asm --tracker-model /usr/share/dlib/shape_predictor_68_face_landmarks.dat -q
+  ln -s /usr/share/dlib/shape_predictor_68_face_landmarks.dat "$tmp/ert.dat"
+  expect_error "--tracker asm with an ERT file" "not an avpuppet ASM model" "$bin" track "$clip" -o "$tmp/e.csv" --tracker asm --tracker-model "$tmp/ert.dat" -q
   expect_error "train-tracker with an unknown backend" "unknown tracker backend 'svm'" "$bin" train-tracker "$clip" -o "$tmp/m.asm" --backend svm -q
   expect_error "train-tracker on a faceless video" "too few confidently tracked frames (0)" "$bin" train-tracker "$tmp/noface.mp4" -o "$tmp/m.asm" -q
   if "$bin" train-tracker "${clips5[@]}" -o "$tmp/me.asm" -q >"$tmp/tt.txt" \
