@@ -20,10 +20,9 @@ using nlohmann::json;
 
 constexpr const char* kFormat = "avpuppet-appearance-model";
 
-Eigen::VectorXd Coefficients(const SelectionItem& item) {
-  Eigen::VectorXd x(static_cast<Eigen::Index>(item.coefficients.size()));
-  for (std::size_t i = 0; i < item.coefficients.size(); ++i)
-    x[Eigen::Index(i)] = item.coefficients[i];
+Eigen::VectorXd ToVector(const std::vector<float>& v) {
+  Eigen::VectorXd x(static_cast<Eigen::Index>(v.size()));
+  for (std::size_t i = 0; i < v.size(); ++i) x[Eigen::Index(i)] = v[i];
   return x;
 }
 
@@ -119,10 +118,10 @@ AppearanceModel TrainAppearance(const Selection& selection, const Annotations& a
     if (it == annotations.labels.end()) continue;
     const Label& label = it->second;
     if (item.region != Region::kMouth && label.eyelid) {
-      eyes.x.push_back(Coefficients(item));
+      eyes.x.push_back(ToVector(item.coefficients));
       eyes.y.push_back(Eigen::VectorXd::Constant(1, *label.eyelid));
     } else if (item.region == Region::kMouth && label.tongue) {
-      mouth.x.push_back(Coefficients(item));
+      mouth.x.push_back(ToVector(item.coefficients));
       mouth.y.push_back(Eigen::Map<const Eigen::Vector4d>(label.tongue->data()));
     }
   }
@@ -198,16 +197,6 @@ AppearanceModel LoadAppearanceModel(const std::filesystem::path& path) {
   if (!model.eyelid && !model.tongue) Fail(source, "holds no map");
   return model;
 }
-
-namespace {
-
-Eigen::VectorXd ToVector(const std::vector<float>& v) {
-  Eigen::VectorXd x(static_cast<Eigen::Index>(v.size()));
-  for (std::size_t i = 0; i < v.size(); ++i) x[Eigen::Index(i)] = v[i];
-  return x;
-}
-
-}  // namespace
 
 FaceState EstimateAppearance(const AppearanceModel& model, const Image& image, const Shape68& shape,
                              std::string* failures) {

@@ -1,22 +1,11 @@
 #include "avpuppet/appearance/eyelids.h"
 
 #include <algorithm>
-#include <cmath>
+
+#include "avpuppet/core/geometry.h"
+#include "avpuppet/core/statistics.h"
 
 namespace avp::appearance {
-namespace {
-
-double Distance(const Point2& a, const Point2& b) { return std::hypot(a.x - b.x, a.y - b.y); }
-
-double Median(std::vector<double> values) {
-  if (values.empty()) return 0.0;
-  const auto mid = values.begin() + static_cast<std::ptrdiff_t>(values.size() / 2);
-  std::nth_element(values.begin(), mid, values.end());
-  return *mid;
-}
-
-}  // namespace
-
 double EyeOpening(const Shape68& s, Region eye) {
   // dlib order per eye: outer corner, two upper lid points, inner corner, two lower lid points
   // (the right eye 36-41 from the image's left; the left eye 42-47).

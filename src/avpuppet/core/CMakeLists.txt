@@ -1,2 +1,2 @@
-avp_library(core SOURCES geometry.cpp data_dir.cpp atomic_file.cpp)
+avp_library(core SOURCES geometry.cpp data_dir.cpp atomic_file.cpp statistics.cpp)
 avp_test(core/geometry_test SOURCES geometry_test.cpp DEPS avpuppet::core)

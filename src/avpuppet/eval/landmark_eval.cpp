@@ -78,9 +78,7 @@ LandmarkEvalReport EvaluateLandmarks(const std::vector<LabelledImage>& images,
   dlib::frontal_face_detector dlib_detector = dlib::get_frontal_face_detector();
   dlib::shape_predictor dlib_predictor;
   // The baseline is dlib's documented use with dlib's own model, whatever backend is measured.
-  dlib::deserialize(options.tracking.landmarks.backend == "ert"
-                        ? options.tracking.landmarks.model.string()
-                        : std::string(landmarks::kDefaultErtModel)) >>
+  dlib::deserialize(landmarks::DlibBaselineModel(options.tracking.landmarks).string()) >>
       dlib_predictor;
   const int refine = options.tracking.tracker.refine_iterations;
 

@@ -21,7 +21,7 @@ ParamsBench BenchParams(const std::vector<std::filesystem::path>& clips,
   ParamsBench bench;
   auto tracker = tracking::CreateFaceTracker(tracking);
   std::vector<Shape68> shapes;
-  int all_frames = 0, feature_frames = 0;
+  int all_frames = 0;
   double track_seconds = 0.0, features_seconds = 0.0;
   const appearance::FeatureOptions features;
   for (const std::filesystem::path& clip : clips) {
@@ -34,10 +34,8 @@ ParamsBench BenchParams(const std::vector<std::filesystem::path>& clips,
         tracking::TrackSource(*stream, *tracker, [&](const Frame& frame, const TrackRecord& r) {
           if (!r.success) return true;
           const auto t = Clock::now();
-          const appearance::FaceFeatures f =
-              appearance::ExtractFeatures(frame.image, r.landmarks, features);
+          appearance::ExtractFeatures(frame.image, r.landmarks, features);
           clip_features += seconds(t, Clock::now());
-          feature_frames += f[appearance::Region::kMouth].ok;
           return true;
         });
     track_seconds += seconds(start, Clock::now()) - clip_features;
@@ -63,7 +61,6 @@ ParamsBench BenchParams(const std::vector<std::filesystem::path>& clips,
   }
   bench.fit_fps = sink >= 0.0 ? bench.frames / best : 0.0;  // sink keeps the loop alive
   bench.features_fps = bench.frames / features_seconds;
-  (void)feature_frames;
 
   // The DCT alone: our partial transform against OpenCV's full one, on the eye patch.
   const appearance::RegionOptions& eye = features.eye;

@@ -109,12 +109,8 @@ ClipBench BenchTrack(const std::filesystem::path& clip, const BenchOptions& opti
   }
 
   double dlib_s = 0.0;
-  const std::vector<TrackRecord> dlib_records =
-      DetectEveryFrameWithDlib(source,
-                               options.tracking.landmarks.backend == "ert"
-                                   ? options.tracking.landmarks.model
-                                   : std::filesystem::path(landmarks::kDefaultErtModel),
-                               &dlib_s);
+  const std::vector<TrackRecord> dlib_records = DetectEveryFrameWithDlib(
+      source, landmarks::DlibBaselineModel(options.tracking.landmarks), &dlib_s);
 
   tracking::TrackVideoOptions track_options;
   track_options.source = source;

@@ -53,6 +53,10 @@ std::string LandmarkTrackerOptions::Check() const {
   return {};
 }
 
+std::filesystem::path DlibBaselineModel(const LandmarkTrackerOptions& options) {
+  return options.backend == "ert" ? options.model : std::filesystem::path(kDefaultErtModel);
+}
+
 std::unique_ptr<LandmarkTracker> LandmarkTracker::Create(const LandmarkTrackerOptions& options) {
   if (std::string error = options.Check(); !error.empty()) throw std::invalid_argument(error);
   if (!std::filesystem::exists(options.model))

@@ -28,6 +28,10 @@ struct LandmarkTrackerOptions {
   std::string Check() const;
 };
 
+// The dlib shape_predictor file a dlib baseline runs with next to these options: their own model
+// for the ERT backend, dlib's shipped model for any other backend.
+std::filesystem::path DlibBaselineModel(const LandmarkTrackerOptions& options);
+
 class LandmarkTracker {
  public:
   virtual ~LandmarkTracker() = default;

@@ -11,6 +11,7 @@
 #include "avpuppet/articulatory/articulatory_model.h"
 #include "avpuppet/core/atomic_file.h"
 #include "avpuppet/core/geometry.h"
+#include "avpuppet/core/statistics.h"
 #include "avpuppet/landmarks/asm_model.h"
 #include "avpuppet/landmarks/ert_model.h"
 #include "avpuppet/video/opencv_interop.h"
@@ -37,12 +38,6 @@ Sample CropAround(const Image& image, const Shape68& shape) {
               image.row(y) + std::size_t(x1) * std::size_t(image.channels()), s.crop.row(y - y0));
   for (Point2& p : s.shape.points) p = {p.x - x0, p.y - y0};
   return s;
-}
-
-double Median(std::vector<double> v) {
-  const auto mid = v.begin() + std::ptrdiff_t(v.size() / 2);
-  std::nth_element(v.begin(), mid, v.end());
-  return *mid;
 }
 
 void TrainErt(const std::vector<Sample>& samples, const std::filesystem::path& output) {
