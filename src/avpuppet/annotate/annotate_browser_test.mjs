@@ -1,5 +1,5 @@
-// The annotation page in a real headless browser: Debian's chromium, driven by playwright-core
-// (never a downloaded browser). Run by annotate_browser_test.sh, which starts the server on a
+// The annotation page in a real headless browser (testing/browser.mjs: Debian's chromium,
+// driven by playwright-core). Run by annotate_browser_test.sh, which starts the server on a
 // fixture selection (testing/fixture_selection.h) and passes its URL and folder:
 //
 //   node annotate_browser_test.mjs http://127.0.0.1:PORT/ SELECTION_DIR
@@ -8,18 +8,9 @@
 // checks annotations.json from here and that a reload shows the saved values.
 import assert from 'node:assert/strict';
 import fs from 'node:fs';
-import os from 'node:os';
 import path from 'node:path';
 
-import {chromium} from 'playwright-core';
-
-const CHROMIUM = process.env.AVP_CHROMIUM || '/usr/bin/chromium';
-// No GPU, no network beyond 127.0.0.1, no first-run or background services: the browser must
-// behave the same on every machine and never reach out.
-const CHROMIUM_ARGS = [
-  '--headless', '--no-sandbox', '--disable-gpu', '--disable-quic', '--no-first-run',
-  '--disable-background-networking', '--disable-component-update', '--disable-sync',
-];
+import {withPage} from './testing/browser.mjs';
 
 const [url, selectionDir] = process.argv.slice(2);
 if (!url || !selectionDir) {
@@ -165,30 +156,6 @@ async function run(page) {
   assert.equal(fs.readFileSync(path.join(selectionDir, 'annotations.json'), 'utf8'), before);
 }
 
-const userDataDir = fs.mkdtempSync(path.join(os.tmpdir(), 'avp-chromium-'));
-let context = null;
-try {
-  context = await chromium.launchPersistentContext(userDataDir, {
-    executablePath: CHROMIUM,
-    headless: true,
-    args: CHROMIUM_ARGS,
-  });
-  const page = context.pages()[0] || await context.newPage();
-  page.setDefaultTimeout(20000);
-  const problems = [];
-  page.on('pageerror', (e) => problems.push(`page error: ${e.message}`));
-  page.on('console', (m) => { if (m.type() === 'error') problems.push(`console: ${m.text()}`); });
-  // Anything but the server itself would be a page that is not self-contained.
-  page.on('request', (r) => {
-    const u = new URL(r.url());
-    if (u.origin !== new URL(url).origin && u.protocol !== 'data:') problems.push(`request: ${r.url()}`);
-  });
-  await run(page);
-  // The rejected save above logs a 400 on the console; only other problems count.
-  const unexpected = problems.filter((p) => !/status of 400/.test(p));
-  assert.deepEqual(unexpected, [], 'no page errors, console errors or outside requests');
-  step('passed');
-} finally {
-  if (context) await context.close();
-  fs.rmSync(userDataDir, {recursive: true, force: true});
-}
+// The rejected save above logs a 400 on the console; only other problems count.
+await withPage(url, run, (problem) => /status of 400/.test(problem));
+step('passed');

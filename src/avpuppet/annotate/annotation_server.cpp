@@ -17,6 +17,7 @@
 
 #include "avpuppet/annotate/annotation_api.h"
 #include "avpuppet/annotate/annotation_page.h"
+#include "avpuppet/annotate/landmark_api.h"
 
 namespace avp::annotate {
 namespace {
@@ -102,11 +103,18 @@ AnnotationServer::AnnotationServer(fs::path dir, AnnotationServerOptions options
       http_(std::make_unique<httplib::Server>()),
       renderer_(options_.backend) {
   if (const std::string error = options_.Check(); !error.empty()) throw std::runtime_error(error);
-  if (!fs::is_regular_file(dir_ / "selection.json"))
+  if (fs::is_regular_file(dir_ / "landmark_review.json")) {
+    kind_ = FolderKind::kLandmarkReview;
+    review_ = personal::ReadLandmarkReview(dir_);
+    ReadCurrentCorrections();  // throws if they belong to another review or are malformed
+  } else if (fs::is_regular_file(dir_ / "selection.json")) {
+    selection_ = appearance::ReadSelection(dir_);
+    ReadCurrentAnnotations();  // throws if they belong to another selection or are malformed
+  } else {
     throw std::runtime_error(dir_.string() +
-                             ": no selection.json here (make one with avpuppet select-frames)");
-  selection_ = appearance::ReadSelection(dir_);
-  ReadCurrentAnnotations();  // throws if they belong to another selection or are malformed
+                             ": no selection.json here (make one with avpuppet select-frames) "
+                             "and no landmark_review.json (avpuppet select-landmark-frames)");
+  }
   AddRoutes();
 }
 
@@ -115,6 +123,17 @@ AnnotationServer::~AnnotationServer() { Stop(); }
 appearance::Annotations AnnotationServer::ReadCurrentAnnotations() const {
   if (!fs::exists(dir_ / "annotations.json")) return appearance::Annotations{selection_.digest, {}};
   return appearance::ReadAnnotations(dir_, selection_);
+}
+
+personal::LandmarkCorrections AnnotationServer::ReadCurrentCorrections() const {
+  return personal::ReadLandmarkCorrections(dir_, review_);
+}
+
+std::string AnnotationServer::Progress() const {
+  if (kind_ == FolderKind::kLandmarkReview)
+    return ReviewProgress(review_, ReadCurrentCorrections());
+  return std::to_string(PersonLabelCount(ReadCurrentAnnotations())) + " of " +
+         std::to_string(selection_.items.size()) + " items labelled by a person";
 }
 
 int AnnotationServer::Bind() {
@@ -159,6 +178,35 @@ void AnnotationServer::AddRoutes() {
                    response.status, response.body.substr(0, 200).c_str());
   });
 
+  if (kind_ == FolderKind::kLandmarkReview)
+    AddReviewRoutes();
+  else
+    AddSelectionRoutes();
+}
+
+void AnnotationServer::AddReviewRoutes() {
+  http_->Get("/", [](const httplib::Request&, httplib::Response& response) {
+    const std::string_view page = LandmarkPage();
+    response.set_content(page.data(), page.size(), "text/html; charset=utf-8");
+  });
+  http_->Get("/api/review", [this](const httplib::Request&, httplib::Response& response) {
+    Guarded(response, [&] {
+      response.set_header("Cache-Control", "no-store");
+      response.set_content(ReviewJson(review_, ReadCurrentCorrections(), dir_.string()),
+                           "application/json");
+    });
+  });
+  http_->Get(R"(/frames/([^/]+)\.png)",
+             [this](const httplib::Request& request, httplib::Response& response) {
+               Guarded(response, [&] { ServeFrame(request, response); });
+             });
+  http_->Post("/api/landmarks",
+              [this](const httplib::Request& request, httplib::Response& response) {
+                Guarded(response, [&] { SaveLandmarks(request, response); });
+              });
+}
+
+void AnnotationServer::AddSelectionRoutes() {
   http_->Get("/", [](const httplib::Request&, httplib::Response& response) {
     const std::string_view page = AnnotationPage();
     response.set_content(page.data(), page.size(), "text/html; charset=utf-8");
@@ -191,6 +239,38 @@ void AnnotationServer::ServeCrop(const httplib::Request& request,
   if (item == nullptr || !InsideFolder(item->crop) || !fs::is_regular_file(dir_ / item->crop))
     return ReplyError(response, 404, "no crop for item '" + id.substr(0, 40) + "'");
   response.set_content(ReadWholeFile(dir_ / item->crop), "image/png");
+}
+
+void AnnotationServer::ServeFrame(const httplib::Request& request,
+                                  httplib::Response& response) const {
+  const std::string id = request.matches[1];
+  const personal::ReviewItem* item = review_.Find(id);
+  if (item == nullptr || !fs::is_regular_file(dir_ / item->image))
+    return ReplyError(response, 404, "no frame for item '" + id.substr(0, 40) + "'");
+  response.set_content(ReadWholeFile(dir_ / item->image), "image/png");
+}
+
+void AnnotationServer::SaveLandmarks(const httplib::Request& request, httplib::Response& response) {
+  if (request.get_header_value("Content-Type").rfind("application/json", 0) != 0)
+    return ReplyError(response, 415, "landmarks must be sent as application/json");
+  std::lock_guard lock(save_mutex_);
+  personal::LandmarkCorrections corrections = ReadCurrentCorrections();
+  const std::vector<std::string> ids = ApplyLandmarkUpdates(review_, request.body, &corrections);
+  personal::WriteLandmarkCorrections(dir_, review_, corrections);
+  // Reply with what the file now says.
+  const personal::LandmarkCorrections saved = ReadCurrentCorrections();
+  json reply;
+  reply["saved"] = ids;
+  json decisions = json::object();
+  for (const std::string& id : ids) {
+    const auto it = saved.items.find(id);
+    decisions[id] =
+        it == saved.items.end() ? json(nullptr) : json(personal::DecisionName(it->second.decision));
+  }
+  reply["decisions"] = decisions;
+  reply["reviewed"] = saved.items.size();
+  reply["total"] = review_.items.size();
+  response.set_content(reply.dump(), "application/json");
 }
 
 void AnnotationServer::ServeAvatar(const httplib::Request& request, httplib::Response& response) {

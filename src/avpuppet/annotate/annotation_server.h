@@ -12,11 +12,20 @@
 //                           the avatar view for those values (avatar_view.h)
 //   POST /api/labels        {ID: label, ...} merged into annotations.json (annotation_api.h);
 //                           application/json only, so other sites' pages cannot post labels
+//
+// A landmark review folder (personal/landmark_review.h, from select-landmark-frames) gets the
+// landmark correction page instead: each frame's face crop with the generic tracker's 68
+// landmarks, which the person drags into place, accepts, or rejects the frame.
+//   GET  /                  the page (landmark_page.html, compiled in)
+//   GET  /api/review        the frames and their decisions (landmark_api.h)
+//   GET  /frames/ID.png     a frame's face crop
+//   POST /api/landmarks     {ID: decision, ...} merged into landmark_corrections.json
+//                           (landmark_api.h); application/json only
 // Errors are 4xx/5xx replies with a one-line JSON body {"error": "..."}.
 //
-// annotations.json on disk is the truth: every request reads it, every save rewrites it
-// whole (atomically, through appearance::WriteAnnotations), so the page always shows what a
-// training run would read, even if the file was changed behind the server's back.
+// annotations.json (landmark_corrections.json) on disk is the truth: every request reads it, every
+// save rewrites it whole (atomically, through appearance::WriteAnnotations), so the page always
+// shows what a training run would read, even if the file was changed behind the server's back.
 //
 // Thread safety: Bind() and Serve() from one thread; Stop() from any thread (e.g. a signal
 // watcher). Requests are served on httplib's worker threads; saves are serialised, avatar
@@ -31,6 +40,7 @@
 
 #include "avpuppet/annotate/avatar_view.h"
 #include "avpuppet/appearance/selection_file.h"
+#include "avpuppet/personal/landmark_review.h"
 
 namespace httplib {
 class Server;
@@ -48,11 +58,16 @@ struct AnnotationServerOptions {
   std::string Check() const;
 };
 
+// What a folder holds: a selection to label (select-frames) or landmarks to review
+// (select-landmark-frames).
+enum class FolderKind { kSelection, kLandmarkReview };
+
 class AnnotationServer {
  public:
   // Reads `dir`/selection.json and annotations.json (a missing annotations.json means no
-  // labels yet). Throws std::runtime_error with a one-line message for bad options, a folder
-  // without selection.json, or annotations that do not match the selection.
+  // labels yet), or `dir`/landmark_review.json and landmark_corrections.json. Throws
+  // std::runtime_error with a one-line message for bad options, a folder with neither, or
+  // labels that do not match their selection or review.
   AnnotationServer(std::filesystem::path dir, AnnotationServerOptions options);
   ~AnnotationServer();
   AnnotationServer(const AnnotationServer&) = delete;
@@ -67,22 +82,34 @@ class AnnotationServer {
   // more; not from a signal handler.
   void Stop();
 
+  FolderKind kind() const { return kind_; }
   const appearance::Selection& selection() const { return selection_; }
-  // What annotations.json holds now.
+  // What annotations.json holds now (a selection folder).
   appearance::Annotations ReadCurrentAnnotations() const;
+  // What landmark_corrections.json holds now (a landmark review folder).
+  personal::LandmarkCorrections ReadCurrentCorrections() const;
+  // One line on the work done so far: "2 of 4 items labelled by a person", or
+  // "3 of 40 frames reviewed (1 corrected, 1 accepted, 1 rejected)".
+  std::string Progress() const;
 
  private:
   void AddRoutes();
+  void AddSelectionRoutes();
+  void AddReviewRoutes();
+  void ServeFrame(const httplib::Request& request, httplib::Response& response) const;
+  void SaveLandmarks(const httplib::Request& request, httplib::Response& response);
   void ServeCrop(const httplib::Request& request, httplib::Response& response) const;
   void ServeAvatar(const httplib::Request& request, httplib::Response& response);
   void SaveLabels(const httplib::Request& request, httplib::Response& response);
 
   const std::filesystem::path dir_;
   const AnnotationServerOptions options_;
+  FolderKind kind_ = FolderKind::kSelection;
   appearance::Selection selection_;
+  personal::LandmarkReview review_;
   std::unique_ptr<httplib::Server> http_;
   AvatarViewRenderer renderer_;
-  mutable std::mutex save_mutex_;  // one read-merge-write of annotations.json at a time
+  mutable std::mutex save_mutex_;  // one read-merge-write of the labels file at a time
   std::atomic<bool> stop_requested_{false};
   std::atomic<bool> serving_{false};
 };

@@ -10,6 +10,7 @@
 #include <iterator>
 #include <thread>
 
+#include "avpuppet/annotate/testing/fixture_review.h"
 #include "avpuppet/annotate/testing/fixture_selection.h"
 #include "avpuppet/core/testing/error_of.h"
 #include "avpuppet/core/testing/temp_dir.h"
@@ -205,6 +206,119 @@ TEST(AnnotationServer, RefusesAnnotationsOfAnotherSelection) {
   appearance::WriteSelection(dir.path(), &selection);
   const std::string error = avp::testing::ErrorOf([&] { AnnotationServer(dir.path(), {}); });
   EXPECT_NE(error.find("annotations.json"), std::string::npos) << error;
+}
+
+// The landmark correction page's routes, on a synthetic review folder.
+class LandmarkServerTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    review_ = testing::WriteFixtureReview(dir_.path());
+    server_ = std::make_unique<AnnotationServer>(dir_.path(), AnnotationServerOptions{.port = 0});
+    port_ = server_->Bind();
+    thread_ = std::thread([this] { server_->Serve(); });
+    client_ = std::make_unique<httplib::Client>("127.0.0.1", port_);
+  }
+  void TearDown() override {
+    server_->Stop();
+    thread_.join();
+  }
+  int Post(const std::string& body) {
+    const auto reply = client_->Post("/api/landmarks", body, "application/json");
+    return reply ? reply->status : -1;
+  }
+  // frame-002's tracked landmarks with landmark 57 (the lower lip's middle) moved down by dy.
+  json MovedPoints(double dy) {
+    json points = json::array();
+    for (int k = 0; k < kLandmarkCount; ++k) {
+      const Point2 p = review_.items[1].tracked[k];
+      points.push_back({p.x, p.y + (k == 57 ? dy : 0.0)});
+    }
+    return points;
+  }
+
+  avp::testing::TempDir dir_;
+  personal::LandmarkReview review_;
+  std::unique_ptr<AnnotationServer> server_;
+  int port_ = 0;
+  std::thread thread_;
+  std::unique_ptr<httplib::Client> client_;
+};
+
+TEST_F(LandmarkServerTest, ServesTheLandmarkPageTheReviewAndItsFrames) {
+  EXPECT_EQ(server_->kind(), FolderKind::kLandmarkReview);
+  const auto page = client_->Get("/");
+  ASSERT_TRUE(page && page->status == 200);
+  EXPECT_NE(page->body.find("/api/review"), std::string::npos);
+  const auto reply = client_->Get("/api/review");
+  ASSERT_TRUE(reply && reply->status == 200);
+  const json j = json::parse(reply->body);
+  EXPECT_EQ(j["total"], 3);
+  EXPECT_EQ(j["reviewed"], 0);
+  EXPECT_EQ(j["items"][1]["reason"], "model residual");
+  EXPECT_EQ(j["items"][1]["tracked"].size(), 68u);
+  EXPECT_TRUE(j["items"][1]["decision"].is_null());
+  const auto frame = client_->Get("/frames/frame-002.png");
+  ASSERT_TRUE(frame && frame->status == 200);
+  EXPECT_EQ(frame->body, ReadFile(dir_ / "frames/frame-002.png"));
+  EXPECT_EQ(client_->Get("/frames/frame-009.png")->status, 404);
+  EXPECT_EQ(client_->Get("/frames/..%2Flandmark_review.json")->status, 404);
+  EXPECT_EQ(client_->Get("/landmark_review.json")->status, 404);
+  // The other page's routes are not there.
+  EXPECT_EQ(client_->Get("/api/selection")->status, 404);
+}
+
+TEST_F(LandmarkServerTest, SavesDecisionsIntoTheCorrectionsFile) {
+  ASSERT_EQ(Post(json{{"frame-002", {{"decision", "corrected"}, {"points", MovedPoints(4.5)}}},
+                      {"frame-003", {{"decision", "rejected"}}}}
+                     .dump()),
+            200);
+  ASSERT_EQ(Post(R"({"frame-001": {"decision": "accepted"}})"), 200);
+  const personal::LandmarkCorrections saved =
+      personal::ReadLandmarkCorrections(dir_.path(), review_);
+  ASSERT_EQ(saved.items.size(), 3u);
+  const personal::Correction& c = saved.items.at("frame-002");
+  EXPECT_EQ(c.decision, personal::ReviewDecision::kCorrected);
+  EXPECT_NEAR(c.points[57].y, review_.items[1].tracked[57].y + 4.5, 0.01);
+  EXPECT_NEAR(c.points[56].y, review_.items[1].tracked[56].y, 0.01);
+  EXPECT_EQ(saved.items.at("frame-003").decision, personal::ReviewDecision::kRejected);
+  EXPECT_EQ(saved.items.at("frame-001").decision, personal::ReviewDecision::kAccepted);
+  EXPECT_EQ(server_->Progress(), "3 of 3 frames reviewed (1 corrected, 1 accepted, 1 rejected)");
+  // Undecided again.
+  ASSERT_EQ(Post(R"({"frame-003": null})"), 200);
+  EXPECT_EQ(personal::ReadLandmarkCorrections(dir_.path(), review_).items.count("frame-003"), 0u);
+}
+
+TEST_F(LandmarkServerTest, BadDecisionsAre400AndLeaveTheFileAlone) {
+  ASSERT_EQ(Post(R"({"frame-001": {"decision": "accepted"}})"), 200);
+  const std::string before = ReadFile(dir_ / "landmark_corrections.json");
+  const auto reply = client_->Post("/api/landmarks", R"({"frame-077": {"decision": "accepted"}})",
+                                   "application/json");
+  ASSERT_TRUE(reply && reply->status == 400);
+  EXPECT_EQ(json::parse(reply->body)["error"], "item 'frame-077': not in this review");
+  EXPECT_EQ(Post(R"({"frame-002": {"decision": "maybe"}})"), 400);
+  EXPECT_EQ(Post(R"({"frame-002": {"decision": "corrected"}})"), 400);
+  EXPECT_EQ(
+      Post(json{{"frame-002", {{"decision", "corrected"}, {"points", MovedPoints(900)}}}}.dump()),
+      400);
+  // All or nothing: a good decision beside a bad one is not saved either.
+  EXPECT_EQ(Post(R"({"frame-002": {"decision": "rejected"}, "frame-003": {"decision": "?"}})"),
+            400);
+  EXPECT_EQ(Post("[]"), 400);
+  EXPECT_EQ(
+      client_->Post("/api/landmarks", R"({"frame-002": {"decision": "rejected"}})", "text/plain")
+          ->status,
+      415);
+  EXPECT_EQ(ReadFile(dir_ / "landmark_corrections.json"), before);
+}
+
+TEST(AnnotationServer, RefusesCorrectionsOfAnotherReview) {
+  avp::testing::TempDir dir;
+  personal::LandmarkReview review = testing::WriteFixtureReview(dir.path());
+  personal::WriteLandmarkCorrections(dir.path(), review, {review.digest, {}});
+  review.items.pop_back();
+  personal::WriteLandmarkReview(dir.path(), &review);
+  const std::string error = avp::testing::ErrorOf([&] { AnnotationServer(dir.path(), {}); });
+  EXPECT_NE(error.find("belongs to another review"), std::string::npos) << error;
 }
 
 TEST(AnnotationServerOptions, CheckNamesTheBadOption) {

@@ -3,7 +3,6 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
-#include <unistd.h>
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -84,19 +83,17 @@ cv::Mat ContactSheet(const std::vector<std::pair<std::string, cv::Mat>>& crops) 
   return sheet;
 }
 
-void CheckOutputFolder(const fs::path& output) {
-  if (fs::exists(output) && (!fs::is_directory(output) || !fs::is_empty(output)))
-    throw std::runtime_error(output.string() +
-                             " already exists and is not empty; a selection's annotations are a "
-                             "person's work, so choose a new folder");
-}
+constexpr const char* kRefusal =
+    "a selection's annotations are a person's work, so choose a new folder";
 
 }  // namespace
 
 SelectJobResult SelectFramesForAnnotation(const std::vector<std::string>& inputs,
                                           tracking::FaceTracker& tracker, const fs::path& output,
                                           const SelectJobOptions& options) {
-  CheckOutputFolder(output);
+  // Refuses a used folder before the long tracking pass, not after it.
+  StagingFolder folder(output, kRefusal);
+  const fs::path& staging = folder.staging();
   const auto log = [&](const std::string& m) {
     if (options.log) options.log(m);
   };
@@ -150,9 +147,6 @@ SelectJobResult SelectFramesForAnnotation(const std::vector<std::string>& inputs
 
   // The crops need the pixels again: decode once more (no tracking) and cut them as the frames
   // pass. Everything goes into a temporary folder that is renamed at the end.
-  fs::path staging = output;
-  staging += ".partial-" + std::to_string(::getpid());
-  fs::remove_all(staging);
   fs::create_directories(staging / "crops");
   Selection& selection = result.selection;
   selection.features = options.features;
@@ -182,46 +176,38 @@ SelectJobResult SelectFramesForAnnotation(const std::vector<std::string>& inputs
     wanted[{f.input, f.frame}].push_back(c);
   }
   std::vector<std::pair<std::string, cv::Mat>> sheet(chosen.size());
-  try {
-    for (std::size_t i = 0; i < inputs.size(); ++i) {
-      auto source = tracking::OpenSource(SourceFor(inputs[i], options.resample_fps), true);
-      Frame frame;
-      while (source->Read(&frame)) {
-        const auto it = wanted.find({int(i), frame.index});
-        if (it == wanted.end()) continue;
-        for (std::size_t c : it->second) {
-          const SelectionItem& item = selection.items[c];
-          const FrameRecord& f = frames[std::size_t(chosen[c].frame_record)];
-          cv::Mat crop =
-              ContextCrop(frame.image, f.shape, item.region, options.features, options.crop_width);
-          if (!cv::imwrite((staging / item.crop).string(), crop))
-            throw std::runtime_error("cannot write " + (output / item.crop).string());
-          sheet[c] = {item.id, std::move(crop)};
-        }
+  for (std::size_t i = 0; i < inputs.size(); ++i) {
+    auto source = tracking::OpenSource(SourceFor(inputs[i], options.resample_fps), true);
+    Frame frame;
+    while (source->Read(&frame)) {
+      const auto it = wanted.find({int(i), frame.index});
+      if (it == wanted.end()) continue;
+      for (std::size_t c : it->second) {
+        const SelectionItem& item = selection.items[c];
+        const FrameRecord& f = frames[std::size_t(chosen[c].frame_record)];
+        cv::Mat crop =
+            ContextCrop(frame.image, f.shape, item.region, options.features, options.crop_width);
+        if (!cv::imwrite((staging / item.crop).string(), crop))
+          throw std::runtime_error("cannot write " + (output / item.crop).string());
+        sheet[c] = {item.id, std::move(crop)};
       }
     }
-    for (std::size_t c = 0; c < sheet.size(); ++c)
-      if (sheet[c].second.empty())
-        throw std::runtime_error(
-            selection.items[c].input + ": frame " + std::to_string(selection.items[c].frame) +
-            " was not decoded again; the video does not decode the same way twice");
-    if (!cv::imwrite((staging / "contact_sheet.png").string(), ContactSheet(sheet)))
-      throw std::runtime_error("cannot write " + (output / "contact_sheet.png").string());
-    WriteSelection(staging, &selection);
-    Annotations annotations;
-    annotations.selection_digest = selection.digest;
-    for (const SelectionItem& item : selection.items)
-      if (item.landmark_eyelid)
-        annotations.labels[item.id] = {item.landmark_eyelid, std::nullopt, "landmarks"};
-    WriteAnnotations(staging, selection, annotations);
-    if (fs::exists(output)) fs::remove(output);  // empty, checked above
-    CheckOutputFolder(output);
-    fs::rename(staging, output);
-  } catch (...) {
-    std::error_code ignored;
-    fs::remove_all(staging, ignored);
-    throw;
   }
+  for (std::size_t c = 0; c < sheet.size(); ++c)
+    if (sheet[c].second.empty())
+      throw std::runtime_error(
+          selection.items[c].input + ": frame " + std::to_string(selection.items[c].frame) +
+          " was not decoded again; the video does not decode the same way twice");
+  if (!cv::imwrite((staging / "contact_sheet.png").string(), ContactSheet(sheet)))
+    throw std::runtime_error("cannot write " + (output / "contact_sheet.png").string());
+  WriteSelection(staging, &selection);
+  Annotations annotations;
+  annotations.selection_digest = selection.digest;
+  for (const SelectionItem& item : selection.items)
+    if (item.landmark_eyelid)
+      annotations.labels[item.id] = {item.landmark_eyelid, std::nullopt, "landmarks"};
+  WriteAnnotations(staging, selection, annotations);
+  folder.Commit();
   return result;
 }
 

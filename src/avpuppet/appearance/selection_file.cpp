@@ -2,40 +2,13 @@
 
 #include <nlohmann/json.hpp>
 
-#include <cstdint>
-#include <cstdio>
-#include <fstream>
 #include <set>
-#include <sstream>
 #include <stdexcept>
 
 #include "avpuppet/appearance/json_fields.h"
 #include "avpuppet/core/atomic_file.h"
 
 namespace avp::appearance {
-namespace json_fields {
-
-json ParseFile(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) Fail(path, "cannot open");
-  try {
-    return json::parse(in);
-  } catch (const json::parse_error& e) {
-    Fail(path, std::string("not valid JSON (") + e.what() + ")");
-  }
-}
-
-void CheckFormat(const json& j, const char* format, int newest, const std::string& source) {
-  if (!j.is_object() || !j.contains("format") || j["format"] != format)
-    Fail(source, std::string("not an ") + format + " file");
-  const int version = Integer(Field(j, "version", source), source, "version");
-  if (version < 1 || version > newest)
-    Fail(source, "version " + std::to_string(version) +
-                     " is not supported (newest: " + std::to_string(newest) + ")");
-}
-
-}  // namespace json_fields
-
 namespace {
 
 using json_fields::Fail;
@@ -49,21 +22,8 @@ constexpr const char* kSelectionFormat = "avpuppet-appearance-selection";
 constexpr const char* kAnnotationsFormat = "avpuppet-appearance-annotations";
 constexpr int kVersion = 1;
 
-std::string Digest(const std::string& text) {  // FNV-1a, 64 bit
-  std::uint64_t h = 1469598103934665603ull;
-  for (unsigned char c : text) h = (h ^ c) * 1099511628211ull;
-  char hex[17];
-  std::snprintf(hex, sizeof hex, "%016llx", static_cast<unsigned long long>(h));
-  return hex;
-}
-
-std::string ReadText(const std::filesystem::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) Fail(path.string(), "cannot open");
-  std::ostringstream text;
-  text << in.rdbuf();
-  return text.str();
-}
+using json_fields::Digest;
+using json_fields::ReadText;
 
 json RegionJson(const RegionOptions& o) {
   return {{"width_units", o.width_units},
@@ -115,12 +75,7 @@ Selection ReadSelection(const std::filesystem::path& dir) {
   const std::filesystem::path path = dir / "selection.json";
   const std::string source = path.string();
   const std::string text = ReadText(path);
-  json j;
-  try {
-    j = json::parse(text);
-  } catch (const json::parse_error& e) {
-    Fail(source, std::string("not valid JSON (") + e.what() + ")");
-  }
+  const json j = json_fields::ParseText(text, source);
   json_fields::CheckFormat(j, kSelectionFormat, kVersion, source);
   Selection s;
   s.features = FeatureOptionsFromJson(Field(j, "features", source), source);

@@ -7,7 +7,6 @@
 #include <string>
 #include <thread>
 
-#include "avpuppet/annotate/annotation_api.h"
 #include "avpuppet/annotate/annotation_server.h"
 #include "avpuppet/cli/commands.h"
 
@@ -44,9 +43,7 @@ int RunAnnotate(const AnnotateFlags& f) {
   std::signal(SIGINT, SIG_DFL);
   std::signal(SIGTERM, SIG_DFL);
 
-  const appearance::Annotations annotations = server.ReadCurrentAnnotations();
-  std::fprintf(stderr, "annotate: stopped; %d of %zu items labelled by a person\n",
-               annotate::PersonLabelCount(annotations), server.selection().items.size());
+  std::fprintf(stderr, "annotate: stopped; %s\n", server.Progress().c_str());
   return 0;
 }
 
@@ -56,9 +53,12 @@ Command RegisterAnnotate(CLI::App& app) {
   auto f = std::make_shared<AnnotateFlags>();
   CLI::App* c = app.add_subcommand(
       "annotate",
-      "Label a selection folder in the browser: set the avatar's eyelids or tongue to match "
-      "each crop; saves annotations.json");
-  c->add_option("selection", f->selection, "Selection folder from 'avpuppet select-frames'")
+      "Label a selection folder in the browser (set the avatar's eyelids or tongue to match "
+      "each crop; saves annotations.json), or correct a landmark review folder (drag the "
+      "landmarks; saves landmark_corrections.json)");
+  c->add_option("folder", f->selection,
+                "Selection folder from 'avpuppet select-frames', or landmark review folder from "
+                "'avpuppet select-landmark-frames'")
       ->required();
   c->add_option("--port", f->server.port, "Port on 127.0.0.1; 0 picks a free one")
       ->check(CLI::Range(0, 65535))

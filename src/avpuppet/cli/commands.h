@@ -23,6 +23,7 @@ Command RegisterSelectFrames(CLI::App& app);
 Command RegisterAnnotate(CLI::App& app);
 Command RegisterTrainAppearance(CLI::App& app);
 Command RegisterTrainAsm(CLI::App& app);
+Command RegisterSelectLandmarkFrames(CLI::App& app);
 Command RegisterTrainTracker(CLI::App& app);
 Command RegisterEvalTracker(CLI::App& app);
 

@@ -1,6 +1,7 @@
-// avpuppet train-asm | train-tracker | eval-tracker: the paper's tracker, an Active Shape Model
-// trained on annotated images (landmarks/asm_model.h), usable everywhere with --tracker asm
-// --tracker-model FILE.
+// avpuppet train-asm | select-landmark-frames | train-tracker | eval-tracker: the paper's
+// tracker, an Active Shape Model trained on annotated images (landmarks/asm_model.h), and
+// personal trackers trained on a speaker's videos (personal/), usable everywhere with
+// --tracker asm|ert --tracker-model FILE.
 #include <chrono>
 #include <cstdio>
 #include <memory>
@@ -15,6 +16,7 @@
 #include "avpuppet/landmarks/asm_model.h"
 #include "avpuppet/landmarks/ert_model.h"
 #include "avpuppet/personal/personal_tracker.h"
+#include "avpuppet/personal/review_job.h"
 #include "avpuppet/video/image_io.h"
 
 namespace avp::cli {
@@ -70,9 +72,42 @@ struct TrainTrackerFlags {
   bool no_denoise = false;
   int max_frames = 2000;
   double fps = 0.0;
+  std::vector<std::string> corrections;
+  int correction_weight = 1;
   bool quiet = false;
   TrackingFlags tracking;
 };
+
+struct SelectLandmarkFlags {
+  std::vector<std::string> videos;
+  std::string output;
+  int count = 40;
+  double doubtful_share = 0.5;
+  double min_confidence = 0.5;
+  double fps = 0.0;
+  bool quiet = false;
+  TrackingFlags tracking;
+};
+
+int RunSelectLandmarkFrames(const SelectLandmarkFlags& f) {
+  personal::ReviewJobOptions options;
+  options.count = f.count;
+  options.doubtful_share = f.doubtful_share;
+  options.speaker.generic = f.tracking.ToOptions();
+  options.speaker.min_confidence = f.min_confidence;
+  options.speaker.resample_fps = f.fps;
+  if (!f.quiet)
+    options.speaker.log = [](const std::string& m) { std::fprintf(stderr, "%s\n", m.c_str()); };
+  const personal::ReviewJobResult r = personal::SelectFramesForReview(f.videos, f.output, options);
+  int doubtful = 0;
+  for (const personal::ReviewItem& item : r.review.items) doubtful += item.reason != "coverage";
+  std::printf(
+      "%d frames, %d with a face, %d doubtful (confidence < %.2f or model residual); chose %zu "
+      "to review (%d doubtful, %zu for coverage); wrote %s (next: avpuppet annotate %s)\n",
+      r.frames, r.faces, r.doubtful, f.min_confidence, r.review.items.size(), doubtful,
+      r.review.items.size() - std::size_t(doubtful), f.output.c_str(), f.output.c_str());
+  return 0;
+}
 
 int RunTrainTracker(const TrainTrackerFlags& f) {
   personal::PersonalTrackerOptions options;
@@ -82,6 +117,8 @@ int RunTrainTracker(const TrainTrackerFlags& f) {
   options.denoise = !f.no_denoise;
   options.max_frames = f.max_frames;
   options.resample_fps = f.fps;
+  options.corrections.assign(f.corrections.begin(), f.corrections.end());
+  options.correction_weight = f.correction_weight;
   if (!f.quiet) options.log = [](const std::string& m) { std::fprintf(stderr, "%s\n", m.c_str()); };
   CheckWritable(f.output);
   const personal::PersonalTrackerResult r =
@@ -92,6 +129,11 @@ int RunTrainTracker(const TrainTrackerFlags& f) {
       r.frames, r.faces, r.trusted, f.min_confidence, f.backend.c_str(), r.used,
       options.denoise ? " denoised frames" : " frames", r.seconds, f.output.c_str(),
       f.backend.c_str(), f.output.c_str());
+  if (!f.corrections.empty())
+    std::printf(
+        "  reviewed by a person: %d corrected, %d accepted (each counted %d times), %d "
+        "rejected\n",
+        r.corrected, r.accepted, f.correction_weight, r.rejected);
   return 0;
 }
 
@@ -138,9 +180,44 @@ Command RegisterTrainTracker(CLI::App& app) {
       ->check(CLI::Range(50, 100000));
   c->add_option("--fps", f->fps, "Resample the videos to this frame rate; 0 keeps the source's")
       ->check(CLI::NonNegativeNumber);
+  c->add_option("--corrections", f->corrections,
+                "Landmark review folders (select-landmark-frames, then annotate): train on their "
+                "corrected and accepted frames, leave out the rejected ones")
+      ->check(CLI::ExistingDirectory);
+  c->add_option("--correction-weight", f->correction_weight,
+                "Each reviewed frame counts as this many frames")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 1000));
   c->add_flag("-q,--quiet", f->quiet, "No progress on stderr");
   f->tracking.Add(*c);
   return [f] { return RunTrainTracker(*f); };
+}
+
+Command RegisterSelectLandmarkFrames(CLI::App& app) {
+  auto f = std::make_shared<SelectLandmarkFlags>();
+  CLI::App* c = app.add_subcommand(
+      "select-landmark-frames",
+      "Pick the frames of a speaker's videos a person should check before train-tracker: the "
+      "generic tracker's doubtful ones and a spread of the rest (then: avpuppet annotate DIR)");
+  c->add_option("videos", f->videos, "Videos of the speaker")->required();
+  c->add_option("-o,--output", f->output, "Review folder to create (must be new or empty)")
+      ->required();
+  c->add_option("--count", f->count, "Frames to review")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 10000));
+  c->add_option("--doubtful-share", f->doubtful_share,
+                "At most this share of them doubtful (low confidence or model residual), the rest "
+                "a spread of the speaker's shapes")
+      ->capture_default_str()
+      ->check(CLI::Range(0.0, 1.0));
+  c->add_option("--min-confidence", f->min_confidence, "Tracking confidence a trusted frame needs")
+      ->capture_default_str()
+      ->check(CLI::Range(0.0, 1.0));
+  c->add_option("--fps", f->fps, "Resample the videos to this frame rate; 0 keeps the source's")
+      ->check(CLI::NonNegativeNumber);
+  c->add_flag("-q,--quiet", f->quiet, "No progress on stderr");
+  f->tracking.Add(*c);
+  return [f] { return RunSelectLandmarkFrames(*f); };
 }
 
 Command RegisterEvalTracker(CLI::App& app) {

@@ -29,6 +29,7 @@ int main(int argc, char** argv) {
   add(avp::cli::RegisterAnnotate);
   add(avp::cli::RegisterTrainAppearance);
   add(avp::cli::RegisterTrainAsm);
+  add(avp::cli::RegisterSelectLandmarkFrames);
   add(avp::cli::RegisterTrainTracker);
   add(avp::cli::RegisterEvalTracker);
   add(avp::cli::RegisterEvalLandmarks);

@@ -6,6 +6,7 @@
 #include <stdexcept>
 #include <string>
 #include <system_error>
+#include <utility>
 
 namespace avp {
 
@@ -76,6 +77,47 @@ void AtomicFileWriter::Commit() {
     throw std::runtime_error(path_.string() + ": write error");
   }
   CommitPartial(partial_, path_);
+}
+
+StagingFolder::StagingFolder(fs::path path, const std::string& refusal)
+    : path_(std::move(path)), refusal_(refusal) {
+  CheckFree();
+  staging_ = path_;
+  staging_ += ".partial-" + std::to_string(::getpid());
+  std::error_code ec;
+  fs::remove_all(staging_, ec);
+  fs::create_directories(staging_, ec);
+  if (ec) throw std::runtime_error(path_.string() + ": cannot create " + staging_.string());
+}
+
+StagingFolder::~StagingFolder() {
+  if (committed_) return;
+  std::error_code ignored;
+  fs::remove_all(staging_, ignored);
+}
+
+void StagingFolder::CheckFree() const {
+  if (fs::exists(path_) && (!fs::is_directory(path_) || !fs::is_empty(path_)))
+    throw std::runtime_error(path_.string() + " already exists and is not empty; " + refusal_);
+}
+
+void StagingFolder::Commit() {
+  std::error_code ec;
+  try {
+    CheckFree();
+  } catch (...) {
+    fs::remove_all(staging_, ec);
+    throw;
+  }
+  if (fs::exists(path_)) fs::remove(path_, ec);  // empty, checked above
+  fs::rename(staging_, path_, ec);
+  if (ec) {
+    std::error_code ignored;
+    fs::remove_all(staging_, ignored);
+    throw std::runtime_error(path_.string() + ": cannot rename " + staging_.string() + ": " +
+                             ec.message());
+  }
+  committed_ = true;
 }
 
 }  // namespace avp

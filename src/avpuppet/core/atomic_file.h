@@ -5,6 +5,7 @@
 
 #include <cstdio>
 #include <filesystem>
+#include <string>
 #include <string_view>
 
 namespace avp {
@@ -43,6 +44,34 @@ class AtomicFileWriter {
   std::filesystem::path path_;
   std::filesystem::path partial_;
   std::FILE* file_ = nullptr;
+};
+
+// A folder of outputs that appears complete or not at all: built under
+// "<path>.partial-<pid>" and renamed to `path` on Commit(). Destroyed without Commit(), it
+// removes the staging folder. A folder of results may be a person's work, so `path` must not
+// exist or be an empty folder.
+class StagingFolder {
+ public:
+  // Throws std::runtime_error "<path> already exists and is not empty; <refusal>" if `path` is
+  // taken, or naming `path` if the staging folder cannot be made.
+  StagingFolder(std::filesystem::path path, const std::string& refusal);
+  ~StagingFolder();
+  StagingFolder(const StagingFolder&) = delete;
+  StagingFolder& operator=(const StagingFolder&) = delete;
+
+  // Where to write the files meanwhile.
+  const std::filesystem::path& staging() const { return staging_; }
+  // Renames the staging folder to `path` (checking again that `path` is free). Throws
+  // std::runtime_error naming `path`, and removes the staging folder, on failure.
+  void Commit();
+
+ private:
+  void CheckFree() const;
+
+  std::filesystem::path path_;
+  std::filesystem::path staging_;
+  std::string refusal_;
+  bool committed_ = false;
 };
 
 }  // namespace avp

@@ -1,5 +1,7 @@
-avp_library(personal SOURCES personal_tracker.cpp
-            DEPS avpuppet::tracking avpuppet::landmarks avpuppet::articulatory
+avp_library(personal SOURCES speaker_frames.cpp personal_tracker.cpp landmark_review.cpp review_job.cpp
+            DEPS avpuppet::tracking avpuppet::landmarks avpuppet::articulatory avpuppet::appearance
+                 avpuppet::video
             PRIVATE_DEPS dlib::dlib)
 avp_test(personal/personal_tracker_data_test SOURCES personal_tracker_data_test.cpp
          DEPS avpuppet::personal avpuppet::eval LABELS data)
+avp_test(personal/landmark_review_test SOURCES landmark_review_test.cpp DEPS avpuppet::personal)

@@ -6,39 +6,25 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <set>
 #include <stdexcept>
+#include <utility>
 
-#include "avpuppet/articulatory/articulatory_model.h"
 #include "avpuppet/core/atomic_file.h"
-#include "avpuppet/core/geometry.h"
-#include "avpuppet/core/statistics.h"
 #include "avpuppet/landmarks/asm_model.h"
 #include "avpuppet/landmarks/ert_model.h"
+#include "avpuppet/personal/landmark_review.h"
+#include "avpuppet/personal/speaker_frames.h"
 #include "avpuppet/video/opencv_interop.h"
 
 namespace avp::personal {
 namespace {
 
-// A kept frame: the face's surroundings only (twice the landmarks' extent), so a long video's
-// training frames fit in memory; the shape is in the crop's pixels.
+// A training frame: the face's surroundings (FaceCrop) and the shape in the crop's pixels.
 struct Sample {
   Image crop;
   Shape68 shape;
 };
-
-Sample CropAround(const Image& image, const Shape68& shape) {
-  const Box b = BoundingBox(shape);
-  const int x0 = std::max(0, int(b.left - b.width / 2)),
-            y0 = std::max(0, int(b.top - b.height / 2));
-  const int x1 = std::min(image.width(), int(b.left + 1.5 * b.width) + 1);
-  const int y1 = std::min(image.height(), int(b.top + 1.5 * b.height) + 1);
-  Sample s{Image(x1 - x0, y1 - y0, image.channels()), shape};
-  for (int y = y0; y < y1; ++y)
-    std::copy(image.row(y) + std::size_t(x0) * std::size_t(image.channels()),
-              image.row(y) + std::size_t(x1) * std::size_t(image.channels()), s.crop.row(y - y0));
-  for (Point2& p : s.shape.points) p = {p.x - x0, p.y - y0};
-  return s;
-}
 
 void TrainErt(const std::vector<Sample>& samples, const std::filesystem::path& output) {
   const landmarks::ErtModel generic = landmarks::ErtModel::Load(landmarks::kDefaultErtModel);
@@ -99,66 +85,66 @@ PersonalTrackerResult TrainPersonalTracker(const std::vector<std::string>& video
   if (options.backend != "asm" && options.backend != "ert")
     throw std::invalid_argument("unknown tracker backend '" + options.backend +
                                 "' (expected asm or ert)");
+  if (options.correction_weight < 1)
+    throw std::invalid_argument("correction weight must be at least 1");
   const auto start = std::chrono::steady_clock::now();
   const auto log = [&](const std::string& m) {
     if (options.log) options.log(m);
   };
   PersonalTrackerResult result;
-  auto tracker = tracking::CreateFaceTracker(options.generic);
-  std::vector<Sample> samples;
-  for (const std::string& video : videos) {
-    log("tracking " + video);
-    video::SourceOptions source;
-    source.path = video;
-    source.resample_fps = options.resample_fps;
-    if (std::string error = source.Check(); !error.empty()) throw std::invalid_argument(error);
-    auto stream = tracking::OpenSource(source, true);
-    tracking::TrackSource(*stream, *tracker, [&](const Frame& frame, const TrackRecord& r) {
-      ++result.frames;
-      if (!r.success) return true;
-      ++result.faces;
-      if (r.confidence >= options.min_confidence)
-        samples.push_back(CropAround(frame.image, r.landmarks));
-      return true;
-    });
+  // Read the reviews first: a bad folder should fail before the long tracking pass.
+  std::vector<Sample> reviewed;
+  std::set<std::pair<std::string, int>> decided;  // (input, frame) a person has seen
+  for (const std::filesystem::path& dir : options.corrections) {
+    ReviewedFrames r = LoadReviewedFrames(dir);
+    result.corrected += r.corrected;
+    result.accepted += r.accepted;
+    result.rejected += int(r.rejected.size());
+    for (ReviewedFrame& f : r.frames) {
+      decided.insert({f.input, f.frame});
+      reviewed.push_back({std::move(f.crop), f.shape});
+    }
+    decided.insert(r.rejected.begin(), r.rejected.end());
   }
-  if (samples.size() < std::size_t(articulatory::kMinTrainingFrames))
-    throw std::runtime_error("too few confidently tracked frames (" +
-                             std::to_string(samples.size()) + ") to train a tracker");
 
-  // The speaker's articulatory model explains speech; what it cannot explain is a tracking error.
-  std::vector<Shape68> shapes;
-  for (const Sample& s : samples) shapes.push_back(s.shape);
-  const articulatory::ArticulatoryModel model = articulatory::TrainModel(shapes, {});
-  std::vector<double> residual;
-  std::vector<articulatory::ArticulatoryFit> fits;
-  for (const Sample& s : samples) {
-    fits.push_back(articulatory::FitShape(model, s.shape));
-    residual.push_back(fits.back().rms_error);
-  }
-  const double median = Median(residual);
-  std::vector<double> deviation;
-  for (double r : residual) deviation.push_back(std::abs(r - median));
-  const double limit = median + options.outlier_z * 1.4826 * Median(deviation);
+  SpeakerFramesOptions speaker;
+  speaker.generic = options.generic;
+  speaker.min_confidence = options.min_confidence;
+  speaker.outlier_z = options.outlier_z;
+  speaker.resample_fps = options.resample_fps;
+  speaker.keep_crops = true;
+  speaker.log = options.log;
+  SpeakerFrames tracked = TrackSpeaker(videos, speaker);
+  result.frames = tracked.frames;
+  result.faces = static_cast<int>(tracked.faces.size());
+
   std::vector<Sample> trusted;
-  for (std::size_t k = 0; k < samples.size(); ++k) {
-    if (residual[k] > limit) continue;
-    Sample s = std::move(samples[k]);
-    if (options.denoise)
-      s.shape = model.Reconstruct(fits[k].parameters, fits[k].rotation, fits[k].head_to_image);
-    trusted.push_back(std::move(s));
+  for (SpeakerFrame& f : tracked.faces) {
+    if (!f.trusted || decided.count({videos[std::size_t(f.input)], f.frame})) continue;
+    Shape68 shape = options.denoise ? tracked.model.Reconstruct(f.fit.parameters, f.fit.rotation,
+                                                                f.fit.head_to_image)
+                                    : f.shape;
+    for (Point2& p : shape.points) p = p - f.origin;
+    trusted.push_back({std::move(f.crop), shape});
   }
-  samples.clear();
-  result.trusted = static_cast<int>(trusted.size());
+  tracked.faces.clear();
+  result.trusted = static_cast<int>(trusted.size() + reviewed.size());
   if (result.trusted < 50)
     throw std::runtime_error("only " + std::to_string(result.trusted) +
                              " trustworthy frames; a tracker needs at least 50");
+  // The reviewed frames all go in; the automatic ones fill the rest, evenly spaced.
+  const std::size_t budget = std::size_t(std::max(options.max_frames, 50));
+  const std::size_t n = std::min(
+      trusted.size(), budget > reviewed.size() ? budget - reviewed.size() : std::size_t(0));
   std::vector<Sample> used;
-  const std::size_t n =
-      std::min<std::size_t>(trusted.size(), std::size_t(std::max(options.max_frames, 50)));
   for (std::size_t k = 0; k < n; ++k) used.push_back(std::move(trusted[k * trusted.size() / n]));
+  trusted.clear();
+  for (const Sample& s : reviewed)
+    for (int w = 0; w < options.correction_weight; ++w) used.push_back(s);
   result.used = static_cast<int>(used.size());
-  log("training a personal " + options.backend + " on " + std::to_string(result.used) + " frames");
+  log("training a personal " + options.backend + " on " + std::to_string(result.used) + " frames" +
+      (reviewed.empty() ? std::string()
+                        : " (" + std::to_string(reviewed.size()) + " reviewed by a person)"));
 
   if (options.backend == "asm") {
     landmarks::AsmTrainingOptions asm_options;
