@@ -228,6 +228,40 @@ else
   else
     fail "train-tracker / track --tracker asm: $(cat "$tmp/tt.txt")"
   fi
+  # Landmark review: a folder of frames to check, its corrections used by train-tracker.
+  if "$bin" select-landmark-frames "${clips5[@]}" -o "$tmp/review" --count 12 -q >"$tmp/rv.txt"; then
+    n=$(ls "$tmp/review/frames" | wc -l)
+    [ "$n" -eq 12 ] && grep -q "chose 12 to review" "$tmp/rv.txt" && pass "select-landmark-frames: 12 frames" ||
+      fail "select-landmark-frames wrote $n frames: $(cat "$tmp/rv.txt")"
+    expect_error "select-landmark-frames into a used folder" "already exists and is not empty" "$bin" select-landmark-frames "$clip" -o "$tmp/review" -q
+    # A person's decisions, as the page saves them: reject the first frame, correct the second
+    # (to its tracked landmarks: the file format is what is tested here).
+    python3 - "$tmp/review" <<'PY'
+import json, sys
+d = sys.argv[1]
+text = open(d + '/landmark_review.json', 'rb').read()
+h = 1469598103934665603
+for c in text:
+    h = ((h ^ c) * 1099511628211) % 2**64
+items = json.loads(text)['items']
+json.dump({'format': 'avpuppet-landmark-corrections', 'version': 1, 'review': '%016x' % h,
+           'items': {items[0]['id']: {'decision': 'rejected'},
+                     items[1]['id']: {'decision': 'corrected', 'points': items[1]['tracked']}}},
+          open(d + '/landmark_corrections.json', 'w'))
+PY
+    if "$bin" train-tracker "${clips5[@]}" -o "$tmp/me2.asm" --corrections "$tmp/review" --correction-weight 3 -q >"$tmp/tt2.txt"; then
+      grep -q "reviewed by a person: 1 corrected, 0 accepted (each counted 3 times), 1 rejected" "$tmp/tt2.txt" &&
+        pass "train-tracker --corrections" || fail "train-tracker --corrections: $(cat "$tmp/tt2.txt")"
+    else
+      fail "train-tracker --corrections: $(cat "$tmp/tt2.txt")"
+    fi
+    cp -r "$tmp/review" "$tmp/review2"
+    sed -i 's/"review": "[0-9a-f]*"/"review": "0123456789abcdef"/' "$tmp/review2/landmark_corrections.json"
+    expect_error "train-tracker with corrections of another review" "belongs to another review" "$bin" train-tracker "$clip" -o "$tmp/m.asm" --corrections "$tmp/review2" -q
+    expect_error "train-tracker --corrections on a selection folder" "no landmark_review.json" "$bin" train-tracker "$clip" -o "$tmp/m.asm" --corrections "$tmp/sel" -q
+  else
+    fail "select-landmark-frames: $(cat "$tmp/rv.txt")"
+  fi
   [ -z "$(ls "$tmp" | grep -E '^m\.asm$|^e\.csv$|partial')" ] && pass "no output after tracker errors" || fail "left: $(ls "$tmp")"
   mkdir "$tmp/grid"
   for id in bbaf2n bbal6n bbaz4n bbbm1s bbbs5s; do ln -s "$data/grid/s1/$id.align" "$tmp/grid/"; done
