@@ -2,6 +2,8 @@ add_executable(avpuppet main.cpp tracking_flags.cpp track_command.cpp eval_comma
                bench_command.cpp articulatory_commands.cpp puppet_commands.cpp
                annotate_command.cpp appearance_commands.cpp
                landmark_model_commands.cpp)
+target_sources(avpuppet PRIVATE analyze_command.cpp)
+target_link_libraries(avpuppet PRIVATE avpuppet::analysis)
 target_include_directories(avpuppet PRIVATE ${PROJECT_SOURCE_DIR}/src)
 target_link_libraries(avpuppet PRIVATE avpuppet::tracking avpuppet::articulatory avpuppet::puppet avpuppet::eval avpuppet::io
                       avpuppet::annotate avpuppet::appearance avpuppet::personal
