@@ -229,7 +229,7 @@ std::string SvgOpen(int width, int height) {
 std::string ScoreBySnrSvg(const Analysis& a) {
   const std::vector<Snr> snrs = SnrLevels(a);
   const std::vector<Modality> modalities = ModalitiesPresent(a);
-  constexpr int kWidth = 640, kHeight = 420;
+  constexpr int kWidth = 680, kHeight = 420;
   constexpr double kLeft = 64, kRight = 500, kTop = 40, kBottom = 360;
   const auto x_of = [&](std::size_t i) {
     return snrs.size() == 1 ? (kLeft + kRight) / 2
@@ -264,15 +264,18 @@ std::string ScoreBySnrSvg(const Analysis& a) {
   // Modalities: mean +- 1 SD over participants.
   std::map<std::pair<int, Snr>, const ScoreSummary*> at;
   for (const ScoreSummary& s : a.by_modality_snr) at[{static_cast<int>(*s.modality), *s.snr}] = &s;
-  for (Modality m : modalities) {
+  for (std::size_t k = 0; k < modalities.size(); ++k) {
+    const Modality m = modalities[k];
     const Style st = ModalityStyle(m);
+    // Side by side by a few pixels, so the error bars do not hide each other.
+    const double shift = (double(k) - (double(modalities.size()) - 1) / 2) * 5;
     std::string path;
     std::string markers;
     for (std::size_t i = 0; i < snrs.size(); ++i) {
       const auto it = at.find({static_cast<int>(m), snrs[i]});
       if (it == at.end()) continue;
       const ScoreSummary& s = *it->second;
-      const double x = x_of(i), y = y_of(s.mean);
+      const double x = x_of(i) + shift, y = y_of(s.mean);
       path += (path.empty() ? "M" : " L") + Fixed(x, 1) + "," + Fixed(y, 1);
       if (s.sd) {
         const double y0 = y_of(std::max(0.0, s.mean - *s.sd)),
@@ -432,6 +435,7 @@ std::string ReportMarkdown(const Analysis& a) {
     md += "| " + std::string(ModalityName(*s.modality)) + " | /" + *s.vowel + "/ | " + MeanSd(s) +
           " |\n";
   md += "\nBy modality, vowel and noise:\n\n" + wide(a.by_modality_vowel_snr, true);
+  md += "\nEvery participant's score in every cell: `scores_participants.csv`.\n";
   md += "\n![Identification score against SNR](scores_by_snr.svg)\n";
 
   md +=
