@@ -79,5 +79,20 @@ else
   fail "analyze on an unbalanced file: $(cat "$tmp/err")"
 fi
 
+# Unequal trial counts: one extra trial in one cell -> reported and refused, unless the flag.
+{ cat "$tmp/good.csv"; echo "a2,avatar,1,99,a,b,x,AAV,,b,1,600"; } >"$tmp/unequal.csv"
+if "$bin" analyze "$tmp/unequal.csv" -o "$tmp/uneq" >"$tmp/out" 2>"$tmp/err"; then
+  grep -q "ANOVA avatar: not run: cells hold 3 to 4 trials" "$tmp/out" && grep -q "^human,modality," "$tmp/uneq/anova.csv" \
+    && pass "unequal trial counts: avatar ANOVA refused with the reason" || fail "unequal: $(cat "$tmp/out")"
+else
+  fail "analyze on unequal counts: $(cat "$tmp/err")"
+fi
+if "$bin" analyze "$tmp/unequal.csv" -o "$tmp/uneq2" --allow-unequal-trials >"$tmp/out" 2>"$tmp/err"; then
+  grep -q "^avatar,modality," "$tmp/uneq2/anova.csv" && grep -q "cells hold different numbers of trials: 3" "$tmp/uneq2/report.md" \
+    && pass "--allow-unequal-trials: analysed, and still reported" || fail "allow-unequal: $(cat "$tmp/out")"
+else
+  fail "analyze --allow-unequal-trials: $(cat "$tmp/err")"
+fi
+
 echo "$failures failed"
 [ "$failures" -eq 0 ]
