@@ -29,7 +29,7 @@ header=participant,group,block,trial,vowel,consonant,item,modality,snr_db,respon
   done
 } >"$tmp/good.csv"
 
-if "$bin" analyze "$tmp/good.csv" -o "$tmp/report" >"$tmp/out" 2>"$tmp/err"; then
+if "$bin" analyze "$tmp/good.csv" -o "$tmp/report/" >"$tmp/out" 2>"$tmp/err"; then
   n=$(ls "$tmp/report" | wc -l)
   [ "$n" -eq 14 ] && [ -s "$tmp/report/report.md" ] && grep -q '</svg>' "$tmp/report/scores_by_snr.svg" \
     && pass "analyze writes report.md, 8 CSV tables and 5 SVG figures" || fail "report folder: $(ls "$tmp/report")"
@@ -39,6 +39,8 @@ if "$bin" analyze "$tmp/good.csv" -o "$tmp/report" >"$tmp/out" 2>"$tmp/err"; the
     || fail "C_RV at Clear: $(cat "$tmp/out")"
   ! grep -qiE 'inf|nan' "$tmp/report/visual_contribution.csv" && pass "no inf/nan in C_RV table" \
     || fail "inf/nan: $(cat "$tmp/report/visual_contribution.csv")"
+  [ "$(ls "$tmp" | grep -c report)" -eq 1 ] && pass "-o report/: the folder itself, nothing beside it" \
+    || fail "beside the report: $(ls "$tmp")"
 else
   fail "analyze on a good file: $(cat "$tmp/err")"
 fi

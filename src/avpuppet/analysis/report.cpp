@@ -521,7 +521,9 @@ void CheckReportFolder(const fs::path& output) {
                              " already exists and is not empty; choose a new report folder");
 }
 
-void WriteReport(const Analysis& a, const fs::path& output) {
+void WriteReport(const Analysis& a, const fs::path& folder) {
+  // "report/" names the folder "report": the staging folder goes beside it, not inside.
+  const fs::path output = folder.has_filename() ? folder : folder.parent_path();
   CheckReportFolder(output);
   fs::path staging = output;
   staging += ".partial-" + std::to_string(::getpid());
