@@ -1,9 +1,7 @@
 #include "avpuppet/analysis/analysis.h"
 
 #include <algorithm>
-#include <map>
 #include <set>
-#include <tuple>
 
 namespace avp::analysis {
 namespace {

@@ -1,8 +1,6 @@
 #include "avpuppet/analysis/answers.h"
 
-#include <algorithm>
 #include <charconv>
-#include <cmath>
 #include <map>
 #include <set>
 #include <stdexcept>

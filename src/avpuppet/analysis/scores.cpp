@@ -9,11 +9,7 @@
 namespace avp::analysis {
 namespace {
 
-// Sortable key of a cell: modality as its enum order, noise Clear first.
-struct SnrOrder {
-  bool operator()(const Snr& a, const Snr& b) const { return a < b; }
-};
-
+// A cell's sort key: group, participant, modality (enum order), vowel, noise (Clear first).
 using CellKey = std::tuple<std::string, std::string, int, std::string, Snr>;
 
 bool KeyLess(const CellKey& a, const CellKey& b) {
@@ -134,7 +130,7 @@ std::optional<double> RelativeVisualContribution(double c_n, double c_s, double 
 }
 
 std::vector<VisualContribution> VisualContributionBySnr(const std::vector<CellScore>& cells) {
-  std::map<Snr, std::array<std::optional<double>, kModalityCount>, SnrOrder> by_snr;
+  std::map<Snr, std::array<std::optional<double>, kModalityCount>> by_snr;
   for (const ScoreSummary& s : SummariseScores(cells, kByModality | kBySnr))
     by_snr[*s.snr][static_cast<std::size_t>(*s.modality)] = s.mean;
   std::vector<VisualContribution> out;
