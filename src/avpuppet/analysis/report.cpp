@@ -1,7 +1,5 @@
 #include "avpuppet/analysis/report.h"
 
-#include <unistd.h>
-
 #include <algorithm>
 #include <array>
 #include <charconv>
@@ -515,49 +513,30 @@ std::string ReportMarkdown(const Analysis& a) {
 
 }  // namespace
 
-void CheckReportFolder(const fs::path& output) {
-  if (fs::exists(output) && (!fs::is_directory(output) || !fs::is_empty(output)))
-    throw std::runtime_error(output.string() +
-                             " already exists and is not empty; choose a new report folder");
-}
+constexpr const char* kRefusal = "choose a new report folder";
 
-void WriteReport(const Analysis& a, const fs::path& folder) {
-  // "report/" names the folder "report": the staging folder goes beside it, not inside.
-  const fs::path output = folder.has_filename() ? folder : folder.parent_path();
-  CheckReportFolder(output);
-  fs::path staging = output;
-  staging += ".partial-" + std::to_string(::getpid());
-  std::error_code ec;
-  fs::remove_all(staging, ec);
-  try {
-    fs::create_directories(staging);
-    const auto write = [&](const std::string& name, const std::string& text) {
-      WriteFileAtomically(staging / name, text);
-    };
-    write("scores_participants.csv", ParticipantsCsv(a));
-    write("scores_modality.csv", SummaryCsv(a.by_modality, kByModality));
-    write("scores_modality_snr.csv", SummaryCsv(a.by_modality_snr, kByModality | kBySnr));
-    write("scores_modality_vowel.csv", SummaryCsv(a.by_modality_vowel, kByModality | kByVowel));
-    write("scores_modality_vowel_snr.csv",
-          SummaryCsv(a.by_modality_vowel_snr, kByModality | kByVowel | kBySnr));
-    write("confusion.csv", ConfusionCsv(a));
-    write("visual_contribution.csv", VisualContributionCsv(a));
-    write("anova.csv", AnovaCsv(a));
-    write("scores_by_snr.svg", ScoreBySnrSvg(a));
-    for (Modality m : ModalitiesPresent(a))
-      write("confusion_" + std::string(ModalityName(m)) + ".svg", ConfusionSvg(a, m));
-    write("report.md", ReportMarkdown(a));
-    if (fs::exists(output)) fs::remove(output);  // empty, checked above
-    CheckReportFolder(output);
-    fs::rename(staging, output);
-  } catch (const fs::filesystem_error& e) {
-    fs::remove_all(staging, ec);
-    throw std::runtime_error("cannot write the report " + output.string() + ": " +
-                             e.code().message());
-  } catch (...) {
-    fs::remove_all(staging, ec);
-    throw;
-  }
+void CheckReportFolder(const fs::path& output) { CheckFolderFree(output, kRefusal); }
+
+void WriteReport(const Analysis& a, const fs::path& output) {
+  StagingFolder folder(output, kRefusal);
+  const fs::path& staging = folder.staging();
+  const auto write = [&](const std::string& name, const std::string& text) {
+    WriteFileAtomically(staging / name, text);
+  };
+  write("scores_participants.csv", ParticipantsCsv(a));
+  write("scores_modality.csv", SummaryCsv(a.by_modality, kByModality));
+  write("scores_modality_snr.csv", SummaryCsv(a.by_modality_snr, kByModality | kBySnr));
+  write("scores_modality_vowel.csv", SummaryCsv(a.by_modality_vowel, kByModality | kByVowel));
+  write("scores_modality_vowel_snr.csv",
+        SummaryCsv(a.by_modality_vowel_snr, kByModality | kByVowel | kBySnr));
+  write("confusion.csv", ConfusionCsv(a));
+  write("visual_contribution.csv", VisualContributionCsv(a));
+  write("anova.csv", AnovaCsv(a));
+  write("scores_by_snr.svg", ScoreBySnrSvg(a));
+  for (Modality m : ModalitiesPresent(a))
+    write("confusion_" + std::string(ModalityName(m)) + ".svg", ConfusionSvg(a, m));
+  write("report.md", ReportMarkdown(a));
+  folder.Commit();
 }
 
 std::string FormatSummary(const Analysis& a) {

@@ -79,9 +79,14 @@ void AtomicFileWriter::Commit() {
   CommitPartial(partial_, path_);
 }
 
+void CheckFolderFree(const fs::path& path, const std::string& refusal) {
+  if (fs::exists(path) && (!fs::is_directory(path) || !fs::is_empty(path)))
+    throw std::runtime_error(path.string() + " already exists and is not empty; " + refusal);
+}
+
 StagingFolder::StagingFolder(fs::path path, const std::string& refusal)
-    : path_(std::move(path)), refusal_(refusal) {
-  CheckFree();
+    : path_(path.has_filename() ? std::move(path) : path.parent_path()), refusal_(refusal) {
+  CheckFolderFree(path_, refusal_);
   staging_ = path_;
   staging_ += ".partial-" + std::to_string(::getpid());
   std::error_code ec;
@@ -96,15 +101,10 @@ StagingFolder::~StagingFolder() {
   fs::remove_all(staging_, ignored);
 }
 
-void StagingFolder::CheckFree() const {
-  if (fs::exists(path_) && (!fs::is_directory(path_) || !fs::is_empty(path_)))
-    throw std::runtime_error(path_.string() + " already exists and is not empty; " + refusal_);
-}
-
 void StagingFolder::Commit() {
   std::error_code ec;
   try {
-    CheckFree();
+    CheckFolderFree(path_, refusal_);
   } catch (...) {
     fs::remove_all(staging_, ec);
     throw;

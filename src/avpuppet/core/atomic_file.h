@@ -46,14 +46,18 @@ class AtomicFileWriter {
   std::FILE* file_ = nullptr;
 };
 
+// Throws std::runtime_error "<path> already exists and is not empty; <refusal>" unless `path`
+// is free for a folder of results: absent, or an empty folder.
+void CheckFolderFree(const std::filesystem::path& path, const std::string& refusal);
+
 // A folder of outputs that appears complete or not at all: built under
-// "<path>.partial-<pid>" and renamed to `path` on Commit(). Destroyed without Commit(), it
-// removes the staging folder. A folder of results may be a person's work, so `path` must not
-// exist or be an empty folder.
+// "<path>.partial-<pid>" beside it and renamed to `path` on Commit(); "out/" names the folder
+// "out". Destroyed without Commit(), it removes the staging folder. A folder of results may be
+// a person's work, so `path` must be free (CheckFolderFree).
 class StagingFolder {
  public:
-  // Throws std::runtime_error "<path> already exists and is not empty; <refusal>" if `path` is
-  // taken, or naming `path` if the staging folder cannot be made.
+  // Throws what CheckFolderFree throws, or std::runtime_error naming `path` if the staging
+  // folder cannot be made.
   StagingFolder(std::filesystem::path path, const std::string& refusal);
   ~StagingFolder();
   StagingFolder(const StagingFolder&) = delete;
@@ -66,8 +70,6 @@ class StagingFolder {
   void Commit();
 
  private:
-  void CheckFree() const;
-
   std::filesystem::path path_;
   std::filesystem::path staging_;
   std::string refusal_;
