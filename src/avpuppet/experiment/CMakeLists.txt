@@ -1,0 +1,36 @@
+# The identification experiment (issue 7): design, database, web server and its page.
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(AVP_EXPERIMENT_HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
+pkg_check_modules(AVP_SQLITE3 REQUIRED IMPORTED_TARGET sqlite3)
+
+# The page is a plain .html file compiled in as a string (as annotate's page).
+set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS
+             ${CMAKE_CURRENT_SOURCE_DIR}/experiment_page.html)
+file(READ ${CMAKE_CURRENT_SOURCE_DIR}/experiment_page.html AVP_EXPERIMENT_PAGE)
+configure_file(experiment_page.cpp.in ${CMAKE_CURRENT_BINARY_DIR}/experiment_page.cpp @ONLY)
+
+avp_library(experiment
+            SOURCES manifest.cpp design.cpp sqlite.cpp experiment_db.cpp answers_csv.cpp
+                    experiment_server.cpp ${CMAKE_CURRENT_BINARY_DIR}/experiment_page.cpp
+            DEPS avpuppet::core avpuppet::io
+            PRIVATE_DEPS PkgConfig::AVP_EXPERIMENT_HTTPLIB PkgConfig::AVP_SQLITE3
+                         nlohmann_json::nlohmann_json Threads::Threads)
+
+add_library(avpuppet_experiment_testing STATIC testing/fixture_manifest.cpp)
+target_include_directories(avpuppet_experiment_testing PUBLIC ${PROJECT_SOURCE_DIR}/src)
+
+avp_test(experiment/design_test SOURCES design_test.cpp
+         DEPS avpuppet::experiment avpuppet_experiment_testing)
+avp_test(experiment/experiment_db_test SOURCES experiment_db_test.cpp
+         DEPS avpuppet::experiment avpuppet_experiment_testing)
+avp_test(experiment/experiment_server_test SOURCES experiment_server_test.cpp
+         DEPS avpuppet::experiment avpuppet_experiment_testing PkgConfig::AVP_EXPERIMENT_HTTPLIB
+              nlohmann_json::nlohmann_json Threads::Threads)
+
+# A whole session in a real headless browser (Debian's chromium driven by playwright-core from
+# node_modules), with a reload and a SIGKILL of the server. Fails, not skips, when chromium,
+# ffmpeg or node_modules are missing: run scripts/setup.
+add_test(NAME experiment/experiment_browser_test
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/experiment_browser_test.sh
+                 $<TARGET_FILE:avpuppet> ${PROJECT_SOURCE_DIR})
+set_tests_properties(experiment/experiment_browser_test PROPERTIES LABELS unit TIMEOUT 180)

@@ -1,0 +1,346 @@
+#include "avpuppet/experiment/experiment_db.h"
+
+#include <nlohmann/json.hpp>
+
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <ctime>
+#include <random>
+
+namespace avp::experiment {
+namespace {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+constexpr const char* kSchema = R"sql(
+CREATE TABLE IF NOT EXISTS settings(key TEXT PRIMARY KEY, value TEXT NOT NULL);
+CREATE TABLE IF NOT EXISTS stimuli(
+  id INTEGER PRIMARY KEY, file TEXT NOT NULL, item TEXT NOT NULL, consonant TEXT NOT NULL,
+  vowel TEXT NOT NULL, modality TEXT NOT NULL, snr_db TEXT NOT NULL, speaker TEXT NOT NULL);
+CREATE TABLE IF NOT EXISTS participants(
+  ordinal INTEGER PRIMARY KEY AUTOINCREMENT, id TEXT NOT NULL UNIQUE, token TEXT NOT NULL UNIQUE,
+  grp TEXT NOT NULL, seed INTEGER NOT NULL, registered_at TEXT NOT NULL);
+CREATE TABLE IF NOT EXISTS trials(
+  participant TEXT NOT NULL REFERENCES participants(id), seq INTEGER NOT NULL,
+  block INTEGER NOT NULL, block_vowel TEXT NOT NULL, trial INTEGER NOT NULL,
+  stimulus INTEGER NOT NULL REFERENCES stimuli(id), PRIMARY KEY(participant, seq)) WITHOUT ROWID;
+CREATE TABLE IF NOT EXISTS answers(
+  participant TEXT NOT NULL, seq INTEGER NOT NULL, response TEXT, rt_ms INTEGER,
+  answered_at TEXT NOT NULL, PRIMARY KEY(participant, seq),
+  FOREIGN KEY(participant, seq) REFERENCES trials(participant, seq)) WITHOUT ROWID;
+)sql";
+
+std::string NowUtc() {
+  const std::time_t now = std::chrono::system_clock::to_time_t(std::chrono::system_clock::now());
+  std::tm tm{};
+  gmtime_r(&now, &tm);
+  char text[32];
+  std::strftime(text, sizeof(text), "%Y-%m-%dT%H:%M:%SZ", &tm);
+  return text;
+}
+
+json DesignJson(const DesignOptions& d) {
+  json groups = json::array();
+  for (const Group& g : d.groups)
+    groups.push_back({{"name", g.name}, {"modalities", g.modalities}});
+  return {{"groups", groups},
+          {"repetitions", d.repetitions},
+          {"practice", d.practice},
+          {"time_limit_ms", d.time_limit_ms}};
+}
+
+DesignOptions DesignFromJson(const json& j) {
+  DesignOptions d;
+  d.groups.clear();
+  for (const json& g : j.at("groups"))
+    d.groups.push_back(
+        {g.at("name").get<std::string>(), g.at("modalities").get<std::vector<std::string>>()});
+  d.repetitions = j.at("repetitions").get<int>();
+  d.practice = j.at("practice").get<int>();
+  d.time_limit_ms = j.at("time_limit_ms").get<int>();
+  return d;
+}
+
+bool ValidId(const std::string& id) {
+  if (id.empty() || id.size() > 64) return false;
+  return std::all_of(id.begin(), id.end(), [](char c) {
+    return std::isalnum(static_cast<unsigned char>(c)) || c == '.' || c == '_' || c == '-';
+  });
+}
+
+Stimulus ReadStimulus(const sql::Statement& s, int first) {
+  return {s.Text(first),     s.Text(first + 1), s.Text(first + 2), s.Text(first + 3),
+          s.Text(first + 4), s.Text(first + 5), s.Text(first + 6)};
+}
+
+}  // namespace
+
+std::string RandomToken() {
+  std::random_device device;  // /dev/urandom on Linux
+  std::string token;
+  char hex[9];
+  for (int i = 0; i < 4; ++i) {
+    std::snprintf(hex, sizeof(hex), "%08x", static_cast<unsigned>(device()));
+    token += hex;
+  }
+  return token;
+}
+
+ExperimentDb::ExperimentDb(const fs::path& path) : db_(std::make_unique<sql::Database>(path)) {}
+
+ExperimentDb ExperimentDb::Create(const fs::path& path, const Manifest& manifest,
+                                  const DesignOptions& design) {
+  if (const std::string error = design.Check(manifest); !error.empty())
+    throw std::runtime_error(error);
+  ExperimentDb db(path);
+  sql::Transaction transaction(*db.db_);
+  db.db_->Execute(kSchema);
+  sql::Statement has_design(*db.db_, "SELECT value FROM settings WHERE key = 'design'");
+  if (!has_design.Step()) {
+    sql::Statement(*db.db_, "INSERT INTO settings(key, value) VALUES('design', ?)")
+        .Bind(1, std::string_view(DesignJson(design).dump()))
+        .Run();
+    sql::Statement insert(*db.db_,
+                          "INSERT INTO stimuli(id, file, item, consonant, vowel, modality, snr_db, "
+                          "speaker) VALUES(?, ?, ?, ?, ?, ?, ?, ?)");
+    for (std::size_t i = 0; i < manifest.stimuli.size(); ++i) {
+      const Stimulus& s = manifest.stimuli[i];
+      insert.Bind(1, static_cast<std::int64_t>(i)).Bind(2, std::string_view(s.file));
+      insert.Bind(3, std::string_view(s.item)).Bind(4, std::string_view(s.consonant));
+      insert.Bind(5, std::string_view(s.vowel)).Bind(6, std::string_view(s.modality));
+      insert.Bind(7, std::string_view(s.snr_db)).Bind(8, std::string_view(s.speaker));
+      insert.Run();
+      insert.Reset();
+    }
+  }
+  transaction.Commit();
+  db.LoadStored();
+  if (db.stimuli_ != manifest.stimuli)
+    throw std::runtime_error(path.string() + " holds an experiment on other stimuli than this " +
+                             "manifest (use a new --db for a new manifest)");
+  if (!(db.design_ == design))
+    throw std::runtime_error(path.string() + " holds an experiment with other settings: " +
+                             DesignJson(db.design_).dump() + " (use a new --db to change them)");
+  return db;
+}
+
+ExperimentDb ExperimentDb::Open(const fs::path& path) {
+  if (!fs::is_regular_file(path)) throw std::runtime_error(path.string() + ": no such database");
+  ExperimentDb db(path);
+  db.LoadStored();
+  return db;
+}
+
+void ExperimentDb::LoadStored() {
+  sql::Statement design(*db_, "SELECT value FROM settings WHERE key = 'design'");
+  if (!design.Step())
+    throw std::runtime_error(db_->name() + ": not an experiment database (no design)");
+  try {
+    design_ = DesignFromJson(json::parse(design.Text(0)));
+  } catch (const json::exception& e) {
+    throw std::runtime_error(db_->name() + ": bad design setting: " + e.what());
+  }
+  stimuli_.clear();
+  sql::Statement s(*db_,
+                   "SELECT file, item, consonant, vowel, modality, snr_db, speaker FROM stimuli "
+                   "ORDER BY id");
+  while (s.Step()) stimuli_.push_back(ReadStimulus(s, 0));
+}
+
+Registration ExperimentDb::Register(const std::optional<std::string>& requested_id) {
+  if (requested_id && !ValidId(*requested_id))
+    throw std::invalid_argument("participant id must be 1-64 letters, digits, '.', '_' or '-'");
+  std::lock_guard lock(*mutex_);
+  sql::Transaction transaction(*db_);
+  std::string id;
+  if (requested_id) {
+    sql::Statement taken(*db_, "SELECT 1 FROM participants WHERE id = ?");
+    if (taken.Bind(1, std::string_view(*requested_id)).Step())
+      throw Conflict("participant '" + *requested_id + "' is already registered");
+    id = *requested_id;
+  } else {
+    sql::Statement count(*db_, "SELECT COUNT(*) FROM participants");
+    count.Step();
+    sql::Statement taken(*db_, "SELECT 1 FROM participants WHERE id = ?");
+    for (std::int64_t n = count.Integer(0) + 1;; ++n) {
+      char text[24];
+      std::snprintf(text, sizeof(text), "P%03lld", static_cast<long long>(n));
+      taken.Reset();
+      if (!taken.Bind(1, std::string_view(text)).Step()) {
+        id = text;
+        break;
+      }
+    }
+  }
+
+  std::vector<int> counts(design_.groups.size(), 0);
+  sql::Statement per_group(*db_, "SELECT grp, COUNT(*) FROM participants GROUP BY grp");
+  while (per_group.Step())
+    for (std::size_t g = 0; g < design_.groups.size(); ++g)
+      if (design_.groups[g].name == per_group.Text(0))
+        counts[g] = static_cast<int>(per_group.Integer(1));
+
+  // SQLite integers are signed 64-bit: keep the seed below 2^63 so it reads back unchanged.
+  std::random_device device;
+  const std::uint64_t seed =
+      ((std::uint64_t{device()} << 32) | std::uint64_t{device()}) & 0x7fffffffffffffffULL;
+  const Group& group = design_.groups[AssignGroup(counts, seed)];
+  Registration registration{{id, group.name, seed}, RandomToken()};
+
+  sql::Statement(*db_,
+                 "INSERT INTO participants(id, token, grp, seed, registered_at) "
+                 "VALUES(?, ?, ?, ?, ?)")
+      .Bind(1, std::string_view(id))
+      .Bind(2, std::string_view(registration.token))
+      .Bind(3, std::string_view(group.name))
+      .Bind(4, static_cast<std::int64_t>(seed))
+      .Bind(5, std::string_view(NowUtc()))
+      .Run();
+  sql::Statement insert(*db_,
+                        "INSERT INTO trials(participant, seq, block, block_vowel, trial, "
+                        "stimulus) VALUES(?, ?, ?, ?, ?, ?)");
+  const std::vector<PlannedTrial> plan = PlanSession(stimuli_, group, design_, seed);
+  for (std::size_t i = 0; i < plan.size(); ++i) {
+    insert.Bind(1, std::string_view(id)).Bind(2, static_cast<std::int64_t>(i + 1));
+    insert.Bind(3, std::int64_t{plan[i].block}).Bind(4, std::string_view(plan[i].block_vowel));
+    insert.Bind(5, std::int64_t{plan[i].trial}).Bind(6, std::int64_t{plan[i].stimulus});
+    insert.Run();
+    insert.Reset();
+  }
+  transaction.Commit();
+  return registration;
+}
+
+std::optional<Participant> ExperimentDb::FindByToken(const std::string& token) {
+  std::lock_guard lock(*mutex_);
+  sql::Statement s(*db_, "SELECT id, grp, seed FROM participants WHERE token = ?");
+  if (!s.Bind(1, std::string_view(token)).Step()) return std::nullopt;
+  return Participant{s.Text(0), s.Text(1), static_cast<std::uint64_t>(s.Integer(2))};
+}
+
+namespace {
+
+// trials t (+ its stimulus) -> TrialView; the statement's columns are seq, block, trial,
+// block_trials, blocks, then the stimulus's seven.
+TrialView ReadTrial(const sql::Statement& s, const std::vector<Stimulus>& stimuli) {
+  TrialView view;
+  view.seq = static_cast<int>(s.Integer(0));
+  view.block = static_cast<int>(s.Integer(1));
+  view.trial = static_cast<int>(s.Integer(2));
+  view.block_trials = static_cast<int>(s.Integer(3));
+  view.blocks = static_cast<int>(s.Integer(4));
+  view.stimulus = ReadStimulus(s, 5);
+  view.choices = ConsonantsOf(stimuli, view.stimulus.vowel);
+  return view;
+}
+
+constexpr const char* kTrialColumns =
+    "SELECT t.seq, t.block, t.trial, "
+    "(SELECT COUNT(*) FROM trials b WHERE b.participant = t.participant AND b.block = t.block), "
+    "(SELECT COUNT(DISTINCT block) FROM trials b WHERE b.participant = t.participant AND "
+    "b.block > 0), "
+    "s.file, s.item, s.consonant, s.vowel, s.modality, s.snr_db, s.speaker "
+    "FROM trials t JOIN stimuli s ON s.id = t.stimulus ";
+
+}  // namespace
+
+std::optional<TrialView> ExperimentDb::NextTrial(const std::string& participant) {
+  std::lock_guard lock(*mutex_);
+  sql::Statement s(*db_, std::string(kTrialColumns) +
+                             "WHERE t.participant = ? AND NOT EXISTS (SELECT 1 FROM answers a "
+                             "WHERE a.participant = t.participant AND a.seq = t.seq) "
+                             "ORDER BY t.seq LIMIT 1");
+  if (!s.Bind(1, std::string_view(participant)).Step()) return std::nullopt;
+  return ReadTrial(s, stimuli_);
+}
+
+TrialView ExperimentDb::Trial(const std::string& participant, int seq) {
+  std::lock_guard lock(*mutex_);
+  sql::Statement s(*db_, std::string(kTrialColumns) + "WHERE t.participant = ? AND t.seq = ?");
+  if (!s.Bind(1, std::string_view(participant)).Bind(2, std::int64_t{seq}).Step())
+    throw NotFound("no trial " + std::to_string(seq) + " for this participant");
+  return ReadTrial(s, stimuli_);
+}
+
+AnswerOutcome ExperimentDb::RecordAnswer(const std::string& participant, int seq,
+                                         const Answer& answer) {
+  std::lock_guard lock(*mutex_);
+  sql::Transaction transaction(*db_);
+  sql::Statement trial(*db_,
+                       "SELECT s.vowel FROM trials t JOIN stimuli s ON s.id = t.stimulus "
+                       "WHERE t.participant = ? AND t.seq = ?");
+  if (!trial.Bind(1, std::string_view(participant)).Bind(2, std::int64_t{seq}).Step())
+    throw NotFound("no trial " + std::to_string(seq) + " for this participant");
+  const std::string vowel = trial.Text(0);
+
+  sql::Statement done(*db_, "SELECT 1 FROM answers WHERE participant = ? AND seq = ?");
+  if (done.Bind(1, std::string_view(participant)).Bind(2, std::int64_t{seq}).Step())
+    return AnswerOutcome::kDuplicate;  // the transaction rolls back: it changed nothing
+
+  sql::Statement next(*db_,
+                      "SELECT MIN(t.seq) FROM trials t WHERE t.participant = ? AND NOT EXISTS "
+                      "(SELECT 1 FROM answers a WHERE a.participant = t.participant AND "
+                      "a.seq = t.seq)");
+  next.Bind(1, std::string_view(participant)).Step();
+  if (next.IsNull(0)) throw Conflict("this participant's session is over");
+  if (next.Integer(0) != seq)
+    throw Conflict("trial " + std::to_string(seq) + " is not this participant's next trial (" +
+                   std::to_string(next.Integer(0)) + " is)");
+
+  if (answer.response) {
+    const std::vector<std::string> choices = ConsonantsOf(stimuli_, vowel);
+    if (std::find(choices.begin(), choices.end(), *answer.response) == choices.end())
+      throw std::invalid_argument("response '" + answer.response->substr(0, 20) +
+                                  "' is not one of this trial's choices");
+    if (!answer.rt_ms || *answer.rt_ms < 0 || *answer.rt_ms > design_.time_limit_ms)
+      throw std::invalid_argument("rt_ms must be 0.." + std::to_string(design_.time_limit_ms) +
+                                  " with a response");
+  } else if (answer.rt_ms) {
+    throw std::invalid_argument("a time-out (no response) has no rt_ms");
+  }
+  sql::Statement(*db_,
+                 "INSERT INTO answers(participant, seq, response, rt_ms, answered_at) "
+                 "VALUES(?, ?, ?, ?, ?)")
+      .Bind(1, std::string_view(participant))
+      .Bind(2, std::int64_t{seq})
+      .Bind(3, answer.response)
+      .Bind(4, answer.rt_ms)
+      .Bind(5, std::string_view(NowUtc()))
+      .Run();
+  transaction.Commit();
+  return AnswerOutcome::kRecorded;
+}
+
+std::vector<Progress> ExperimentDb::ListProgress() {
+  std::lock_guard lock(*mutex_);
+  sql::Statement s(*db_,
+                   "SELECT p.id, p.grp, "
+                   "(SELECT COUNT(*) FROM answers a WHERE a.participant = p.id), "
+                   "(SELECT COUNT(*) FROM trials t WHERE t.participant = p.id), p.registered_at "
+                   "FROM participants p ORDER BY p.ordinal");
+  std::vector<Progress> list;
+  while (s.Step())
+    list.push_back({s.Text(0), s.Text(1), static_cast<int>(s.Integer(2)),
+                    static_cast<int>(s.Integer(3)), s.Text(4)});
+  return list;
+}
+
+std::vector<AnswerRow> ExperimentDb::Answers() {
+  std::lock_guard lock(*mutex_);
+  sql::Statement s(*db_,
+                   "SELECT p.id, p.grp, t.block, t.trial, s.file, s.item, s.consonant, s.vowel, "
+                   "s.modality, s.snr_db, s.speaker, a.response, a.rt_ms "
+                   "FROM answers a JOIN trials t ON t.participant = a.participant AND "
+                   "t.seq = a.seq JOIN participants p ON p.id = a.participant "
+                   "JOIN stimuli s ON s.id = t.stimulus ORDER BY p.ordinal, t.seq");
+  std::vector<AnswerRow> rows;
+  while (s.Step())
+    rows.push_back({s.Text(0), s.Text(1), static_cast<int>(s.Integer(2)),
+                    static_cast<int>(s.Integer(3)), ReadStimulus(s, 4), s.OptionalText(11),
+                    s.OptionalInteger(12)});
+  return rows;
+}
+
+}  // namespace avp::experiment

@@ -1,0 +1,82 @@
+// `avpuppet experiment serve`: the identification experiment as a local web server. The page
+// (experiment_page.html, compiled in) registers the participant, then runs their session trial
+// by trial; the database (experiment_db.h) is the only state, so a reload, a lost connection or
+// a restarted server resumes at the first unanswered trial.
+//
+// Routes (JSON bodies; errors are 4xx/5xx with {"error": "..."}):
+//   GET  /                     the page
+//   POST /api/register         {"participant": "ID"} or {} for a generated id ->
+//                              201 {"participant", "group", "token"}; 409 if the id is taken
+//   GET  /api/state            the participant's next trial, or done            [participant]
+//   GET  /api/stimulus/SEQ     the video of trial SEQ, only while it is the next one [participant]
+//   POST /api/answer           {"seq", "response": "d" | null, "rt_ms": 812 | null} -> the next
+//                              state; a repeat of a recorded answer is acknowledged ("duplicate")
+//                              and not recorded again; 409 if SEQ is not the next trial
+//                                                                               [participant]
+//   GET  /api/admin/status     participants and their progress                  [admin]
+//   GET  /api/admin/answers.csv  the answers in answers.csv format             [admin]
+// [participant]: "Authorization: Bearer TOKEN" with the token from /api/register; a token only
+// ever reaches its own participant's trials. [admin]: the same header with the admin token.
+// Missing or wrong tokens get 401. POSTs must be application/json (no cross-site simple posts).
+// An answer is acknowledged (200) only after its transaction has committed.
+//
+// Thread safety: as annotate::AnnotationServer: Bind() and Serve() from one thread, Stop() from
+// any; requests run on httplib's worker threads, the database serialises them.
+#pragma once
+
+#include <atomic>
+#include <filesystem>
+#include <memory>
+#include <string>
+
+#include "avpuppet/experiment/experiment_db.h"
+#include "avpuppet/experiment/manifest.h"
+
+namespace httplib {
+class Server;
+struct Request;
+struct Response;
+}  // namespace httplib
+
+namespace avp::experiment {
+
+struct ExperimentServerOptions {
+  std::string host = "127.0.0.1";  // address to listen on
+  int port = 8080;                 // 0 picks a free one
+  std::string admin_token;         // guards /api/admin/*; at least 16 characters
+
+  std::string Check() const;
+};
+
+class ExperimentServer {
+ public:
+  // Serves `manifest`'s videos and runs the experiment stored in `db`.
+  ExperimentServer(Manifest manifest, ExperimentDb db, ExperimentServerOptions options);
+  ~ExperimentServer();
+  ExperimentServer(const ExperimentServer&) = delete;
+  ExperimentServer& operator=(const ExperimentServer&) = delete;
+
+  // Binds host:port and returns the port (the chosen one for port 0). Throws on failure.
+  int Bind();
+  void Serve();
+  void Stop();
+
+  ExperimentDb& db() { return db_; }
+
+ private:
+  void AddRoutes();
+  // The participant whose token the request carries; nullopt after replying 401.
+  std::optional<Participant> Authenticate(const httplib::Request& request,
+                                          httplib::Response& response);
+  bool AuthenticateAdmin(const httplib::Request& request, httplib::Response& response) const;
+  std::string StateJson(const Participant& participant);
+
+  const Manifest manifest_;
+  ExperimentDb db_;
+  const ExperimentServerOptions options_;
+  std::unique_ptr<httplib::Server> http_;
+  std::atomic<bool> stop_requested_{false};
+  std::atomic<bool> serving_{false};
+};
+
+}  // namespace avp::experiment

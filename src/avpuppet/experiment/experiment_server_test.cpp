@@ -1,0 +1,349 @@
+// The experiment server over real HTTP on 127.0.0.1: sessions, access control, validation,
+// concurrent participants, and a server killed with SIGKILL mid-session.
+#include "avpuppet/experiment/experiment_server.h"
+
+#include <gtest/gtest.h>
+#include <httplib.h>
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+#include <nlohmann/json.hpp>
+
+#include <atomic>
+#include <cstdio>
+#include <fstream>
+#include <iterator>
+#include <map>
+#include <set>
+#include <thread>
+
+#include "avpuppet/core/testing/temp_dir.h"
+#include "avpuppet/experiment/testing/fixture_manifest.h"
+
+namespace avp::experiment {
+namespace {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+constexpr const char* kAdmin = "admin-token-0123456789";
+
+std::string ReadFile(const fs::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  return std::string(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+}
+
+int Status(const httplib::Result& reply) { return reply ? reply->status : -1; }
+
+httplib::Headers Bearer(const std::string& token) { return {{"Authorization", "Bearer " + token}}; }
+
+// A participant's side of the protocol, as the page speaks it.
+struct Client {
+  Client(int port) : http("127.0.0.1", port) {
+    http.set_read_timeout(10);
+    http.set_connection_timeout(2);
+  }
+  httplib::Result Register(const json& body = json::object()) {
+    auto reply = http.Post("/api/register", body.dump(), "application/json");
+    if (reply && reply->status == 201) token = json::parse(reply->body)["token"];
+    return reply;
+  }
+  json State() {
+    auto reply = http.Get("/api/state", Bearer(token));
+    EXPECT_EQ(Status(reply), 200);
+    return reply ? json::parse(reply->body) : json();
+  }
+  httplib::Result Answer(int seq, const json& response, const json& rt_ms) {
+    return http.Post("/api/answer", Bearer(token),
+                     json{{"seq", seq}, {"response", response}, {"rt_ms", rt_ms}}.dump(),
+                     "application/json");
+  }
+  httplib::Client http;
+  std::string token;
+};
+
+ExperimentServerOptions Options(int port = 0) { return {.port = port, .admin_token = kAdmin}; }
+
+class ExperimentServerTest : public ::testing::Test {
+ protected:
+  void Start(const DesignOptions& design = {}) {
+    manifest_ = ReadManifest(testing::WriteFixtureManifest(dir_ / "stimuli"));
+    server_ = std::make_unique<ExperimentServer>(
+        manifest_, ExperimentDb::Create(dir_ / "results.sqlite", manifest_, design), Options());
+    port_ = server_->Bind();
+    thread_ = std::thread([this] { server_->Serve(); });
+  }
+  void TearDown() override {
+    if (!server_) return;
+    server_->Stop();
+    thread_.join();
+  }
+  // The file of the participant's trial `seq`, from the server's database.
+  std::string FileOf(const std::string& participant, int seq) {
+    return ReadFile(manifest_.dir / server_->db().Trial(participant, seq).stimulus.file);
+  }
+
+  avp::testing::TempDir dir_;
+  Manifest manifest_;
+  std::unique_ptr<ExperimentServer> server_;
+  int port_ = 0;
+  std::thread thread_;
+};
+
+TEST_F(ExperimentServerTest, RunsASessionToTheEnd) {
+  Start();
+  Client c(port_);
+  ASSERT_EQ(Status(c.http.Get("/")), 200);
+  EXPECT_NE(c.http.Get("/")->body.find("/api/answer"), std::string::npos);
+  const auto reg = c.Register({{"participant", "anna"}});
+  ASSERT_EQ(Status(reg), 201);
+  const json r = json::parse(reg->body);
+  EXPECT_EQ(r["participant"], "anna");
+  EXPECT_EQ(Status(c.Register({{"participant", "anna"}})), 409);
+
+  int answered = 0;
+  for (json state = c.State(); !state["done"].get<bool>();) {
+    const json t = state["trial"];
+    const int seq = t["seq"];
+    EXPECT_EQ(seq, answered + 1);
+    EXPECT_EQ(t["block"], seq <= 3 ? json("practice") : json(seq <= 11 ? 1 : 2));
+    EXPECT_FALSE(t.contains("consonant"));  // the page is not told the answer
+    const auto video = c.http.Get(t["stimulus"].get<std::string>(), Bearer(c.token));
+    ASSERT_EQ(Status(video), 200);
+    EXPECT_EQ(video->body, FileOf("anna", seq));
+    EXPECT_EQ(video->get_header_value("Content-Type"), "video/mp4");
+    const json choice = t["choices"][seq % 2]["consonant"];
+    const auto reply = seq % 4 == 0 ? c.Answer(seq, nullptr, nullptr) : c.Answer(seq, choice, 700);
+    ASSERT_EQ(Status(reply), 200) << reply->body;
+    const json body = json::parse(reply->body);
+    EXPECT_EQ(body["outcome"], "recorded");
+    state = body["state"];
+    ++answered;
+  }
+  EXPECT_EQ(answered, 3 + 16);
+  const auto csv = c.http.Get("/api/admin/answers.csv", Bearer(kAdmin));
+  ASSERT_EQ(Status(csv), 200);
+  EXPECT_EQ(std::count(csv->body.begin(), csv->body.end(), '\n'), 1 + answered);
+  EXPECT_EQ(csv->body.rfind("participant,group,block,trial,vowel,", 0), 0u);
+  const auto status = c.http.Get("/api/admin/status", Bearer(kAdmin));
+  ASSERT_EQ(Status(status), 200);
+  const json progress = json::parse(status->body)["participants"];
+  ASSERT_EQ(progress.size(), 1u);
+  EXPECT_EQ(progress[0]["answered"], answered);
+}
+
+TEST_F(ExperimentServerTest, ValidatesAnswersAndAcknowledgesRepeats) {
+  Start();
+  Client c(port_);
+  ASSERT_EQ(Status(c.Register()), 201);
+  const json t = c.State()["trial"];
+  const std::string first = t["choices"][0]["consonant"];
+  EXPECT_EQ(Status(c.Answer(2, first, 500)), 409);    // not the next trial
+  EXPECT_EQ(Status(c.Answer(999, first, 500)), 404);  // no such trial
+  EXPECT_EQ(Status(c.Answer(1, "x", 500)), 400);      // not a choice
+  EXPECT_EQ(Status(c.Answer(1, first, 4001)), 400);   // over the time limit
+  EXPECT_EQ(Status(c.Answer(1, nullptr, 300)), 400);  // a time-out has no time
+  EXPECT_EQ(Status(c.http.Post("/api/answer", Bearer(c.token), "{\"seq\": 1}", "text/plain")), 415);
+  EXPECT_EQ(Status(c.http.Post("/api/answer", Bearer(c.token), "{not json", "application/json")),
+            400);
+  EXPECT_EQ(Status(c.http.Get("/api/stimulus/2", Bearer(c.token))), 409);  // not yet
+  EXPECT_EQ(Status(c.http.Get("/api/stimulus/500", Bearer(c.token))), 404);
+
+  const auto reply = c.Answer(1, first, 500);
+  ASSERT_EQ(Status(reply), 200);
+  EXPECT_EQ(json::parse(reply->body)["outcome"], "recorded");
+  const auto again = c.Answer(1, first, 500);
+  ASSERT_EQ(Status(again), 200);
+  EXPECT_EQ(json::parse(again->body)["outcome"], "duplicate");
+  EXPECT_EQ(json::parse(again->body)["state"]["trial"]["seq"], 2);
+  EXPECT_EQ(Status(c.http.Get("/api/stimulus/1", Bearer(c.token))), 409);  // played once
+  EXPECT_EQ(server_->db().Answers().size(), 1u);
+}
+
+TEST_F(ExperimentServerTest, ParticipantsReachOnlyTheirOwnTrials) {
+  Start();
+  Client a(port_), b(port_), nobody(port_);
+  ASSERT_EQ(Status(a.Register({{"participant", "a"}})), 201);
+  ASSERT_EQ(Status(b.Register({{"participant", "b"}})), 201);
+  nobody.token = "0123456789abcdef0123456789abcdef";
+  EXPECT_EQ(Status(nobody.http.Get("/api/state")), 401);
+  EXPECT_EQ(Status(nobody.http.Get("/api/state", Bearer(nobody.token))), 401);
+  EXPECT_EQ(Status(nobody.http.Get("/api/stimulus/1", Bearer(nobody.token))), 401);
+  EXPECT_EQ(Status(nobody.Answer(1, "b", 500)), 401);
+
+  // Each token sees its own session and its own stimulus; b's answer moves only b.
+  EXPECT_EQ(a.State()["participant"], "a");
+  EXPECT_EQ(b.State()["participant"], "b");
+  EXPECT_EQ(b.http.Get("/api/stimulus/1", Bearer(b.token))->body, FileOf("b", 1));
+  ASSERT_EQ(Status(b.Answer(1, b.State()["trial"]["choices"][0]["consonant"], 400)), 200);
+  EXPECT_EQ(a.State()["trial"]["seq"], 1);
+  EXPECT_EQ(b.State()["trial"]["seq"], 2);
+  EXPECT_EQ(a.http.Get("/api/stimulus/1", Bearer(a.token))->body, FileOf("a", 1));
+
+  // The admin routes: not without the admin token, not with a participant's.
+  for (const char* path : {"/api/admin/answers.csv", "/api/admin/status"}) {
+    EXPECT_EQ(Status(a.http.Get(path)), 401) << path;
+    EXPECT_EQ(Status(a.http.Get(path, Bearer(a.token))), 401) << path;
+    EXPECT_EQ(Status(a.http.Get(path, Bearer(std::string(kAdmin) + "x"))), 401) << path;
+    EXPECT_EQ(Status(a.http.Get(path, Bearer(kAdmin))), 200) << path;
+  }
+  EXPECT_EQ(Status(a.http.Post("/api/register", "{}", "text/plain")), 415);
+  EXPECT_EQ(Status(a.Register({{"participant", "../etc"}})), 400);
+}
+
+TEST_F(ExperimentServerTest, ConcurrentParticipantsAreEachRecordedOnce) {
+  Start();
+  constexpr int kParticipants = 8;
+  std::atomic<int> failures{0}, recorded{0}, duplicates{0};
+  std::vector<std::thread> threads;
+  for (int p = 0; p < kParticipants; ++p)
+    threads.emplace_back([&, p] {
+      Client c(port_);
+      if (Status(c.Register()) != 201) return void(++failures);
+      json state = c.State();
+      while (!state["done"].get<bool>()) {
+        const int seq = state["trial"]["seq"];
+        const json choice = state["trial"]["choices"][(seq + p) % 2]["consonant"];
+        // Every third answer is sent twice, as a page whose reply was lost would.
+        for (int send = 0; send < (seq % 3 == 0 ? 2 : 1); ++send) {
+          const auto reply = c.Answer(seq, choice, 100 + seq);
+          if (Status(reply) != 200) return void(++failures);
+          const json body = json::parse(reply->body);
+          ++(body["outcome"] == "recorded" ? recorded : duplicates);
+          state = body["state"];
+        }
+      }
+    });
+  for (std::thread& t : threads) t.join();
+  EXPECT_EQ(failures, 0);
+  constexpr int kTrials = 3 + 16;
+  EXPECT_EQ(recorded, kParticipants * kTrials);
+  EXPECT_EQ(duplicates, kParticipants * 6);  // seq 3, 6, ..., 18
+  const std::vector<AnswerRow> rows = server_->db().Answers();
+  ASSERT_EQ(rows.size(), static_cast<std::size_t>(kParticipants * kTrials));
+  std::set<std::string> participants;
+  std::map<std::string, int> groups;
+  for (const AnswerRow& r : rows) participants.insert(r.participant);
+  for (const Progress& p : server_->db().ListProgress()) {
+    EXPECT_EQ(p.answered, kTrials);
+    ++groups[p.group];
+  }
+  EXPECT_EQ(participants.size(), static_cast<std::size_t>(kParticipants));
+  EXPECT_EQ(groups["human"], kParticipants / 2);
+  EXPECT_EQ(groups["avatar"], kParticipants / 2);
+}
+
+// A server in a child process, killed with SIGKILL while a participant answers as fast as it
+// can, then started again on the same database.
+class ServerProcess {
+ public:
+  ServerProcess(const fs::path& manifest, const fs::path& db, const DesignOptions& design) {
+    int fds[2];
+    if (::pipe(fds) != 0) throw std::runtime_error("pipe");
+    pid_ = ::fork();
+    if (pid_ == 0) {
+      ::close(fds[0]);
+      try {
+        Manifest m = ReadManifest(manifest);
+        ExperimentServer server(m, ExperimentDb::Create(db, m, design), Options());
+        const int port = server.Bind();
+        if (::write(fds[1], &port, sizeof(port)) != sizeof(port)) ::_exit(3);
+        server.Serve();
+      } catch (...) {
+        ::_exit(2);
+      }
+      ::_exit(0);
+    }
+    ::close(fds[1]);
+    if (::read(fds[0], &port_, sizeof(port_)) != sizeof(port_)) port_ = -1;
+    ::close(fds[0]);
+  }
+  ~ServerProcess() { Kill(); }
+  void Kill() {
+    if (pid_ <= 0) return;
+    ::kill(pid_, SIGKILL);
+    int status = 0;
+    ::waitpid(pid_, &status, 0);
+    pid_ = -1;
+  }
+  int port() const { return port_; }
+
+ private:
+  pid_t pid_ = -1;
+  int port_ = -1;
+};
+
+TEST(ExperimentServerKillTest, NoAcknowledgedAnswerIsLost) {
+  avp::testing::TempDir dir;
+  const fs::path manifest = testing::WriteFixtureManifest(dir / "stimuli");
+  const fs::path db = dir / "results.sqlite";
+  const DesignOptions design{.repetitions = 20};  // 3 + 2 x 80 trials: longer than the kill
+  constexpr int kTrials = 3 + 160;
+
+  std::string token, id;
+  std::vector<int> acknowledged;
+  int in_flight = 0;  // the answer whose reply the kill cut off
+  {
+    ServerProcess server(manifest, db, design);
+    ASSERT_GT(server.port(), 0);
+    Client c(server.port());
+    ASSERT_EQ(Status(c.Register()), 201);
+    token = c.token;
+    id = c.State()["participant"];
+    std::atomic<int> acks{0};
+    std::thread answering([&] {
+      json state = c.State();
+      for (;;) {
+        const int seq = state["trial"]["seq"];
+        in_flight = seq;
+        const auto reply = c.Answer(seq, state["trial"]["choices"][0]["consonant"], 300);
+        if (Status(reply) != 200) return;
+        acknowledged.push_back(seq);
+        ++acks;
+        state = json::parse(reply->body)["state"];
+      }
+    });
+    while (acks < 20) std::this_thread::sleep_for(std::chrono::milliseconds(1));
+    server.Kill();
+    answering.join();
+  }
+  ASSERT_GE(acknowledged.size(), 20u);
+  ASSERT_LT(acknowledged.size(), static_cast<std::size_t>(kTrials));
+
+  // Every acknowledged answer is in the database; the cut-off one may or may not be.
+  {
+    ExperimentDb check = ExperimentDb::Open(db);
+    const std::vector<AnswerRow> rows = check.Answers();
+    ASSERT_GE(rows.size(), acknowledged.size());
+    ASSERT_LE(rows.size(), acknowledged.size() + 1);
+  }
+
+  ServerProcess restarted(manifest, db, design);
+  ASSERT_GT(restarted.port(), 0);
+  Client c(restarted.port());
+  c.token = token;  // the page kept its token: the session resumes
+  json state = c.State();
+  EXPECT_EQ(state["participant"], id);
+  const int next = state["trial"]["seq"];
+  std::printf("killed after %zu acknowledged answers; the cut-off answer was %s\n",
+              acknowledged.size(), next == in_flight ? "not committed" : "committed");
+  EXPECT_TRUE(next == in_flight || next == in_flight + 1) << next << " after " << in_flight;
+  // The page re-sends the answer it had no reply for: recorded or duplicate, never twice.
+  const auto resend = c.Answer(in_flight, state["trial"]["choices"][0]["consonant"], 300);
+  ASSERT_EQ(Status(resend), 200);
+  EXPECT_EQ(json::parse(resend->body)["outcome"], next == in_flight ? "recorded" : "duplicate");
+  for (state = json::parse(resend->body)["state"]; !state["done"].get<bool>();) {
+    const auto reply = c.Answer(state["trial"]["seq"], nullptr, nullptr);
+    ASSERT_EQ(Status(reply), 200);
+    state = json::parse(reply->body)["state"];
+  }
+  restarted.Kill();
+  ExperimentDb check = ExperimentDb::Open(db);
+  const std::vector<AnswerRow> rows = check.Answers();
+  ASSERT_EQ(rows.size(), static_cast<std::size_t>(kTrials));
+  for (std::size_t i = 0; i < acknowledged.size(); ++i)
+    EXPECT_TRUE(rows[i].response.has_value()) << "acknowledged answer " << i + 1 << " lost";
+}
+
+}  // namespace
+}  // namespace avp::experiment
