@@ -100,7 +100,7 @@ for (;;) {
   assert.match(buttons[1], /^\/([ai])D\1\/$/);
   ++trials;
 
-  if (trials === 3 && !reloaded) {  // a reload in the middle of a trial: resumes there
+  if (!reloaded && block === '1' && trial === '2') {  // a reload mid-trial: resumes there
     reloaded = true;
     --trials;
     step(`reload at trial ${seq}`);
@@ -109,7 +109,7 @@ for (;;) {
     assert.equal(await page.textContent('#message-title'), 'Welcome back');
     continue;
   }
-  if (trials === 4) {  // no click: the time runs out
+  if (timeouts === 0 && block === '1' && trial === '3') {  // no click: the time runs out
     ++timeouts;
     clicked.push({block, trial, response: ''});
     await page.waitForSelector(`#trial:not([data-seq="${seq}"]), body[data-screen=message]`,
@@ -118,7 +118,7 @@ for (;;) {
     continue;
   }
   const response = trials % 2 ? 'b' : 'd';
-  if (trials === 6 && !killed) {  // the server dies with the answer about to be sent
+  if (!killed && block === '2' && trial === '2') {  // the server dies before the answer
     killed = true;
     const signal = await killServer(server);
     step(`server killed (${signal}) at trial ${seq}`);
