@@ -91,11 +91,12 @@ int RunExport(const ExportFlags& f) {
 int RunStatus(const std::string& path) {
   experiment::ExperimentDb db = experiment::ExperimentDb::Open(path);
   const std::vector<experiment::Progress> progress = db.ListProgress();
-  std::printf("%-20s %-10s %9s  %s\n", "participant", "group", "answered", "registered (UTC)");
+  std::printf("%-20s %-10s %9s %8s  %s\n", "participant", "group", "answered", "replayed",
+              "registered (UTC)");
   int done = 0;
   for (const experiment::Progress& p : progress) {
-    std::printf("%-20s %-10s %4d/%-4d  %s\n", p.participant.c_str(), p.group.c_str(), p.answered,
-                p.total, p.registered_at.c_str());
+    std::printf("%-20s %-10s %4d/%-4d %8d  %s\n", p.participant.c_str(), p.group.c_str(),
+                p.answered, p.total, p.replayed, p.registered_at.c_str());
     done += p.answered == p.total;
   }
   std::printf("%zu participants, %d finished\n", progress.size(), done);

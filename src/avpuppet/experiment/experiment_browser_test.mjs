@@ -143,6 +143,7 @@ assert.equal(status.status, 200);
 const progress = (await status.json()).participants;
 assert.equal(progress.length, 1);
 assert.equal(progress[0].answered, progress[0].trials);
+assert.equal(progress[0].replayed, 1, 'the reload sent one video again');
 await killServer(server);
 
 execFileSync(bin, ['experiment', 'export', '--db', db, '-o', answersCsv], {stdio: 'inherit'});

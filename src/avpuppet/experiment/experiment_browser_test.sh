@@ -68,5 +68,6 @@ expect_error "restart with other settings" "other settings" \
   --port 0 --practice 2 --repetitions 2 --time-limit 2
 "$bin" experiment status --db "$tmp/results.sqlite" >"$tmp/status" || die "status failed"
 grep -q "^1 participants, 1 finished$" "$tmp/status" || die "status: $(cat "$tmp/status")"
+grep -Eq "^browser-1 +(human|avatar) +10/10 +1  " "$tmp/status" || die "status: $(cat "$tmp/status")"
 echo "ok: status"
 echo "experiment_browser_test: all passed"

@@ -3,6 +3,7 @@
 #include <nlohmann/json.hpp>
 
 #include <algorithm>
+#include <cctype>
 #include <chrono>
 #include <cstdio>
 #include <ctime>
@@ -25,7 +26,8 @@ CREATE TABLE IF NOT EXISTS participants(
 CREATE TABLE IF NOT EXISTS trials(
   participant TEXT NOT NULL REFERENCES participants(id), seq INTEGER NOT NULL,
   block INTEGER NOT NULL, block_vowel TEXT NOT NULL, trial INTEGER NOT NULL,
-  stimulus INTEGER NOT NULL REFERENCES stimuli(id), PRIMARY KEY(participant, seq)) WITHOUT ROWID;
+  stimulus INTEGER NOT NULL REFERENCES stimuli(id), presentations INTEGER NOT NULL DEFAULT 0,
+  PRIMARY KEY(participant, seq)) WITHOUT ROWID;
 CREATE TABLE IF NOT EXISTS answers(
   participant TEXT NOT NULL, seq INTEGER NOT NULL, response TEXT, rt_ms INTEGER,
   answered_at TEXT NOT NULL, PRIMARY KEY(participant, seq),
@@ -313,17 +315,28 @@ AnswerOutcome ExperimentDb::RecordAnswer(const std::string& participant, int seq
   return AnswerOutcome::kRecorded;
 }
 
+void ExperimentDb::CountPresentation(const std::string& participant, int seq) {
+  std::lock_guard lock(*mutex_);
+  sql::Statement(*db_,
+                 "UPDATE trials SET presentations = presentations + 1 WHERE participant = ? AND "
+                 "seq = ?")
+      .Bind(1, std::string_view(participant))
+      .Bind(2, std::int64_t{seq})
+      .Run();
+}
+
 std::vector<Progress> ExperimentDb::ListProgress() {
   std::lock_guard lock(*mutex_);
   sql::Statement s(*db_,
                    "SELECT p.id, p.grp, "
                    "(SELECT COUNT(*) FROM answers a WHERE a.participant = p.id), "
-                   "(SELECT COUNT(*) FROM trials t WHERE t.participant = p.id), p.registered_at "
-                   "FROM participants p ORDER BY p.ordinal");
+                   "(SELECT COUNT(*) FROM trials t WHERE t.participant = p.id), p.registered_at, "
+                   "(SELECT COUNT(*) FROM trials t WHERE t.participant = p.id AND "
+                   "t.presentations > 1) FROM participants p ORDER BY p.ordinal");
   std::vector<Progress> list;
   while (s.Step())
     list.push_back({s.Text(0), s.Text(1), static_cast<int>(s.Integer(2)),
-                    static_cast<int>(s.Integer(3)), s.Text(4)});
+                    static_cast<int>(s.Integer(3)), s.Text(4), static_cast<int>(s.Integer(5))});
   return list;
 }
 

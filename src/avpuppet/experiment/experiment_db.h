@@ -5,7 +5,8 @@
 // Tables: settings(key, value)  -- "design": the DesignOptions as JSON
 //         stimuli(id, file, item, consonant, vowel, modality, snr_db, speaker)
 //         participants(id, token, grp, seed, registered_at)
-//         trials(participant, seq, block, block_vowel, trial, stimulus)  -- planned at registration
+//         trials(participant, seq, block, block_vowel, trial, stimulus, presentations)
+//                                               -- planned at registration; videos sent
 //         answers(participant, seq, response, rt_ms, answered_at)        -- NULL response: time-out
 // Registration (participant + whole plan) and each answer are one transaction each; a call
 // returns only after its commit, so what it reports is on disk (synchronous=FULL).
@@ -71,6 +72,7 @@ struct Progress {
   std::string participant, group;
   int answered = 0, total = 0;
   std::string registered_at;  // UTC, ISO 8601
+  int replayed = 0;           // trials whose video was sent more than once (reloads)
 };
 
 // One row of answers.csv (docs: answers format).
@@ -111,6 +113,9 @@ class ExperimentDb {
   // does not have, Conflict for one that is not their next trial, std::invalid_argument for a
   // response that is not one of the trial's choices or an rt_ms outside 0..time limit.
   AnswerOutcome RecordAnswer(const std::string& participant, int seq, const Answer& answer);
+
+  // Counts one more sending of trial `seq`'s video (a reload mid-trial sends it again).
+  void CountPresentation(const std::string& participant, int seq);
 
   std::vector<Progress> ListProgress();
   // Every answer, by participant (registration order), then session order.

@@ -230,6 +230,7 @@ void ExperimentServer::AddRoutes() {
                                      "trial " + std::to_string(seq) + " is not the current trial");
                  }
                  const fs::path file = manifest_.dir / next->stimulus.file;
+                 db_.CountPresentation(p->id, seq);
                  response.set_header("Cache-Control", "no-store");
                  response.set_content(ReadWholeFile(file), ContentType(file));
                });
@@ -267,7 +268,8 @@ void ExperimentServer::AddRoutes() {
                                     {"group", p.group},
                                     {"answered", p.answered},
                                     {"trials", p.total},
-                                    {"registered_at", p.registered_at}});
+                                    {"registered_at", p.registered_at},
+                                    {"replayed", p.replayed}});
           response.set_header("Cache-Control", "no-store");
           response.set_content(json{{"participants", participants}}.dump(), "application/json");
         });

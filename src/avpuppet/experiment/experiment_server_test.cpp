@@ -179,6 +179,11 @@ TEST_F(ExperimentServerTest, ParticipantsReachOnlyTheirOwnTrials) {
   EXPECT_EQ(a.State()["trial"]["seq"], 1);
   EXPECT_EQ(b.State()["trial"]["seq"], 2);
   EXPECT_EQ(a.http.Get("/api/stimulus/1", Bearer(a.token))->body, FileOf("a", 1));
+  EXPECT_EQ(a.http.Get("/api/stimulus/1", Bearer(a.token))->body, FileOf("a", 1));  // a reload
+  const std::vector<Progress> progress = server_->db().ListProgress();
+  ASSERT_EQ(progress.size(), 2u);
+  EXPECT_EQ(progress[0].replayed, 1);  // a: trial 1 sent twice
+  EXPECT_EQ(progress[1].replayed, 0);  // b: trial 1 sent once
 
   // The admin routes: not without the admin token, not with a participant's.
   for (const char* path : {"/api/admin/answers.csv", "/api/admin/status"}) {
@@ -291,19 +296,20 @@ TEST(ExperimentServerKillTest, NoAcknowledgedAnswerIsLost) {
     token = c.token;
     id = c.State()["participant"];
     std::atomic<int> acks{0};
+    std::atomic<bool> stopped{false};
     std::thread answering([&] {
       json state = c.State();
       for (;;) {
         const int seq = state["trial"]["seq"];
         in_flight = seq;
         const auto reply = c.Answer(seq, state["trial"]["choices"][0]["consonant"], 300);
-        if (Status(reply) != 200) return;
+        if (Status(reply) != 200) return void(stopped = true);
         acknowledged.push_back(seq);
         ++acks;
         state = json::parse(reply->body)["state"];
       }
     });
-    while (acks < 20) std::this_thread::sleep_for(std::chrono::milliseconds(1));
+    while (acks < 20 && !stopped) std::this_thread::sleep_for(std::chrono::milliseconds(1));
     server.Kill();
     answering.join();
   }
