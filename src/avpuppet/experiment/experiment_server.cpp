@@ -120,11 +120,11 @@ int ExperimentServer::Bind() {
   if (options_.port == 0) {
     const int port = http_->bind_to_any_port(options_.host);
     if (port <= 0) throw std::runtime_error("cannot listen on " + where);
-    return port;
+    return port_ = port;
   }
   if (!http_->bind_to_port(options_.host, options_.port))
     throw std::runtime_error("cannot listen on " + where + " (in use? --port 0 picks a free port)");
-  return options_.port;
+  return port_ = options_.port;
 }
 
 void ExperimentServer::Serve() {
@@ -174,6 +174,18 @@ void ExperimentServer::AddRoutes() {
     ::setsockopt(sock, SOL_SOCKET, SO_REUSEADDR, &yes, sizeof(yes));
   });
   http_->set_payload_max_length(1 << 16);
+  const bool loopback =
+      options_.host == "127.0.0.1" || options_.host == "localhost" || options_.host == "::1";
+  if (loopback)
+    http_->set_pre_routing_handler(
+        [this](const httplib::Request& request, httplib::Response& response) {
+          const std::string host = request.get_header_value("Host");
+          const std::string port = ":" + std::to_string(port_.load());
+          if (host == "127.0.0.1" + port || host == "localhost" + port || host == "[::1]" + port)
+            return httplib::Server::HandlerResponse::Unhandled;
+          ReplyError(response, 403, "unexpected Host header '" + host.substr(0, 60) + "'");
+          return httplib::Server::HandlerResponse::Handled;
+        });
   http_->set_logger([](const httplib::Request& request, const httplib::Response& response) {
     if (response.status >= 500)
       std::fprintf(stderr, "experiment: %s %s: %d %s\n", request.method.c_str(),

@@ -18,6 +18,9 @@
 // [participant]: "Authorization: Bearer TOKEN" with the token from /api/register; a token only
 // ever reaches its own participant's trials. [admin]: the same header with the admin token.
 // Missing or wrong tokens get 401. POSTs must be application/json (no cross-site simple posts).
+// On a loopback host, requests must name it in their Host header (127.0.0.1:PORT,
+// localhost:PORT or [::1]:PORT), else 403: a web page that re-points its own domain at
+// 127.0.0.1 (DNS rebinding) cannot register or answer.
 // An answer is acknowledged (200) only after its transaction has committed.
 //
 // Thread safety: as annotate::AnnotationServer: Bind() and Serve() from one thread, Stop() from
@@ -75,6 +78,7 @@ class ExperimentServer {
   ExperimentDb db_;
   const ExperimentServerOptions options_;
   std::unique_ptr<httplib::Server> http_;
+  std::atomic<int> port_{0};  // the port bound
   std::atomic<bool> stop_requested_{false};
   std::atomic<bool> serving_{false};
 };

@@ -193,6 +193,14 @@ TEST_F(ExperimentServerTest, ParticipantsReachOnlyTheirOwnTrials) {
     EXPECT_EQ(Status(a.http.Get(path, Bearer(kAdmin))), 200) << path;
   }
   EXPECT_EQ(Status(a.http.Post("/api/register", "{}", "text/plain")), 415);
+  // A page on another domain pointed at 127.0.0.1 (DNS rebinding) sends its own Host.
+  EXPECT_EQ(Status(a.http.Post("/api/register", {{"Host", "evil.example:" + std::to_string(port_)}},
+                               "{}", "application/json")),
+            403);
+  EXPECT_EQ(Status(a.http.Get("/api/state",
+                              {{"Host", "evil.example"}, {"Authorization", "Bearer " + a.token}})),
+            403);
+  EXPECT_EQ(Status(a.http.Get("/", {{"Host", "localhost:" + std::to_string(port_)}})), 200);
   EXPECT_EQ(Status(a.Register({{"participant", "../etc"}})), 400);
 }
 
