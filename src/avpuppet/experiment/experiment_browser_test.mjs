@@ -56,6 +56,8 @@ function killServer(server) {
 }
 
 let server = await startServer(0);
+// However this script ends (a failed assertion too), the server does not outlive it.
+process.on('exit', () => { if (server.child.exitCode === null) server.child.kill('SIGKILL'); });
 const url = server.url;
 step(`server at ${url}`);
 

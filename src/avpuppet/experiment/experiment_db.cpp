@@ -15,6 +15,9 @@ namespace {
 namespace fs = std::filesystem;
 using nlohmann::json;
 
+// Bumped with every change of the tables below; a database of another version is refused.
+constexpr const char* kSchemaVersion = "1";
+
 constexpr const char* kSchema = R"sql(
 CREATE TABLE IF NOT EXISTS settings(key TEXT PRIMARY KEY, value TEXT NOT NULL);
 CREATE TABLE IF NOT EXISTS stimuli(
@@ -101,8 +104,9 @@ ExperimentDb ExperimentDb::Create(const fs::path& path, const Manifest& manifest
   db.db_->Execute(kSchema);
   sql::Statement has_design(*db.db_, "SELECT value FROM settings WHERE key = 'design'");
   if (!has_design.Step()) {
-    sql::Statement(*db.db_, "INSERT INTO settings(key, value) VALUES('design', ?)")
+    sql::Statement(*db.db_, "INSERT INTO settings(key, value) VALUES('design', ?), ('schema', ?)")
         .Bind(1, std::string_view(DesignJson(design).dump()))
+        .Bind(2, std::string_view(kSchemaVersion))
         .Run();
     sql::Statement insert(*db.db_,
                           "INSERT INTO stimuli(id, file, item, consonant, vowel, modality, snr_db, "
@@ -136,6 +140,11 @@ ExperimentDb ExperimentDb::Open(const fs::path& path) {
 }
 
 void ExperimentDb::LoadStored() {
+  sql::Statement schema(*db_, "SELECT value FROM settings WHERE key = 'schema'");
+  const std::string version = schema.Step() ? schema.Text(0) : "none";
+  if (version != kSchemaVersion)
+    throw std::runtime_error(db_->name() + ": made by another version of avpuppet (schema " +
+                             version + ", this one reads " + kSchemaVersion + ")");
   sql::Statement design(*db_, "SELECT value FROM settings WHERE key = 'design'");
   if (!design.Step())
     throw std::runtime_error(db_->name() + ": not an experiment database (no design)");

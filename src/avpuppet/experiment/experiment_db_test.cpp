@@ -154,6 +154,13 @@ TEST_F(ExperimentDbTest, RefusesAnotherManifestOrDesign) {
   EXPECT_EQ(ExperimentDb::Open(path_).stimuli(), manifest_.stimuli);
   EXPECT_EQ(ErrorOf([&] { ExperimentDb::Open(dir_ / "none.sqlite"); }),
             (dir_ / "none.sqlite").string() + ": no such database");
+  {
+    sql::Database raw(path_);
+    raw.Execute("UPDATE settings SET value = '0' WHERE key = 'schema'");
+  }
+  EXPECT_EQ(ErrorOf([&] { ExperimentDb::Open(path_); }),
+            path_.string() + ": made by another version of avpuppet (schema 0, this one reads 1)");
+  EXPECT_NE(ErrorOf([&] { Create(); }).find("made by another version"), std::string::npos);
 }
 
 TEST_F(ExperimentDbTest, ExportsTheAnswersFormat) {
