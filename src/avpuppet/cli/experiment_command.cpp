@@ -125,7 +125,8 @@ Command RegisterExperiment(CLI::App& app) {
       ->check(CLI::Range(0, 65535))
       ->capture_default_str();
   s->add_option("--admin-token", serve->server.admin_token,
-                "Token for the status and export routes (16+ characters); generated if omitted");
+                "Token for the status and export routes (16+ characters); generated if omitted")
+      ->envname("AVP_EXPERIMENT_ADMIN_TOKEN");
   s->add_option("--group", serve->groups,
                 "Between-subjects group NAME=MODALITY,... (repeatable); default "
                 "--group human=HAO,HAV --group avatar=AAO,AAV");
