@@ -1,11 +1,13 @@
 add_executable(avpuppet main.cpp tracking_flags.cpp track_command.cpp eval_commands.cpp
                bench_command.cpp articulatory_commands.cpp puppet_commands.cpp
                annotate_command.cpp appearance_commands.cpp
-               landmark_model_commands.cpp)
+               landmark_model_commands.cpp
+               stimuli_command.cpp)
 target_include_directories(avpuppet PRIVATE ${PROJECT_SOURCE_DIR}/src)
 target_link_libraries(avpuppet PRIVATE avpuppet::tracking avpuppet::articulatory avpuppet::puppet avpuppet::eval avpuppet::io
                       avpuppet::annotate avpuppet::appearance avpuppet::personal
                       avpuppet::video CLI11::CLI11)
+target_link_libraries(avpuppet PRIVATE avpuppet::stimuli)
 set_target_properties(avpuppet PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})
 
 add_test(NAME cli/cli_test COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_test.sh $<TARGET_FILE:avpuppet>)

@@ -25,5 +25,6 @@ Command RegisterTrainAppearance(CLI::App& app);
 Command RegisterTrainAsm(CLI::App& app);
 Command RegisterTrainTracker(CLI::App& app);
 Command RegisterEvalTracker(CLI::App& app);
+Command RegisterStimuli(CLI::App& app);
 
 }  // namespace avp::cli

@@ -34,6 +34,7 @@ int main(int argc, char** argv) {
   add(avp::cli::RegisterEvalLandmarks);
   add(avp::cli::RegisterCalibrateDetector);
   add(avp::cli::RegisterBench);
+  add(avp::cli::RegisterStimuli);
 
   try {
     app.parse(argc, argv);

@@ -17,6 +17,7 @@
 #include "avpuppet/cli/tracking_flags.h"
 #include "avpuppet/core/atomic_file.h"
 #include "avpuppet/puppet/render_job.h"
+#include "avpuppet/puppet/video_params.h"
 
 namespace avp::cli {
 namespace {
@@ -204,30 +205,12 @@ int RunPuppet(const PuppetFlags& f) {
   // Track once (landmarks and the appearance readings, no frames kept), calibrate if needed,
   // fit every frame.
   if (!f.avatar.quiet) std::fprintf(stderr, "tracking %s\n", f.input.c_str());
-  std::vector<appearance::FaceState> states;
-  const articulatory::LandmarkInput input = articulatory::LoadLandmarkInput(
-      f.input, video, tracker.get(), [&](const Frame& frame, const TrackRecord& r) {
-        if (looks) states.push_back(read_appearance(frame, r));
-        return true;
-      });
-  const auto faces = std::count_if(input.records.begin(), input.records.end(),
-                                   [](const TrackRecord& r) { return r.success; });
-  if (faces == 0) throw std::runtime_error("no face in any frame of " + f.input);
-  if (!model) {
-    articulatory::TrainingOptions training;
-    training.speaker = fs::path(f.input).stem().string();
-    training.inputs = {f.input};
-    model = articulatory::TrainModel(articulatory::SuccessfulShapes({input}), training);
-    if (!f.avatar.quiet)
-      std::fprintf(stderr, "calibrated on %s (%lld frames with a face)\n", f.input.c_str(),
-                   static_cast<long long>(faces));
-  }
-  const articulatory::Camera camera = articulatory::CameraFor(input, *model);
-  std::vector<articulatory::ParamsRecord> track;
-  track.reserve(input.records.size());
-  for (std::size_t i = 0; i < input.records.size(); ++i)
-    track.push_back(articulatory::ComputeParams(*model, input.records[i], camera, {},
-                                                looks ? &states.at(i) : nullptr));
+  puppet::VideoParams params = puppet::ParamsForVideo(
+      f.input, video, *tracker, model ? &*model : nullptr, looks ? &*looks : nullptr);
+  if (params.calibrated && !f.avatar.quiet)
+    std::fprintf(stderr, "calibrated on %s (%lld frames with a face)\n", f.input.c_str(),
+                 params.faces);
+  std::vector<articulatory::ParamsRecord> track = std::move(params.track);
   if (!f.params_out.empty()) {
     articulatory::ParamsCsvWriter writer(f.params_out, articulatory::LandmarkColumns::kObserved);
     for (const articulatory::ParamsRecord& r : track) writer.Write(r);
@@ -235,7 +218,8 @@ int RunPuppet(const PuppetFlags& f) {
   }
   options.source = f.input;
   options.audio = f.input;
-  appearance_notice();
+  if (!params.appearance_notice.empty())
+    std::fprintf(stderr, "avpuppet: notice: appearance: %s\n", params.appearance_notice.c_str());
   return RunRenderJob(std::move(track), f.output, options, f.avatar.quiet, "puppet");
 }
 

@@ -1,4 +1,4 @@
-avp_library(puppet SOURCES avatar_scene.cpp render_job.cpp puppet_bench.cpp
+avp_library(puppet SOURCES avatar_scene.cpp render_job.cpp puppet_bench.cpp video_params.cpp
             DEPS avpuppet::core avpuppet::avatar avpuppet::render avpuppet::articulatory
                  avpuppet::video)
 avp_test(puppet/avatar_render_test SOURCES avatar_render_test.cpp DEPS avpuppet::puppet)

@@ -1,0 +1,126 @@
+// avpuppet stimuli: the speech-in-noise stimuli of the perception experiment (paper section
+// 4.1.2) from a list of recordings; see stimuli/stimuli_job.h.
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <memory>
+#include <optional>
+#include <string>
+
+#include "avpuppet/appearance/appearance_model.h"
+#include "avpuppet/articulatory/model_file.h"
+#include "avpuppet/cli/commands.h"
+#include "avpuppet/cli/tracking_flags.h"
+#include "avpuppet/stimuli/stimuli_job.h"
+
+namespace avp::cli {
+namespace {
+
+struct StimuliFlags {
+  std::string list;
+  std::string output;
+  std::string snr = "clear,-6,-12,-18";
+  double before_ms = 400;
+  double after_ms = 400;
+  std::uint64_t seed = 1;
+  double peak_dbfs = -1.0;
+  int audio_kbps = 256;
+  std::string model;
+  std::string appearance;
+  std::string size = "720x576";
+  std::string view = "front";
+  std::string backend = "auto";
+  bool quiet = false;
+  TrackingFlags tracking;
+};
+
+int RunStimuli(const StimuliFlags& f) {
+  stimuli::StimuliOptions o;
+  o.snrs = stimuli::ParseSnrList(f.snr);
+  o.before_s = f.before_ms / 1000.0;
+  o.after_s = f.after_ms / 1000.0;
+  o.seed = f.seed;
+  o.peak_limit = std::pow(10.0, f.peak_dbfs / 20.0);
+  o.audio.audio_bitrate = f.audio_kbps * 1000;
+  o.tracking = f.tracking.ToOptions();
+  int w = 0, h = 0;
+  char x = 0, rest = 0;
+  if (std::sscanf(f.size.c_str(), "%d%c%d%c", &w, &x, &h, &rest) != 3 || x != 'x' || w < 16 ||
+      h < 16 || w > 8192 || h > 8192 || w % 2 || h % 2)
+    throw std::invalid_argument("--avatar-size must be WIDTHxHEIGHT with even sides, not " +
+                                f.size);
+  o.avatar.width = w;
+  o.avatar.height = h;
+  o.avatar.scene.view = puppet::ParseView(f.view);
+  o.avatar.backend = f.backend;
+  std::optional<articulatory::ArticulatoryModel> model;
+  if (!f.model.empty()) model = articulatory::LoadModel(f.model);
+  std::optional<appearance::AppearanceModel> looks;
+  if (!f.appearance.empty()) looks = appearance::LoadAppearanceModel(f.appearance);
+  o.model = model ? &*model : nullptr;
+  o.appearance = looks ? &*looks : nullptr;
+  if (std::string error = o.Check(); !error.empty()) throw std::invalid_argument(error);
+  if (!f.quiet) o.log = [](const std::string& m) { std::fprintf(stderr, "%s\n", m.c_str()); };
+
+  const stimuli::StimuliResult r = stimuli::MakeStimuli(f.list, f.output, o);
+  double min_gain = 1.0, min_speech = 1e9, max_speech = 0.0;
+  for (const stimuli::ItemResult& item : r.items) {
+    min_gain = std::min(min_gain, item.gain);
+    const double speech = item.segmentation.offset_s - item.segmentation.onset_s;
+    min_speech = std::min(min_speech, speech);
+    max_speech = std::max(max_speech, speech);
+  }
+  std::printf(
+      "wrote %s: %d videos (%zu recordings x %zu SNRs x 4 modalities), speech %.2f-%.2f s, "
+      "gain down to %.1f dB, manifest.csv and stimuli.json; %.1f s\n",
+      f.output.c_str(), r.files, r.items.size(), o.snrs.size(), min_speech, max_speech,
+      20.0 * std::log10(min_gain), r.seconds);
+  return 0;
+}
+
+}  // namespace
+
+Command RegisterStimuli(CLI::App& app) {
+  auto f = std::make_shared<StimuliFlags>();
+  CLI::App* c = app.add_subcommand(
+      "stimuli",
+      "Speech-in-noise stimuli from recordings: segmented, noise at each SNR, human and avatar, "
+      "auditory-only and auditory-visual (MP4s + manifest.csv)");
+  c->add_option("list", f->list,
+                "CSV with columns video,consonant,vowel,item[,speaker]; video relative to the "
+                "CSV's folder")
+      ->required();
+  c->add_option("-o,--output", f->output, "Folder to create (must not exist or be empty)")
+      ->required();
+  c->add_option("--snr", f->snr, "Noise conditions: 'clear' and SNRs in dB on the speech part")
+      ->capture_default_str();
+  c->add_option("--before", f->before_ms, "Kept before the speech onset, ms")
+      ->check(CLI::NonNegativeNumber)
+      ->capture_default_str();
+  c->add_option("--after", f->after_ms, "Kept after the speech offset, ms")
+      ->check(CLI::NonNegativeNumber)
+      ->capture_default_str();
+  c->add_option("--seed", f->seed, "Noise seed (each item and SNR gets its own stream)")
+      ->capture_default_str();
+  c->add_option("--peak", f->peak_dbfs,
+                "Scale each recording's mixtures (speech and noise alike) to peak at most this, "
+                "dBFS")
+      ->check(CLI::Range(-40.0, 0.0))
+      ->capture_default_str();
+  c->add_option("--audio-kbps", f->audio_kbps, "AAC bit rate of the outputs, kbit/s")
+      ->check(CLI::Range(64, 512))
+      ->capture_default_str();
+  c->add_option("--model", f->model,
+                "Speaker model from 'avpuppet train-model'; without it, calibrated per recording");
+  c->add_option("--appearance", f->appearance,
+                "Appearance model from 'avpuppet train-appearance' (eyelids, tongue)");
+  c->add_option("--avatar-size", f->size, "Avatar video size WIDTHxHEIGHT")->capture_default_str();
+  c->add_option("--view", f->view, "Avatar view: front, side, or xray")->capture_default_str();
+  c->add_option("--backend", f->backend, "Renderer: auto (EGL, then OSMesa), egl, osmesa")
+      ->capture_default_str();
+  c->add_flag("-q,--quiet", f->quiet, "No progress on stderr");
+  f->tracking.Add(*c);
+  return [f] { return RunStimuli(*f); };
+}
+
+}  // namespace avp::cli

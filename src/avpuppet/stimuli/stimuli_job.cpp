@@ -1,0 +1,384 @@
+#include "avpuppet/stimuli/stimuli_job.h"
+
+#include <unistd.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <limits>
+#include <map>
+#include <nlohmann/json.hpp>
+#include <stdexcept>
+
+#include "avpuppet/core/atomic_file.h"
+#include "avpuppet/core/geometry.h"
+#include "avpuppet/puppet/video_params.h"
+#include "avpuppet/stimuli/noise.h"
+#include "avpuppet/video/ffmpeg_encoder.h"
+#include "avpuppet/video/ffprobe.h"
+
+namespace avp::stimuli {
+namespace fs = std::filesystem;
+
+std::string StimuliOptions::Check() const {
+  if (snrs.empty()) return "no SNR conditions";
+  if (!(before_s >= 0) || !(after_s >= 0)) return "the margins must not be negative";
+  if (!(peak_limit > 0 && peak_limit <= 1)) return "the peak limit must be in (0, 1]";
+  if (!(noise_bandwidth_hz > 0)) return "the noise bandwidth must be positive";
+  return segment.Check();
+}
+
+namespace {
+
+constexpr const char* kModalities[] = {"HAV", "AAV", "HAO", "AAO"};
+
+void CheckOutputFolder(const fs::path& output) {
+  if (fs::exists(output) && (!fs::is_directory(output) || !fs::is_empty(output)))
+    throw std::runtime_error(output.string() +
+                             " already exists and is not empty; choose a new "
+                             "folder for the stimuli");
+}
+
+// The sound on the video's clock: sample 0 at the first frame.
+video::AudioTrack OnVideoClock(video::AudioTrack track) {
+  const auto shift = static_cast<std::ptrdiff_t>(std::lround(track.start_s * track.sample_rate));
+  if (shift > 0)
+    track.samples.insert(track.samples.begin(), std::size_t(shift), 0.0f);
+  else if (shift < 0)
+    track.samples.erase(track.samples.begin(),
+                        track.samples.begin() +
+                            std::min<std::ptrdiff_t>(-shift, std::ptrdiff_t(track.samples.size())));
+  track.start_s = 0.0;
+  return track;
+}
+
+// Inner-lip gap (61-67, 62-66, 63-65) over the inter-ocular distance.
+double LipOpening(const Shape68& s) {
+  const double gap =
+      (Distance(s[61], s[67]) + Distance(s[62], s[66]) + Distance(s[63], s[65])) / 3.0;
+  return gap / std::max(InterocularDistance(s), 1e-9);
+}
+
+// An even-sized copy (x264's 4:2:0 needs even sides): drops the last column / row if odd.
+Image EvenSized(const Image& image) {
+  const int w = image.width() & ~1, h = image.height() & ~1;
+  if (w == image.width() && h == image.height()) return image;
+  Image out(w, h, image.channels());
+  for (int y = 0; y < h; ++y) std::copy_n(image.row(y), out.stride(), out.row(y));
+  return out;
+}
+
+void EncodeFrames(const std::vector<const Image*>& frames, double fps, const fs::path& path,
+                  const StimuliOptions& options) {
+  video::EncoderOptions e;
+  e.width = frames.front()->width();
+  e.height = frames.front()->height();
+  e.fps = fps;
+  e.preset = options.x264_preset;
+  e.crf = options.crf;
+  video::FfmpegEncoder encoder(path, e);
+  for (const Image* image : frames) encoder.Write(*image);
+  encoder.Commit();
+}
+
+std::string Fixed(double x, int digits) {
+  char text[48];
+  std::snprintf(text, sizeof text, "%.*f", digits, x);
+  return text;
+}
+
+std::string FileName(const std::string& item, const char* modality, const Snr& snr) {
+  return item + "_" + modality + "_" + (snr ? "snr" + SnrName(snr) : std::string("clear")) + ".mp4";
+}
+
+struct Staging {
+  fs::path folder;
+  ~Staging() {
+    std::error_code ignored;
+    if (!folder.empty()) fs::remove_all(folder, ignored);
+  }
+};
+
+ItemResult MakeItem(const Recording& rec, const fs::path& staging, const fs::path& work,
+                    const StimuliOptions& options) {
+  const auto log = [&](const std::string& m) {
+    if (options.log) options.log(m);
+  };
+  ItemResult out;
+  out.recording = rec;
+  RecordingAudio audio = AnalyseRecordingAudio(rec.video, options.segment);
+  const std::vector<float>& samples = audio.track.samples;
+  const int sr = audio.track.sample_rate;
+  out.sample_rate = sr;
+  out.segmentation = audio.segmentation;
+  const Segmentation& seg = out.segmentation;
+
+  // Track the whole recording (the model is calibrated on all of it), keeping the frames that
+  // the cut may need.
+  tracking::TrackVideoOptions video;
+  video.source.path = rec.video;
+  video.tracking = options.tracking;
+  const auto source_info = video::VideoSource::Open(video.source)->Info();
+  out.fps = source_info.output_fps;
+  const double fps = out.fps;
+  if (!(fps > 0))
+    throw std::runtime_error(rec.Where() + ": " + rec.video.string() + ": no frame rate");
+  const double audio_end = double(samples.size()) / sr;
+  const double keep_start = std::max(0.0, seg.onset_s - options.before_s);
+  const double keep_end = std::min(audio_end, seg.offset_s + options.after_s);
+  const int f0 = static_cast<int>(std::floor(keep_start * fps + 1e-6));
+  // The last frame must still have sound under it all.
+  int f1 = std::min(static_cast<int>(std::ceil(keep_end * fps - 1e-6)),
+                    static_cast<int>(std::floor(audio_end * fps + 1e-6)));
+  std::map<int, Image> frames;
+  auto tracker = tracking::CreateFaceTracker(options.tracking);
+  log(rec.item + ": tracking " + rec.video.string());
+  puppet::VideoParams params =
+      puppet::ParamsForVideo(rec.video.string(), video, *tracker, options.model, options.appearance,
+                             [&](const Frame& frame, const TrackRecord&) {
+                               if (frame.index >= f0 && frame.index < f1)
+                                 frames[frame.index] = EvenSized(frame.image);
+                               return true;
+                             });
+  f1 = std::min(f1, static_cast<int>(params.track.size()));
+  if (f1 - f0 < 2 || int(frames.size()) < f1 - f0)
+    throw std::runtime_error(rec.Where() + ": " + rec.video.string() +
+                             ": the video is shorter than the speech in its sound");
+  out.first_frame = f0;
+  out.frame_count = f1 - f0;
+  out.first_sample = std::llround(f0 / fps * sr);
+  out.sample_count = std::llround((f1 - f0) / fps * sr);
+  if (out.first_sample + out.sample_count > std::int64_t(samples.size()))
+    out.sample_count = std::int64_t(samples.size()) - out.first_sample;
+  out.speech_first = std::clamp<std::int64_t>(std::llround(seg.onset_s * sr) - out.first_sample, 0,
+                                              out.sample_count - 1);
+  out.speech_last = std::clamp<std::int64_t>(std::llround(seg.offset_s * sr) - out.first_sample,
+                                             out.speech_first + 1, out.sample_count);
+
+  // The rest image: the most closed lips in the leading margin (else anywhere in the cut).
+  const int onset_frame = std::clamp(static_cast<int>(std::floor(seg.onset_s * fps)), f0, f1 - 1);
+  int rest = -1;
+  double best = std::numeric_limits<double>::infinity();
+  for (auto [first, last] : {std::pair{f0, onset_frame + 1}, {f0, f1}}) {
+    for (int i = first; i < last; ++i) {
+      const TrackRecord& r = params.input.records[std::size_t(i)];
+      if (!r.success) continue;
+      const double opening = LipOpening(r.landmarks);
+      if (opening < best) best = opening, rest = i;
+    }
+    if (rest >= 0) break;
+  }
+  if (rest < 0)
+    throw std::runtime_error(rec.Where() + ": no face in any frame of the cut of " +
+                             rec.video.string());
+  out.rest_frame = rest;
+  out.rest_lip_opening = best;
+
+  // The four silent videos.
+  log(rec.item + ": " + std::to_string(out.frame_count) + " frames from " + std::to_string(f0) +
+      ", speech " + Fixed(seg.onset_s, 3) + "-" + Fixed(seg.offset_s, 3) + " s, rest frame " +
+      std::to_string(rest));
+  std::vector<const Image*> cut, still(std::size_t(out.frame_count), &frames.at(rest));
+  for (int i = f0; i < f1; ++i) cut.push_back(&frames.at(i));
+  const fs::path silent[4] = {work / "human_cut.mp4", work / "avatar_cut.mp4",
+                              work / "human_rest.mp4", work / "avatar_rest.mp4"};
+  EncodeFrames(cut, fps, silent[0], options);
+  EncodeFrames(still, fps, silent[2], options);
+  puppet::RenderJobOptions render = options.avatar;
+  render.fps = fps;
+  render.audio.clear();
+  render.source.clear();
+  render.side_by_side = false;
+  std::vector<articulatory::ParamsRecord> avatar_cut, avatar_rest;
+  for (int i = 0; i < out.frame_count; ++i) {
+    articulatory::ParamsRecord moving = params.track[std::size_t(f0 + i)];
+    articulatory::ParamsRecord resting = params.track[std::size_t(rest)];
+    moving.frame = resting.frame = i;
+    moving.timestamp_s = resting.timestamp_s = i / fps;
+    avatar_cut.push_back(std::move(moving));
+    avatar_rest.push_back(std::move(resting));
+  }
+  log(rec.item + ": rendering the avatar");
+  puppet::RenderAvatarVideo(std::move(avatar_cut), silent[1], render);
+  puppet::RenderAvatarVideo(std::move(avatar_rest), silent[3], render);
+
+  // The sound of each condition; one gain for all of them.
+  const std::span<const float> speech(samples.data() + out.first_sample,
+                                      std::size_t(out.sample_count));
+  const auto first = std::size_t(out.speech_first), last = std::size_t(out.speech_last);
+  std::vector<std::vector<float>> noises, mixtures;
+  out.noise_bandwidth = std::min(options.noise_bandwidth_hz / sr, 0.45);
+  for (const Snr& snr : options.snrs) {
+    ConditionResult c;
+    c.snr = snr;
+    std::vector<float> noise(speech.size(), 0.0f);
+    if (snr) {
+      c.seed = NoiseSeed(options.seed, rec.item, SnrName(snr));
+      noise = NoiseAtSnr(speech, first, last, *snr, c.seed, out.noise_bandwidth);
+    }
+    std::vector<float> mixture(speech.begin(), speech.end());
+    for (std::size_t k = 0; k < mixture.size(); ++k) mixture[k] += noise[k];
+    noises.push_back(std::move(noise));
+    mixtures.push_back(std::move(mixture));
+    out.conditions.push_back(std::move(c));
+  }
+  out.gain = ClipSafeGain(mixtures, options.peak_limit);
+  std::vector<float> scaled_speech(speech.begin(), speech.end());
+  for (float& x : scaled_speech) x = float(x * out.gain);
+  for (std::size_t j = 0; j < options.snrs.size(); ++j) {
+    ConditionResult& c = out.conditions[j];
+    for (float& x : noises[j]) x = float(x * out.gain);
+    for (float& x : mixtures[j])
+      x = float(x * out.gain), c.peak = std::max(c.peak, double(std::fabs(x)));
+    c.measured_snr_db = c.snr ? SnrDb(scaled_speech, noises[j], first, last)
+                              : std::numeric_limits<double>::quiet_NaN();
+    const fs::path wav = work / ("mix_" + std::to_string(j) + ".wav");
+    video::WriteWav(wav, sr, mixtures[j]);
+    for (int m = 0; m < 4; ++m) {
+      const std::string name = FileName(rec.item, kModalities[m], c.snr);
+      video::MuxAudio(silent[m], wav, sr, staging / name, options.audio);
+      c.files.push_back(name);
+    }
+    if (options.keep_signals) {
+      c.speech = scaled_speech;
+      c.noise = std::move(noises[j]);
+    }
+  }
+  for (const fs::path& p : silent) fs::remove(p);
+  return out;
+}
+
+std::string ManifestCsv(const std::vector<ItemResult>& items) {
+  std::string csv = "file,item,consonant,vowel,modality,snr_db,speaker\n";
+  for (const ItemResult& item : items)
+    for (const ConditionResult& c : item.conditions)
+      for (int m = 0; m < 4; ++m) {
+        const Recording& r = item.recording;
+        csv += c.files[std::size_t(m)] + "," + r.item + "," + r.consonant + "," + r.vowel + "," +
+               kModalities[m] + "," + (c.snr ? SnrName(c.snr) : "") + "," + r.speaker + "\n";
+      }
+  return csv;
+}
+
+std::string StimuliJson(const std::vector<ItemResult>& items, const StimuliOptions& o) {
+  nlohmann::json j;
+  j["format"] = "avpuppet-stimuli";
+  j["version"] = 1;
+  j["seed"] = o.seed;
+  j["before_s"] = o.before_s;
+  j["after_s"] = o.after_s;
+  j["peak_limit"] = o.peak_limit;
+  j["audio"] = {
+      {"codec", "aac"}, {"bitrate", o.audio.audio_bitrate}, {"cutoff_hz", o.audio.audio_cutoff_hz}};
+  nlohmann::json list = nlohmann::json::array();
+  for (const ItemResult& item : items) {
+    const Recording& r = item.recording;
+    const Segmentation& s = item.segmentation;
+    nlohmann::json conditions = nlohmann::json::array();
+    for (const ConditionResult& c : item.conditions)
+      conditions.push_back(
+          {{"snr_db", c.snr ? nlohmann::json(*c.snr) : nlohmann::json()},
+           {"seed", c.seed},
+           {"measured_snr_db", c.snr ? nlohmann::json(c.measured_snr_db) : nlohmann::json()},
+           {"peak", c.peak},
+           {"files", c.files}});
+    list.push_back({{"item", r.item},
+                    {"video", r.video.string()},
+                    {"consonant", r.consonant},
+                    {"vowel", r.vowel},
+                    {"speaker", r.speaker},
+                    {"sample_rate", item.sample_rate},
+                    {"fps", item.fps},
+                    {"onset_s", s.onset_s},
+                    {"offset_s", s.offset_s},
+                    {"noise_floor_db", s.floor_db},
+                    {"speech_peak_db", s.peak_db},
+                    {"speech_regions", s.regions},
+                    {"cut_start_s", item.cut_start_s()},
+                    {"cut_end_s", item.cut_end_s()},
+                    {"first_frame", item.first_frame},
+                    {"frame_count", item.frame_count},
+                    {"first_sample", item.first_sample},
+                    {"sample_count", item.sample_count},
+                    {"speech_first_sample", item.speech_first},
+                    {"speech_last_sample", item.speech_last},
+                    {"rest_frame", item.rest_frame},
+                    {"rest_lip_opening", item.rest_lip_opening},
+                    {"gain", item.gain},
+                    {"noise_bandwidth_hz", item.noise_bandwidth * item.sample_rate},
+                    {"gain_db", 20.0 * std::log10(item.gain)},
+                    {"conditions", conditions}});
+  }
+  j["items"] = list;
+  return j.dump(2) + "\n";
+}
+
+}  // namespace
+
+RecordingAudio AnalyseRecordingAudio(const fs::path& video, const SegmentOptions& options) {
+  if (!fs::exists(video)) throw std::runtime_error(video.string() + ": no such file");
+  std::optional<video::AudioTrack> track = video::DecodeAudio(video);
+  if (!track) throw std::runtime_error(video.string() + ": no audio stream (stimuli need sound)");
+  RecordingAudio out;
+  out.track = OnVideoClock(std::move(*track));
+  try {
+    out.segmentation = SegmentSpeech(out.track.samples, out.track.sample_rate, options);
+  } catch (const std::runtime_error& e) {
+    throw std::runtime_error(video.string() + ": " + e.what());
+  }
+  return out;
+}
+
+StimuliResult MakeStimuli(const fs::path& list, const fs::path& output,
+                          const StimuliOptions& options) {
+  const auto start = std::chrono::steady_clock::now();
+  if (std::string error = options.Check(); !error.empty()) throw std::invalid_argument(error);
+  CheckOutputFolder(output);
+  const std::vector<Recording> recordings = ReadRecordingList(list);
+  for (const Recording& r : recordings) {
+    if (!fs::exists(r.video))
+      throw std::runtime_error(r.Where() + ": " + r.video.string() + ": no such file");
+    std::optional<video::AudioStream> audio;
+    try {
+      audio = video::ProbeAudio(r.video);
+    } catch (const std::runtime_error& e) {
+      throw std::runtime_error(r.Where() + ": " + e.what());
+    }
+    if (!audio)
+      throw std::runtime_error(r.Where() + ": " + r.video.string() +
+                               " has no audio stream (stimuli need sound)");
+  }
+
+  StimuliResult result;
+  Staging staging;
+  staging.folder = output;
+  staging.folder += ".partial-" + std::to_string(::getpid());
+  fs::remove_all(staging.folder);
+  const fs::path work = staging.folder / ".work";
+  fs::create_directories(work);
+  for (std::size_t i = 0; i < recordings.size(); ++i) {
+    if (options.log)
+      options.log("[" + std::to_string(i + 1) + "/" + std::to_string(recordings.size()) + "] " +
+                  recordings[i].item);
+    try {
+      result.items.push_back(MakeItem(recordings[i], staging.folder, work, options));
+    } catch (const std::runtime_error& e) {
+      const std::string message = e.what();
+      if (message.starts_with(recordings[i].list.string())) throw;
+      throw std::runtime_error(recordings[i].Where() + ": " + message);
+    }
+    result.files += 4 * int(options.snrs.size());
+  }
+  fs::remove_all(work);
+  WriteFileAtomically(staging.folder / "manifest.csv", ManifestCsv(result.items));
+  WriteFileAtomically(staging.folder / "stimuli.json", StimuliJson(result.items, options));
+  if (fs::exists(output)) fs::remove(output);  // empty, checked above
+  CheckOutputFolder(output);
+  fs::rename(staging.folder, output);
+  staging.folder.clear();
+  result.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  return result;
+}
+
+}  // namespace avp::stimuli

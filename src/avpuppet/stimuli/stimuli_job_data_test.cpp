@@ -1,0 +1,264 @@
+// The whole stimuli job on two GRID clips (talker s1): what a lab would check before running
+// an experiment with the files. Made once for all tests (tracking and avatar rendering are the
+// slow part).
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+#include "avpuppet/core/data_dir.h"
+#include "avpuppet/core/testing/temp_dir.h"
+#include "avpuppet/io/csv_reader.h"
+#include "avpuppet/stimuli/noise.h"
+#include "avpuppet/stimuli/stimuli_job.h"
+#include "avpuppet/video/audio_io.h"
+#include "avpuppet/video/ffprobe.h"
+#include "avpuppet/video/video_source.h"
+
+namespace avp::stimuli {
+namespace {
+
+namespace fs = std::filesystem;
+
+constexpr const char* kModalities[] = {"HAV", "AAV", "HAO", "AAO"};
+
+class GridStimuli : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    const auto data = FindDataDir();
+    if (!data || !fs::is_directory(*data / "grid/s1")) return;
+    dir_ = new avp::testing::TempDir;
+    const fs::path list = *dir_ / "list.csv";
+    std::ofstream(list) << "video,consonant,vowel,item,speaker\n"
+                        << (*data / "grid/s1/bbaf2n.mpg").string() << ",b,i,bbaf2n,s1\n"
+                        << (*data / "grid/s1/bbal6n.mpg").string() << ",b,i,bbal6n,s1\n";
+    StimuliOptions options;
+    options.keep_signals = true;
+    options.avatar.width = 320;
+    options.avatar.height = 256;
+    result_ = new StimuliResult(MakeStimuli(list, *dir_ / "out", options));
+    std::printf("made %d files for %zu recordings in %.1f s\n", result_->files,
+                result_->items.size(), result_->seconds);
+  }
+  static void TearDownTestSuite() {
+    delete result_;
+    delete dir_;
+    result_ = nullptr;
+    dir_ = nullptr;
+  }
+  void SetUp() override {
+    if (!result_) GTEST_SKIP() << "no ../shared/data/grid/s1 (set AVP_DATA_DIR)";
+  }
+  static fs::path Out(const std::string& file) { return *dir_ / "out" / file; }
+  static video::AudioTrack Decode(const std::string& file) {
+    std::optional<video::AudioTrack> track = video::DecodeAudio(Out(file));
+    if (!track) throw std::runtime_error(file + ": no audio");
+    return *track;
+  }
+
+  static avp::testing::TempDir* dir_;
+  static StimuliResult* result_;
+};
+avp::testing::TempDir* GridStimuli::dir_ = nullptr;
+StimuliResult* GridStimuli::result_ = nullptr;
+
+TEST_F(GridStimuli, ManifestListsEveryFile) {
+  io::CsvReader csv(Out("manifest.csv"));
+  std::string header;
+  for (auto name : csv.header()) header += (header.empty() ? "" : ",") + std::string(name);
+  EXPECT_EQ(header, "file,item,consonant,vowel,modality,snr_db,speaker");
+  int rows = 0;
+  while (csv.Next()) {
+    ++rows;
+    EXPECT_TRUE(fs::exists(Out(std::string(csv.Cell(0))))) << csv.Cell(0);
+    const std::string modality(csv.Cell(4));
+    EXPECT_TRUE(modality == "HAV" || modality == "AAV" || modality == "HAO" || modality == "AAO");
+    EXPECT_EQ(csv.Cell(6), "s1");
+  }
+  EXPECT_EQ(rows, 2 * 4 * 4);
+  EXPECT_EQ(result_->files, rows);
+  // stimuli.json carries the segmentation and the measured SNRs.
+  std::ifstream in(Out("stimuli.json"));
+  const nlohmann::json j = nlohmann::json::parse(in);
+  ASSERT_EQ(j["items"].size(), 2u);
+  for (std::size_t i = 0; i < 2; ++i) {
+    const ItemResult& item = result_->items[i];
+    EXPECT_DOUBLE_EQ(j["items"][i]["onset_s"].get<double>(), item.segmentation.onset_s);
+    EXPECT_DOUBLE_EQ(j["items"][i]["gain"].get<double>(), item.gain);
+    EXPECT_TRUE(j["items"][i]["conditions"][0]["snr_db"].is_null());
+    EXPECT_NEAR(j["items"][i]["conditions"][1]["measured_snr_db"].get<double>(), -6.0, 0.1);
+  }
+  // The temporary folder is gone.
+  for (const auto& e : fs::directory_iterator(dir_->path()))
+    EXPECT_EQ(e.path().filename().string().find("partial"), std::string::npos);
+}
+
+TEST_F(GridStimuli, SnrOnTheSpeechPartBeforeEncoding) {
+  for (const ItemResult& item : result_->items)
+    for (const ConditionResult& c : item.conditions) {
+      if (!c.snr) continue;
+      const double snr =
+          SnrDb(c.speech, c.noise, std::size_t(item.speech_first), std::size_t(item.speech_last));
+      EXPECT_NEAR(snr, *c.snr, 0.1) << item.recording.item;
+      EXPECT_NEAR(c.measured_snr_db, snr, 1e-9);
+      // Reproducible: the stream is the one its seed gives.
+      std::vector<float> again =
+          NoiseAtSnr(c.speech, std::size_t(item.speech_first), std::size_t(item.speech_last),
+                     *c.snr, c.seed, item.noise_bandwidth);
+      ASSERT_EQ(again.size(), c.noise.size());
+      double worst = 0.0;
+      for (std::size_t k = 0; k < again.size(); ++k)
+        worst = std::max(worst, double(std::fabs(again[k] - c.noise[k])));
+      EXPECT_LT(worst, 1e-6) << "the noise is not the seed's stream";
+      EXPECT_EQ(c.seed, NoiseSeed(1, item.recording.item, SnrName(c.snr)));
+      EXPECT_LE(c.peak, 0.891 + 1e-6);
+    }
+  EXPECT_NE(result_->items[0].conditions[1].seed, result_->items[1].conditions[1].seed);
+}
+
+// The files as a listener gets them: AAC-decoded. The speech part's power must be the mixture's,
+// and the noise (decoded minus the clean speech) must give the requested SNR; AAC's coding
+// error adds to that noise, so the tolerance is wider than the 0.1 dB of the signals.
+TEST_F(GridStimuli, SnrOfTheEncodedFiles) {
+  constexpr double kPowerToleranceDb = 0.1, kSnrToleranceDb = 0.15;
+  for (const ItemResult& item : result_->items)
+    for (const ConditionResult& c : item.conditions) {
+      const video::AudioTrack hav = Decode(c.files[0]);
+      ASSERT_EQ(hav.sample_rate, item.sample_rate);
+      ASSERT_GE(hav.samples.size(), std::size_t(item.speech_last));
+      const auto first = std::size_t(item.speech_first), last = std::size_t(item.speech_last);
+      std::vector<float> mixture(c.speech), residual(last);
+      for (std::size_t k = 0; k < mixture.size(); ++k) mixture[k] += c.noise[k];
+      for (std::size_t k = first; k < last; ++k) residual[k] = hav.samples[k] - c.speech[k];
+      const double power_db =
+          10 * std::log10(MeanPower(hav.samples, first, last) / MeanPower(mixture, first, last));
+      const double file_snr = SnrDb(c.speech, residual, first, last);
+      double peak = 0.0;
+      for (float x : hav.samples) peak = std::max(peak, double(std::fabs(x)));
+      std::printf(
+          "%s %s: speech-part power %+.3f dB vs the mixture; SNR in the file %.3f dB; "
+          "peak %.3f\n",
+          item.recording.item.c_str(), SnrName(c.snr).c_str(), power_db, file_snr, peak);
+      EXPECT_NEAR(power_db, 0.0, kPowerToleranceDb) << c.files[0];
+      if (c.snr)
+        EXPECT_NEAR(file_snr, *c.snr, kSnrToleranceDb) << c.files[0];
+      else
+        EXPECT_GT(file_snr, 25.0) << c.files[0] << ": the codec's own noise";
+      EXPECT_LT(peak, 1.0) << c.files[0] << " clips";
+      // Every modality of a condition carries the same sound (AAO: the farthest from HAV).
+      EXPECT_EQ(Decode(c.files[3]).samples, hav.samples);
+    }
+}
+
+struct Probe {
+  int video_frames = 0;
+  double video_s = 0, audio_s = 0;
+};
+Probe ProbeStreams(const fs::path& file) {
+  Probe p;
+  for (const char* stream : {"v:0", "a:0"}) {
+    const video::ProgramResult r = video::RunProgram(
+        {"ffprobe", "-v", "error", "-select_streams", stream, "-count_packets", "-show_entries",
+         "stream=duration,nb_read_packets", "-of", "default=noprint_wrappers=1", file.string()});
+    EXPECT_EQ(r.status, 0) << r.last_error_line;
+    std::istringstream lines(r.out);
+    for (std::string line; std::getline(lines, line);) {
+      const auto eq = line.find('=');
+      const std::string key = line.substr(0, eq), value = line.substr(eq + 1);
+      if (key == "duration") (stream[0] == 'v' ? p.video_s : p.audio_s) = std::stod(value);
+      if (key == "nb_read_packets" && stream[0] == 'v') p.video_frames = std::stoi(value);
+    }
+  }
+  return p;
+}
+
+TEST_F(GridStimuli, DurationsAreTheKeptInterval) {
+  for (const ItemResult& item : result_->items) {
+    const double frame = 1.0 / item.fps, kept = item.frame_count / item.fps;
+    // The kept interval covers the speech and its margins (clamped to the recording).
+    EXPECT_LE(item.cut_start_s(), std::max(0.0, item.segmentation.onset_s - 0.4) + 1e-9);
+    EXPECT_GT(item.cut_start_s(), item.segmentation.onset_s - 0.4 - frame);
+    EXPECT_GT(item.cut_end_s(), std::min(2.95, item.segmentation.offset_s + 0.4) - frame);
+    for (const ConditionResult& c : item.conditions)
+      for (const std::string& file : c.files) {
+        const Probe p = ProbeStreams(Out(file));
+        EXPECT_EQ(p.video_frames, item.frame_count) << file;
+        EXPECT_NEAR(p.video_s, kept, frame) << file;
+        EXPECT_NEAR(p.audio_s, kept, frame) << file;
+      }
+  }
+}
+
+double MeanAbsDiff(const Image& a, const Image& b) {
+  double sum = 0.0;
+  const std::size_t n = a.stride() * std::size_t(a.height());
+  for (std::size_t i = 0; i < n; ++i) sum += std::abs(int(a.data()[i]) - int(b.data()[i]));
+  return sum / double(n);
+}
+
+std::vector<Image> Frames(const fs::path& path) {
+  video::SourceOptions o;
+  o.path = path;
+  auto source = video::VideoSource::Open(o);
+  std::vector<Image> out;
+  for (Frame f; source->Read(&f);) out.push_back(f.image);
+  return out;
+}
+
+TEST_F(GridStimuli, HumanCutIsInSyncWithTheSource) {
+  const ItemResult& item = result_->items[0];
+  const ConditionResult& clear = item.conditions[0];
+  ASSERT_FALSE(clear.snr);
+  // Sound: the Clear HAV against the source's sound at the cut's start, by cross-correlation.
+  const RecordingAudio source = AnalyseRecordingAudio(item.recording.video);
+  const video::AudioTrack hav = Decode(clear.files[0]);
+  const int max_lag = item.sample_rate / 50;  // +-20 ms
+  int best_lag = 0;
+  double best = -1e300;
+  for (int lag = -max_lag; lag <= max_lag; ++lag) {
+    double sum = 0.0;
+    for (std::int64_t k = item.speech_first; k < item.speech_last; ++k) {
+      const std::int64_t s = item.first_sample + k + lag;
+      if (s >= 0 && s < std::int64_t(source.track.samples.size()))
+        sum += double(hav.samples[std::size_t(k)]) * source.track.samples[std::size_t(s)];
+    }
+    if (sum > best) best = sum, best_lag = lag;
+  }
+  std::printf("audio lag of the cut against the source: %d samples (%.2f ms)\n", best_lag,
+              1000.0 * best_lag / item.sample_rate);
+  EXPECT_LE(std::abs(best_lag), item.sample_rate / 500) << "more than 2 ms off";
+
+  // Pictures: frame k of the cut is frame first_frame + k of the source. Checked where the face
+  // moves most, so that neighbouring frames differ.
+  const std::vector<Image> src = Frames(item.recording.video);
+  const std::vector<Image> cut = Frames(Out(clear.files[0]));
+  ASSERT_EQ(int(cut.size()), item.frame_count);
+  int k = 1;
+  double motion = -1;
+  for (int i = 1; i + 1 < item.frame_count; ++i) {
+    const int s = item.first_frame + i;
+    const double m = MeanAbsDiff(src[std::size_t(s)], src[std::size_t(s - 1)]) +
+                     MeanAbsDiff(src[std::size_t(s)], src[std::size_t(s + 1)]);
+    if (m > motion) motion = m, k = i;
+  }
+  const auto s = std::size_t(item.first_frame + k);
+  const double same = MeanAbsDiff(cut[std::size_t(k)], src[s]);
+  EXPECT_LT(same, MeanAbsDiff(cut[std::size_t(k)], src[s - 1]));
+  EXPECT_LT(same, MeanAbsDiff(cut[std::size_t(k)], src[s + 1]));
+
+  // The auditory-only human video is the rest frame throughout.
+  const std::vector<Image> still = Frames(Out(clear.files[2]));
+  ASSERT_EQ(int(still.size()), item.frame_count);
+  EXPECT_LT(MeanAbsDiff(still.front(), src[std::size_t(item.rest_frame)]), 3.0);
+  EXPECT_LT(MeanAbsDiff(still.front(), still.back()), 1.0);
+  EXPECT_GE(item.rest_frame, item.first_frame);
+  EXPECT_LE(item.rest_frame, int(std::floor(item.segmentation.onset_s * item.fps)));
+}
+
+}  // namespace
+}  // namespace avp::stimuli
