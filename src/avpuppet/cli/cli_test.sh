@@ -238,5 +238,12 @@ else
   fi
 fi
 
+# stimuli: bad lists fail on one line and leave no output folder.
+printf 'video,consonant,item\nnope.mp4,b,aba\n' >"$tmp/stim_nocol.csv"
+expect_error "stimuli: missing column" "missing column 'vowel'" "$bin" stimuli "$tmp/stim_nocol.csv" -o "$tmp/stim_out" -q
+printf 'video,consonant,vowel,item\nnope.mp4,b,a,aba\n' >"$tmp/stim_novideo.csv"
+expect_error "stimuli: missing video" "stim_novideo.csv:2: .*nope.mp4: no such file" "$bin" stimuli "$tmp/stim_novideo.csv" -o "$tmp/stim_out" -q
+[ ! -e "$tmp/stim_out" ] && [ -z "$(ls "$tmp" | grep 'stim_out')" ] && pass "stimuli: no output after errors" || fail "stimuli left: $(ls "$tmp")"
+
 echo "$failures failed"
 [ "$failures" -eq 0 ]

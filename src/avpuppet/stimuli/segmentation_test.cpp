@@ -106,6 +106,20 @@ TEST(Segmentation, KeepsAShortPauseInsideTheUtterance) {
   EXPECT_EQ(seg.regions, 2);
 }
 
+TEST(Segmentation, LeavesOutASoundWellApartFromTheUtterance) {
+  // A 150 ms noise burst at the word's own level (RMS), 0.6 s after it (a cough, a bump).
+  Synthetic s;
+  std::vector<float> x = Make(s);
+  std::mt19937 engine(11);
+  std::normal_distribution<double> gauss(0.0, 0.33 * std::pow(10.0, s.speech_db / 20.0));
+  for (std::size_t i = std::size_t(2.15 * kRate); i < std::size_t(2.30 * kRate); ++i)
+    x[i] += float(gauss(engine));
+  const Segmentation seg = SegmentSpeech(x, kRate, Flat());
+  EXPECT_NEAR(seg.onset_s, s.onset_s, 0.015);
+  EXPECT_NEAR(seg.offset_s, s.offset_s, 0.015);
+  EXPECT_EQ(seg.groups, 2);
+}
+
 TEST(Segmentation, RefusesARecordingWithoutSpeech) {
   const Synthetic s{.onset_s = 10, .offset_s = 10, .click = false, .breath = false};
   EXPECT_THROW(SegmentSpeech(Make(s), kRate, Flat()), std::runtime_error);

@@ -256,6 +256,18 @@ TEST_F(GridStimuli, HumanCutIsInSyncWithTheSource) {
   ASSERT_EQ(int(still.size()), item.frame_count);
   EXPECT_LT(MeanAbsDiff(still.front(), src[std::size_t(item.rest_frame)]), 3.0);
   EXPECT_LT(MeanAbsDiff(still.front(), still.back()), 1.0);
+  // And so is the auditory-only avatar (its rest pose), while the AV avatar moves.
+  const std::vector<Image> avatar_still = Frames(Out(clear.files[3]));
+  const std::vector<Image> avatar_moving = Frames(Out(clear.files[1]));
+  ASSERT_EQ(int(avatar_still.size()), item.frame_count);
+  ASSERT_EQ(int(avatar_moving.size()), item.frame_count);
+  double still_change = 0.0, moving_change = 0.0;
+  for (std::size_t i = 1; i < avatar_still.size(); ++i) {
+    still_change = std::max(still_change, MeanAbsDiff(avatar_still[i], avatar_still[0]));
+    moving_change = std::max(moving_change, MeanAbsDiff(avatar_moving[i], avatar_moving[0]));
+  }
+  EXPECT_LT(still_change, 0.5);
+  EXPECT_GT(moving_change, 4 * still_change + 0.5);
   EXPECT_GE(item.rest_frame, item.first_frame);
   EXPECT_LE(item.rest_frame, int(std::floor(item.segmentation.onset_s * item.fps)));
 }

@@ -13,34 +13,49 @@ namespace fs = std::filesystem;
 
 namespace {
 
-// ffprobe's start_time of the first stream of `kind` ("a:0", "v:0"); nullopt when absent.
-std::optional<double> StreamStart(const fs::path& path, const char* kind, int* sample_rate) {
-  const ProgramResult r = RunProgram({"ffprobe", "-v", "error", "-select_streams", kind,
-                                      "-show_entries", "stream=sample_rate,start_time", "-of",
-                                      "default=noprint_wrappers=1", path.string()});
+struct StreamStarts {
+  std::optional<double> audio, video;  // start times of the first audio / video stream
+  int sample_rate = 0;                 // of the first audio stream
+};
+
+// One ffprobe call: "codec_type=audio|sample_rate=44100|start_time=0.000000" per stream.
+StreamStarts ProbeStarts(const fs::path& path) {
+  const ProgramResult r =
+      RunProgram({"ffprobe", "-v", "error", "-show_entries",
+                  "stream=codec_type,sample_rate,start_time", "-of", "compact=p=0", path.string()});
   if (r.status != 0)
     throw std::runtime_error(path.string() + ": cannot read (" + r.last_error_line + ")");
-  std::optional<double> start;
+  StreamStarts starts;
   std::size_t pos = 0;
-  bool any = false;
   while (pos < r.out.size()) {
     std::size_t nl = r.out.find('\n', pos);
     if (nl == std::string::npos) nl = r.out.size();
     const std::string line = r.out.substr(pos, nl - pos);
     pos = nl + 1;
-    const std::size_t eq = line.find('=');
-    if (eq == std::string::npos) continue;
-    any = true;
-    const std::string key = line.substr(0, eq), value = line.substr(eq + 1);
-    try {
-      if (key == "start_time") start = std::stod(value);
-      if (key == "sample_rate" && sample_rate) *sample_rate = std::stoi(value);
-    } catch (const std::exception&) {
-      // "N/A"
+    std::string type;
+    double start = 0.0;
+    int rate = 0;
+    std::size_t field = 0;
+    while (field < line.size()) {
+      std::size_t bar = line.find('|', field);
+      if (bar == std::string::npos) bar = line.size();
+      const std::string item = line.substr(field, bar - field);
+      field = bar + 1;
+      const std::size_t eq = item.find('=');
+      if (eq == std::string::npos) continue;
+      const std::string key = item.substr(0, eq), value = item.substr(eq + 1);
+      try {
+        if (key == "codec_type") type = value;
+        if (key == "start_time") start = std::stod(value);
+        if (key == "sample_rate") rate = std::stoi(value);
+      } catch (const std::exception&) {
+        // "N/A"
+      }
     }
+    if (type == "audio" && !starts.audio) starts.audio = start, starts.sample_rate = rate;
+    if (type == "video" && !starts.video) starts.video = start;
   }
-  if (!any) return std::nullopt;
-  return start.value_or(0.0);
+  return starts;
 }
 
 }  // namespace
@@ -48,12 +63,12 @@ std::optional<double> StreamStart(const fs::path& path, const char* kind, int* s
 std::optional<AudioTrack> DecodeAudio(const fs::path& path) {
   if (!fs::exists(path)) throw std::runtime_error(path.string() + ": no such file");
   AudioTrack track;
-  const std::optional<double> audio_start = StreamStart(path, "a:0", &track.sample_rate);
-  if (!audio_start) return std::nullopt;
+  const StreamStarts starts = ProbeStarts(path);
+  if (!starts.audio) return std::nullopt;
+  track.sample_rate = starts.sample_rate;
   if (track.sample_rate <= 0)
     throw std::runtime_error(path.string() + ": the audio stream has no sample rate");
-  const std::optional<double> video_start = StreamStart(path, "v:0", nullptr);
-  track.start_s = *audio_start - video_start.value_or(*audio_start);
+  track.start_s = *starts.audio - starts.video.value_or(*starts.audio);
   const ProgramResult r =
       RunProgram({"ffmpeg", "-nostdin", "-v", "error", "-i", path.string(), "-map", "0:a:0", "-ac",
                   "1", "-f", "f32le", "-acodec", "pcm_f32le", "pipe:1"});
