@@ -63,18 +63,17 @@ int RunStimuli(const StimuliFlags& f) {
   if (!f.quiet) o.log = [](const std::string& m) { std::fprintf(stderr, "%s\n", m.c_str()); };
 
   const stimuli::StimuliResult r = stimuli::MakeStimuli(f.list, f.output, o);
-  double min_gain = 1.0, min_speech = 1e9, max_speech = 0.0;
+  double min_speech = 1e9, max_speech = 0.0;
   for (const stimuli::ItemResult& item : r.items) {
-    min_gain = std::min(min_gain, item.gain);
     const double speech = item.segmentation.offset_s - item.segmentation.onset_s;
     min_speech = std::min(min_speech, speech);
     max_speech = std::max(max_speech, speech);
   }
   std::printf(
       "wrote %s: %d videos (%zu recordings x %zu SNRs x 4 modalities), speech %.2f-%.2f s, "
-      "gain down to %.1f dB, manifest.csv and stimuli.json; %.1f s\n",
+      "speech level %.1f dBFS RMS in every file, manifest.csv and stimuli.json; %.1f s\n",
       f.output.c_str(), r.files, r.items.size(), o.snrs.size(), min_speech, max_speech,
-      20.0 * std::log10(min_gain), r.seconds);
+      r.speech_rms_dbfs, r.seconds);
   return 0;
 }
 
@@ -103,8 +102,7 @@ Command RegisterStimuli(CLI::App& app) {
   c->add_option("--seed", f->seed, "Noise seed (each item and SNR gets its own stream)")
       ->capture_default_str();
   c->add_option("--peak", f->peak_dbfs,
-                "Scale each recording's mixtures (speech and noise alike) to peak at most this, "
-                "dBFS")
+                "No sample of any file above this, dBFS (sets the common speech level)")
       ->check(CLI::Range(-40.0, 0.0))
       ->capture_default_str();
   c->add_option("--audio-kbps", f->audio_kbps, "AAC bit rate of the outputs, kbit/s")

@@ -100,12 +100,22 @@ struct Staging {
   }
 };
 
-ItemResult MakeItem(const Recording& rec, const fs::path& staging, const fs::path& work,
-                    const StimuliOptions& options) {
+// An item whose videos are made and whose sound waits for the level of the whole set.
+struct PendingItem {
+  ItemResult result;
+  std::vector<float> speech;               // the cut's sound, as recorded
+  std::vector<std::vector<float>> noises;  // per condition, at the recording's level
+  fs::path silent[4];                      // HAV, AAV, HAO, AAO without sound
+  double speech_rms = 0.0;                 // of the speech part
+  double peak_over_rms = 0.0;              // largest |mixture| / speech_rms over the conditions
+};
+
+PendingItem PrepareItem(const Recording& rec, const fs::path& work, const StimuliOptions& options) {
   const auto log = [&](const std::string& m) {
     if (options.log) options.log(m);
   };
-  ItemResult out;
+  PendingItem pending;
+  ItemResult& out = pending.result;
   out.recording = rec;
   RecordingAudio audio = AnalyseRecordingAudio(rec.video, options.segment);
   const std::vector<float>& samples = audio.track.samples;
@@ -181,8 +191,8 @@ ItemResult MakeItem(const Recording& rec, const fs::path& staging, const fs::pat
       std::to_string(rest));
   std::vector<const Image*> cut, still(std::size_t(out.frame_count), &frames.at(rest));
   for (int i = f0; i < f1; ++i) cut.push_back(&frames.at(i));
-  const fs::path silent[4] = {work / "human_cut.mp4", work / "avatar_cut.mp4",
-                              work / "human_rest.mp4", work / "avatar_rest.mp4"};
+  fs::path* silent = pending.silent;
+  for (int m = 0; m < 4; ++m) silent[m] = work / (rec.item + "_" + kModalities[m] + "_silent.mp4");
   EncodeFrames(cut, fps, silent[0], options);
   EncodeFrames(still, fps, silent[2], options);
   puppet::RenderJobOptions render = options.avatar;
@@ -203,12 +213,13 @@ ItemResult MakeItem(const Recording& rec, const fs::path& staging, const fs::pat
   puppet::RenderAvatarVideo(std::move(avatar_cut), silent[1], render);
   puppet::RenderAvatarVideo(std::move(avatar_rest), silent[3], render);
 
-  // The sound of each condition; one gain for all of them.
-  const std::span<const float> speech(samples.data() + out.first_sample,
-                                      std::size_t(out.sample_count));
+  // The noise of each condition, at the recording's level.
+  pending.speech.assign(samples.begin() + out.first_sample,
+                        samples.begin() + out.first_sample + out.sample_count);
+  const std::vector<float>& speech = pending.speech;
   const auto first = std::size_t(out.speech_first), last = std::size_t(out.speech_last);
-  std::vector<std::vector<float>> noises, mixtures;
   out.noise_bandwidth = std::min(options.noise_bandwidth_hz / sr, 0.45);
+  pending.speech_rms = std::sqrt(MeanPower(speech, first, last));
   for (const Snr& snr : options.snrs) {
     ConditionResult c;
     c.snr = snr;
@@ -217,36 +228,50 @@ ItemResult MakeItem(const Recording& rec, const fs::path& staging, const fs::pat
       c.seed = NoiseSeed(options.seed, rec.item, SnrName(snr));
       noise = NoiseAtSnr(speech, first, last, *snr, c.seed, out.noise_bandwidth);
     }
-    std::vector<float> mixture(speech.begin(), speech.end());
-    for (std::size_t k = 0; k < mixture.size(); ++k) mixture[k] += noise[k];
-    noises.push_back(std::move(noise));
-    mixtures.push_back(std::move(mixture));
+    for (std::size_t k = 0; k < speech.size(); ++k)
+      pending.peak_over_rms = std::max(
+          pending.peak_over_rms, std::fabs(double(speech[k]) + noise[k]) / pending.speech_rms);
+    pending.noises.push_back(std::move(noise));
     out.conditions.push_back(std::move(c));
   }
-  out.gain = ClipSafeGain(mixtures, options.peak_limit);
-  std::vector<float> scaled_speech(speech.begin(), speech.end());
-  for (float& x : scaled_speech) x = float(x * out.gain);
-  for (std::size_t j = 0; j < options.snrs.size(); ++j) {
+  return pending;
+}
+
+// Scales the item to `gain`, writes each condition's sound and puts it under the four videos.
+void FinishItem(PendingItem& pending, double gain, const fs::path& staging, const fs::path& work,
+                const StimuliOptions& options) {
+  ItemResult& out = pending.result;
+  out.gain = gain;
+  const auto first = std::size_t(out.speech_first), last = std::size_t(out.speech_last);
+  std::vector<float> speech = pending.speech;
+  for (float& x : speech) x = float(x * gain);
+  for (std::size_t j = 0; j < out.conditions.size(); ++j) {
     ConditionResult& c = out.conditions[j];
-    for (float& x : noises[j]) x = float(x * out.gain);
-    for (float& x : mixtures[j])
-      x = float(x * out.gain), c.peak = std::max(c.peak, double(std::fabs(x)));
-    c.measured_snr_db = c.snr ? SnrDb(scaled_speech, noises[j], first, last)
-                              : std::numeric_limits<double>::quiet_NaN();
-    const fs::path wav = work / ("mix_" + std::to_string(j) + ".wav");
-    video::WriteWav(wav, sr, mixtures[j]);
+    std::vector<float>& noise = pending.noises[j];
+    for (float& x : noise) x = float(x * gain);
+    std::vector<float> mixture(speech);
+    for (std::size_t k = 0; k < mixture.size(); ++k) {
+      mixture[k] += noise[k];
+      c.peak = std::max(c.peak, double(std::fabs(mixture[k])));
+    }
+    c.measured_snr_db =
+        c.snr ? SnrDb(speech, noise, first, last) : std::numeric_limits<double>::quiet_NaN();
+    const fs::path wav = work / (out.recording.item + "_" + std::to_string(j) + ".wav");
+    video::WriteWav(wav, out.sample_rate, mixture);
     for (int m = 0; m < 4; ++m) {
-      const std::string name = FileName(rec.item, kModalities[m], c.snr);
-      video::MuxAudio(silent[m], wav, sr, staging / name, options.audio);
+      const std::string name = FileName(out.recording.item, kModalities[m], c.snr);
+      video::MuxAudio(pending.silent[m], wav, out.sample_rate, staging / name, options.audio);
       c.files.push_back(name);
     }
+    fs::remove(wav);
     if (options.keep_signals) {
-      c.speech = scaled_speech;
-      c.noise = std::move(noises[j]);
+      c.speech = speech;
+      c.noise = std::move(noise);
     }
   }
-  for (const fs::path& p : silent) fs::remove(p);
-  return out;
+  for (const fs::path& p : pending.silent) fs::remove(p);
+  pending.speech.clear();
+  pending.noises.clear();
 }
 
 std::string ManifestCsv(const std::vector<ItemResult>& items) {
@@ -261,7 +286,8 @@ std::string ManifestCsv(const std::vector<ItemResult>& items) {
   return csv;
 }
 
-std::string StimuliJson(const std::vector<ItemResult>& items, const StimuliOptions& o) {
+std::string StimuliJson(const std::vector<ItemResult>& items, double speech_rms_dbfs,
+                        const StimuliOptions& o) {
   nlohmann::json j;
   j["format"] = "avpuppet-stimuli";
   j["version"] = 1;
@@ -269,6 +295,7 @@ std::string StimuliJson(const std::vector<ItemResult>& items, const StimuliOptio
   j["before_s"] = o.before_s;
   j["after_s"] = o.after_s;
   j["peak_limit"] = o.peak_limit;
+  j["speech_rms_dbfs"] = speech_rms_dbfs;
   j["audio"] = {
       {"codec", "aac"}, {"bitrate", o.audio.audio_bitrate}, {"cutoff_hz", o.audio.audio_cutoff_hz}};
   nlohmann::json list = nlohmann::json::array();
@@ -357,22 +384,46 @@ StimuliResult MakeStimuli(const fs::path& list, const fs::path& output,
   fs::remove_all(staging.folder);
   const fs::path work = staging.folder / ".work";
   fs::create_directories(work);
+  const auto where = [&](std::size_t i, const std::runtime_error& e) {
+    const std::string message = e.what();
+    return message.starts_with(recordings[i].list.string())
+               ? std::runtime_error(message)
+               : std::runtime_error(recordings[i].Where() + ": " + message);
+  };
+  std::vector<PendingItem> pending;
   for (std::size_t i = 0; i < recordings.size(); ++i) {
     if (options.log)
       options.log("[" + std::to_string(i + 1) + "/" + std::to_string(recordings.size()) + "] " +
                   recordings[i].item);
     try {
-      result.items.push_back(MakeItem(recordings[i], staging.folder, work, options));
+      pending.push_back(PrepareItem(recordings[i], work, options));
     } catch (const std::runtime_error& e) {
-      const std::string message = e.what();
-      if (message.starts_with(recordings[i].list.string())) throw;
-      throw std::runtime_error(recordings[i].Where() + ": " + message);
+      throw where(i, e);
     }
+  }
+  // One speech level for the whole set: the loudest at which no mixture of any item exceeds
+  // the peak limit; every item's speech part then has that RMS in every file.
+  double worst = 0.0;
+  for (const PendingItem& p : pending) worst = std::max(worst, p.peak_over_rms);
+  const double speech_rms = options.peak_limit / worst;
+  result.speech_rms_dbfs = 20.0 * std::log10(speech_rms);
+  if (options.log)
+    options.log("speech level of every stimulus: " + Fixed(result.speech_rms_dbfs, 1) +
+                " dBFS RMS (peaks at most " + Fixed(20.0 * std::log10(options.peak_limit), 1) +
+                " dBFS); writing the sound");
+  for (std::size_t i = 0; i < pending.size(); ++i) {
+    try {
+      FinishItem(pending[i], speech_rms / pending[i].speech_rms, staging.folder, work, options);
+    } catch (const std::runtime_error& e) {
+      throw where(i, e);
+    }
+    result.items.push_back(std::move(pending[i].result));
     result.files += 4 * int(options.snrs.size());
   }
   fs::remove_all(work);
   WriteFileAtomically(staging.folder / "manifest.csv", ManifestCsv(result.items));
-  WriteFileAtomically(staging.folder / "stimuli.json", StimuliJson(result.items, options));
+  WriteFileAtomically(staging.folder / "stimuli.json",
+                      StimuliJson(result.items, result.speech_rms_dbfs, options));
   if (fs::exists(output)) fs::remove(output);  // empty, checked above
   CheckOutputFolder(output);
   fs::rename(staging.folder, output);

@@ -4,8 +4,10 @@
 // Per recording: decode the sound (mono, its own sample rate), find the speech onset and offset
 // (segmentation.h), keep a margin before and after, cut at the video frames that cover that
 // interval, and for each SNR add white noise whose SNR is measured on the speech part alone
-// (noise.h). One gain per recording, the same for all its SNRs, keeps the loudest mixture below
-// the peak limit, so the speech level does not change with the noise. Four videos per SNR, all
+// (noise.h). Every file gets the same speech level (RMS of the speech part): the loudest at
+// which no mixture of the whole set exceeds the peak limit, so loudness differs neither between
+// items nor between SNRs, and nothing clips. Each recording's gain (speech and noise alike, the
+// SNR kept) is reported. Four videos per SNR, all
 // with the same sound: HAV (the human cut), AAV (the avatar driven by the cut, tracked and
 // fitted as `avpuppet puppet` does), HAO and AAO (a still rest image of the human / the avatar:
 // the frame of the leading margin where the lips are most closed).
@@ -40,7 +42,7 @@ struct StimuliOptions {
   // keeps about 21 kHz of a 44.1 kHz file, and white noise up to Nyquist would lose 0.16 dB
   // in it, raising the SNR by as much.
   double noise_bandwidth_hz = 20000.0;
-  double peak_limit = 0.891;  // |sample| <= this after the gain (-1 dBFS: room for AAC overshoot)
+  double peak_limit = 0.891;  // |sample| <= this in every file (-1 dBFS: room for AAC overshoot)
   SegmentOptions segment;
   video::MuxOptions audio;  // AAC settings of the outputs
   std::string x264_preset = "veryfast";
@@ -78,7 +80,7 @@ struct ItemResult {
   std::int64_t speech_last = 0;
   int rest_frame = 0;             // of the recording
   double rest_lip_opening = 0.0;  // inner-lip gap / inter-ocular distance at the rest frame
-  double gain = 1.0;              // applied to speech and noise alike
+  double gain = 1.0;              // applied to speech and noise alike (sets the common level)
   double noise_bandwidth = 0.5;   // of the noise, a fraction of the sample rate
   std::vector<ConditionResult> conditions;
   double cut_start_s() const { return first_frame / fps; }
@@ -87,7 +89,8 @@ struct ItemResult {
 
 struct StimuliResult {
   std::vector<ItemResult> items;
-  int files = 0;  // videos written
+  int files = 0;                 // videos written
+  double speech_rms_dbfs = 0.0;  // the speech part's level in every file
   double seconds = 0.0;
 };
 

@@ -116,9 +116,22 @@ TEST_F(GridStimuli, SnrOnTheSpeechPartBeforeEncoding) {
         worst = std::max(worst, double(std::fabs(again[k] - c.noise[k])));
       EXPECT_LT(worst, 1e-6) << "the noise is not the seed's stream";
       EXPECT_EQ(c.seed, NoiseSeed(1, item.recording.item, SnrName(c.snr)));
-      EXPECT_LE(c.peak, 0.891 + 1e-6);
     }
   EXPECT_NE(result_->items[0].conditions[1].seed, result_->items[1].conditions[1].seed);
+}
+
+TEST_F(GridStimuli, OneSpeechLevelAndNoClipping) {
+  double loudest = 0.0;
+  for (const ItemResult& item : result_->items)
+    for (const ConditionResult& c : item.conditions) {
+      const double rms_dbfs = 10 * std::log10(MeanPower(c.speech, std::size_t(item.speech_first),
+                                                        std::size_t(item.speech_last)));
+      EXPECT_NEAR(rms_dbfs, result_->speech_rms_dbfs, 0.01) << item.recording.item;
+      loudest = std::max(loudest, c.peak);
+    }
+  // The level is the loudest the limit allows: some file reaches it, none goes over.
+  EXPECT_NEAR(loudest, 0.891, 1e-4);
+  EXPECT_NE(result_->items[0].gain, result_->items[1].gain);
 }
 
 // The files as a listener gets them: AAC-decoded. The speech part's power must be the mixture's,
