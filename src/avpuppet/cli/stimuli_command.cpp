@@ -24,6 +24,7 @@ struct StimuliFlags {
   double after_ms = 400;
   std::uint64_t seed = 1;
   double peak_dbfs = -1.0;
+  double pre_emphasis = 0.97;
   int audio_kbps = 256;
   std::string model;
   std::string appearance;
@@ -41,6 +42,7 @@ int RunStimuli(const StimuliFlags& f) {
   o.after_s = f.after_ms / 1000.0;
   o.seed = f.seed;
   o.peak_limit = std::pow(10.0, f.peak_dbfs / 20.0);
+  o.segment.pre_emphasis = f.pre_emphasis;
   o.audio.audio_bitrate = f.audio_kbps * 1000;
   o.tracking = f.tracking.ToOptions();
   int w = 0, h = 0;
@@ -104,6 +106,11 @@ Command RegisterStimuli(CLI::App& app) {
   c->add_option("--peak", f->peak_dbfs,
                 "No sample of any file above this, dBFS (sets the common speech level)")
       ->check(CLI::Range(-40.0, 0.0))
+      ->capture_default_str();
+  c->add_option("--pre-emphasis", f->pre_emphasis,
+                "Segmentation: y[n] = x[n] - a x[n-1] before the energy (0: off; for a hiss "
+                "floor)")
+      ->check(CLI::Range(0.0, 0.99))
       ->capture_default_str();
   c->add_option("--audio-kbps", f->audio_kbps, "AAC bit rate of the outputs, kbit/s")
       ->check(CLI::Range(64, 512))
