@@ -348,12 +348,16 @@ RecordingAudio AnalyseRecordingAudio(const fs::path& video, const SegmentOptions
   std::optional<video::AudioTrack> track = video::DecodeAudio(video);
   if (!track) throw std::runtime_error(video.string() + ": no audio stream (stimuli need sound)");
   RecordingAudio out;
-  out.track = OnVideoClock(std::move(*track));
+  // Segmented as decoded (padding would add digital silence to the floor estimate), then moved
+  // onto the video clock.
   try {
-    out.segmentation = SegmentSpeech(out.track.samples, out.track.sample_rate, options);
+    out.segmentation = SegmentSpeech(track->samples, track->sample_rate, options);
   } catch (const std::runtime_error& e) {
     throw std::runtime_error(video.string() + ": " + e.what());
   }
+  out.segmentation.onset_s += track->start_s;
+  out.segmentation.offset_s += track->start_s;
+  out.track = OnVideoClock(std::move(*track));
   return out;
 }
 
