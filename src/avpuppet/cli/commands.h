@@ -26,6 +26,7 @@ Command RegisterTrainAsm(CLI::App& app);
 Command RegisterSelectLandmarkFrames(CLI::App& app);
 Command RegisterTrainTracker(CLI::App& app);
 Command RegisterEvalTracker(CLI::App& app);
+Command RegisterStimuli(CLI::App& app);
 Command RegisterExperiment(CLI::App& app);
 Command RegisterAnalyze(CLI::App& app);
 

@@ -35,6 +35,7 @@ int main(int argc, char** argv) {
   add(avp::cli::RegisterEvalLandmarks);
   add(avp::cli::RegisterCalibrateDetector);
   add(avp::cli::RegisterBench);
+  add(avp::cli::RegisterStimuli);
   add(avp::cli::RegisterExperiment);
   add(avp::cli::RegisterAnalyze);
 
