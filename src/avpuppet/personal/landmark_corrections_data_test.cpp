@@ -5,7 +5,8 @@
 // crops (appearance/testdata/grid_s1_eyelids.csv) is turned into lid landmarks, as someone
 // dragging the upper lid points down to the lower lid would place them, and written as a
 // landmark review folder. The personal tracker trained with that folder must close its lids on
-// the held-out clip bbaf2n's double blink far more than the one trained without it.
+// the held-out clip bbaf2n's double blink more than the one trained without it, and stay open
+// elsewhere.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -149,19 +150,17 @@ TEST(LandmarkCorrections, CorrectedLidsTeachAPersonalTrackerToBlink) {
   WriteLandmarkCorrections(review_dir, review, corrections);
 
   PersonalTrackerOptions options;
-  if (std::getenv("B")) options.backend = std::getenv("B");
-  if (std::getenv("M")) options.max_frames = std::atoi(std::getenv("M"));
   const PersonalTrackerResult plain =
       TrainPersonalTracker(clips, dir.path() / "plain.asm", options);
   options.corrections = {review_dir};
-  options.correction_weight = std::getenv("W") ? std::atoi(std::getenv("W")) : 5;
+  options.correction_weight = 5;
   const PersonalTrackerResult taught =
       TrainPersonalTracker(clips, dir.path() / "taught.asm", options);
   EXPECT_EQ(taught.corrected, int(review.items.size()));
   EXPECT_EQ(taught.used, plain.used);  // the reviewed frames take the place of automatic ones
 
   tracking::TrackingOptions generic, personal_plain, personal_taught;
-  personal_plain.landmarks.backend = personal_taught.landmarks.backend = options.backend;
+  personal_plain.landmarks.backend = personal_taught.landmarks.backend = "asm";
   personal_plain.landmarks.model = dir.path() / "plain.asm";
   personal_taught.landmarks.model = dir.path() / "taught.asm";
   const fs::path held_out = *data / "grid/s1/bbaf2n.mpg";
@@ -174,9 +173,12 @@ TEST(LandmarkCorrections, CorrectedLidsTeachAPersonalTrackerToBlink) {
       "%.2f (%.2f)\n",
       review.items.size(), g.first, g.second, g.outside, p.first, p.second, p.outside, t.first,
       t.second, t.outside);
+  // Measured: generic 0.60 / 0.58, personal 0.60 / 0.68, with the corrections 0.70 / 0.78, all
+  // at most 0.06 outside the blinks. The ASM's lid profiles limit how far the lids follow; the
+  // eye appearance map (appearance/) reaches 0.99.
   EXPECT_GT(t.first, p.first + 0.05);
   EXPECT_GT(t.second, p.second + 0.05);
-  EXPECT_LT(t.outside, 0.3);
+  EXPECT_LT(t.outside, 0.2);
 }
 
 }  // namespace

@@ -95,6 +95,33 @@ struct PendingItem {
   double peak_over_rms = 0.0;              // largest |mixture| / speech_rms over the conditions
 };
 
+// Without a model, one per speaker (the list's `speaker` column; empty is one speaker),
+// calibrated on all of that speaker's recordings together: a single VCV recording of a second or
+// two holds too few frames, and too little of the repertoire, to find the speaker's jaw and lip
+// components (on GRID, a model calibrated on one 3 s clip followed the chin with jaw1 but
+// correlated only 0.11 with the inner-lip opening).
+std::map<std::string, articulatory::ArticulatoryModel> SpeakerModels(
+    const std::vector<Recording>& recordings, const StimuliOptions& options) {
+  std::map<std::string, std::vector<Shape68>> shapes;
+  for (const Recording& rec : recordings) {
+    if (options.log) options.log(rec.item + ": tracking for the speaker model");
+    tracking::TrackVideoOptions video;
+    video.source.path = rec.video;
+    video.tracking = options.tracking;
+    std::vector<Shape68>& s = shapes[rec.speaker];
+    for (const TrackRecord& r : tracking::TrackVideo(video).records)
+      if (r.success) s.push_back(r.landmarks);
+  }
+  std::map<std::string, articulatory::ArticulatoryModel> models;
+  for (const auto& [speaker, s] : shapes) {
+    if (s.size() < std::size_t(articulatory::kMinTrainingFrames))
+      throw std::runtime_error("speaker '" + speaker + "': only " + std::to_string(s.size()) +
+                               " frames with a face, too few to calibrate a speaker model");
+    models[speaker] = articulatory::TrainModel(s, {});
+  }
+  return models;
+}
+
 PendingItem PrepareItem(const Recording& rec, const fs::path& work, const StimuliOptions& options) {
   const auto log = [&](const std::string& m) {
     if (options.log) options.log(m);
@@ -109,8 +136,7 @@ PendingItem PrepareItem(const Recording& rec, const fs::path& work, const Stimul
   out.segmentation = audio.segmentation;
   const Segmentation& seg = out.segmentation;
 
-  // Track the whole recording (the model is calibrated on all of it), keeping the frames that
-  // the cut may need.
+  // Track the whole recording, keeping the frames that the cut may need.
   tracking::TrackVideoOptions video;
   video.source.path = rec.video;
   video.tracking = options.tracking;
@@ -376,13 +402,17 @@ StimuliResult MakeStimuli(const fs::path& list, const fs::path& output,
                ? std::runtime_error(message)
                : std::runtime_error(recordings[i].Where() + ": " + message);
   };
+  std::map<std::string, articulatory::ArticulatoryModel> models;
+  if (options.model == nullptr) models = SpeakerModels(recordings, options);
   std::vector<PendingItem> pending;
   for (std::size_t i = 0; i < recordings.size(); ++i) {
     if (options.log)
       options.log("[" + std::to_string(i + 1) + "/" + std::to_string(recordings.size()) + "] " +
                   recordings[i].item);
     try {
-      pending.push_back(PrepareItem(recordings[i], work, options));
+      StimuliOptions item_options = options;
+      if (options.model == nullptr) item_options.model = &models.at(recordings[i].speaker);
+      pending.push_back(PrepareItem(recordings[i], work, item_options));
     } catch (const std::runtime_error& e) {
       throw where(i, e);
     }

@@ -48,7 +48,8 @@ struct StimuliOptions {
   std::string x264_preset = "veryfast";
   int crf = 18;
   tracking::TrackingOptions tracking;
-  const articulatory::ArticulatoryModel* model = nullptr;  // null: calibrated per recording
+  // Null: one model per speaker (the `speaker` column), calibrated on all their recordings.
+  const articulatory::ArticulatoryModel* model = nullptr;
   const appearance::AppearanceModel* appearance = nullptr;
   puppet::RenderJobOptions avatar;  // size, view, mapping, backend (audio and source unused)
   bool keep_signals = false;        // keep the speech and noise of every condition in the result
