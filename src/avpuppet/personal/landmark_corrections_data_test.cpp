@@ -157,7 +157,10 @@ TEST(LandmarkCorrections, CorrectedLidsTeachAPersonalTrackerToBlink) {
   const PersonalTrackerResult taught =
       TrainPersonalTracker(clips, dir.path() / "taught.asm", options);
   EXPECT_EQ(taught.corrected, int(review.items.size()));
-  EXPECT_EQ(taught.used, plain.used);  // the reviewed frames take the place of automatic ones
+  // The reviewed frames take the place of automatic ones, then count 5 times each.
+  const int n = int(review.items.size());
+  EXPECT_EQ(plain.used, 2000);
+  EXPECT_EQ(taught.used, 2000 - n + 5 * n);
 
   tracking::TrackingOptions generic, personal_plain, personal_taught;
   personal_plain.landmarks.backend = personal_taught.landmarks.backend = "asm";
