@@ -51,6 +51,22 @@ std::pair<std::string, double> SplitAssignment(const std::string& text, const st
 
 double ChannelMap::Apply(double value) const { return std::clamp(offset + gain * value, min, max); }
 
+articulatory::Parameters ClosedRestParameters(const AvatarMapping& mapping) {
+  // The input that maps to `target` (clamped to the channel's range); 0 for a dead channel.
+  const auto input_for = [](const ChannelMap& c, double target) {
+    if (c.gain == 0.0) return 0.0;
+    return (std::clamp(target, c.min, c.max) - c.offset) / c.gain;
+  };
+  articulatory::Parameters p{};
+  // As closed as each channel allows: 0 degrees is the rig's closed jaw, 1 full lip closing.
+  p[articulatory::kJaw1] = input_for(mapping.jaw1, std::max(mapping.jaw1.min, 0.0));
+  p[articulatory::kLips1] = input_for(mapping.lips1, 0.0);
+  p[articulatory::kLips2] = input_for(mapping.lips2, std::min(mapping.lips2.max, 1.0));
+  p[articulatory::kLips3] = input_for(mapping.lips3, 0.0);
+  p[articulatory::kEyebrow] = input_for(mapping.eyebrow, 0.0);
+  return p;
+}
+
 ChannelMap* AvatarMapping::Find(const std::string& parameter) {
   if (parameter == "jaw1") return &jaw1;
   if (parameter == "lips1") return &lips1;

@@ -37,6 +37,13 @@ struct AvatarMapping {
   ChannelMap* Find(const std::string& parameter);
 };
 
+// The speaker parameters (jaw1, lips1, lips2, lips3, eyebrow) that pose the avatar at rest
+// with its mouth closed under `mapping`: the jaw at its smallest rotation, the lips fully
+// closing, no rounding, the upper lip and the brows where the mapping puts 0. A speaker's own
+// "closed" frame is not that: the parameters are relative to the speaker's mean face in speech.
+// For still rest images (the stimuli's AAO: "resting position, closed mouth").
+articulatory::Parameters ClosedRestParameters(const AvatarMapping& mapping);
+
 // The mapping file: {"format": "avpuppet-avatar-mapping", "version": 1,
 //   "jaw1": {"gain": .., "offset": .., "min": .., "max": ..}, ..., "head_rotation": ..,
 //   "head_translation": ..}. Absent fields keep their defaults. Throws std::runtime_error

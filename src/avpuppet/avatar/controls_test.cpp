@@ -42,6 +42,24 @@ TEST(Controls, JawFollowsJaw1AndMissingFacesHoldTheLastPose) {
   EXPECT_DOUBLE_EQ(c[5].jaw_deg, c[4].jaw_deg);
 }
 
+TEST(Controls, ClosedRestParametersCloseTheMouth) {
+  for (AvatarMapping mapping : {AvatarMapping{}, [] {
+                                  AvatarMapping m;
+                                  m.jaw1 = {-3.0, 2.0, 0.0, 20.0};  // a mapping with jaw1 flipped
+                                  m.lips2 = {0.5, 0.1, 0.0, 0.9};
+                                  return m;
+                                }()}) {
+    std::vector<ParamsRecord> track = Track(1);
+    track[0].parameters = ClosedRestParameters(mapping);
+    const AvatarControls c = ControlsForTrack(track, mapping)[0];
+    EXPECT_NEAR(c.jaw_deg, mapping.jaw1.min, 1e-9);
+    EXPECT_NEAR(c.lip_closing, mapping.lips2.max, 1e-9);
+    EXPECT_NEAR(c.lip_rounding, 0.0, 1e-9);
+    EXPECT_NEAR(c.upper_lip_raise, 0.0, 1e-9);
+    EXPECT_NEAR(c.brow_raise, 0.0, 1e-9);
+  }
+}
+
 TEST(Controls, EyelidsAndTongueGoAcrossAndGapsHoldTheLastValue) {
   std::vector<ParamsRecord> track = Track(4);
   track[0].eyelid = {0.2, 0.3};

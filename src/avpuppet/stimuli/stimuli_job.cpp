@@ -9,6 +9,7 @@
 #include <nlohmann/json.hpp>
 #include <stdexcept>
 
+#include "avpuppet/avatar/controls.h"
 #include "avpuppet/core/atomic_file.h"
 #include "avpuppet/core/geometry.h"
 #include "avpuppet/puppet/video_params.h"
@@ -211,10 +212,16 @@ PendingItem PrepareItem(const Recording& rec, const fs::path& work, const Stimul
   render.audio.clear();
   render.source.clear();
   render.side_by_side = false;
+  // The avatar at rest: the rest frame's head pose and eyes, the mouth closed as the paper's
+  // still images show it (the speaker's parameters at their closed frame still open the avatar's
+  // mouth a little: they are relative to the speaker's mean face in speech).
+  articulatory::ParamsRecord rest_pose = params.track[std::size_t(rest)];
+  rest_pose.parameters = avatar::ClosedRestParameters(render.mapping);
+  rest_pose.tongue = {0.0, 0.0, 0.0, 0.0, 0.0};
   std::vector<articulatory::ParamsRecord> avatar_cut, avatar_rest;
   for (int i = 0; i < out.frame_count; ++i) {
     articulatory::ParamsRecord moving = params.track[std::size_t(f0 + i)];
-    articulatory::ParamsRecord resting = params.track[std::size_t(rest)];
+    articulatory::ParamsRecord resting = rest_pose;
     moving.frame = resting.frame = i;
     moving.timestamp_s = resting.timestamp_s = i / fps;
     avatar_cut.push_back(std::move(moving));
