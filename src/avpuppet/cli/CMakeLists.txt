@@ -1,7 +1,8 @@
 add_executable(avpuppet main.cpp tracking_flags.cpp track_command.cpp eval_commands.cpp
                bench_command.cpp articulatory_commands.cpp puppet_commands.cpp
                annotate_command.cpp appearance_commands.cpp landmark_model_commands.cpp
-               stimuli_command.cpp experiment_command.cpp analyze_command.cpp)
+               stimuli_command.cpp experiment_command.cpp analyze_command.cpp
+               serve_until_signal.cpp)
 target_include_directories(avpuppet PRIVATE ${PROJECT_SOURCE_DIR}/src)
 target_link_libraries(avpuppet PRIVATE avpuppet::tracking avpuppet::articulatory avpuppet::puppet avpuppet::eval avpuppet::io
                       avpuppet::annotate avpuppet::appearance avpuppet::personal

@@ -1,20 +1,15 @@
-// avpuppet annotate: the labelling web page for a selection folder (annotate/annotation_server.h).
-#include <atomic>
-#include <chrono>
-#include <csignal>
+// avpuppet annotate: the labelling page for a selection folder, or the landmark correction page
+// for a landmark review folder (annotate/annotation_server.h).
 #include <cstdio>
 #include <memory>
 #include <string>
-#include <thread>
 
 #include "avpuppet/annotate/annotation_server.h"
 #include "avpuppet/cli/commands.h"
+#include "avpuppet/cli/serve_until_signal.h"
 
 namespace avp::cli {
 namespace {
-
-std::atomic<bool> g_stop{false};
-extern "C" void OnAnnotateSignal(int) { g_stop = true; }
 
 struct AnnotateFlags {
   std::string selection;
@@ -29,19 +24,7 @@ int RunAnnotate(const AnnotateFlags& f) {
               f.selection.c_str(), port);
   std::fflush(stdout);
 
-  // A signal handler may only set a flag; this thread turns it into a clean stop.
-  std::signal(SIGINT, OnAnnotateSignal);
-  std::signal(SIGTERM, OnAnnotateSignal);
-  std::atomic<bool> served{false};
-  std::thread watcher([&] {
-    while (!g_stop && !served) std::this_thread::sleep_for(std::chrono::milliseconds(50));
-    server.Stop();
-  });
-  server.Serve();
-  served = true;
-  watcher.join();
-  std::signal(SIGINT, SIG_DFL);
-  std::signal(SIGTERM, SIG_DFL);
+  ServeUntilSignal([&] { server.Serve(); }, [&] { server.Stop(); });
 
   std::fprintf(stderr, "annotate: stopped; %s\n", server.Progress().c_str());
   return 0;

@@ -1,26 +1,20 @@
 // avpuppet experiment serve|export|status: the identification experiment of the paper's
 // section 4 (experiment/experiment_server.h, experiment/experiment_db.h).
-#include <atomic>
-#include <chrono>
 #include <cmath>
-#include <csignal>
 #include <cstdio>
 #include <memory>
 #include <set>
 #include <string>
-#include <thread>
 #include <vector>
 
 #include "avpuppet/cli/commands.h"
+#include "avpuppet/cli/serve_until_signal.h"
 #include "avpuppet/experiment/answers_csv.h"
 #include "avpuppet/experiment/experiment_db.h"
 #include "avpuppet/experiment/experiment_server.h"
 
 namespace avp::cli {
 namespace {
-
-std::atomic<bool> g_stop{false};
-extern "C" void OnExperimentSignal(int) { g_stop = true; }
 
 struct ServeFlags {
   std::string manifest, db;
@@ -53,18 +47,7 @@ int RunServe(ServeFlags& f) {
               url.c_str());
   std::fflush(stdout);
 
-  std::signal(SIGINT, OnExperimentSignal);
-  std::signal(SIGTERM, OnExperimentSignal);
-  std::atomic<bool> served{false};
-  std::thread watcher([&] {
-    while (!g_stop && !served) std::this_thread::sleep_for(std::chrono::milliseconds(50));
-    server.Stop();
-  });
-  server.Serve();
-  served = true;
-  watcher.join();
-  std::signal(SIGINT, SIG_DFL);
-  std::signal(SIGTERM, SIG_DFL);
+  ServeUntilSignal([&] { server.Serve(); }, [&] { server.Stop(); });
   const std::vector<experiment::Progress> progress = server.db().ListProgress();
   int answers = 0;
   for (const experiment::Progress& p : progress) answers += p.answered;
