@@ -8,8 +8,6 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
-#include <fstream>
-#include <iterator>
 #include <sstream>
 #include <stdexcept>
 #include <thread>
@@ -18,6 +16,8 @@
 #include "avpuppet/annotate/annotation_api.h"
 #include "avpuppet/annotate/annotation_page.h"
 #include "avpuppet/annotate/landmark_api.h"
+#include "avpuppet/core/json_fields.h"
+#include "avpuppet/core/paths.h"
 
 namespace avp::annotate {
 namespace {
@@ -72,20 +72,6 @@ AvatarView ParseAvatarQuery(const httplib::Request& request) {
   for (std::size_t k = 0; k < view.tongue.size(); ++k)
     view.tongue[k] = QueryNumber(request, keys[k], -limit, limit, 0.0);
   return view;
-}
-
-std::string ReadWholeFile(const fs::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw std::runtime_error(path.string() + ": cannot read");
-  return std::string(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
-}
-
-// A path from selection.json that stays inside the folder: relative, no "..".
-bool InsideFolder(const fs::path& relative) {
-  if (relative.empty() || relative.is_absolute() || relative.has_root_name()) return false;
-  for (const fs::path& part : relative)
-    if (part == "..") return false;
-  return true;
 }
 
 }  // namespace
@@ -236,9 +222,9 @@ void AnnotationServer::ServeCrop(const httplib::Request& request,
   // The id is looked up, never used as a path: only the selection's own crops are served.
   const std::string id = request.matches[1];
   const appearance::SelectionItem* item = selection_.Find(id);
-  if (item == nullptr || !InsideFolder(item->crop) || !fs::is_regular_file(dir_ / item->crop))
+  if (item == nullptr || !StaysInsideFolder(item->crop) || !fs::is_regular_file(dir_ / item->crop))
     return ReplyError(response, 404, "no crop for item '" + id.substr(0, 40) + "'");
-  response.set_content(ReadWholeFile(dir_ / item->crop), "image/png");
+  response.set_content(json_fields::ReadText(dir_ / item->crop), "image/png");
 }
 
 void AnnotationServer::ServeFrame(const httplib::Request& request,
@@ -247,7 +233,7 @@ void AnnotationServer::ServeFrame(const httplib::Request& request,
   const personal::ReviewItem* item = review_.Find(id);
   if (item == nullptr || !fs::is_regular_file(dir_ / item->image))
     return ReplyError(response, 404, "no frame for item '" + id.substr(0, 40) + "'");
-  response.set_content(ReadWholeFile(dir_ / item->image), "image/png");
+  response.set_content(json_fields::ReadText(dir_ / item->image), "image/png");
 }
 
 void AnnotationServer::SaveLandmarks(const httplib::Request& request, httplib::Response& response) {

@@ -6,6 +6,7 @@
 #include <stdexcept>
 #include <tuple>
 
+#include "avpuppet/core/paths.h"
 #include "avpuppet/io/csv_reader.h"
 
 namespace avp::experiment {
@@ -34,10 +35,8 @@ Manifest ReadManifest(const fs::path& path, bool check_files) {
       throw csv.Error("modality must be HAO, HAV, AAO or AAV, not '" + s.modality + "'");
     if (!s.snr_db.empty()) csv.Number(c_snr);  // throws "bad value" unless a finite number
     const fs::path file(s.file);
-    const bool inside =
-        !file.is_absolute() &&
-        std::none_of(file.begin(), file.end(), [](const fs::path& part) { return part == ".."; });
-    if (!inside) throw csv.Error("file '" + s.file + "' is not inside the manifest's folder");
+    if (!StaysInsideFolder(file))
+      throw csv.Error("file '" + s.file + "' is not inside the manifest's folder");
     if (check_files && !fs::is_regular_file(manifest.dir / file))
       throw csv.Error("no such file " + (manifest.dir / file).string());
     if (!seen.emplace(s.modality, s.vowel, s.consonant, s.item, s.snr_db).second)

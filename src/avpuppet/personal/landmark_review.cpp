@@ -7,6 +7,7 @@
 #include "avpuppet/core/atomic_file.h"
 #include "avpuppet/core/geometry.h"
 #include "avpuppet/core/json_fields.h"
+#include "avpuppet/core/paths.h"
 #include "avpuppet/video/image_io.h"
 
 namespace avp::personal {
@@ -43,14 +44,6 @@ Shape68 ReadShape(const json& j, const std::string& source) {
     shape.points[k] = {Number(j[k][0], source, "x"), Number(j[k][1], source, "y")};
   }
   return shape;
-}
-
-// A relative path that stays inside the folder.
-bool InsideFolder(const fs::path& relative) {
-  if (relative.empty() || relative.is_absolute() || relative.has_root_name()) return false;
-  for (const fs::path& part : relative)
-    if (part == "..") return false;
-  return true;
 }
 
 void CheckCorrections(const LandmarkReview& review, const LandmarkCorrections& corrections,
@@ -126,7 +119,7 @@ LandmarkReview ReadLandmarkReview(const fs::path& dir) {
     item.frame = Integer(Field(e, "frame", where), where, "frame");
     item.timestamp_s = Number(Field(e, "timestamp_s", where), where, "timestamp_s");
     item.image = String(Field(e, "image", where), where, "image");
-    if (!InsideFolder(item.image)) Fail(where, "image must be a path inside the folder");
+    if (!StaysInsideFolder(item.image)) Fail(where, "image must be a path inside the folder");
     const json& origin = Field(e, "origin", where);
     if (!origin.is_array() || origin.size() != 2) Fail(where, "origin must be [x, y]");
     item.origin = {Number(origin[0], where, "origin"), Number(origin[1], where, "origin")};
