@@ -11,6 +11,24 @@ endif()
 # dlib is about eight times slower without optimisation and with asserts.
 set(CMAKE_CXX_FLAGS_RELEASE "-O2 -DNDEBUG")
 
+# ccache (scripts/setup installs it) keeps compiled objects between builds in the user's cache
+# folder (~/.cache/ccache), so a fresh clone rebuilds only what changed since the last build on
+# this machine. CCACHE_BASEDIR makes the cache independent of where the clone is;
+# CCACHE_NOHASHDIR lets the -g build share it too.
+option(AVP_CCACHE "Compile through ccache when it is installed" ON)
+find_program(AVP_CCACHE_PROGRAM ccache)
+if(AVP_CCACHE AND AVP_CCACHE_PROGRAM AND NOT CMAKE_CXX_COMPILER_LAUNCHER)
+  set(CMAKE_CXX_COMPILER_LAUNCHER ${CMAKE_COMMAND} -E env CCACHE_BASEDIR=${PROJECT_SOURCE_DIR}
+      CCACHE_NOHASHDIR=1 ${AVP_CCACHE_PROGRAM})
+endif()
+
+# GNU gold (binutils) links the many test executables faster than the default ld.bfd.
+include(CheckLinkerFlag)
+check_linker_flag(CXX -fuse-ld=gold AVP_HAVE_GOLD)
+if(AVP_HAVE_GOLD)
+  add_link_options(-fuse-ld=gold)
+endif()
+
 option(AVP_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(AVP_WERROR "Treat warnings as errors" OFF)
 

@@ -8,20 +8,70 @@ function(avp_library name)
   target_link_libraries(avpuppet_${name} PUBLIC ${ARG_DEPS} PRIVATE ${ARG_PRIVATE_DEPS})
 endfunction()
 
-# avp_test(stage/foo_test SOURCES foo_test.cpp DEPS lib ... [LABELS data])
-#   A GoogleTest executable registered with CTest as stage/foo_test. Tests that read
-#   ../shared/data carry the label "data"; the rest carry "unit". The sanitizer preset runs
-#   "unit" and "asan": give the label "asan" to the few short data tests that reach code the
-#   unit tests cannot (dlib models, real decoding).
+# Test labels:
+#   unit     no ../shared/data; runs in both presets (the sanitizer build runs only these and
+#            "asan"). A unit test may need what scripts/setup installs (dlib's model, ffmpeg).
+#   data     reads ../shared/data (or $AVP_DATA_DIR); skips without it, fails without it when
+#            AVP_REQUIRE_DATA=1 (.ci/run). Release build only: not even built under sanitizers.
+#   asan     the few short data tests that reach code the unit tests cannot (dlib models, real
+#            decoding): built and run under the sanitizers too.
+#   browser  drives a page in headless Chromium; release build only (once is enough: the server
+#            code under it is the unit tests' too).
+# A test that skips everything exits 77 (SKIP_RETURN_CODE), which CTest shows as "Skipped".
+# COST orders the long tests first (CTest starts the highest cost first): roughly seconds.
+
+# True (in OUT) when a test with LABELS belongs in this build.
+function(avp_test_wanted out labels)
+  set(wanted TRUE)
+  if(AVP_SANITIZE)
+    if(NOT ("unit" IN_LIST labels OR "asan" IN_LIST labels) OR "browser" IN_LIST labels)
+      set(wanted FALSE)
+    endif()
+  endif()
+  set(${out} ${wanted} PARENT_SCOPE)
+endfunction()
+
+function(avp_test_properties name labels cost)
+  set_tests_properties(${name} PROPERTIES LABELS "${labels}" SKIP_RETURN_CODE 77
+    ENVIRONMENT "AVP_SOURCE_DIR=${PROJECT_SOURCE_DIR}")
+  if(cost)
+    set_tests_properties(${name} PROPERTIES COST ${cost})
+  endif()
+endfunction()
+
+# avp_test(stage/foo_test SOURCES foo_test.cpp DEPS lib ... [LABELS data] [COST seconds])
+#   A GoogleTest executable registered with CTest as stage/foo_test (label "unit" unless
+#   given). Under the sanitizers, a test this build does not run is not built either.
 function(avp_test name)
-  cmake_parse_arguments(ARG "" "" "SOURCES;DEPS;LABELS" ${ARGN})
-  string(REPLACE "/" "_" target ${name})
-  add_executable(${target} ${ARG_SOURCES})
-  target_link_libraries(${target} PRIVATE ${ARG_DEPS} GTest::gtest GTest::gtest_main)
-  add_test(NAME ${name} COMMAND ${target})
+  cmake_parse_arguments(ARG "" "COST" "SOURCES;DEPS;LABELS" ${ARGN})
   if(NOT ARG_LABELS)
     set(ARG_LABELS unit)
   endif()
-  set_tests_properties(${name} PROPERTIES LABELS "${ARG_LABELS}"
-    ENVIRONMENT "AVP_SOURCE_DIR=${PROJECT_SOURCE_DIR}")
+  avp_test_wanted(wanted "${ARG_LABELS}")
+  if(NOT wanted)
+    return()
+  endif()
+  string(REPLACE "/" "_" target ${name})
+  add_executable(${target} ${ARG_SOURCES})
+  target_link_libraries(${target} PRIVATE ${ARG_DEPS} avpuppet_gtest_main)
+  add_test(NAME ${name} COMMAND ${target})
+  avp_test_properties(${name} "${ARG_LABELS}" "${ARG_COST}")
+endfunction()
+
+# avp_script_test(stage/foo_test COMMAND prog args... [LABELS unit] [COST seconds] [TIMEOUT s])
+#   A test that is a script (shell, Python, Node) over the binaries; the same labels and rules.
+function(avp_script_test name)
+  cmake_parse_arguments(ARG "" "COST;TIMEOUT" "COMMAND;LABELS" ${ARGN})
+  if(NOT ARG_LABELS)
+    set(ARG_LABELS unit)
+  endif()
+  avp_test_wanted(wanted "${ARG_LABELS}")
+  if(NOT wanted)
+    return()
+  endif()
+  add_test(NAME ${name} COMMAND ${ARG_COMMAND})
+  avp_test_properties(${name} "${ARG_LABELS}" "${ARG_COST}")
+  if(ARG_TIMEOUT)
+    set_tests_properties(${name} PROPERTIES TIMEOUT ${ARG_TIMEOUT})
+  endif()
 endfunction()

@@ -15,9 +15,8 @@ avp_test(analysis/report_test SOURCES report_test.cpp DEPS avpuppet::analysis)
 # python3-statsmodels, whatever python3 comes first in PATH.
 find_program(AVP_SYSTEM_PYTHON3 python3 PATHS /usr/bin NO_DEFAULT_PATH)
 find_program(AVP_SYSTEM_PYTHON3 python3)
-add_test(NAME analysis/analyze_cli_test
-         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/analyze_cli_test.sh $<TARGET_FILE:avpuppet>)
-add_test(NAME analysis/anova_reference_test
-         COMMAND ${AVP_SYSTEM_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/anova_reference_test.py
-                 $<TARGET_FILE:avpuppet>)
-set_tests_properties(analysis/analyze_cli_test analysis/anova_reference_test PROPERTIES LABELS unit)
+avp_script_test(analysis/analyze_cli_test
+                COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/analyze_cli_test.sh $<TARGET_FILE:avpuppet>)
+avp_script_test(analysis/anova_reference_test
+                COMMAND ${AVP_SYSTEM_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/anova_reference_test.py
+                        $<TARGET_FILE:avpuppet>)

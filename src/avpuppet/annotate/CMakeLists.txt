@@ -25,6 +25,9 @@ avp_library(annotate
 avp_library(annotate_testing SOURCES testing/fixture_selection.cpp testing/fixture_review.cpp
             DEPS avpuppet::annotate avpuppet::articulatory_testing)
 add_executable(annotate_fixture annotate_fixture.cpp)
+if(AVP_SANITIZE)  # only the browser test uses it
+  set_target_properties(annotate_fixture PROPERTIES EXCLUDE_FROM_ALL TRUE)
+endif()
 target_link_libraries(annotate_fixture PRIVATE avpuppet::annotate_testing)
 
 avp_test(annotate/annotation_api_test SOURCES annotation_api_test.cpp
@@ -36,7 +39,7 @@ avp_test(annotate/annotation_server_test SOURCES annotation_server_test.cpp
 
 # The page in a real headless browser (Debian's chromium driven by playwright-core from
 # node_modules). Fails, not skips, when either is missing: run scripts/setup.
-add_test(NAME annotate/annotate_browser_test
-         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/annotate_browser_test.sh
-                 $<TARGET_FILE:avpuppet> $<TARGET_FILE:annotate_fixture> ${PROJECT_SOURCE_DIR})
-set_tests_properties(annotate/annotate_browser_test PROPERTIES LABELS unit TIMEOUT 180)
+avp_script_test(annotate/annotate_browser_test
+                COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/annotate_browser_test.sh
+                        $<TARGET_FILE:avpuppet> $<TARGET_FILE:annotate_fixture> ${PROJECT_SOURCE_DIR}
+                LABELS unit browser COST 60 TIMEOUT 180)

@@ -10,5 +10,13 @@ target_link_libraries(avpuppet PRIVATE avpuppet::tracking avpuppet::articulatory
                       CLI11::CLI11)
 set_target_properties(avpuppet PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})
 
-add_test(NAME cli/cli_test COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_test.sh $<TARGET_FILE:avpuppet>)
-set_tests_properties(cli/cli_test PROPERTIES LABELS "data" ENVIRONMENT "AVP_SOURCE_DIR=${PROJECT_SOURCE_DIR}")
+# End to end through the binary: the error paths need no data (unit, so the sanitizer build
+# runs them too); the checks on real clips are three tests that CTest runs side by side.
+avp_script_test(cli/cli_errors_test
+                COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_errors_test.sh $<TARGET_FILE:avpuppet>)
+foreach(part track appearance tracker)
+  avp_script_test(cli/cli_${part}_data_test
+                  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_${part}_data_test.sh
+                          $<TARGET_FILE:avpuppet>
+                  LABELS data COST 120)
+endforeach()

@@ -1,5 +1,6 @@
 // avpuppet bench track: frames per second of decode, dlib's documented use and avpuppet's
 // tracker on the same clips in one process, with their ratios and the landmark agreement.
+#include <algorithm>
 #include <cstdio>
 #include <filesystem>
 #include <memory>
@@ -28,6 +29,7 @@ int RunBench(const BenchFlags& f) {
               "track_jitter", "dlib_jitter");
   double frames = 0, decode_s = 0, dlib_s = 0, track_s = 0, diff_sum = 0;
   double track_jitter_sum = 0, dlib_jitter_sum = 0;
+  double track_startup_s = 0, dlib_startup_s = 0;
   int compared = 0;
   for (const std::string& clip : f.clips) {
     const eval::ClipBench b = eval::BenchTrack(clip, o);
@@ -44,6 +46,8 @@ int RunBench(const BenchFlags& f) {
     track_s += b.frames / b.track_fps;
     diff_sum += b.agreement.mean_normalised_difference * b.agreement.frames_compared;
     compared += b.agreement.frames_compared;
+    track_startup_s = std::max(track_startup_s, b.track_startup_s);
+    dlib_startup_s = std::max(dlib_startup_s, b.dlib_startup_s);
   }
   if (f.clips.size() > 1) {
     std::printf("%-24s %6.0f %9.0f %8.1f %8.0f %9.1fx %11.2fx %9.4f %9s %12.4f %11.4f\n", "all",
@@ -51,6 +55,12 @@ int RunBench(const BenchFlags& f) {
                 track_s / decode_s, compared ? diff_sum / compared : 0.0, "",
                 track_jitter_sum / frames, dlib_jitter_sum / frames);
   }
+  // A command loads its models once, then tracks: what a user waits for.
+  const double ours = track_startup_s + track_s, theirs = dlib_startup_s + dlib_s;
+  std::printf(
+      "start-up (models loaded): track %.3f s, dlib %.3f s; whole job (start-up + %.0f "
+      "frames): track %.2f s, dlib %.2f s, %.1fx\n",
+      track_startup_s, dlib_startup_s, frames, ours, theirs, theirs / ours);
   return 0;
 }
 

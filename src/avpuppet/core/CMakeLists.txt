@@ -1,3 +1,7 @@
-avp_library(core SOURCES geometry.cpp data_dir.cpp atomic_file.cpp statistics.cpp json_fields.cpp paths.cpp
+avp_library(core SOURCES geometry.cpp data_dir.cpp atomic_file.cpp statistics.cpp json_fields.cpp paths.cpp cache_dir.cpp
             DEPS nlohmann_json::nlohmann_json)
 avp_test(core/geometry_test SOURCES geometry_test.cpp DEPS avpuppet::core)
+
+# main() of every test executable (avp_test): GoogleTest's, with skips reported as skips.
+add_library(avpuppet_gtest_main STATIC testing/gtest_main.cpp)
+target_link_libraries(avpuppet_gtest_main PUBLIC avpuppet::core GTest::gtest)

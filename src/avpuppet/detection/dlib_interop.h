@@ -16,10 +16,16 @@
 
 namespace avp::detection {
 
-// dlib's frontal face detector, built once per process: get_frontal_face_detector() decodes
-// its embedded model each call (~270 ms here). Callers copy it (object_detector is not
-// thread-safe to share, but copies are independent and cheap).
+// dlib's frontal face detector, built once per process. get_frontal_face_detector() decodes its
+// embedded, entropy-coded model (most of a command's start-up), so the decoded detector is kept
+// in the user's cache folder in dlib's plain serialisation, named by dlib's version and checked
+// by a digest; a missing, damaged or unwritable cache only means decoding it again. Callers copy
+// it (object_detector is not thread-safe to share, but copies are independent and cheap).
 const dlib::frontal_face_detector& SharedFrontalFaceDetector();
+
+// What SharedFrontalFaceDetector() holds, loaded anew: from the cache if it is there and intact,
+// else decoded (and the cache written). For tests; commands use the shared one.
+dlib::frontal_face_detector LoadFrontalFaceDetector();
 
 inline dlib::rectangle ToDlib(const Box& b) {
   return dlib::rectangle(std::lround(b.left), std::lround(b.top),

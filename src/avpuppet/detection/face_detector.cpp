@@ -1,15 +1,26 @@
 #include "avpuppet/detection/face_detector.h"
 
 #include <dlib/image_processing/frontal_face_detector.h>
+#include <dlib/revision.h>
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
+#include <cstring>
 #include <filesystem>
+#include <fstream>
+#include <iterator>
 #include <limits>
 #include <opencv2/imgproc.hpp>
 #include <opencv2/objdetect.hpp>
+#include <optional>
+#include <sstream>
 #include <stdexcept>
+#include <string>
+#include <string_view>
 
+#include "avpuppet/core/atomic_file.h"
+#include "avpuppet/core/cache_dir.h"
 #include "avpuppet/detection/dlib_interop.h"
 #include "avpuppet/video/opencv_interop.h"
 
@@ -23,8 +34,76 @@ void SortBestFirst(std::vector<Detection>* detections) {
 
 }  // namespace
 
+namespace {
+
+// FNV-1a over the serialised detector: a damaged cache file is decoded again, not trusted.
+std::uint64_t Digest(std::string_view bytes) {
+  std::uint64_t hash = 1469598103934665603ull;
+  for (const char ch : bytes) {
+    hash ^= static_cast<unsigned char>(ch);
+    hash *= 1099511628211ull;
+  }
+  return hash;
+}
+
+std::optional<std::filesystem::path> DetectorCachePath() {
+  const std::optional<std::filesystem::path> dir = UserCacheDir();
+  if (!dir) return std::nullopt;
+  return *dir /
+         ("dlib-" + std::to_string(DLIB_MAJOR_VERSION) + "." + std::to_string(DLIB_MINOR_VERSION) +
+          "." + std::to_string(DLIB_PATCH_VERSION) + "-frontal_face_detector.dat");
+}
+
+// The file is the serialised detector followed by its 8-byte digest.
+std::optional<dlib::frontal_face_detector> ReadCachedDetector(const std::filesystem::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) return std::nullopt;
+  const std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  if (bytes.size() <= sizeof(std::uint64_t)) return std::nullopt;
+  const std::string_view payload(bytes.data(), bytes.size() - sizeof(std::uint64_t));
+  std::uint64_t stored = 0;
+  std::memcpy(&stored, bytes.data() + payload.size(), sizeof stored);
+  if (stored != Digest(payload)) return std::nullopt;
+  try {
+    std::istringstream stream{std::string(payload)};
+    dlib::frontal_face_detector detector;
+    dlib::deserialize(detector, stream);
+    return detector;
+  } catch (const dlib::serialization_error&) {
+    return std::nullopt;
+  }
+}
+
+void WriteCachedDetector(const std::filesystem::path& path,
+                         const dlib::frontal_face_detector& detector) {
+  std::ostringstream stream;
+  dlib::serialize(detector, stream);
+  std::string bytes = stream.str();
+  const std::uint64_t digest = Digest(bytes);
+  bytes.append(reinterpret_cast<const char*>(&digest), sizeof digest);
+  std::error_code error;
+  std::filesystem::create_directories(path.parent_path(), error);
+  if (error) return;
+  try {
+    WriteFileAtomically(path, bytes);
+  } catch (const std::runtime_error&) {
+  }
+}
+
+}  // namespace
+
+dlib::frontal_face_detector LoadFrontalFaceDetector() {
+  const std::optional<std::filesystem::path> cache = DetectorCachePath();
+  if (cache)
+    if (std::optional<dlib::frontal_face_detector> cached = ReadCachedDetector(*cache))
+      return *std::move(cached);
+  dlib::frontal_face_detector detector = dlib::get_frontal_face_detector();
+  if (cache) WriteCachedDetector(*cache, detector);
+  return detector;
+}
+
 const dlib::frontal_face_detector& SharedFrontalFaceDetector() {
-  static const dlib::frontal_face_detector detector = dlib::get_frontal_face_detector();
+  static const dlib::frontal_face_detector detector = LoadFrontalFaceDetector();
   return detector;
 }
 

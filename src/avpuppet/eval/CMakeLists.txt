@@ -5,4 +5,6 @@ avp_library(eval SOURCES landmark_eval.cpp detector_calibration.cpp track_bench.
             PRIVATE_DEPS dlib::dlib)
 avp_test(eval/landmark_eval_test SOURCES landmark_eval_test.cpp DEPS avpuppet::eval LABELS data)
 avp_test(eval/track_bench_test SOURCES track_bench_test.cpp DEPS avpuppet::eval LABELS data)
+avp_test(eval/track_agreement_test SOURCES track_agreement_test.cpp DEPS avpuppet::eval)
+avp_test(eval/landmark_summary_test SOURCES landmark_summary_test.cpp DEPS avpuppet::eval)
 avp_test(eval/closure_eval_test SOURCES closure_eval_test.cpp DEPS avpuppet::eval avpuppet::articulatory_testing)

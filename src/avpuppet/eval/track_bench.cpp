@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <chrono>
 #include <iterator>
+#include <memory>
 
 #include "avpuppet/core/geometry.h"
 #include "avpuppet/detection/dlib_interop.h"
@@ -59,10 +60,12 @@ double StablePointJitter(const std::vector<TrackRecord>& records) {
 
 std::vector<TrackRecord> DetectEveryFrameWithDlib(const video::SourceOptions& source_options,
                                                   const std::filesystem::path& model,
-                                                  double* seconds) {
+                                                  double* seconds, double* startup_seconds) {
+  const auto load = std::chrono::steady_clock::now();
   dlib::frontal_face_detector detector = dlib::get_frontal_face_detector();
   dlib::shape_predictor predictor;
   dlib::deserialize(model.string()) >> predictor;
+  if (startup_seconds) *startup_seconds = Seconds(load);
   const auto start = std::chrono::steady_clock::now();
   auto source = video::VideoSource::Open(source_options);
   std::vector<TrackRecord> records;
@@ -109,8 +112,17 @@ ClipBench BenchTrack(const std::filesystem::path& clip, const BenchOptions& opti
   }
 
   double dlib_s = 0.0;
-  const std::vector<TrackRecord> dlib_records = DetectEveryFrameWithDlib(
-      source, landmarks::DlibBaselineModel(options.tracking.landmarks), &dlib_s);
+  const std::vector<TrackRecord> dlib_records =
+      DetectEveryFrameWithDlib(source, landmarks::DlibBaselineModel(options.tracking.landmarks),
+                               &dlib_s, &bench.dlib_startup_s);
+
+  bench.track_startup_s = 1e300;
+  for (int i = 0; i < repeats; ++i) {
+    const auto start = std::chrono::steady_clock::now();
+    const std::unique_ptr<tracking::FaceTracker> tracker =
+        tracking::CreateFaceTracker(options.tracking);
+    bench.track_startup_s = std::min(bench.track_startup_s, Seconds(start));
+  }
 
   tracking::TrackVideoOptions track_options;
   track_options.source = source;

@@ -8,6 +8,9 @@
 //  - track:  avpuppet's TrackVideo (detect once, track, verify; decode on a second thread).
 // Agreement: the mean normalised difference between track's and dlib's landmarks on the frames
 // both found a face (mean point distance / dlib's inter-ocular distance): drift shows here.
+// Start-up: what each pays before its first frame (loading the models: dlib deserialises its
+// shape_predictor file, avpuppet maps its flat cached copy), which a whole command adds to the
+// tracking itself.
 #pragma once
 
 #include <filesystem>
@@ -35,9 +38,11 @@ TrackAgreement CompareTracks(const std::vector<TrackRecord>& a, const std::vecto
 double StablePointJitter(const std::vector<TrackRecord>& records);
 
 // dlib's documented use on every frame of a clip: HOG detection, predictor on the largest box.
+// `seconds` gets the time of the frames, `startup_seconds` that of loading the models.
 std::vector<TrackRecord> DetectEveryFrameWithDlib(const video::SourceOptions& source,
                                                   const std::filesystem::path& model,
-                                                  double* seconds);
+                                                  double* seconds,
+                                                  double* startup_seconds = nullptr);
 
 struct ClipBench {
   std::filesystem::path clip;
@@ -45,8 +50,10 @@ struct ClipBench {
   double decode_fps = 0.0;
   double dlib_fps = 0.0;
   double track_fps = 0.0;
-  TrackAgreement agreement;   // track vs dlib
-  double track_jitter = 0.0;  // StablePointJitter of each
+  double dlib_startup_s = 0.0;   // detector + shape_predictor loaded
+  double track_startup_s = 0.0;  // CreateFaceTracker: detector, verifier, landmark model
+  TrackAgreement agreement;      // track vs dlib
+  double track_jitter = 0.0;     // StablePointJitter of each
   double dlib_jitter = 0.0;
   tracking::TrackerStats stats;
 };

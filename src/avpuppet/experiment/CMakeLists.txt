@@ -30,7 +30,7 @@ avp_test(experiment/experiment_server_test SOURCES experiment_server_test.cpp
 # A whole session in a real headless browser (Debian's chromium driven by playwright-core from
 # node_modules), with a reload and a SIGKILL of the server. Fails, not skips, when chromium,
 # ffmpeg or node_modules are missing: run scripts/setup.
-add_test(NAME experiment/experiment_browser_test
-         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/experiment_browser_test.sh
-                 $<TARGET_FILE:avpuppet> ${PROJECT_SOURCE_DIR})
-set_tests_properties(experiment/experiment_browser_test PROPERTIES LABELS unit TIMEOUT 180)
+avp_script_test(experiment/experiment_browser_test
+                COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/experiment_browser_test.sh
+                        $<TARGET_FILE:avpuppet> ${PROJECT_SOURCE_DIR}
+                LABELS unit browser COST 60 TIMEOUT 180)

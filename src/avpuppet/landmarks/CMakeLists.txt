@@ -5,3 +5,5 @@ avp_test(landmarks/ert_model_test SOURCES ert_model_test.cpp
          LABELS data asan)
 avp_test(landmarks/asm_model_test SOURCES asm_model_test.cpp
          DEPS avpuppet::landmarks avpuppet::io avpuppet::video LABELS data)
+# Loading the default landmark model (libdlib-data, installed by scripts/setup) and its cache.
+avp_test(landmarks/ert_model_load_test SOURCES ert_model_load_test.cpp DEPS avpuppet::landmarks)

@@ -21,6 +21,12 @@ namespace avp::landmarks {
 class ErtModel {
  public:
   // Throws std::runtime_error naming the file if it cannot be read as a 68-point model.
+  //
+  // The first load of a model file writes a flat copy of it into the user's cache folder
+  // (UserCacheDir(), "ert-<name>-<hash>.flat", stamped with the file's size and modification
+  // time); later loads map that copy instead of deserialising dlib's file, which takes a start
+  // from about a second to milliseconds. A stale, damaged or unwritable cache is rebuilt or
+  // skipped, never an error: the model then comes from dlib's file as before.
   static ErtModel Load(const std::filesystem::path& path);
 
   ErtModel(ErtModel&&) noexcept;
@@ -36,6 +42,9 @@ class ErtModel {
   // Box whose placement of the mean shape best fits `shape` in least squares (scale and
   // translation, no rotation): where the model expects a face with this shape to be.
   Box BoxFromShape(const Shape68& shape) const;
+
+  // True when Load() mapped the cached flat copy rather than reading dlib's file.
+  bool from_cache() const;
 
  private:
   struct Cascade;

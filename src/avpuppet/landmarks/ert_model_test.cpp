@@ -66,33 +66,5 @@ TEST(ErtModel, MatchesDlibShapePredictorOnRealFaces) {
   EXPECT_LE(worst, 0.5 + 1e-3);
 }
 
-TEST(ErtModel, BoxFromShapeIsAFixedPointOfTheMeanShape) {
-  const ErtModel model = ErtModel::Load(kDefaultErtModel);
-  const Box box{40, 60, 151, 151};
-  Shape68 placed;
-  for (int i = 0; i < kLandmarkCount; ++i) {
-    const Point2 u = model.MeanShape()[static_cast<std::size_t>(i)];
-    placed[i] = {box.left + u.x * (box.width - 1), box.top + u.y * (box.height - 1)};
-  }
-  const Box back = model.BoxFromShape(placed);
-  EXPECT_NEAR(back.left, box.left, 1e-6);
-  EXPECT_NEAR(back.top, box.top, 1e-6);
-  EXPECT_NEAR(back.width, box.width, 1e-6);
-}
-
-TEST(ErtModel, RejectsFilesThatAreNotModels) {
-  const fs::path bogus = fs::temp_directory_path() / "avp_not_a_model.dat";
-  { std::ofstream(bogus) << "hello"; }
-  EXPECT_THROW(ErtModel::Load(bogus), std::runtime_error);
-  EXPECT_THROW(ErtModel::Load("/nonexistent/model.dat"), std::runtime_error);
-  fs::remove(bogus);
-  LandmarkTrackerOptions o;
-  o.backend = "aam";
-  EXPECT_THROW(LandmarkTracker::Create(o), std::invalid_argument);
-  o.backend = "ert";
-  o.model = "/nonexistent/model.dat";
-  EXPECT_THROW(LandmarkTracker::Create(o), std::runtime_error);
-}
-
 }  // namespace
 }  // namespace avp::landmarks

@@ -93,17 +93,5 @@ TEST(PersonalTracker, IdealCaseErrorInPixels) {
   }
 }
 
-TEST(PersonalTracker, BadInputsAreNamed) {
-  testing::TempDir dir;
-  PersonalTrackerOptions options;
-  options.backend = "svm";
-  EXPECT_THROW(TrainPersonalTracker({"x.mp4"}, dir.path() / "t", options), std::invalid_argument);
-  options.backend = "asm";
-  EXPECT_THROW(
-      TrainPersonalTracker({(dir.path() / "missing.mp4").string()}, dir.path() / "t", options),
-      std::runtime_error);
-  EXPECT_FALSE(fs::exists(dir.path() / "t"));
-}
-
 }  // namespace
 }  // namespace avp::personal

@@ -13,10 +13,13 @@ avp_library(render
 avp_test(render/renderer_test SOURCES renderer_test.cpp DEPS avpuppet::render)
 # The same tests with EGL hidden (libglvnd finds no vendor library): `auto` must fall back to
 # OSMesa, and `egl` must fail with a clear message (see AutoPrefersEglAndFallsBackToOsmesa).
-add_test(NAME render/renderer_test_without_egl COMMAND render_renderer_test)
-set_tests_properties(render/renderer_test_without_egl PROPERTIES LABELS unit
-  ENVIRONMENT "__EGL_VENDOR_LIBRARY_FILENAMES=/nonexistent/egl_vendor.json;AVP_RENDER_TEST_WITHOUT_EGL=1")
+avp_script_test(render/renderer_test_without_egl COMMAND render_renderer_test)
+set_property(TEST render/renderer_test_without_egl APPEND PROPERTY ENVIRONMENT
+  "__EGL_VENDOR_LIBRARY_FILENAMES=/nonexistent/egl_vendor.json;AVP_RENDER_TEST_WITHOUT_EGL=1")
 
 # Frames per second of each backend on a deforming 15k-triangle mesh: not a test.
 add_executable(render_bench render_bench.cpp)
 target_link_libraries(render_bench PRIVATE avpuppet::render)
+if(AVP_SANITIZE)
+  set_target_properties(render_bench PROPERTIES EXCLUDE_FROM_ALL TRUE)
+endif()

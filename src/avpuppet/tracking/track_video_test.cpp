@@ -51,16 +51,5 @@ TEST(TrackVideo, SucceedsOnAtLeast99PercentOfTheFramesOfAllGridS1Clips) {
   EXPECT_LE(detections, 2 * static_cast<int>(clips.size()));
 }
 
-TEST(TrackVideo, AMissingInputIsAClearError) {
-  TrackVideoOptions o;
-  o.source.path = "/nonexistent/clip.mpg";
-  try {
-    TrackVideo(o);
-    FAIL() << "expected an error";
-  } catch (const std::runtime_error& e) {
-    EXPECT_NE(std::string(e.what()).find("/nonexistent/clip.mpg"), std::string::npos) << e.what();
-  }
-}
-
 }  // namespace
 }  // namespace avp::tracking

@@ -1,0 +1,32 @@
+#!/usr/bin/env bash
+# End-to-end checks of the avpuppet binary that need no data: exit codes, one-line errors, no
+# output left after a failure. Label unit: runs under the sanitizers too.
+# Usage: cli_errors_test.sh AVPUPPET_BINARY
+set -u
+. "$(dirname "$0")/cli_test_lib.sh"
+
+"$bin" --help >/dev/null && pass "--help" || fail "--help"
+"$bin" track --help | grep -q -- "--overlay" && pass "track --help" || fail "track --help"
+expect_error "missing input" "no such file: $tmp/nope.mpg" "$bin" track "$tmp/nope.mpg" -o "$tmp/a.csv" -q
+echo "not a video" >"$tmp/fake.mp4"
+expect_error "unreadable video" "cannot decode video" "$bin" track "$tmp/fake.mp4" -o "$tmp/a.csv" -q
+expect_error "bad detector" "unknown detector" "$bin" track "$tmp/fake.mp4" -o "$tmp/a.csv" --detector mtcnn -q
+expect_error "bad face choice" "unknown face choice" "$bin" track "$tmp/fake.mp4" -o "$tmp/a.csv" --face biggest -q
+"$bin" track -o "$tmp/a.csv" >/dev/null 2>&1 && fail "no input accepted" || pass "no input rejected"
+[ ! -e "$tmp/a.csv" ] && [ -z "$(ls "$tmp" | grep -E 'a\.csv')" ] && pass "no csv after errors" || fail "csv left after errors"
+
+if command -v ffmpeg >/dev/null; then
+  # A clip with no face in it: a test pattern.
+  ffmpeg -loglevel error -f lavfi -i testsrc=size=320x240:rate=25 -t 1 -pix_fmt yuv420p "$tmp/noface.mp4"
+  expect_error "no face" "no face found in any of the 25 frames" "$bin" track "$tmp/noface.mp4" -o "$tmp/nf.csv" -q
+  [ -z "$(ls "$tmp" | grep nf)" ] && pass "no csv for a faceless video" || fail "faceless video left $(ls "$tmp")"
+fi
+
+# stimuli: bad lists fail on one line and leave no output folder.
+printf 'video,consonant,item\nnope.mp4,b,aba\n' >"$tmp/stim_nocol.csv"
+expect_error "stimuli: missing column" "missing column 'vowel'" "$bin" stimuli "$tmp/stim_nocol.csv" -o "$tmp/stim_out" -q
+printf 'video,consonant,vowel,item\nnope.mp4,b,a,aba\n' >"$tmp/stim_novideo.csv"
+expect_error "stimuli: missing video" "stim_novideo.csv:2: .*nope.mp4: no such file" "$bin" stimuli "$tmp/stim_novideo.csv" -o "$tmp/stim_out" -q
+[ ! -e "$tmp/stim_out" ] && [ -z "$(ls "$tmp" | grep 'stim_out')" ] && pass "stimuli: no output after errors" || fail "stimuli left: $(ls "$tmp")"
+
+finish
