@@ -2,7 +2,7 @@ add_executable(avpuppet main.cpp tracking_flags.cpp track_command.cpp eval_comma
                bench_command.cpp articulatory_commands.cpp puppet_commands.cpp
                annotate_command.cpp appearance_commands.cpp landmark_model_commands.cpp
                stimuli_command.cpp experiment_command.cpp analyze_command.cpp
-               serve_until_signal.cpp)
+               serve_until_signal.cpp interrupt.cpp)
 target_include_directories(avpuppet PRIVATE ${PROJECT_SOURCE_DIR}/src)
 target_link_libraries(avpuppet PRIVATE avpuppet::tracking avpuppet::articulatory avpuppet::puppet avpuppet::eval avpuppet::io
                       avpuppet::annotate avpuppet::appearance avpuppet::personal

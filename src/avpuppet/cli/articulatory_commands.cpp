@@ -1,8 +1,6 @@
 // avpuppet train-model | params | eval-closures: landmarks -> the speaker's articulatory model
 // -> per-frame pose and speech parameters, and the check that lips close on bilabials.
 #include <algorithm>
-#include <atomic>
-#include <csignal>
 #include <cstdio>
 #include <filesystem>
 #include <memory>
@@ -15,6 +13,7 @@
 #include "avpuppet/articulatory/model_file.h"
 #include "avpuppet/articulatory/params_table.h"
 #include "avpuppet/cli/commands.h"
+#include "avpuppet/cli/interrupt.h"
 #include "avpuppet/cli/tracking_flags.h"
 #include "avpuppet/eval/closure_eval.h"
 #include "avpuppet/io/grid_align.h"
@@ -25,9 +24,6 @@ namespace {
 
 namespace fs = std::filesystem;
 using articulatory::ArticulatoryModel;
-
-std::atomic<bool> g_interrupted{false};
-extern "C" void OnParamsInterrupt(int) { g_interrupted = true; }
 
 // The inputs' landmarks, tracking videos with one tracker created on first need.
 struct InputLoader {
@@ -170,16 +166,15 @@ int RunParams(const ParamsFlags& f) {
     const articulatory::Camera camera =
         given_camera.value_or(articulatory::Camera::ForImage(info.width, info.height));
     Progress progress("params " + f.input, f.quiet);
-    std::signal(SIGINT, OnParamsInterrupt);
+    const Interrupt interrupt;
     tracking::TrackSource(*stream, *tracker, [&](const Frame& frame, const TrackRecord& record) {
       const appearance::FaceState state = read_appearance(frame, record);
       write(*model, record, camera, looks ? &state : nullptr);
       progress.Update(frame.index + 1, info.frame_count.value_or(-1));
-      return !g_interrupted.load();
+      return !interrupt.interrupted();
     });
-    std::signal(SIGINT, SIG_DFL);
     progress.Finish();
-    if (g_interrupted) throw std::runtime_error("interrupted; nothing written");
+    if (interrupt.interrupted()) throw std::runtime_error("interrupted; nothing written");
   } else {
     InputLoader loader{f.tracking, f.fps, f.quiet, nullptr};
     std::vector<appearance::FaceState> states;

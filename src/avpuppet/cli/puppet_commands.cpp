@@ -1,8 +1,6 @@
 // avpuppet render | puppet: parameters -> the avatar video with the speaker's sound; and the
 // whole job from a video in one command.
 #include <algorithm>
-#include <atomic>
-#include <csignal>
 #include <cstdio>
 #include <filesystem>
 #include <memory>
@@ -14,6 +12,7 @@
 #include "avpuppet/articulatory/model_file.h"
 #include "avpuppet/articulatory/params_table.h"
 #include "avpuppet/cli/commands.h"
+#include "avpuppet/cli/interrupt.h"
 #include "avpuppet/cli/tracking_flags.h"
 #include "avpuppet/core/atomic_file.h"
 #include "avpuppet/puppet/render_job.h"
@@ -23,9 +22,6 @@ namespace avp::cli {
 namespace {
 
 namespace fs = std::filesystem;
-
-std::atomic<bool> g_stop{false};
-extern "C" void OnPuppetInterrupt(int) { g_stop = true; }
 
 // The options `render` and `puppet` share: the look of the avatar video and the manipulations.
 struct AvatarFlags {
@@ -91,10 +87,9 @@ int RunRenderJob(std::vector<articulatory::ParamsRecord> track, const std::strin
                  puppet::RenderJobOptions options, bool quiet, const std::string& label) {
   Progress progress(label, quiet);
   options.progress = [&](int done, int total) { progress.Update(done, total); };
-  options.cancelled = [] { return g_stop.load(); };
-  std::signal(SIGINT, OnPuppetInterrupt);
+  const Interrupt interrupt;
+  options.cancelled = [&interrupt] { return interrupt.interrupted(); };
   const puppet::RenderJobResult r = puppet::RenderAvatarVideo(std::move(track), output, options);
-  std::signal(SIGINT, SIG_DFL);
   progress.Finish();
   if (!r.audio_notice.empty())
     std::fprintf(stderr, "avpuppet: notice: %s\n", r.audio_notice.c_str());
@@ -186,11 +181,10 @@ int RunPuppet(const PuppetFlags& f) {
     };
     Progress progress("puppet", f.avatar.quiet);
     options.progress = [&](int done, int) { progress.Update(done, info.frame_count.value_or(-1)); };
-    options.cancelled = [] { return g_stop.load(); };
-    std::signal(SIGINT, OnPuppetInterrupt);
+    const Interrupt interrupt;
+    options.cancelled = [&interrupt] { return interrupt.interrupted(); };
     const puppet::RenderJobResult r =
         puppet::RenderAvatarStream(produce, info.output_fps, f.output, options);
-    std::signal(SIGINT, SIG_DFL);
     progress.Finish();
     if (!r.audio_notice.empty())
       std::fprintf(stderr, "avpuppet: notice: %s\n", r.audio_notice.c_str());

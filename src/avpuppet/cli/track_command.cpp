@@ -1,6 +1,4 @@
 // avpuppet track: video/webcam/images -> landmarks.csv (+ an overlay video to check by eye).
-#include <atomic>
-#include <csignal>
 #include <cstdio>
 #include <filesystem>
 #include <memory>
@@ -10,6 +8,7 @@
 #include <vector>
 
 #include "avpuppet/cli/commands.h"
+#include "avpuppet/cli/interrupt.h"
 #include "avpuppet/cli/tracking_flags.h"
 #include "avpuppet/io/landmark_csv.h"
 #include "avpuppet/tracking/track_video.h"
@@ -19,9 +18,6 @@ namespace avp::cli {
 namespace {
 
 namespace fs = std::filesystem;
-
-std::atomic<bool> g_interrupted{false};
-extern "C" void OnInterrupt(int) { g_interrupted = true; }
 
 struct TrackFlags {
   std::vector<std::string> inputs;
@@ -43,7 +39,8 @@ struct Job {
 };
 
 // Tracks one input; throws with a one-line message on failure, writing nothing.
-void RunJob(const Job& job, const TrackFlags& f, tracking::FaceTracker& tracker) {
+void RunJob(const Job& job, const TrackFlags& f, tracking::FaceTracker& tracker,
+            const Interrupt& interrupt) {
   std::unique_ptr<video::VideoSource> source = tracking::OpenSource(job.source, true);
   const video::StreamInfo info = source->Info();
   CreateParent(job.csv);
@@ -65,7 +62,7 @@ void RunJob(const Job& job, const TrackFlags& f, tracking::FaceTracker& tracker)
         found += record.success;
         progress.Update(frame.index + 1, total);
         if (f.max_frames > 0 && frame.index + 1 >= f.max_frames) return false;
-        return !g_interrupted.load();
+        return !interrupt.interrupted();
       });
   progress.Finish();
 
@@ -127,13 +124,13 @@ int RunTrack(const TrackFlags& f) {
   // Models load once (about a second for the ERT model) for all inputs.
   std::unique_ptr<tracking::FaceTracker> tracker =
       tracking::CreateFaceTracker(f.tracking.ToOptions());
-  std::signal(SIGINT, OnInterrupt);
+  const Interrupt interrupt;
   int failed = 0;
   std::string first_error;
   for (const Job& job : jobs) {
-    if (g_interrupted) break;
+    if (interrupt.interrupted()) break;
     try {
-      RunJob(job, f, *tracker);
+      RunJob(job, f, *tracker, interrupt);
     } catch (const std::exception& e) {
       if (jobs.size() == 1) throw;
       // In a batch, one bad input is reported and the others still run.
@@ -141,7 +138,6 @@ int RunTrack(const TrackFlags& f) {
       ++failed;
     }
   }
-  std::signal(SIGINT, SIG_DFL);
   if (failed > 0)
     throw std::runtime_error(std::to_string(failed) + " of " + std::to_string(jobs.size()) +
                              " inputs failed");
