@@ -4,7 +4,7 @@ add_executable(avpuppet main.cpp tracking_flags.cpp track_command.cpp eval_comma
                stimuli_command.cpp experiment_command.cpp analyze_command.cpp
                serve_until_signal.cpp interrupt.cpp)
 target_include_directories(avpuppet PRIVATE ${PROJECT_SOURCE_DIR}/src)
-target_link_libraries(avpuppet PRIVATE avpuppet::tracking avpuppet::articulatory avpuppet::puppet avpuppet::eval avpuppet::io
+target_link_libraries(avpuppet PRIVATE avpuppet::tracking avpuppet::articulatory avpuppet::pipeline avpuppet::puppet avpuppet::eval avpuppet::io
                       avpuppet::annotate avpuppet::appearance avpuppet::personal
                       avpuppet::stimuli avpuppet::experiment avpuppet::analysis avpuppet::video
                       CLI11::CLI11)

@@ -12,12 +12,14 @@
 #include "avpuppet/articulatory/calibration.h"
 #include "avpuppet/articulatory/model_file.h"
 #include "avpuppet/articulatory/params_table.h"
+#include "avpuppet/cli/articulatory_commands.h"
 #include "avpuppet/cli/commands.h"
 #include "avpuppet/cli/interrupt.h"
 #include "avpuppet/cli/tracking_flags.h"
 #include "avpuppet/eval/closure_eval.h"
 #include "avpuppet/io/grid_align.h"
 #include "avpuppet/io/landmark_csv.h"
+#include "avpuppet/pipeline/params_pipeline.h"
 
 namespace avp::cli {
 namespace {
@@ -85,129 +87,6 @@ int RunTrainModel(const TrainFlags& f) {
   std::printf("%s", articulatory::FormatVarianceReport(model).c_str());
   std::fflush(stdout);
   if (!f.quiet) std::fprintf(stderr, "wrote %s\n", f.output.c_str());
-  return 0;
-}
-
-// ---------------------------------------------------------------------------------------------
-struct ParamsFlags {
-  std::string input;
-  std::string output;
-  std::string model;
-  std::string save_model;
-  std::string appearance;
-  std::string landmarks = "observed";
-  std::string image_size;
-  double bound = 3.0;
-  double prior = 0.0;
-  double fps = 0.0;
-  bool quiet = false;
-  TrackingFlags tracking;
-};
-
-articulatory::LandmarkColumns ParseLandmarkColumns(const std::string& name) {
-  if (name == "observed") return articulatory::LandmarkColumns::kObserved;
-  if (name == "model") return articulatory::LandmarkColumns::kModel;
-  if (name == "both") return articulatory::LandmarkColumns::kBoth;
-  if (name == "none") return articulatory::LandmarkColumns::kNone;
-  throw std::invalid_argument("--landmarks must be observed, model, both or none, not " + name);
-}
-
-std::optional<articulatory::Camera> ParseImageSize(const std::string& text) {
-  if (text.empty()) return std::nullopt;
-  int width = 0, height = 0;
-  char x = 0, rest = 0;
-  if (std::sscanf(text.c_str(), "%d%c%d%c", &width, &x, &height, &rest) != 3 || x != 'x' ||
-      width <= 0 || height <= 0)
-    throw std::invalid_argument("--image-size must be WIDTHxHEIGHT, e.g. 720x576, not " + text);
-  return articulatory::Camera::ForImage(width, height);
-}
-
-int RunParams(const ParamsFlags& f) {
-  const articulatory::LandmarkColumns columns = ParseLandmarkColumns(f.landmarks);
-  const std::optional<articulatory::Camera> given_camera = ParseImageSize(f.image_size);
-  const articulatory::FitOptions fit = FitFlags(f.bound, f.prior);
-  std::optional<ArticulatoryModel> model;
-  if (!f.model.empty()) model = articulatory::LoadModel(f.model);
-  std::optional<appearance::AppearanceModel> looks;
-  if (!f.appearance.empty()) looks = appearance::LoadAppearanceModel(f.appearance);
-  std::optional<appearance::AppearanceReader> reader;
-  if (looks) reader.emplace(*looks);
-  const bool video = articulatory::ClassifyInput(f.input) == articulatory::InputKind::kVideo;
-  if (looks && !video)
-    throw std::invalid_argument("--appearance reads the pixels: give the video, not " + f.input);
-  CreateParent(f.output);
-  // Created now, so an unwritable output fails before any work; it appears only on Commit().
-  articulatory::ParamsCsvWriter writer(f.output, columns);
-  int frames = 0, found = 0;
-  const auto write = [&](const ArticulatoryModel& m, const TrackRecord& record,
-                         const articulatory::Camera& camera, const appearance::FaceState* state) {
-    writer.Write(articulatory::ComputeParams(m, record, camera, fit, state));
-    ++frames;
-    found += record.success;
-  };
-  // The appearance maps read each frame as it passes (the pixels are not kept).
-  const auto read_appearance = [&](const Frame& frame, const TrackRecord& record) {
-    return reader && record.success ? reader->Read(frame.image, record.landmarks)
-                                    : appearance::FaceState{};
-  };
-  if (!f.quiet)
-    std::fprintf(stderr, "params: %s\n",
-                 articulatory::AppearanceSources(looks ? &*looks : nullptr).c_str());
-
-  if (model && video) {
-    // Streaming: each frame is tracked, fitted and written; nothing accumulates.
-    video::SourceOptions source;
-    source.path = f.input;
-    source.resample_fps = f.fps;
-    if (std::string error = source.Check(); !error.empty()) throw std::invalid_argument(error);
-    auto tracker = tracking::CreateFaceTracker(f.tracking.ToOptions());
-    auto stream = tracking::OpenSource(source, true);
-    const video::StreamInfo info = stream->Info();
-    const articulatory::Camera camera =
-        given_camera.value_or(articulatory::Camera::ForImage(info.width, info.height));
-    Progress progress("params " + f.input, f.quiet);
-    const Interrupt interrupt;
-    tracking::TrackSource(*stream, *tracker, [&](const Frame& frame, const TrackRecord& record) {
-      const appearance::FaceState state = read_appearance(frame, record);
-      write(*model, record, camera, looks ? &state : nullptr);
-      progress.Update(frame.index + 1, info.frame_count.value_or(-1));
-      return !interrupt.interrupted();
-    });
-    progress.Finish();
-    if (interrupt.interrupted()) throw std::runtime_error("interrupted; nothing written");
-  } else {
-    InputLoader loader{f.tracking, f.fps, f.quiet, nullptr};
-    std::vector<appearance::FaceState> states;
-    const articulatory::LandmarkInput input = loader.Load(
-        f.input, looks
-                     ? tracking::FrameCallback([&](const Frame& frame, const TrackRecord& record) {
-                         states.push_back(read_appearance(frame, record));
-                         return true;
-                       })
-                     : tracking::FrameCallback());
-    if (!model) {
-      // Calibrate on the input itself: a personal model with no annotation.
-      articulatory::TrainingOptions options;
-      options.speaker = fs::path(f.input).stem().string();
-      options.inputs = {f.input};
-      model = articulatory::TrainModel(articulatory::SuccessfulShapes({input}), options);
-      if (!f.quiet)
-        std::fprintf(stderr, "calibrated on %s:\n%s", f.input.c_str(),
-                     articulatory::FormatVarianceReport(*model).c_str());
-      if (!f.save_model.empty()) articulatory::SaveModel(f.save_model, *model);
-    }
-    const articulatory::Camera camera =
-        given_camera.value_or(articulatory::CameraFor(input, *model));
-    for (std::size_t i = 0; i < input.records.size(); ++i)
-      write(*model, input.records[i], camera, looks ? &states.at(i) : nullptr);
-  }
-  if (found == 0) throw std::runtime_error("no face in any frame of " + f.input);
-  writer.Commit();
-  if (reader && reader->unreadable() > 0)
-    std::fprintf(stderr, "avpuppet: notice: appearance: %s\n", reader->Summary().c_str());
-  if (!f.quiet)
-    std::fprintf(stderr, "%s: %d frames, %d with parameters; wrote %s\n", f.input.c_str(), frames,
-                 found, f.output.c_str());
   return 0;
 }
 
@@ -281,6 +160,95 @@ int RunEvalClosures(const ClosureFlags& f) {
 }
 
 }  // namespace
+
+// ---------------------------------------------------------------------------------------------
+articulatory::LandmarkColumns ParseLandmarkColumns(const std::string& name) {
+  if (name == "observed") return articulatory::LandmarkColumns::kObserved;
+  if (name == "model") return articulatory::LandmarkColumns::kModel;
+  if (name == "both") return articulatory::LandmarkColumns::kBoth;
+  if (name == "none") return articulatory::LandmarkColumns::kNone;
+  throw std::invalid_argument("--landmarks must be observed, model, both or none, not " + name);
+}
+
+std::optional<articulatory::Camera> ParseImageSize(const std::string& text) {
+  if (text.empty()) return std::nullopt;
+  int width = 0, height = 0;
+  char x = 0, rest = 0;
+  if (std::sscanf(text.c_str(), "%d%c%d%c", &width, &x, &height, &rest) != 3 || x != 'x' ||
+      width <= 0 || height <= 0)
+    throw std::invalid_argument("--image-size must be WIDTHxHEIGHT, e.g. 720x576, not " + text);
+  return articulatory::Camera::ForImage(width, height);
+}
+
+int RunParams(const ParamsFlags& f) {
+  const articulatory::LandmarkColumns columns = ParseLandmarkColumns(f.landmarks);
+  pipeline::ParamsOptions options;
+  options.camera = ParseImageSize(f.image_size);
+  options.fit = FitFlags(f.bound, f.prior);
+  options.resample_fps = f.fps;
+  std::optional<ArticulatoryModel> model;
+  if (!f.model.empty()) model = articulatory::LoadModel(f.model);
+  std::optional<appearance::AppearanceModel> looks;
+  if (!f.appearance.empty()) looks = appearance::LoadAppearanceModel(f.appearance);
+  options.model = model ? &*model : nullptr;
+  options.appearance = looks ? &*looks : nullptr;
+  const bool video = articulatory::ClassifyInput(f.input) == articulatory::InputKind::kVideo;
+  if (looks && !video)
+    throw std::invalid_argument("--appearance reads the pixels: give the video, not " + f.input);
+  CreateParent(f.output);
+  // Created now, so an unwritable output fails before any work; it appears only on Commit().
+  articulatory::ParamsCsvWriter writer(f.output, columns);
+  if (!f.quiet)
+    std::fprintf(stderr, "params: %s\n",
+                 articulatory::AppearanceSources(looks ? &*looks : nullptr).c_str());
+
+  long long frames = 0, found = 0;
+  std::string appearance_notice;
+  if (model && video) {
+    // Streaming: each frame is tracked, fitted and written; nothing accumulates.
+    auto tracker = tracking::CreateFaceTracker(f.tracking.ToOptions());
+    pipeline::ParamsStream stream(f.input, options, *tracker);
+    const int total = stream.Info().frame_count.value_or(-1);
+    Progress progress("params " + f.input, f.quiet);
+    const Interrupt interrupt;
+    const pipeline::StreamSummary summary =
+        stream.Run([&](const Frame& frame, const articulatory::ParamsRecord& record) {
+          writer.Write(record);
+          progress.Update(frame.index + 1, total);
+          return !interrupt.interrupted();
+        });
+    progress.Finish();
+    if (interrupt.interrupted()) throw std::runtime_error("interrupted; nothing written");
+    frames = summary.frames;
+    found = summary.faces;
+    appearance_notice = summary.appearance_notice;
+  } else {
+    std::unique_ptr<tracking::FaceTracker> tracker;
+    if (video) {
+      tracker = tracking::CreateFaceTracker(f.tracking.ToOptions());
+      if (!f.quiet) std::fprintf(stderr, "tracking %s\n", f.input.c_str());
+    }
+    const pipeline::ParamsTrack params = pipeline::ParamsForInput(f.input, options, tracker.get());
+    if (params.calibrated) {
+      if (!f.quiet)
+        std::fprintf(stderr, "calibrated on %s:\n%s", f.input.c_str(),
+                     articulatory::FormatVarianceReport(params.model).c_str());
+      if (!f.save_model.empty()) articulatory::SaveModel(f.save_model, params.model);
+    }
+    for (const articulatory::ParamsRecord& record : params.track) writer.Write(record);
+    frames = static_cast<long long>(params.track.size());
+    found = params.faces;
+    appearance_notice = params.appearance_notice;
+  }
+  if (found == 0) throw std::runtime_error("no face in any frame of " + f.input);
+  writer.Commit();
+  if (!appearance_notice.empty())
+    std::fprintf(stderr, "avpuppet: notice: appearance: %s\n", appearance_notice.c_str());
+  if (!f.quiet)
+    std::fprintf(stderr, "%s: %lld frames, %lld with parameters; wrote %s\n", f.input.c_str(),
+                 frames, found, f.output.c_str());
+  return 0;
+}
 
 Command RegisterTrainModel(CLI::App& app) {
   auto flags = std::make_shared<TrainFlags>();

@@ -15,8 +15,8 @@
 #include "avpuppet/cli/interrupt.h"
 #include "avpuppet/cli/tracking_flags.h"
 #include "avpuppet/core/atomic_file.h"
+#include "avpuppet/pipeline/params_pipeline.h"
 #include "avpuppet/puppet/render_job.h"
-#include "avpuppet/puppet/video_params.h"
 
 namespace avp::cli {
 namespace {
@@ -139,45 +139,40 @@ int RunPuppet(const PuppetFlags& f) {
     throw std::invalid_argument(f.input +
                                 ": puppet takes a video (or image folder); for a "
                                 "landmark or parameter table use params and render");
-  tracking::TrackVideoOptions video;
-  video.source.path = f.input;
-  video.source.resample_fps = f.avatar.fps;
-  if (std::string error = video.source.Check(); !error.empty()) throw std::invalid_argument(error);
   std::optional<articulatory::ArticulatoryModel> model;
   if (!f.model.empty()) model = articulatory::LoadModel(f.model);
   std::optional<appearance::AppearanceModel> looks;
   if (!f.appearance.empty()) looks = appearance::LoadAppearanceModel(f.appearance);
-  std::optional<appearance::AppearanceReader> reader;
-  if (looks) reader.emplace(*looks);
-  const auto read_appearance = [&](const Frame& frame, const TrackRecord& r) {
-    return reader && r.success ? reader->Read(frame.image, r.landmarks) : appearance::FaceState{};
-  };
-  const auto appearance_notice = [&] {
-    if (reader && reader->unreadable() > 0)
-      std::fprintf(stderr, "avpuppet: notice: appearance: %s\n", reader->Summary().c_str());
+  pipeline::ParamsOptions params_options;
+  params_options.resample_fps = f.avatar.fps;
+  params_options.model = model ? &*model : nullptr;
+  params_options.appearance = looks ? &*looks : nullptr;
+  const auto appearance_notice = [](const std::string& notice) {
+    if (!notice.empty()) std::fprintf(stderr, "avpuppet: notice: appearance: %s\n", notice.c_str());
   };
   if (!f.avatar.quiet)
     std::fprintf(stderr, "puppet: %s\n",
                  articulatory::AppearanceSources(looks ? &*looks : nullptr).c_str());
 
   auto tracker = tracking::CreateFaceTracker(f.tracking.ToOptions());
+  options.source = f.input;
+  options.audio = f.input;
   if (model && f.params_out.empty()) {
     // With a model nothing needs the whole track first: decode, track + fit, render and encode
     // run at once, frame by frame.
-    auto source = tracking::OpenSource(video.source, true);
-    const video::StreamInfo info = source->Info();
-    const articulatory::Camera camera = articulatory::Camera::ForImage(info.width, info.height);
-    options.source = f.input;
-    options.audio = f.input;
+    pipeline::ParamsStream stream(f.input, params_options, *tracker);
+    const video::StreamInfo info = stream.Info();
     const bool side_by_side = options.side_by_side;
+    std::string notice;
     const puppet::ParamsProducer produce = [&](const auto& emit) {
-      tracking::TrackSource(*source, *tracker, [&](const Frame& frame, const TrackRecord& r) {
-        puppet::StreamItem item;
-        const appearance::FaceState state = read_appearance(frame, r);
-        item.record = articulatory::ComputeParams(*model, r, camera, {}, looks ? &state : nullptr);
-        if (side_by_side) item.frame = frame.image;
-        return emit(std::move(item));
-      });
+      notice = stream
+                   .Run([&](const Frame& frame, const articulatory::ParamsRecord& record) {
+                     puppet::StreamItem item;
+                     item.record = record;
+                     if (side_by_side) item.frame = frame.image;
+                     return emit(std::move(item));
+                   })
+                   .appearance_notice;
     };
     Progress progress("puppet", f.avatar.quiet);
     options.progress = [&](int done, int) { progress.Update(done, info.frame_count.value_or(-1)); };
@@ -188,7 +183,7 @@ int RunPuppet(const PuppetFlags& f) {
     progress.Finish();
     if (!r.audio_notice.empty())
       std::fprintf(stderr, "avpuppet: notice: %s\n", r.audio_notice.c_str());
-    appearance_notice();
+    appearance_notice(notice);
     if (!f.avatar.quiet)
       std::fprintf(stderr, "wrote %s: %d frames at %.2f fps%s, streamed; %.1f s (%.0f frames/s)\n",
                    f.output.c_str(), r.frames, r.fps, r.audio ? " with audio" : ", silent",
@@ -199,8 +194,7 @@ int RunPuppet(const PuppetFlags& f) {
   // Track once (landmarks and the appearance readings, no frames kept), calibrate if needed,
   // fit every frame.
   if (!f.avatar.quiet) std::fprintf(stderr, "tracking %s\n", f.input.c_str());
-  puppet::VideoParams params = puppet::ParamsForVideo(
-      f.input, video, *tracker, model ? &*model : nullptr, looks ? &*looks : nullptr);
+  pipeline::ParamsTrack params = pipeline::ParamsForInput(f.input, params_options, tracker.get());
   if (params.calibrated && !f.avatar.quiet)
     std::fprintf(stderr, "calibrated on %s (%lld frames with a face)\n", f.input.c_str(),
                  params.faces);
@@ -210,10 +204,7 @@ int RunPuppet(const PuppetFlags& f) {
     for (const articulatory::ParamsRecord& r : track) writer.Write(r);
     writer.Commit();
   }
-  options.source = f.input;
-  options.audio = f.input;
-  if (!params.appearance_notice.empty())
-    std::fprintf(stderr, "avpuppet: notice: appearance: %s\n", params.appearance_notice.c_str());
+  appearance_notice(params.appearance_notice);
   return RunRenderJob(std::move(track), f.output, options, f.avatar.quiet, "puppet");
 }
 

@@ -1,5 +1,6 @@
-avp_library(puppet SOURCES avatar_scene.cpp render_job.cpp puppet_bench.cpp video_params.cpp
+avp_library(puppet SOURCES avatar_scene.cpp render_job.cpp puppet_bench.cpp
             DEPS avpuppet::core avpuppet::avatar avpuppet::render avpuppet::articulatory
-                 avpuppet::video)
+                 avpuppet::video
+            PRIVATE_DEPS avpuppet::pipeline)
 avp_test(puppet/avatar_render_test SOURCES avatar_render_test.cpp DEPS avpuppet::puppet)
 avp_test(puppet/puppet_data_test SOURCES puppet_data_test.cpp DEPS avpuppet::puppet LABELS data)

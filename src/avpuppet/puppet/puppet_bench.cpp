@@ -3,8 +3,8 @@
 #include <chrono>
 #include <system_error>
 
-#include "avpuppet/articulatory/calibration.h"
 #include "avpuppet/avatar/head.h"
+#include "avpuppet/pipeline/params_pipeline.h"
 #include "avpuppet/render/renderer.h"
 #include "avpuppet/video/video_source.h"
 
@@ -36,15 +36,8 @@ PuppetBench BenchPuppet(const std::filesystem::path& clip,
   // Track, calibrate, fit: what puppet does before rendering.
   auto tracker = tracking::CreateFaceTracker(tracking);
   const auto t_track = Clock::now();
-  tracking::TrackVideoOptions video;
-  video.source = source;
-  const articulatory::LandmarkInput input =
-      articulatory::LoadLandmarkInput(clip.string(), video, tracker.get());
-  const auto model = articulatory::TrainModel(articulatory::SuccessfulShapes({input}), {});
-  const articulatory::Camera camera = articulatory::CameraFor(input, model);
-  std::vector<articulatory::ParamsRecord> track;
-  for (const TrackRecord& r : input.records)
-    track.push_back(articulatory::ComputeParams(model, r, camera, {}));
+  const std::vector<articulatory::ParamsRecord> track =
+      pipeline::ParamsForInput(clip.string(), {}, tracker.get()).track;
   const double track_seconds = since(t_track);
   bench.frames = static_cast<int>(track.size());
   bench.track_fps = bench.frames / track_seconds;

@@ -2,7 +2,7 @@ avp_library(stimuli
             SOURCES segmentation.cpp noise.cpp stimulus_list.cpp stimuli_job.cpp
             DEPS avpuppet::core avpuppet::io avpuppet::video avpuppet::tracking
                  avpuppet::articulatory avpuppet::puppet
-            PRIVATE_DEPS nlohmann_json::nlohmann_json)
+            PRIVATE_DEPS avpuppet::pipeline nlohmann_json::nlohmann_json)
 
 avp_test(stimuli/segmentation_test SOURCES segmentation_test.cpp DEPS avpuppet::stimuli)
 avp_test(stimuli/noise_test SOURCES noise_test.cpp DEPS avpuppet::stimuli)

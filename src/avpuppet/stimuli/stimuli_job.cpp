@@ -12,7 +12,7 @@
 #include "avpuppet/avatar/controls.h"
 #include "avpuppet/core/atomic_file.h"
 #include "avpuppet/core/geometry.h"
-#include "avpuppet/puppet/video_params.h"
+#include "avpuppet/pipeline/params_pipeline.h"
 #include "avpuppet/stimuli/noise.h"
 #include "avpuppet/video/ffmpeg_encoder.h"
 #include "avpuppet/video/ffprobe.h"
@@ -138,10 +138,9 @@ PendingItem PrepareItem(const Recording& rec, const fs::path& work, const Stimul
   const Segmentation& seg = out.segmentation;
 
   // Track the whole recording, keeping the frames that the cut may need.
-  tracking::TrackVideoOptions video;
-  video.source.path = rec.video;
-  video.tracking = options.tracking;
-  const auto source_info = video::VideoSource::Open(video.source)->Info();
+  video::SourceOptions source;
+  source.path = rec.video;
+  const auto source_info = video::VideoSource::Open(source)->Info();
   out.fps = source_info.output_fps;
   const double fps = out.fps;
   if (!(fps > 0))
@@ -156,13 +155,16 @@ PendingItem PrepareItem(const Recording& rec, const fs::path& work, const Stimul
   std::map<int, Image> frames;
   auto tracker = tracking::CreateFaceTracker(options.tracking);
   log(rec.item + ": tracking " + rec.video.string());
-  puppet::VideoParams params =
-      puppet::ParamsForVideo(rec.video.string(), video, *tracker, options.model, options.appearance,
-                             [&](const Frame& frame, const TrackRecord&) {
-                               if (frame.index >= f0 && frame.index < f1)
-                                 frames[frame.index] = EvenSized(frame.image);
-                               return true;
-                             });
+  pipeline::ParamsOptions params_options;
+  params_options.model = options.model;
+  params_options.appearance = options.appearance;
+  const pipeline::ParamsTrack params =
+      pipeline::ParamsForInput(rec.video.string(), params_options, tracker.get(),
+                               [&](const Frame& frame, const TrackRecord&) {
+                                 if (frame.index >= f0 && frame.index < f1)
+                                   frames[frame.index] = EvenSized(frame.image);
+                                 return true;
+                               });
   f1 = std::min(f1, static_cast<int>(params.track.size()));
   if (f1 - f0 < 2 || int(frames.size()) < f1 - f0)
     throw std::runtime_error(rec.Where() + ": " + rec.video.string() +

@@ -1,0 +1,132 @@
+#include "avpuppet/pipeline/params_pipeline.h"
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <stdexcept>
+
+namespace avp::pipeline {
+
+namespace {
+
+void CheckOrThrow(const ParamsOptions& options) {
+  if (std::string error = options.Check(); !error.empty()) throw std::invalid_argument(error);
+}
+
+video::SourceOptions SourceFor(const std::string& path, const ParamsOptions& options) {
+  video::SourceOptions source;
+  source.path = path;
+  source.resample_fps = options.resample_fps;
+  if (std::string error = source.Check(); !error.empty()) throw std::invalid_argument(error);
+  return source;
+}
+
+// The appearance maps' reading of one frame; a frame without a face reads nothing.
+class FrameReader {
+ public:
+  explicit FrameReader(const appearance::AppearanceModel* model) {
+    if (model) reader_.emplace(*model);
+  }
+  bool active() const { return reader_.has_value(); }
+  appearance::FaceState Read(const Frame& frame, const TrackRecord& record) {
+    return reader_ && record.success ? reader_->Read(frame.image, record.landmarks)
+                                     : appearance::FaceState{};
+  }
+  std::string Notice() const {
+    return reader_ && reader_->unreadable() > 0 ? reader_->Summary() : std::string();
+  }
+
+ private:
+  std::optional<appearance::AppearanceReader> reader_;
+};
+
+// A personal model with no annotation, named after the input.
+articulatory::ArticulatoryModel CalibrateOn(const articulatory::LandmarkInput& input) {
+  articulatory::TrainingOptions training;
+  training.speaker = std::filesystem::path(input.name).stem().string();
+  training.inputs = {input.name};
+  return articulatory::TrainModel(articulatory::SuccessfulShapes({input}), training);
+}
+
+}  // namespace
+
+std::string ParamsOptions::Check() const {
+  if (!std::isfinite(resample_fps) || resample_fps < 0) return "resample fps must be >= 0";
+  if (fit.iterations < 1) return "the fit needs at least one iteration";
+  if (camera && !(camera->focal_px > 0)) return "the camera's focal length must be positive";
+  return "";
+}
+
+ParamsTrack ParamsForInput(const std::string& path, const ParamsOptions& options,
+                           tracking::FaceTracker* tracker,
+                           const tracking::FrameCallback& on_frame) {
+  CheckOrThrow(options);
+  tracking::TrackVideoOptions video;
+  if (articulatory::ClassifyInput(path) == articulatory::InputKind::kVideo) {
+    video.source = SourceFor(path, options);
+    if (!tracker) throw std::invalid_argument("tracking " + path + " needs a face tracker");
+  } else if (options.appearance) {
+    throw std::invalid_argument("the appearance maps read the pixels: give the video, not " + path);
+  }
+  ParamsTrack out;
+  FrameReader reader(options.appearance);
+  std::vector<appearance::FaceState> states;
+  out.input = articulatory::LoadLandmarkInput(path, video, tracker,
+                                              [&](const Frame& frame, const TrackRecord& record) {
+                                                if (reader.active())
+                                                  states.push_back(reader.Read(frame, record));
+                                                return on_frame ? on_frame(frame, record) : true;
+                                              });
+  out.faces = std::count_if(out.input.records.begin(), out.input.records.end(),
+                            [](const TrackRecord& r) { return r.success; });
+  if (out.faces == 0) throw std::runtime_error("no face in any frame of " + path);
+  if (options.model) {
+    out.model = *options.model;
+  } else {
+    out.model = CalibrateOn(out.input);
+    out.calibrated = true;
+  }
+  const articulatory::Camera camera =
+      options.camera.value_or(articulatory::CameraFor(out.input, out.model));
+  out.track.reserve(out.input.records.size());
+  for (std::size_t i = 0; i < out.input.records.size(); ++i)
+    out.track.push_back(articulatory::ComputeParams(out.model, out.input.records[i], camera,
+                                                    options.fit,
+                                                    reader.active() ? &states.at(i) : nullptr));
+  out.appearance_notice = reader.Notice();
+  return out;
+}
+
+ParamsStream::ParamsStream(const std::string& path, const ParamsOptions& options,
+                           tracking::FaceTracker& tracker)
+    : options_(options), tracker_(&tracker) {
+  CheckOrThrow(options_);
+  if (!options_.model)
+    throw std::invalid_argument("streaming parameters needs a speaker model: " + path);
+  source_ = tracking::OpenSource(SourceFor(path, options_), true);
+}
+
+ParamsStream::~ParamsStream() = default;
+
+const video::StreamInfo& ParamsStream::Info() const { return source_->Info(); }
+
+StreamSummary ParamsStream::Run(const ParamsCallback& on_params) {
+  const video::StreamInfo& info = Info();
+  const articulatory::Camera camera =
+      options_.camera.value_or(articulatory::Camera::ForImage(info.width, info.height));
+  FrameReader reader(options_.appearance);
+  StreamSummary summary;
+  tracking::TrackSource(*source_, *tracker_, [&](const Frame& frame, const TrackRecord& record) {
+    const appearance::FaceState state = reader.Read(frame, record);
+    const articulatory::ParamsRecord params = articulatory::ComputeParams(
+        *options_.model, record, camera, options_.fit, reader.active() ? &state : nullptr);
+    ++summary.frames;
+    summary.faces += record.success;
+    summary.stopped = !on_params(frame, params);
+    return !summary.stopped;
+  });
+  summary.appearance_notice = reader.Notice();
+  return summary;
+}
+
+}  // namespace avp::pipeline

@@ -1,0 +1,110 @@
+// The parameter pipeline: a speaker's video -> tracked landmarks -> the speaker's articulatory
+// model (given, or calibrated on the video itself) -> each frame's fit, with the eyelids and
+// tongue read from the pixels by the appearance maps -> one ParamsRecord per frame.
+//
+// Two forms:
+//  - ParamsForInput (batch) keeps the whole track. It is the form that can calibrate (the model
+//    needs every frame first) and the one for landmark tables (a CSV from `avpuppet track`, or a
+//    folder of .pts files), whose camera comes from the whole track.
+//  - ParamsStream (streaming) needs the model and a video, and hands each frame's record to the
+//    caller as soon as it is fitted: nothing accumulates but the landmarks, and the caller can
+//    stop it. On the same video, with the same model and options, both forms give the same
+//    records.
+//
+// Thread safety: each call uses the FaceTracker it is given, which one thread at a time may use;
+// separate calls with separate trackers may run at once.
+#pragma once
+
+#include <functional>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "avpuppet/appearance/appearance_model.h"
+#include "avpuppet/articulatory/articulatory_model.h"
+#include "avpuppet/articulatory/calibration.h"
+#include "avpuppet/articulatory/head_pose.h"
+#include "avpuppet/articulatory/params_table.h"
+#include "avpuppet/core/types.h"
+#include "avpuppet/tracking/track_video.h"
+#include "avpuppet/video/video_source.h"
+
+namespace avp::pipeline {
+
+struct ParamsOptions {
+  // Resample a video to this frame rate (frames per second); 0 keeps the source's.
+  double resample_fps = 0.0;
+  // The speaker's model (not owned); null: calibrated on the input itself (batch only).
+  const articulatory::ArticulatoryModel* model = nullptr;
+  // Appearance maps (not owned; videos only) for the eyelids and tongue; null: the eyelids from
+  // the lid landmarks, the tongue follows the jaw.
+  const appearance::AppearanceModel* appearance = nullptr;
+  // Each frame's fit: the bound (SD units) and the ridge prior on the parameters.
+  articulatory::FitOptions fit;
+  // The camera the head pose is expressed in (pose_T* in mm); unset: the video's image size, or
+  // for a landmark table the default focal length at the track's mean head position.
+  std::optional<articulatory::Camera> camera;
+
+  // Empty if valid, else a one-line reason.
+  std::string Check() const;
+};
+
+// The whole track of one input.
+struct ParamsTrack {
+  articulatory::LandmarkInput input;              // the input's frames (landmarks), in order
+  articulatory::ArticulatoryModel model;          // options.model, or calibrated on the input
+  bool calibrated = false;                        // `model` was trained on this input
+  long long faces = 0;                            // frames with a face
+  std::vector<articulatory::ParamsRecord> track;  // one per frame of `input`
+  std::string appearance_notice;                  // frames the maps could not read; "" if none
+};
+
+// Batch: reads (landmark table, .pts folder) or tracks (video, with `tracker`) the input,
+// calibrates a model on it unless options.model is given, and fits every frame. `on_frame` sees
+// every decoded frame of a video with its tracking result before the fit, and stops the tracking
+// (keeping the frames so far) by returning false.
+// Requires: `tracker` for a video. Throws std::invalid_argument for bad options, appearance maps
+// on a landmark table, or a video without a tracker; std::runtime_error (one line, naming the
+// input) for an input that cannot be read or has no face in any frame.
+ParamsTrack ParamsForInput(const std::string& path, const ParamsOptions& options,
+                           tracking::FaceTracker* tracker,
+                           const tracking::FrameCallback& on_frame = {});
+
+// Called with each decoded frame and its parameters, in order; return false to stop.
+using ParamsCallback =
+    std::function<bool(const Frame& frame, const articulatory::ParamsRecord& record)>;
+
+struct StreamSummary {
+  int frames = 0;                 // frames fitted and handed to the callback
+  int faces = 0;                  // of them, frames with a face
+  bool stopped = false;           // the callback returned false before the end of the video
+  std::string appearance_notice;  // frames the maps could not read; "" if none
+};
+
+// Streaming: one video, tracked and fitted frame by frame.
+class ParamsStream {
+ public:
+  // Opens the video, so that Info() is known before the first frame. Requires options.model.
+  // Throws std::invalid_argument for bad options or no model, std::runtime_error for a video
+  // that cannot be opened. `tracker` must outlive the stream.
+  ParamsStream(const std::string& path, const ParamsOptions& options,
+               tracking::FaceTracker& tracker);
+  ~ParamsStream();
+  ParamsStream(const ParamsStream&) = delete;
+  ParamsStream& operator=(const ParamsStream&) = delete;
+
+  // The video's size, frame rate and (when the container says) frame count.
+  const video::StreamInfo& Info() const;
+
+  // Tracks, fits and hands over each frame until the video ends or `on_params` returns false.
+  // Call once.
+  StreamSummary Run(const ParamsCallback& on_params);
+
+ private:
+  ParamsOptions options_;
+  tracking::FaceTracker* tracker_;
+  std::unique_ptr<video::VideoSource> source_;
+};
+
+}  // namespace avp::pipeline
