@@ -20,16 +20,18 @@ endfunction()
 # A test that skips everything exits 77 (SKIP_RETURN_CODE), which CTest shows as "Skipped".
 # COST orders the long tests first (CTest starts the highest cost first): roughly seconds.
 
-# True (in OUT) when a test with LABELS belongs in this build.
-function(avp_test_wanted out labels)
-  set(wanted TRUE)
-  if(AVP_SANITIZE)
-    if(NOT ("unit" IN_LIST labels OR "asan" IN_LIST labels) OR "browser" IN_LIST labels)
-      set(wanted FALSE)
-    endif()
+# Sets ARG_LABELS to "unit" when none were given, and returns from the calling function when a
+# test with these labels does not belong in this build (under the sanitizers: unit and asan
+# tests only, no browser tests).
+macro(avp_test_labels_or_return)
+  if(NOT ARG_LABELS)
+    set(ARG_LABELS unit)
   endif()
-  set(${out} ${wanted} PARENT_SCOPE)
-endfunction()
+  if(AVP_SANITIZE AND (NOT ("unit" IN_LIST ARG_LABELS OR "asan" IN_LIST ARG_LABELS)
+                       OR "browser" IN_LIST ARG_LABELS))
+    return()
+  endif()
+endmacro()
 
 function(avp_test_properties name labels cost)
   set_tests_properties(${name} PROPERTIES LABELS "${labels}" SKIP_RETURN_CODE 77
@@ -44,13 +46,7 @@ endfunction()
 #   given). Under the sanitizers, a test this build does not run is not built either.
 function(avp_test name)
   cmake_parse_arguments(ARG "" "COST" "SOURCES;DEPS;LABELS" ${ARGN})
-  if(NOT ARG_LABELS)
-    set(ARG_LABELS unit)
-  endif()
-  avp_test_wanted(wanted "${ARG_LABELS}")
-  if(NOT wanted)
-    return()
-  endif()
+  avp_test_labels_or_return()
   string(REPLACE "/" "_" target ${name})
   add_executable(${target} ${ARG_SOURCES})
   target_link_libraries(${target} PRIVATE ${ARG_DEPS} avpuppet_gtest_main)
@@ -62,13 +58,7 @@ endfunction()
 #   A test that is a script (shell, Python, Node) over the binaries; the same labels and rules.
 function(avp_script_test name)
   cmake_parse_arguments(ARG "" "COST;TIMEOUT" "COMMAND;LABELS" ${ARGN})
-  if(NOT ARG_LABELS)
-    set(ARG_LABELS unit)
-  endif()
-  avp_test_wanted(wanted "${ARG_LABELS}")
-  if(NOT wanted)
-    return()
-  endif()
+  avp_test_labels_or_return()
   add_test(NAME ${name} COMMAND ${ARG_COMMAND})
   avp_test_properties(${name} "${ARG_LABELS}" "${ARG_COST}")
   if(ARG_TIMEOUT)

@@ -4,12 +4,7 @@
 # line, and leaves no report folder (nor a partial one) behind.
 # Usage: analyze_cli_test.sh AVPUPPET_BINARY
 set -u
-bin=$1
-tmp=$(mktemp -d)
-trap 'rm -rf "$tmp"' EXIT
-failures=0
-pass() { echo "ok: $1"; }
-fail() { echo "FAILED: $1"; failures=$((failures + 1)); }
+. "$(dirname "$0")/../cli/cli_test_lib.sh"
 
 header=participant,group,block,trial,vowel,consonant,item,modality,snr_db,response,correct,rt_ms
 # Two participants per group, 2 vowels, 2 modalities, Clear and -6 dB, 3 consonants.
@@ -96,5 +91,4 @@ else
   fail "analyze --allow-unequal-trials: $(cat "$tmp/err")"
 fi
 
-echo "$failures failed"
-[ "$failures" -eq 0 ]
+finish

@@ -12,4 +12,4 @@ avp_test(appearance/frame_selection_test SOURCES frame_selection_test.cpp DEPS a
 avp_test(appearance/linear_map_test SOURCES linear_map_test.cpp DEPS avpuppet::appearance)
 avp_test(appearance/appearance_model_test SOURCES appearance_model_test.cpp DEPS avpuppet::appearance)
 avp_test(appearance/eyelid_data_test SOURCES eyelid_data_test.cpp DEPS avpuppet::appearance avpuppet::io
-         LABELS data)
+         LABELS data COST 150)

@@ -1,5 +1,6 @@
-# Sourced by the cli tests (cli_*_test.sh): the binary under test, a temporary folder removed on
-# exit, pass/fail/expect_error, require_data and finish.
+# Sourced by the tests of the binary (cli/cli_*_test.sh, analysis/analyze_cli_test.sh): the
+# binary under test, a temporary folder removed on
+# exit, pass/fail/expect_error (a test may define its own), require_data and finish.
 bin=$1
 tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
