@@ -11,8 +11,6 @@
 namespace avp::analysis {
 namespace {
 
-constexpr std::string_view kModalityNames[kModalityCount] = {"HAO", "HAV", "AAO", "AAV"};
-
 std::optional<long long> WholeNumber(std::string_view s) {
   long long value = 0;
   const auto [ptr, ec] = std::from_chars(s.data(), s.data() + s.size(), value);
@@ -23,23 +21,6 @@ std::optional<long long> WholeNumber(std::string_view s) {
 std::string Quoted(std::string_view s) { return "'" + std::string(s) + "'"; }
 
 }  // namespace
-
-std::string_view ModalityName(Modality m) { return kModalityNames[static_cast<int>(m)]; }
-
-std::optional<Modality> ParseModality(std::string_view name) {
-  for (int i = 0; i < kModalityCount; ++i)
-    if (kModalityNames[i] == name) return static_cast<Modality>(i);
-  return std::nullopt;
-}
-
-std::string SnrCell(const Snr& snr) {
-  if (!snr.db) return "";
-  char buf[32];
-  const auto r = std::to_chars(buf, buf + sizeof buf, *snr.db);
-  return std::string(buf, r.ptr);
-}
-
-std::string SnrLabel(const Snr& snr) { return snr.db ? SnrCell(snr) + " dB" : "Clear"; }
 
 AnswerSet ReadAnswers(const std::filesystem::path& path) {
   io::CsvReader csv(path);
@@ -70,7 +51,8 @@ AnswerSet ReadAnswers(const std::filesystem::path& path) {
     if (const auto m = ParseModality(modality)) {
       a.modality = *m;
     } else {
-      throw csv.Error("unknown modality " + Quoted(modality) + " (expected HAO, HAV, AAO or AAV)");
+      throw csv.Error("unknown modality " + Quoted(modality) + " (expected " +
+                      std::string(kModalityChoices) + ")");
     }
     const std::string_view block = csv.Cell(c_block);
     const bool practice = block == "practice";
@@ -84,10 +66,7 @@ AnswerSet ReadAnswers(const std::filesystem::path& path) {
     if (!trial || *trial < 1 || *trial > 1000000)
       throw csv.Error("bad trial " + Quoted(csv.Cell(c_trial)) + " (expected 1, 2, ...)");
     a.trial = static_cast<int>(*trial);
-    if (!csv.Empty(c_snr)) {
-      const double db = csv.Number(c_snr);
-      a.snr.db = db == 0.0 ? 0.0 : db;  // no "-0 dB"
-    }
+    if (!csv.Empty(c_snr)) a.snr = Snr(csv.Number(c_snr));
     a.response = std::string(csv.Cell(c_response));
     const std::string_view correct = csv.Cell(c_correct);
     if (correct != "0" && correct != "1")

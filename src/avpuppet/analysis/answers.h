@@ -11,32 +11,11 @@
 #include <filesystem>
 #include <optional>
 #include <string>
-#include <string_view>
 #include <vector>
 
+#include "avpuppet/core/conditions.h"
+
 namespace avp::analysis {
-
-// Who is seen and whether the face is shown: H/A = human/avatar, AO/AV = auditory-only /
-// auditory-visual (Gibert et al. 2013, section 4).
-enum class Modality { kHAO, kHAV, kAAO, kAAV };
-inline constexpr int kModalityCount = 4;
-std::string_view ModalityName(Modality m);
-std::optional<Modality> ParseModality(std::string_view name);
-
-// A noise level: nullopt is Clear (no noise), else the SNR in dB. Ordered from Clear to the
-// lowest SNR, the order of the paper's tables and Figure 8.
-struct Snr {
-  std::optional<double> db;
-  friend bool operator==(const Snr&, const Snr&) = default;
-  friend bool operator<(const Snr& a, const Snr& b) {
-    if (a.db.has_value() != b.db.has_value()) return !a.db.has_value();
-    return a.db.has_value() && *a.db > *b.db;
-  }
-};
-// "Clear" or e.g. "-6 dB".
-std::string SnrLabel(const Snr& snr);
-// "" for Clear or the number as written in answers.csv ("-6"), for CSV cells.
-std::string SnrCell(const Snr& snr);
 
 struct Answer {
   std::size_t line = 0;  // in the file, 1-based

@@ -143,7 +143,7 @@ std::vector<VisualContribution> VisualContributionBySnr(const std::vector<CellSc
     const auto& aao = score[static_cast<std::size_t>(Modality::kAAO)];
     if (hao && aao) v.c_a = (*hao + *aao) / 2;
     std::string missing;
-    for (Modality m : {Modality::kHAO, Modality::kHAV, Modality::kAAO, Modality::kAAV})
+    for (Modality m : kAllModalities)
       if (!score[static_cast<std::size_t>(m)])
         missing += (missing.empty() ? "" : ", ") + std::string(ModalityName(m));
     if (!missing.empty())

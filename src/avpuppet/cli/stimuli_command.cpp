@@ -37,7 +37,7 @@ struct StimuliFlags {
 
 int RunStimuli(const StimuliFlags& f) {
   stimuli::StimuliOptions o;
-  o.snrs = stimuli::ParseSnrList(f.snr);
+  o.snrs = ParseSnrList(f.snr);
   o.before_s = f.before_ms / 1000.0;
   o.after_s = f.after_ms / 1000.0;
   o.seed = f.seed;

@@ -12,8 +12,9 @@ std::string AnswersCsv(const std::vector<AnswerRow>& rows) {
     text += r.participant + "," + r.group + "," +
             (r.block == 0 ? std::string("practice") : std::to_string(r.block)) + "," +
             std::to_string(r.trial) + "," + s.vowel + "," + s.consonant + "," + s.item + "," +
-            s.modality + "," + s.snr_db + "," + r.response.value_or("") + "," +
-            (correct ? "1" : "0") + "," + (r.rt_ms ? std::to_string(*r.rt_ms) : "") + "\n";
+            std::string(ModalityName(s.modality)) + "," + SnrCell(s.snr) + "," +
+            r.response.value_or("") + "," + (correct ? "1" : "0") + "," +
+            (r.rt_ms ? std::to_string(*r.rt_ms) : "") + "\n";
   }
   return text;
 }

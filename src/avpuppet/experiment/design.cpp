@@ -8,7 +8,8 @@
 namespace avp::experiment {
 
 std::vector<Group> DefaultGroups() {
-  return {{"human", {"HAO", "HAV"}}, {"avatar", {"AAO", "AAV"}}};
+  return {{"human", {Modality::kHAO, Modality::kHAV}},
+          {"avatar", {Modality::kAAO, Modality::kAAV}}};
 }
 
 Group ParseGroup(const std::string& spec) {
@@ -23,14 +24,15 @@ Group ParseGroup(const std::string& spec) {
   std::size_t start = eq + 1;
   while (start <= spec.size()) {
     const std::size_t comma = std::min(spec.find(',', start), spec.size());
-    const std::string modality = spec.substr(start, comma - start);
-    if (!IsModality(modality))
-      throw std::invalid_argument("group '" + group.name + "': modality must be HAO, HAV, AAO or " +
-                                  "AAV, not '" + modality + "'");
-    if (std::find(group.modalities.begin(), group.modalities.end(), modality) !=
+    const std::string name = spec.substr(start, comma - start);
+    const std::optional<Modality> modality = ParseModality(name);
+    if (!modality)
+      throw std::invalid_argument("group '" + group.name + "': modality must be " +
+                                  std::string(kModalityChoices) + ", not '" + name + "'");
+    if (std::find(group.modalities.begin(), group.modalities.end(), *modality) !=
         group.modalities.end())
-      throw std::invalid_argument("group '" + group.name + "': " + modality + " twice");
-    group.modalities.push_back(modality);
+      throw std::invalid_argument("group '" + group.name + "': " + name + " twice");
+    group.modalities.push_back(*modality);
     start = comma + 1;
   }
   return group;
@@ -42,10 +44,12 @@ std::string DesignOptions::Check(const Manifest& manifest) const {
   for (const Group& g : groups) {
     if (!names.insert(g.name).second) return "group '" + g.name + "' twice";
     if (g.modalities.empty()) return "group '" + g.name + "' has no modality";
-    for (const std::string& m : g.modalities) {
+    for (const Modality m : g.modalities) {
       const bool present = std::any_of(manifest.stimuli.begin(), manifest.stimuli.end(),
                                        [&](const Stimulus& s) { return s.modality == m; });
-      if (!present) return "group '" + g.name + "': the manifest has no " + m + " stimulus";
+      if (!present)
+        return "group '" + g.name + "': the manifest has no " + std::string(ModalityName(m)) +
+               " stimulus";
     }
   }
   if (repetitions < 1 || repetitions > 100)

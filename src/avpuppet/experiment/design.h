@@ -20,8 +20,8 @@
 namespace avp::experiment {
 
 struct Group {
-  std::string name;                     // e.g. human
-  std::vector<std::string> modalities;  // e.g. HAO, HAV
+  std::string name;                  // e.g. human
+  std::vector<Modality> modalities;  // e.g. HAO, HAV
   bool operator==(const Group&) const = default;
 };
 

@@ -45,8 +45,8 @@ TEST_F(DesignTest, ReadsTheManifestWithItsAlternatives) {
   EXPECT_EQ(ConsonantsOf(m.stimuli, "u"), (std::vector<std::string>{"b", "d", "g", "v", "z"}));
   EXPECT_EQ(ChoiceLabel("u", "b"), "/uBu/");
   EXPECT_EQ(m.stimuli[0].item, "aba_1");
-  EXPECT_EQ(m.stimuli[0].snr_db, "");
-  EXPECT_EQ(m.stimuli[4].snr_db, "-6");
+  EXPECT_EQ(SnrCell(m.stimuli[0].snr), "");
+  EXPECT_EQ(SnrCell(m.stimuli[4].snr), "-6");
 }
 
 TEST_F(DesignTest, ManifestErrorsNameTheLine) {
@@ -73,8 +73,8 @@ TEST_F(DesignTest, ManifestErrorsNameTheLine) {
 }
 
 TEST(GroupTest, ParsesGroupSpecs) {
-  EXPECT_EQ(ParseGroup("human=HAO,HAV"), (Group{"human", {"HAO", "HAV"}}));
-  EXPECT_EQ(ParseGroup("all=AAV"), (Group{"all", {"AAV"}}));
+  EXPECT_EQ(ParseGroup("human=HAO,HAV"), (Group{"human", {Modality::kHAO, Modality::kHAV}}));
+  EXPECT_EQ(ParseGroup("all=AAV"), (Group{"all", {Modality::kAAV}}));
   for (const char* bad :
        {"human", "=HAO", "human=", "human=HAO,", "human=HAO,HAO", "h m=HAO", "human=XYZ"})
     EXPECT_THROW(ParseGroup(bad), std::invalid_argument) << bad;
@@ -129,7 +129,8 @@ TEST_F(DesignTest, BlocksHoldEveryConditionRepeatedInARandomOrder) {
       const Stimulus& s = m.stimuli[static_cast<std::size_t>(trials[i]->stimulus)];
       EXPECT_EQ(trials[i]->trial, static_cast<int>(i) + 1);
       EXPECT_EQ(s.vowel, trials[i]->block_vowel);
-      EXPECT_TRUE(s.modality == "HAO" || s.modality == "HAV") << s.modality;
+      EXPECT_TRUE(s.modality == Modality::kHAO || s.modality == Modality::kHAV)
+          << ModalityName(s.modality);
       ++presentations[trials[i]->stimulus];
     }
     EXPECT_EQ(presentations.size(), 80u);  // every HAO/HAV stimulus of the vowel ...
@@ -143,7 +144,7 @@ TEST_F(DesignTest, BlocksHoldEveryConditionRepeatedInARandomOrder) {
   EXPECT_EQ(block_vowels.size(), 3u);
   for (const PlannedTrial* t : blocks[0]) {
     const Stimulus& s = m.stimuli[static_cast<std::size_t>(t->stimulus)];
-    EXPECT_TRUE(s.modality == "HAO" || s.modality == "HAV");
+    EXPECT_TRUE(s.modality == Modality::kHAO || s.modality == Modality::kHAV);
   }
 }
 
@@ -176,14 +177,15 @@ TEST_F(DesignTest, TheSeedReproducesTheSession) {
 TEST_F(DesignTest, CountsFollowTheOptions) {
   testing::FixtureDesign small{{"a", "i"}, {"b", "d", "g"}, {"1"}, {"", "-6"}, {"HAV", "AAV"}};
   const Manifest m = Read(small);
-  DesignOptions options{.groups = {{"av", {"HAV", "AAV"}}}, .repetitions = 3, .practice = 0};
+  DesignOptions options{
+      .groups = {{"av", {Modality::kHAV, Modality::kAAV}}}, .repetitions = 3, .practice = 0};
   const std::vector<PlannedTrial> plan = PlanSession(m.stimuli, options.groups[0], options, 1);
   EXPECT_EQ(plan.size(), 2u * (2 * 2 * 3 * 1 * 3));
   EXPECT_EQ(plan.front().block, 1);
   EXPECT_EQ(options.Check(m), "");
-  options.groups = {{"human", {"HAO"}}};
+  options.groups = {{"human", {Modality::kHAO}}};
   EXPECT_EQ(options.Check(m), "group 'human': the manifest has no HAO stimulus");
-  options.groups = {{"h", {"HAV"}}, {"a", {"AAV"}}};
+  options.groups = {{"h", {Modality::kHAV}}, {"a", {Modality::kAAV}}};
   options.repetitions = 0;
   EXPECT_EQ(options.Check(m), "repetitions must be in 1..100, not 0");
 }

@@ -48,8 +48,11 @@ std::string NowUtc() {
 
 json DesignJson(const DesignOptions& d) {
   json groups = json::array();
-  for (const Group& g : d.groups)
-    groups.push_back({{"name", g.name}, {"modalities", g.modalities}});
+  for (const Group& g : d.groups) {
+    json modalities = json::array();
+    for (const Modality m : g.modalities) modalities.push_back(ModalityName(m));
+    groups.push_back({{"name", g.name}, {"modalities", modalities}});
+  }
   return {{"groups", groups},
           {"repetitions", d.repetitions},
           {"practice", d.practice},
@@ -59,9 +62,15 @@ json DesignJson(const DesignOptions& d) {
 DesignOptions DesignFromJson(const json& j) {
   DesignOptions d;
   d.groups.clear();
-  for (const json& g : j.at("groups"))
-    d.groups.push_back(
-        {g.at("name").get<std::string>(), g.at("modalities").get<std::vector<std::string>>()});
+  for (const json& g : j.at("groups")) {
+    Group group{g.at("name").get<std::string>(), {}};
+    for (const json& name : g.at("modalities")) {
+      const std::optional<Modality> m = ParseModality(name.get<std::string>());
+      if (!m) throw std::runtime_error("unknown modality " + name.dump() + " in the design");
+      group.modalities.push_back(*m);
+    }
+    d.groups.push_back(std::move(group));
+  }
   d.repetitions = j.at("repetitions").get<int>();
   d.practice = j.at("practice").get<int>();
   d.time_limit_ms = j.at("time_limit_ms").get<int>();
@@ -76,8 +85,19 @@ bool ValidId(const std::string& id) {
 }
 
 Stimulus ReadStimulus(const sql::Statement& s, int first) {
-  return {s.Text(first),     s.Text(first + 1), s.Text(first + 2), s.Text(first + 3),
-          s.Text(first + 4), s.Text(first + 5), s.Text(first + 6)};
+  const std::string modality = s.Text(first + 4), snr = s.Text(first + 5);
+  const std::optional<Modality> m = ParseModality(modality);
+  const std::optional<Snr> db = ParseSnrCell(snr);
+  if (!m || !db)
+    throw std::runtime_error("bad stimulus conditions in the database: '" + modality + "', '" +
+                             snr + "'");
+  return {.file = s.Text(first),
+          .item = s.Text(first + 1),
+          .consonant = s.Text(first + 2),
+          .vowel = s.Text(first + 3),
+          .modality = *m,
+          .snr = *db,
+          .speaker = s.Text(first + 6)};
 }
 
 }  // namespace
@@ -115,8 +135,8 @@ ExperimentDb ExperimentDb::Create(const fs::path& path, const Manifest& manifest
       const Stimulus& s = manifest.stimuli[i];
       insert.Bind(1, static_cast<std::int64_t>(i)).Bind(2, std::string_view(s.file));
       insert.Bind(3, std::string_view(s.item)).Bind(4, std::string_view(s.consonant));
-      insert.Bind(5, std::string_view(s.vowel)).Bind(6, std::string_view(s.modality));
-      insert.Bind(7, std::string_view(s.snr_db)).Bind(8, std::string_view(s.speaker));
+      insert.Bind(5, std::string_view(s.vowel)).Bind(6, ModalityName(s.modality));
+      insert.Bind(7, std::string_view(SnrCell(s.snr))).Bind(8, std::string_view(s.speaker));
       insert.Run();
       insert.Reset();
     }

@@ -180,7 +180,8 @@ TEST_F(ExperimentDbTest, ExportsTheAnswersFormat) {
     const Stimulus& s = rows[static_cast<std::size_t>(i)].stimulus;
     return "p7," + group + "," + block + "," +
            std::to_string(rows[static_cast<std::size_t>(i)].trial) + "," + s.vowel + "," +
-           s.consonant + "," + s.item + "," + s.modality + ",," + tail + "\n";
+           s.consonant + "," + s.item + "," + std::string(ModalityName(s.modality)) + ",," + tail +
+           "\n";
   };
   const TrialView t2 = db.Trial(id, 2), t3 = db.Trial(id, 3), t4 = db.Trial(id, 4);
   const std::string expected =

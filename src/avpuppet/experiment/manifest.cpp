@@ -12,10 +12,6 @@
 namespace avp::experiment {
 namespace fs = std::filesystem;
 
-bool IsModality(std::string_view text) {
-  return text == "HAO" || text == "HAV" || text == "AAO" || text == "AAV";
-}
-
 Manifest ReadManifest(const fs::path& path, bool check_files) {
   io::CsvReader csv(path);
   const std::size_t c_file = csv.Column("file"), c_item = csv.Column("item"),
@@ -23,25 +19,30 @@ Manifest ReadManifest(const fs::path& path, bool check_files) {
                     c_modality = csv.Column("modality"), c_snr = csv.Column("snr_db"),
                     c_speaker = csv.Column("speaker");
   Manifest manifest{path.parent_path(), {}};
-  std::set<std::tuple<std::string, std::string, std::string, std::string, std::string>> seen;
+  std::set<std::tuple<Modality, std::string, std::string, std::string, Snr>> seen;
   while (csv.Next()) {
-    Stimulus s{std::string(csv.Cell(c_file)),      std::string(csv.Cell(c_item)),
-               std::string(csv.Cell(c_consonant)), std::string(csv.Cell(c_vowel)),
-               std::string(csv.Cell(c_modality)),  std::string(csv.Cell(c_snr)),
-               std::string(csv.Cell(c_speaker))};
+    Stimulus s{.file = std::string(csv.Cell(c_file)),
+               .item = std::string(csv.Cell(c_item)),
+               .consonant = std::string(csv.Cell(c_consonant)),
+               .vowel = std::string(csv.Cell(c_vowel)),
+               .speaker = std::string(csv.Cell(c_speaker))};
     for (std::size_t c : {c_file, c_item, c_consonant, c_vowel})
       if (csv.Empty(c)) throw csv.Error("empty " + std::string(csv.header()[c]));
-    if (!IsModality(s.modality))
-      throw csv.Error("modality must be HAO, HAV, AAO or AAV, not '" + s.modality + "'");
-    if (!s.snr_db.empty()) csv.Number(c_snr);  // throws "bad value" unless a finite number
+    const std::optional<Modality> modality = ParseModality(csv.Cell(c_modality));
+    if (!modality)
+      throw csv.Error("modality must be " + std::string(kModalityChoices) + ", not '" +
+                      std::string(csv.Cell(c_modality)) + "'");
+    s.modality = *modality;
+    // csv.Number throws "bad value" unless a finite number.
+    if (!csv.Empty(c_snr)) s.snr = Snr(csv.Number(c_snr));
     const fs::path file(s.file);
     if (!StaysInsideFolder(file))
       throw csv.Error("file '" + s.file + "' is not inside the manifest's folder");
     if (check_files && !fs::is_regular_file(manifest.dir / file))
       throw csv.Error("no such file " + (manifest.dir / file).string());
-    if (!seen.emplace(s.modality, s.vowel, s.consonant, s.item, s.snr_db).second)
-      throw csv.Error("a second stimulus for " + s.modality + " " + s.item + " at snr '" +
-                      s.snr_db + "'");
+    if (!seen.emplace(s.modality, s.vowel, s.consonant, s.item, s.snr).second)
+      throw csv.Error("a second stimulus for " + std::string(ModalityName(s.modality)) + " " +
+                      s.item + " at snr '" + SnrCell(s.snr) + "'");
     manifest.stimuli.push_back(std::move(s));
   }
   if (manifest.stimuli.empty()) throw std::runtime_error(path.string() + ": no stimuli");

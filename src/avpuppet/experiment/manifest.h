@@ -8,19 +8,18 @@
 #include <string_view>
 #include <vector>
 
-namespace avp::experiment {
+#include "avpuppet/core/conditions.h"
 
-// HAO, HAV, AAO, AAV: Human/Avatar x Auditory-Only/Auditory-Visual (paper section 4.1.2).
-bool IsModality(std::string_view text);
+namespace avp::experiment {
 
 struct Stimulus {
   std::string file;       // relative to the manifest's folder, inside it
   std::string item;       // the recording's id, e.g. aba_1
   std::string consonant;  // e.g. b
   std::string vowel;      // e.g. a
-  std::string modality;   // HAO, HAV, AAO or AAV
-  std::string snr_db;     // the manifest's text (e.g. -6), empty for Clear
-  std::string speaker;    // may be empty
+  Modality modality = Modality::kHAO;
+  Snr snr;              // the manifest's snr_db: empty for Clear
+  std::string speaker;  // may be empty
 
   bool operator==(const Stimulus&) const = default;
 };

@@ -30,7 +30,8 @@ std::string StimuliOptions::Check() const {
 
 namespace {
 
-constexpr const char* kModalities[] = {"HAV", "AAV", "HAO", "AAO"};
+// The order of each condition's files and manifest rows.
+constexpr Modality kFileOrder[4] = {Modality::kHAV, Modality::kAAV, Modality::kHAO, Modality::kAAO};
 
 constexpr const char* kRefusal = "choose a new folder for the stimuli";
 
@@ -82,8 +83,9 @@ std::string Fixed(double x, int digits) {
   return text;
 }
 
-std::string FileName(const std::string& item, const char* modality, const Snr& snr) {
-  return item + "_" + modality + "_" + (snr ? "snr" + SnrName(snr) : std::string("clear")) + ".mp4";
+std::string FileName(const std::string& item, Modality modality, const Snr& snr) {
+  return item + "_" + std::string(ModalityName(modality)) + "_" + (snr ? "snr" : "") +
+         SnrName(snr) + ".mp4";
 }
 
 // An item whose videos are made and whose sound waits for the level of the whole set.
@@ -204,7 +206,8 @@ PendingItem PrepareItem(const Recording& rec, const fs::path& work, const Stimul
   std::vector<const Image*> cut, still(std::size_t(out.frame_count), &frames.at(rest));
   for (int i = f0; i < f1; ++i) cut.push_back(&frames.at(i));
   fs::path* silent = pending.silent;
-  for (int m = 0; m < 4; ++m) silent[m] = work / (rec.item + "_" + kModalities[m] + "_silent.mp4");
+  for (int m = 0; m < 4; ++m)
+    silent[m] = work / (rec.item + "_" + std::string(ModalityName(kFileOrder[m])) + "_silent.mp4");
   EncodeFrames(cut, fps, silent[0], options);
   EncodeFrames(still, fps, silent[2], options);
   puppet::RenderJobOptions render = options.avatar;
@@ -277,7 +280,7 @@ void FinishItem(PendingItem& pending, double gain, const fs::path& staging, cons
     const fs::path wav = work / (out.recording.item + "_" + std::to_string(j) + ".wav");
     video::WriteWav(wav, out.sample_rate, mixture);
     for (int m = 0; m < 4; ++m) {
-      const std::string name = FileName(out.recording.item, kModalities[m], c.snr);
+      const std::string name = FileName(out.recording.item, kFileOrder[m], c.snr);
       video::MuxAudio(pending.silent[m], wav, out.sample_rate, staging / name, options.audio);
       c.files.push_back(name);
     }
@@ -299,7 +302,8 @@ std::string ManifestCsv(const std::vector<ItemResult>& items) {
       for (int m = 0; m < 4; ++m) {
         const Recording& r = item.recording;
         csv += c.files[std::size_t(m)] + "," + r.item + "," + r.consonant + "," + r.vowel + "," +
-               kModalities[m] + "," + (c.snr ? SnrName(c.snr) : "") + "," + r.speaker + "\n";
+               std::string(ModalityName(kFileOrder[m])) + "," + SnrCell(c.snr) + "," + r.speaker +
+               "\n";
       }
   return csv;
 }

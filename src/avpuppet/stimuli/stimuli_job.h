@@ -25,6 +25,7 @@
 
 #include "avpuppet/appearance/appearance_model.h"
 #include "avpuppet/articulatory/articulatory_model.h"
+#include "avpuppet/core/conditions.h"
 #include "avpuppet/puppet/render_job.h"
 #include "avpuppet/stimuli/segmentation.h"
 #include "avpuppet/stimuli/stimulus_list.h"

@@ -1,9 +1,6 @@
 #include "avpuppet/stimuli/stimulus_list.h"
 
 #include <cctype>
-#include <charconv>
-#include <cmath>
-#include <cstdio>
 #include <set>
 #include <stdexcept>
 
@@ -47,42 +44,6 @@ std::vector<Recording> ReadRecordingList(const fs::path& csv) {
   }
   if (out.empty()) throw std::runtime_error(csv.string() + ": no recordings listed");
   return out;
-}
-
-std::vector<Snr> ParseSnrList(std::string_view text) {
-  std::vector<Snr> out;
-  std::size_t pos = 0;
-  while (pos <= text.size()) {
-    std::size_t comma = text.find(',', pos);
-    if (comma == std::string_view::npos) comma = text.size();
-    std::string_view entry = text.substr(pos, comma - pos);
-    while (!entry.empty() && entry.front() == ' ') entry.remove_prefix(1);
-    while (!entry.empty() && entry.back() == ' ') entry.remove_suffix(1);
-    pos = comma + 1;
-    if (entry == "clear" || entry == "Clear") {
-      out.push_back(std::nullopt);
-      continue;
-    }
-    double value = 0.0;
-    const char* end = entry.data() + entry.size();
-    const auto [ptr, ec] = std::from_chars(entry.data(), end, value);
-    if (entry.empty() || ec != std::errc() || ptr != end || !std::isfinite(value))
-      throw std::invalid_argument("--snr: '" + std::string(entry) +
-                                  "' is neither 'clear' nor a number of dB");
-    out.push_back(value);
-  }
-  for (std::size_t i = 0; i < out.size(); ++i)
-    for (std::size_t j = 0; j < i; ++j)
-      if (out[i] == out[j])
-        throw std::invalid_argument("--snr: '" + SnrName(out[i]) + "' is listed twice");
-  return out;
-}
-
-std::string SnrName(const Snr& snr) {
-  if (!snr) return "clear";
-  char text[32];
-  std::snprintf(text, sizeof text, "%g", *snr);
-  return text;
 }
 
 }  // namespace avp::stimuli

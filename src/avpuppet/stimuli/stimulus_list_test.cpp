@@ -1,4 +1,5 @@
 #include "avpuppet/stimuli/stimulus_list.h"
+#include "avpuppet/core/conditions.h"
 
 #include <gtest/gtest.h>
 
