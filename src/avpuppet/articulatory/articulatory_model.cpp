@@ -10,6 +10,8 @@
 #include <stdexcept>
 #include <string>
 
+#include "avpuppet/core/statistics.h"
+
 namespace avp::articulatory {
 namespace {
 
@@ -120,12 +122,6 @@ Matrix AlignToHeadFrame(std::span<const Shape68> shapes) {
   return aligned;
 }
 
-double Quantile(std::vector<double>& values, double q) {
-  const auto at = values.begin() + static_cast<std::ptrdiff_t>(q * (values.size() - 1));
-  std::nth_element(values.begin(), at, values.end());
-  return *at;
-}
-
 // Per frame, the RMS over all coordinates of a robust z-score: the distance from the median in
 // units of the 10-90 % quantile range / 2.563 (the SD of a normal sample). The wide quantile
 // range, not the MAD, because a talker's coordinates are bimodal (rest and speech): in a short
@@ -136,8 +132,8 @@ Vector RobustFrameScores(const Matrix& aligned) {
   std::vector<double> column(static_cast<std::size_t>(n));
   for (Eigen::Index c = 0; c < aligned.cols(); ++c) {
     for (Eigen::Index i = 0; i < n; ++i) column[static_cast<std::size_t>(i)] = aligned(i, c);
-    const double median = Quantile(column, 0.5);
-    const double sd = std::max((Quantile(column, 0.9) - Quantile(column, 0.1)) / 2.563, 1e-6);
+    const double median = Median(column);
+    const double sd = std::max((Percentile(column, 90) - Percentile(column, 10)) / 2.563, 1e-6);
     for (Eigen::Index i = 0; i < n; ++i) {
       const double z = (aligned(i, c) - median) / sd;
       sum[i] += z * z;

@@ -1,12 +1,16 @@
-// Small order statistics shared by the stages.
+// Order statistics shared by the stages, with one definition everywhere: the percentile
+// interpolates linearly between the order statistics at rank p/100 * (n - 1) (Hyndman & Fan's
+// type 7, numpy's default), so the median of an even count is the mean of the two middle values.
 #pragma once
 
 #include <vector>
 
 namespace avp {
 
-// The middle element (for an even count, the upper of the two middle ones), by partial sort;
-// 0 for no values. Robust levels such as a speaker's open eye or a residual's typical size.
+// The p-th percentile (p in [0, 100], clamped) of `values`, by partial sort; 0 for no values.
+// Robust levels such as a speech floor, a lid's open level or a residual's typical size.
+double Percentile(std::vector<double> values, double p);
+// Percentile(values, 50): for an even count, the mean of the two middle values.
 double Median(std::vector<double> values);
 
 }  // namespace avp

@@ -7,6 +7,8 @@
 #include <set>
 #include <stdexcept>
 
+#include "avpuppet/core/statistics.h"
+
 namespace avp::eval {
 namespace {
 
@@ -18,22 +20,13 @@ struct FrameOpening {
   double raw;
 };
 
-double Quantile(std::vector<double> values, double q) {
-  std::sort(values.begin(), values.end());
-  const double position = q * static_cast<double>(values.size() - 1);
-  const std::size_t below = static_cast<std::size_t>(position);
-  const std::size_t above = std::min(below + 1, values.size() - 1);
-  return values[below] + (position - static_cast<double>(below)) * (values[above] - values[below]);
-}
-
 double FramePeriod(const std::vector<FrameOpening>& frames) {
   std::vector<double> steps;
   for (std::size_t i = 1; i < frames.size(); ++i)
     steps.push_back(frames[i].timestamp_s - frames[i - 1].timestamp_s);
   if (steps.empty()) return 0.04;
-  std::nth_element(steps.begin(), steps.begin() + static_cast<std::ptrdiff_t>(steps.size() / 2),
-                   steps.end());
-  return steps[steps.size() / 2] > 0 ? steps[steps.size() / 2] : 0.04;
+  const double step = Median(std::move(steps));
+  return step > 0 ? step : 0.04;
 }
 
 // The smallest opening in [from, to) seconds (frame timestamps), or nothing.
@@ -91,8 +84,8 @@ ClosureReport EvaluateClosures(const ArticulatoryModel& model,
 
   const auto evaluate = [&](double FrameOpening::*which, const std::vector<double>& all,
                             ClosureScore& score, bool count_skipped) {
-    score.closed_level = Quantile(all, options.closed_quantile);
-    score.open_level = Quantile(all, options.open_quantile);
+    score.closed_level = Percentile(all, 100 * options.closed_quantile);
+    score.open_level = Percentile(all, 100 * options.open_quantile);
     score.threshold =
         score.closed_level + options.range_fraction * (score.open_level - score.closed_level);
     std::vector<double> bilabial_minima, other_minima;

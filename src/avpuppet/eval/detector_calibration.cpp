@@ -3,18 +3,12 @@
 #include <algorithm>
 #include <cstdio>
 
+#include "avpuppet/core/statistics.h"
 #include "avpuppet/io/pts.h"
 #include "avpuppet/video/image_io.h"
 
 namespace avp::eval {
 namespace {
-
-double Median(std::vector<double> v) {
-  if (v.empty()) return 0.0;
-  std::sort(v.begin(), v.end());
-  const std::size_t n = v.size();
-  return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
-}
 
 struct Pairs {
   std::vector<Box> raw, target;

@@ -12,6 +12,7 @@
 #include <stdexcept>
 
 #include "avpuppet/core/geometry.h"
+#include "avpuppet/core/statistics.h"
 #include "avpuppet/detection/dlib_interop.h"
 #include "avpuppet/io/pts.h"
 #include "avpuppet/tracking/face_tracker.h"
@@ -46,7 +47,6 @@ ErrorSummary Summarise(std::vector<double> errors, double failure_threshold) {
   ErrorSummary s;
   s.count = static_cast<int>(errors.size());
   if (errors.empty()) return s;
-  std::sort(errors.begin(), errors.end());
   double sum = 0.0;
   int failures = 0;
   for (double e : errors) {
@@ -54,8 +54,7 @@ ErrorSummary Summarise(std::vector<double> errors, double failure_threshold) {
     failures += e > failure_threshold;
   }
   s.mean = sum / s.count;
-  const std::size_t n = errors.size();
-  s.median = n % 2 ? errors[n / 2] : 0.5 * (errors[n / 2 - 1] + errors[n / 2]);
+  s.median = Median(errors);
   s.failure_rate = double(failures) / s.count;
   return s;
 }

@@ -15,6 +15,7 @@
 #include <thread>
 
 #include "avpuppet/avatar/head.h"
+#include "avpuppet/core/statistics.h"
 #include "avpuppet/render/renderer.h"
 #include "avpuppet/video/ffmpeg_encoder.h"
 #include "avpuppet/video/ffprobe.h"
@@ -119,9 +120,7 @@ double TrackFps(const std::vector<articulatory::ParamsRecord>& track) {
     if (step > 0) steps.push_back(step);
   }
   if (steps.empty()) return 25.0;
-  std::nth_element(steps.begin(), steps.begin() + static_cast<std::ptrdiff_t>(steps.size() / 2),
-                   steps.end());
-  return 1.0 / steps[steps.size() / 2];
+  return 1.0 / Median(std::move(steps));
 }
 
 RenderJobResult RenderAvatarVideo(std::vector<articulatory::ParamsRecord> track,

@@ -16,6 +16,7 @@
 #include <vector>
 
 #include "avpuppet/core/data_dir.h"
+#include "avpuppet/core/statistics.h"
 #include "avpuppet/io/grid_align.h"
 #include "avpuppet/stimuli/stimuli_job.h"
 
@@ -26,12 +27,6 @@ namespace fs = std::filesystem;
 
 constexpr double kMedianToleranceS = 0.050;
 constexpr double kClipToleranceS = 0.100;
-
-double Median(std::vector<double> v) {
-  std::sort(v.begin(), v.end());
-  const std::size_t n = v.size();
-  return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
-}
 
 TEST(GridSegmentation, OnsetsAndOffsetsMatchTheWordAlignments) {
   const auto data = FindDataDir();

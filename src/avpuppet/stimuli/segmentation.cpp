@@ -6,6 +6,8 @@
 #include <stdexcept>
 #include <vector>
 
+#include "avpuppet/core/statistics.h"
+
 namespace avp::stimuli {
 
 std::string SegmentOptions::Check() const {
@@ -20,21 +22,6 @@ std::string SegmentOptions::Check() const {
   if (min_speech_s < 0 || max_pause_s < 0) return "segmentation: negative minimum duration";
   return {};
 }
-
-namespace {
-
-double Percentile(std::vector<double> values, double p) {
-  const double pos = p / 100.0 * double(values.size() - 1);
-  const auto lo = static_cast<std::size_t>(std::floor(pos));
-  const std::size_t hi = std::min(lo + 1, values.size() - 1);
-  std::nth_element(values.begin(), values.begin() + std::ptrdiff_t(lo), values.end());
-  const double a = values[lo];
-  const double b =
-      hi == lo ? a : *std::min_element(values.begin() + std::ptrdiff_t(lo) + 1, values.end());
-  return a + (pos - double(lo)) * (b - a);
-}
-
-}  // namespace
 
 Segmentation SegmentSpeech(std::span<const float> samples, int sample_rate,
                            const SegmentOptions& o) {
