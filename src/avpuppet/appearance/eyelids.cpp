@@ -9,7 +9,7 @@ namespace avp::appearance {
 double EyeOpening(const Shape68& s, Region eye) {
   // dlib order per eye: outer corner, two upper lid points, inner corner, two lower lid points
   // (the right eye 36-41 from the image's left; the left eye 42-47).
-  const int b = eye == Region::kEyeLeft ? 42 : 36;
+  const int b = eye == Region::kEyeLeft ? landmark::kLeftEyeFirst : landmark::kRightEyeFirst;
   const double width = Distance(s[b], s[b + 3]);
   if (!(width > 1e-6)) return 0.0;
   return (Distance(s[b + 1], s[b + 5]) + Distance(s[b + 2], s[b + 4])) / (2.0 * width);

@@ -62,21 +62,22 @@ CropGeometry CenteredCrop(const Point2& centre, const Point2& direction, double 
 
 CropGeometry RegionGeometry(const Shape68& s, Region region, const RegionOptions& o) {
   // Head frame from the outer eye corners: they move with neither the lids nor the mouth.
-  const Point2 across{s[45].x - s[36].x, s[45].y - s[36].y};
+  using namespace landmark;
+  const Point2 across = s[kLeftEyeOuterCorner] - s[kRightEyeOuterCorner];
   const double eyes = Length(across);
   if (!(eyes > 1e-6)) throw std::invalid_argument("degenerate face: eye corners coincide");
   const Point2 x{across.x / eyes, across.y / eyes};  // towards the image's right
   const double width = eyes / 100.0 * o.width_units;
   switch (region) {
     case Region::kEyeRight:
-      return CenteredCrop(Mid(s[36], s[39]), x, width, o);
+      return CenteredCrop(Mid(s[kRightEyeOuterCorner], s[kRightEyeInnerCorner]), x, width, o);
     case Region::kEyeLeft:
-      return CenteredCrop(Mid(s[42], s[45]), x, width, o, true);
+      return CenteredCrop(Mid(s[kLeftEyeInnerCorner], s[kLeftEyeOuterCorner]), x, width, o, true);
     case Region::kMouth: {
       // Across: between the corners. Down: the middle of the inner lips, so the opening stays
       // centred however far the jaw drops.
-      const Point2 corners = Mid(s[48], s[54]);
-      const Point2 inner = Mid(s[62], s[66]);
+      const Point2 corners = Mid(s[kRightMouthCorner], s[kLeftMouthCorner]);
+      const Point2 inner = Mid(s[kInnerUpperLipMiddle], s[kInnerLowerLipMiddle]);
       const Point2 y{-x.y, x.x};
       const double down = (inner.x - corners.x) * y.x + (inner.y - corners.y) * y.y;
       return CenteredCrop({corners.x + down * y.x, corners.y + down * y.y}, x, width, o);

@@ -3,10 +3,13 @@
 #include <Eigen/Dense>
 
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <cmath>
 #include <ctime>
+#include <initializer_list>
 #include <limits>
+#include <span>
 #include <stdexcept>
 #include <string>
 
@@ -18,39 +21,56 @@ namespace {
 using Matrix = Eigen::MatrixXd;
 using Vector = Eigen::VectorXd;
 
-constexpr int kJawPoints[] = {4, 5, 6, 7, 8, 9, 10, 11, 12};
-constexpr int kLipPoints[] = {48, 49, 50, 51, 52, 53, 54, 55, 56, 57,
-                              58, 59, 60, 61, 62, 63, 64, 65, 66, 67};
-constexpr int kLowerLipPoints[] = {55, 56, 57, 58, 59, 65, 66, 67};
-constexpr int kUpperLipPoints[] = {49, 50, 51, 52, 53, 61, 62, 63};
-constexpr int kBrowPoints[] = {17, 18, 19, 20, 21, 22, 23, 24, 25, 26};
+// The points of first..last ranges, in order; N is their total count.
+template <std::size_t N>
+constexpr std::array<int, N> PointRanges(std::initializer_list<std::array<int, 2>> ranges) {
+  std::array<int, N> out{};
+  std::size_t k = 0;
+  for (const auto& [first, last] : ranges)
+    for (int i = first; i <= last; ++i) out[k++] = i;
+  return out;
+}
+
+using namespace landmark;
+// The lower jaw, four points either side of the chin.
+constexpr auto kJawPoints = PointRanges<9>({{kChin - 4, kChin + 4}});
+constexpr auto kLipPoints = PointRanges<20>({{kOuterLipFirst, kInnerLipLast}});
+constexpr auto kLowerLipPoints = PointRanges<8>(
+    {{kOuterLowerLipFirst, kOuterLowerLipLast}, {kInnerLowerLipFirst, kInnerLowerLipLast}});
+constexpr auto kUpperLipPoints = PointRanges<8>(
+    {{kOuterUpperLipFirst, kOuterUpperLipLast}, {kInnerUpperLipFirst, kInnerUpperLipLast}});
+constexpr auto kBrowPoints = PointRanges<10>({{kRightBrowFirst, kLeftBrowLast}});
+// The middle of the outer upper lip.
+constexpr auto kUpperLipMiddlePoints = PointRanges<3>({{kUpperLipTop - 1, kUpperLipTop + 1}});
 
 int X(int point) { return 2 * point; }
 int Y(int point) { return 2 * point + 1; }
 
-double MeanY(const Vector& v, std::initializer_list<int> points) {
+double MeanY(const Vector& v, std::span<const int> points) {
   double sum = 0.0;
   for (int p : points) sum += v[Y(p)];
   return sum / static_cast<double>(points.size());
 }
 
 double InnerOpening(const Vector& v) {
-  return (v[Y(67)] - v[Y(61)] + v[Y(66)] - v[Y(62)] + v[Y(65)] - v[Y(63)]) / 3.0;
+  double sum = 0.0;  // summed in the order the figures were first computed in
+  for (const auto& [upper, lower] : kInnerLipPairs) sum = sum + v[Y(lower)] - v[Y(upper)];
+  return sum / double(kInnerLipPairs.size());
 }
 
 // The geometric reading of a loading that must be positive for the parameter's named direction.
 double SignTest(Parameter parameter, const Vector& loading) {
   switch (parameter) {
     case kJaw1:  // the chin goes down
-      return loading[Y(8)];
+      return loading[Y(kChin)];
     case kLips1:  // the mouth narrows
-      return -(loading[X(54)] - loading[X(48)]);
+      return -(loading[X(kLeftMouthCorner)] - loading[X(kRightMouthCorner)]);
     case kLips2:  // the inner lips come together
       return -InnerOpening(loading);
     case kLips3:  // the upper lip goes up
-      return -MeanY(loading, {50, 51, 52});
+      return -MeanY(loading, kUpperLipMiddlePoints);
     case kEyebrow:  // the brows go up
-      return -MeanY(loading, {17, 18, 19, 20, 21, 22, 23, 24, 25, 26});
+      return -MeanY(loading, kBrowPoints);
   }
   return 0.0;
 }
@@ -76,7 +96,7 @@ void NormaliseReference(std::array<Point2, kStablePoints.size()>& ref) {
   Point2 mean;
   for (const Point2& p : ref) mean = mean + p;
   mean = (1.0 / static_cast<double>(ref.size())) * mean;
-  const Point2 eye_line = ref[3] - ref[0];  // kStablePoints[0] = 36, [3] = 45
+  const Point2 eye_line = ref[3] - ref[0];  // kStablePoints[0], [3]: the outer eye corners
   const double length = std::hypot(eye_line.x, eye_line.y);
   if (!(length > 0.0)) throw std::invalid_argument("the eye corners of the mean shape coincide");
   const double angle = std::atan2(eye_line.y, eye_line.x);

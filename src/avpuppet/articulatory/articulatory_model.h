@@ -55,7 +55,9 @@ inline constexpr int kRotationCount = 2;
 inline constexpr std::array<std::string_view, kRotationCount> kRotationNames = {"head_yaw",
                                                                                 "head_pitch"};
 enum RotationComponent : int { kYaw = 0, kPitch = 1 };
-inline constexpr std::array<int, 4> kNoseRidgePoints = {27, 28, 29, 30};
+inline constexpr std::array<int, 4> kNoseRidgePoints = {
+    landmark::kNoseRidgeFirst, landmark::kNoseRidgeFirst + 1, landmark::kNoseRidgeFirst + 2,
+    landmark::kNoseRidgeLast};
 using Rotation = std::array<double, kRotationCount>;
 // How far the nose tip stands in front of the outer eye corners, head units (about 35 mm for
 // a 90 mm canthal width): turns the nose tip's shift into approximate rotation angles.

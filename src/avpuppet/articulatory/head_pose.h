@@ -18,7 +18,9 @@ namespace avp::articulatory {
 // (and the rest of the ridge, 28-30) to the articulatory model's out-of-plane rotation
 // components: it stands well in front of the eyes, and in the similarity fit a turn or a nod
 // leaks into the roll and scale (on the synthetic face, a third of the rotation was lost).
-inline constexpr std::array<int, 5> kStablePoints = {36, 39, 42, 45, 27};
+inline constexpr std::array<int, 5> kStablePoints = {
+    landmark::kRightEyeOuterCorner, landmark::kRightEyeInnerCorner, landmark::kLeftEyeInnerCorner,
+    landmark::kLeftEyeOuterCorner, landmark::kNasion};
 
 // The 2D similarity and its least-squares fit live in core (geometry.h): the landmark models use
 // them too.

@@ -54,9 +54,33 @@ inline constexpr int kRightEyeFirst = 36, kRightEyeLast = 41;
 inline constexpr int kLeftEyeFirst = 42, kLeftEyeLast = 47;
 inline constexpr int kOuterLipFirst = 48, kOuterLipLast = 59;
 inline constexpr int kInnerLipFirst = 60, kInnerLipLast = 67;
-// Outer eye corners: the 300-W normalisation distance.
+// Parts of the contours above (first..last inclusive).
+inline constexpr int kNoseRidgeFirst = 27, kNoseRidgeLast = 30;          // nasion to tip
+inline constexpr int kLowerNoseFirst = 31, kLowerNoseLast = 35;          // nostrils, right to left
+inline constexpr int kOuterUpperLipFirst = 49, kOuterUpperLipLast = 53;  // between the corners
+inline constexpr int kOuterLowerLipFirst = 55, kOuterLowerLipLast = 59;
+inline constexpr int kInnerUpperLipFirst = 61, kInnerUpperLipLast = 63;  // right to left
+inline constexpr int kInnerLowerLipFirst = 65, kInnerLowerLipLast = 67;  // left to right
+// Single points. Outer eye corners: the 300-W normalisation distance.
+inline constexpr int kChin = 8;     // menton, the jaw contour's middle
+inline constexpr int kNasion = 27;  // top of the nose ridge, between the eyes
+inline constexpr int kNoseTip = 30;
 inline constexpr int kRightEyeOuterCorner = 36;
+inline constexpr int kRightEyeInnerCorner = 39;
+inline constexpr int kLeftEyeInnerCorner = 42;
 inline constexpr int kLeftEyeOuterCorner = 45;
+inline constexpr int kRightMouthCorner = 48;
+inline constexpr int kUpperLipTop = 51;  // outer contour, middle
+inline constexpr int kLeftMouthCorner = 54;
+inline constexpr int kLowerLipBottom = 57;  // outer contour, middle
+inline constexpr int kInnerRightCorner = 60;
+inline constexpr int kInnerUpperLipMiddle = 62;
+inline constexpr int kInnerLeftCorner = 64;
+inline constexpr int kInnerLowerLipMiddle = 66;
+// The inner lips' facing points {upper, lower}, right to left: their distances are the mouth
+// opening.
+inline constexpr std::array<std::array<int, 2>, 3> kInnerLipPairs = {
+    {{61, 67}, {62, 66}, {63, 65}}};
 }  // namespace landmark
 
 // 68 landmarks of one face in image pixel coordinates.

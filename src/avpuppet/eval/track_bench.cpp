@@ -42,7 +42,15 @@ TrackAgreement CompareTracks(const std::vector<TrackRecord>& a, const std::vecto
 }
 
 double StablePointJitter(const std::vector<TrackRecord>& records) {
-  static constexpr int kStable[] = {27, 28, 29, 30, 36, 39, 42, 45};
+  using namespace landmark;
+  static constexpr int kStable[] = {kNasion,
+                                    kNasion + 1,
+                                    kNasion + 2,
+                                    kNoseTip,
+                                    kRightEyeOuterCorner,
+                                    kRightEyeInnerCorner,
+                                    kLeftEyeInnerCorner,
+                                    kLeftEyeOuterCorner};
   double sum = 0.0;
   int pairs = 0;
   for (std::size_t i = 1; i < records.size(); ++i) {

@@ -33,8 +33,12 @@ std::array<std::pair<int, int>, kLandmarkCount> Neighbours() {
       n[std::size_t(i)] = {first + (i - first + count - 1) % count,
                            first + (i - first + 1) % count};
   };
-  open(0, 16), open(17, 21), open(22, 26), open(27, 30), open(31, 35);
-  closed(36, 41), closed(42, 47), closed(48, 59), closed(60, 67);
+  using namespace landmark;
+  open(kJawFirst, kJawLast), open(kRightBrowFirst, kRightBrowLast);
+  open(kLeftBrowFirst, kLeftBrowLast), open(kNoseRidgeFirst, kNoseRidgeLast);
+  open(kLowerNoseFirst, kLowerNoseLast);
+  closed(kRightEyeFirst, kRightEyeLast), closed(kLeftEyeFirst, kLeftEyeLast);
+  closed(kOuterLipFirst, kOuterLipLast), closed(kInnerLipFirst, kInnerLipLast);
   return n;
 }
 
@@ -278,7 +282,7 @@ AsmModel TrainAsm(const std::vector<Shape68>& shapes, const std::function<Image(
   // Generalised Procrustes: align every shape to the running mean, which is kept upright with
   // its outer eye corners kCanonicalEyes apart and its centroid at the canvas centre.
   const auto normalise = [](std::array<Point2, kLandmarkCount> p) {
-    const Point2 a = p[36], b = p[45];
+    const Point2 a = p[landmark::kRightEyeOuterCorner], b = p[landmark::kLeftEyeOuterCorner];
     std::array<Point2, 2> from = {a, b};
     const double half = kCanonicalEyes / 2;
     std::array<Point2, 2> to = {Point2{-half, 0}, Point2{half, 0}};

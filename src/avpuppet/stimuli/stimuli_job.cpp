@@ -48,10 +48,12 @@ video::AudioTrack OnVideoClock(video::AudioTrack track) {
   return track;
 }
 
-// Inner-lip gap (61-67, 62-66, 63-65) over the inter-ocular distance.
+// Inner-lip gap (the mean distance of the facing inner-lip points) over the inter-ocular
+// distance.
 double LipOpening(const Shape68& s) {
-  const double gap =
-      (Distance(s[61], s[67]) + Distance(s[62], s[66]) + Distance(s[63], s[65])) / 3.0;
+  double sum = 0.0;
+  for (const auto& [upper, lower] : landmark::kInnerLipPairs) sum += Distance(s[upper], s[lower]);
+  const double gap = sum / double(landmark::kInnerLipPairs.size());
   return gap / std::max(InterocularDistance(s), 1e-9);
 }
 

@@ -119,8 +119,8 @@ constexpr std::array<Contour, 9> kContours = {{
     {landmark::kJawFirst, landmark::kJawLast, false},
     {landmark::kRightBrowFirst, landmark::kRightBrowLast, false},
     {landmark::kLeftBrowFirst, landmark::kLeftBrowLast, false},
-    {27, 30, false},  // nose bridge
-    {31, 35, false},  // lower nose
+    {landmark::kNoseRidgeFirst, landmark::kNoseRidgeLast, false},
+    {landmark::kLowerNoseFirst, landmark::kLowerNoseLast, false},
     {landmark::kRightEyeFirst, landmark::kRightEyeLast, true},
     {landmark::kLeftEyeFirst, landmark::kLeftEyeLast, true},
     {landmark::kOuterLipFirst, landmark::kOuterLipLast, true},

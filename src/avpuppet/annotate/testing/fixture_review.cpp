@@ -22,24 +22,27 @@ std::vector<cv::Point> Polygon(const Shape68& s, int first, int last) {
 
 // The face drawn under its landmarks, so a person (or a screenshot) can see what they mark.
 cv::Mat DrawFace(const Shape68& s) {
+  using namespace landmark;
   cv::Mat image(220, 200, CV_8UC3, cv::Scalar(70, 60, 50));
-  std::vector<cv::Point> outline = Polygon(s, 0, 16);
-  for (int k = 26; k >= 17; --k) outline.emplace_back(int(s[k].x), int(s[k].y - 12));
+  std::vector<cv::Point> outline = Polygon(s, kJawFirst, kJawLast);
+  for (int k = kLeftBrowLast; k >= kRightBrowFirst; --k)
+    outline.emplace_back(int(s[k].x), int(s[k].y - 12));
   cv::fillPoly(image, std::vector<std::vector<cv::Point>>{outline}, cv::Scalar(120, 150, 200));
-  using landmark::kInnerLipFirst, landmark::kInnerLipLast, landmark::kOuterLipFirst,
-      landmark::kOuterLipLast;
   cv::fillPoly(image,
                std::vector<std::vector<cv::Point>>{Polygon(s, kOuterLipFirst, kOuterLipLast)},
                cv::Scalar(90, 80, 170));
   cv::fillPoly(image,
                std::vector<std::vector<cv::Point>>{Polygon(s, kInnerLipFirst, kInnerLipLast)},
                cv::Scalar(30, 25, 45));
-  for (int first : {36, 42})
-    cv::fillPoly(image, std::vector<std::vector<cv::Point>>{Polygon(s, first, first + 5)},
+  for (const auto& [first, last] :
+       {std::pair{kRightEyeFirst, kRightEyeLast}, std::pair{kLeftEyeFirst, kLeftEyeLast}})
+    cv::fillPoly(image, std::vector<std::vector<cv::Point>>{Polygon(s, first, last)},
                  cv::Scalar(235, 235, 235));
-  for (int first : {17, 22})
-    cv::polylines(image, Polygon(s, first, first + 4), false, cv::Scalar(40, 50, 70), 3);
-  cv::polylines(image, Polygon(s, 27, 30), false, cv::Scalar(95, 120, 170), 2);
+  for (const auto& [first, last] :
+       {std::pair{kRightBrowFirst, kRightBrowLast}, std::pair{kLeftBrowFirst, kLeftBrowLast}})
+    cv::polylines(image, Polygon(s, first, last), false, cv::Scalar(40, 50, 70), 3);
+  cv::polylines(image, Polygon(s, kNoseRidgeFirst, kNoseRidgeLast), false, cv::Scalar(95, 120, 170),
+                2);
   return image;
 }
 

@@ -5,73 +5,89 @@
 
 namespace avp::articulatory::testing {
 
+using namespace landmark;
+
+// The mouth's four corners, outer and inner.
+constexpr int kLipCorners[] = {kRightMouthCorner, kLeftMouthCorner, kInnerRightCorner,
+                               kInnerLeftCorner};
+
 Shape68 NeutralFace() {
   Shape68 s;
-  for (int i = 0; i <= 16; ++i) {
+  for (int i = kJawFirst; i <= kJawLast; ++i) {
     const double t = std::numbers::pi * i / 16.0;
     s[i] = {-83.0 * std::cos(t), -10.0 + 130.0 * std::sin(t)};
   }
   for (int i = 0; i < 5; ++i) {
     const double x = -75.0 + 15.0 * i;
     const double arc = 8.0 * std::sin(std::numbers::pi * (i + 0.5) / 5.0);
-    s[17 + i] = {x, -42.0 - arc};
-    s[26 - i] = {-x, -42.0 - arc};
+    s[kRightBrowFirst + i] = {x, -42.0 - arc};
+    s[kLeftBrowLast - i] = {-x, -42.0 - arc};
   }
-  for (int i = 0; i < 4; ++i) s[27 + i] = {0.0, -20.0 + 20.0 * i};
+  for (int i = 0; i < 4; ++i) s[kNoseRidgeFirst + i] = {0.0, -20.0 + 20.0 * i};
   const double nostril_x[] = {-18, -9, 0, 9, 18}, nostril_y[] = {50, 53, 55, 53, 50};
-  for (int i = 0; i < 5; ++i) s[31 + i] = {nostril_x[i], nostril_y[i]};
+  for (int i = 0; i < 5; ++i) s[kLowerNoseFirst + i] = {nostril_x[i], nostril_y[i]};
   const Point2 right_eye[] = {{-50, -15}, {-38, -22}, {-26, -22}, {-14, -15}, {-26, -9}, {-38, -9}};
-  for (int i = 0; i < 6; ++i) s[36 + i] = right_eye[i];
-  // The left eye mirrors the right: 42 (inner) .. 45 (outer), 46, 47 below.
-  const int mirror[] = {39, 38, 37, 36, 41, 40};
-  for (int i = 0; i < 6; ++i) s[42 + i] = {-s[mirror[i]].x, s[mirror[i]].y};
+  for (int i = 0; i < 6; ++i) s[kRightEyeFirst + i] = right_eye[i];
+  // The left eye mirrors the right: inner corner, upper lid, outer corner, lower lid.
+  const int mirror[] = {3, 2, 1, 0, 5, 4};
+  for (int i = 0; i < 6; ++i) {
+    const Point2 p = s[kRightEyeFirst + mirror[i]];
+    s[kLeftEyeFirst + i] = {-p.x, p.y};
+  }
   const Point2 outer[] = {{-35, 80}, {-22, 73}, {-9, 69}, {0, 71}, {9, 69},   {22, 73},
                           {35, 80},  {22, 90},  {10, 95}, {0, 96}, {-10, 95}, {-22, 90}};
-  for (int i = 0; i < 12; ++i) s[48 + i] = outer[i];
+  for (int i = 0; i < 12; ++i) s[kOuterLipFirst + i] = outer[i];
   const Point2 inner[] = {{-30, 80}, {-10, 78}, {0, 78.5}, {10, 78},
                           {30, 80},  {10, 82},  {0, 82.5}, {-10, 82}};
-  for (int i = 0; i < 8; ++i) s[60 + i] = inner[i];
+  for (int i = 0; i < 8; ++i) s[kInnerLipFirst + i] = inner[i];
   return s;
 }
 
 Shape68 Articulate(const TrueArticulation& a) {
   Shape68 s = NeutralFace();
   const auto move = [&](int i, double dx, double dy) { s[i] = s[i] + Point2{dx, dy}; };
+  const auto move_range = [&](int first, int last, double dx, double dy) {
+    for (int i = first; i <= last; ++i) move(i, dx, dy);
+  };
   // Jaw: rotation about the condyles, seen from the front as a drop growing towards the chin.
-  for (int i = 0; i <= 16; ++i) move(i, 0.0, a.jaw_drop * std::sin(std::numbers::pi * i / 16.0));
-  for (int i : {55, 56, 57, 58, 59}) move(i, 0.0, 0.9 * a.jaw_drop);
-  for (int i : {65, 66, 67}) move(i, 0.0, 0.85 * a.jaw_drop);
-  for (int i : {48, 54, 60, 64}) move(i, 0.0, 0.45 * a.jaw_drop);
+  for (int i = kJawFirst; i <= kJawLast; ++i)
+    move(i, 0.0, a.jaw_drop * std::sin(std::numbers::pi * i / 16.0));
+  move_range(kOuterLowerLipFirst, kOuterLowerLipLast, 0.0, 0.9 * a.jaw_drop);
+  move_range(kInnerLowerLipFirst, kInnerLowerLipLast, 0.0, 0.85 * a.jaw_drop);
+  for (int i : kLipCorners) move(i, 0.0, 0.45 * a.jaw_drop);
   // Rounding: the lips gather towards the midline and open a little vertically.
-  for (int i = 48; i <= 67; ++i) {
+  for (int i = kOuterLipFirst; i <= kInnerLipLast; ++i) {
     const double up = s[i].y < 80.0 ? -1.0 : (s[i].y > 80.0 ? 1.0 : 0.0);
-    const double outer = i < 60 ? 0.3 : 0.1;
+    const double outer = i < kInnerLipFirst ? 0.3 : 0.1;
     move(i, -a.rounding * s[i].x / 35.0, outer * up * a.rounding);
   }
-  for (int i : {65, 66, 67}) move(i, 0.0, -a.lower_lip_raise);
-  for (int i : {55, 56, 57, 58, 59}) move(i, 0.0, -0.7 * a.lower_lip_raise);
-  for (int i : {48, 54, 60, 64}) move(i, 0.0, -0.3 * a.lower_lip_raise);
-  for (int i : {49, 50, 51, 52, 53}) move(i, 0.0, -a.upper_lip_raise);
-  for (int i : {61, 62, 63}) move(i, 0.0, -0.8 * a.upper_lip_raise);
-  for (int i : {48, 54, 60, 64}) move(i, 0.0, -0.3 * a.upper_lip_raise);
-  for (int i = 31; i <= 35; ++i) move(i, 0.0, -0.15 * a.upper_lip_raise);
-  for (int i = 17; i <= 26; ++i) move(i, 0.0, -a.brow_raise);
-  for (int i : {37, 38, 43, 44}) move(i, 0.0, -0.1 * a.brow_raise);
+  move_range(kInnerLowerLipFirst, kInnerLowerLipLast, 0.0, -a.lower_lip_raise);
+  move_range(kOuterLowerLipFirst, kOuterLowerLipLast, 0.0, -0.7 * a.lower_lip_raise);
+  for (int i : kLipCorners) move(i, 0.0, -0.3 * a.lower_lip_raise);
+  move_range(kOuterUpperLipFirst, kOuterUpperLipLast, 0.0, -a.upper_lip_raise);
+  move_range(kInnerUpperLipFirst, kInnerUpperLipLast, 0.0, -0.8 * a.upper_lip_raise);
+  for (int i : kLipCorners) move(i, 0.0, -0.3 * a.upper_lip_raise);
+  move_range(kLowerNoseFirst, kLowerNoseLast, 0.0, -0.15 * a.upper_lip_raise);
+  move_range(kRightBrowFirst, kLeftBrowLast, 0.0, -a.brow_raise);
+  // The upper lids (each eye's second and third points) follow the brows a little.
+  for (int eye : {kRightEyeFirst, kLeftEyeFirst})
+    move_range(eye + 1, eye + 2, 0.0, -0.1 * a.brow_raise);
   return s;
 }
 
 double PointDepth(int i) {
-  if (i <= 16) {  // the jaw line: behind the eyes at the ears, in front at the chin
+  if (i <= kJawLast) {  // the jaw line: behind the eyes at the ears, in front at the chin
     const double t = std::sin(std::numbers::pi * i / 16.0);
     return 60.0 - 80.0 * t;
   }
-  if (i <= 26) return -12.0;                                   // brows
-  if (i <= 30) return -10.0 - 29.0 * (i - 27) / 3.0;           // nose ridge down to the tip at -39
-  if (i <= 35) return -22.0;                                   // nostrils
-  if (i == 36 || i == 45) return 0.0;                          // outer eye corners
-  if (i <= 47) return -6.0;                                    // the rest of the eyes
-  if (i == 48 || i == 54 || i == 60 || i == 64) return -20.0;  // lip corners
-  return -28.0;                                                // lips
+  if (i <= kLeftBrowLast) return -12.0;                                // brows
+  if (i <= kNoseRidgeLast) return -10.0 - 29.0 * (i - kNasion) / 3.0;  // down to the tip at -39
+  if (i <= kLowerNoseLast) return -22.0;                               // nostrils
+  if (i == kRightEyeOuterCorner || i == kLeftEyeOuterCorner) return 0.0;
+  if (i <= kLeftEyeLast) return -6.0;  // the rest of the eyes
+  for (int corner : kLipCorners)
+    if (i == corner) return -20.0;
+  return -28.0;  // lips
 }
 
 namespace {
