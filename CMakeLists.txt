@@ -38,6 +38,7 @@ enable_testing()
 
 add_subdirectory(src/avpuppet/core)
 add_subdirectory(src/avpuppet/io)
+add_subdirectory(src/avpuppet/http)
 add_subdirectory(src/avpuppet/video)
 add_subdirectory(src/avpuppet/detection)
 add_subdirectory(src/avpuppet/landmarks)

@@ -17,7 +17,7 @@ avp_library(annotate
             SOURCES annotation_server.cpp annotation_api.cpp landmark_api.cpp avatar_view.cpp
                     ${CMAKE_CURRENT_BINARY_DIR}/annotation_page.cpp
             DEPS avpuppet::appearance avpuppet::personal avpuppet::puppet avpuppet::avatar avpuppet::render
-                 avpuppet::video
+                 avpuppet::video avpuppet::http
             PRIVATE_DEPS PkgConfig::AVP_HTTPLIB nlohmann_json::nlohmann_json Threads::Threads)
 
 # A small synthetic selection folder (two eye items, two mouth items) and landmark review folder

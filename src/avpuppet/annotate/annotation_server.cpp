@@ -1,16 +1,12 @@
 #include "avpuppet/annotate/annotation_server.h"
 
 #include <httplib.h>
-#include <sys/socket.h>
 #include <nlohmann/json.hpp>
 
-#include <chrono>
 #include <cmath>
-#include <cstdio>
 #include <cstdlib>
 #include <sstream>
 #include <stdexcept>
-#include <thread>
 #include <utility>
 
 #include "avpuppet/annotate/annotation_api.h"
@@ -18,6 +14,7 @@
 #include "avpuppet/annotate/landmark_api.h"
 #include "avpuppet/core/json_fields.h"
 #include "avpuppet/core/paths.h"
+#include "avpuppet/http/http_server.h"
 
 namespace avp::annotate {
 namespace {
@@ -27,23 +24,8 @@ using nlohmann::json;
 
 constexpr const char* kHost = "127.0.0.1";
 
-void ReplyError(httplib::Response& response, int status, const std::string& message) {
-  response.status = status;
-  response.set_content(json{{"error", message}}.dump(), "application/json");
-}
-
-// Runs a handler, turning its exceptions into replies: std::invalid_argument is the client's
-// mistake (400), anything else ours or the disk's (500).
-template <typename Handler>
-void Guarded(httplib::Response& response, Handler handler) {
-  try {
-    handler();
-  } catch (const std::invalid_argument& e) {
-    ReplyError(response, 400, e.what());
-  } catch (const std::exception& e) {
-    ReplyError(response, 500, e.what());
-  }
-}
+using http::Guarded;
+using http::ReplyError;
 
 // A query parameter as a number in [lo, hi]; `fallback` when absent.
 double QueryNumber(const httplib::Request& request, const char* key, double lo, double hi,
@@ -122,47 +104,18 @@ std::string AnnotationServer::Progress() const {
          std::to_string(selection_.items.size()) + " items labelled by a person";
 }
 
-int AnnotationServer::Bind() {
-  const std::string where = std::string(kHost) + ":" + std::to_string(options_.port);
-  if (options_.port == 0) {
-    const int port = http_->bind_to_any_port(kHost);
-    if (port <= 0) throw std::runtime_error("cannot listen on " + where);
-    return port;
-  }
-  if (!http_->bind_to_port(kHost, options_.port))
-    throw std::runtime_error("cannot listen on " + where + " (in use? --port 0 picks a free port)");
-  return options_.port;
-}
+int AnnotationServer::Bind() { return port_ = http::Bind(*http_, kHost, options_.port); }
 
-void AnnotationServer::Serve() {
-  serving_ = true;
-  if (!stop_requested_) http_->listen_after_bind();
-  serving_ = false;
-}
+void AnnotationServer::Serve() { http::Serve(*http_, serve_state_); }
 
-void AnnotationServer::Stop() {
-  stop_requested_ = true;
-  // httplib's stop() does nothing before the listen loop runs; Serve() may be between checking
-  // stop_requested_ and starting it. Wait for one or the other.
-  while (serving_ && !http_->is_running())
-    std::this_thread::sleep_for(std::chrono::milliseconds(1));
-  http_->stop();
-}
+void AnnotationServer::Stop() { http::StopServing(*http_, serve_state_); }
 
 void AnnotationServer::AddRoutes() {
-  // httplib's default also sets SO_REUSEPORT, which would let a second `annotate` share the
-  // port and half the requests; SO_REUSEADDR alone still allows a quick restart.
-  http_->set_socket_options([](socket_t sock) {
-    const int yes = 1;
-    ::setsockopt(sock, SOL_SOCKET, SO_REUSEADDR, &yes, sizeof(yes));
-  });
-  http_->set_payload_max_length(1 << 20);  // a save is a few hundred bytes
-  // Log only what went wrong: the annotator watches the page, not the terminal.
-  http_->set_logger([](const httplib::Request& request, const httplib::Response& response) {
-    if (response.status >= 400)
-      std::fprintf(stderr, "annotate: %s %s: %d %s\n", request.method.c_str(), request.path.c_str(),
-                   response.status, response.body.substr(0, 200).c_str());
-  });
+  // A save is a few hundred bytes. Log only what went wrong: the annotator watches the page,
+  // not the terminal.
+  http::Configure(*http_,
+                  {.max_body_bytes = 1 << 20, .log_name = "annotate", .log_from_status = 400});
+  http::RequireLoopbackHostHeader(*http_, port_);
 
   if (kind_ == FolderKind::kLandmarkReview)
     AddReviewRoutes();
@@ -172,14 +125,13 @@ void AnnotationServer::AddRoutes() {
 
 void AnnotationServer::AddReviewRoutes() {
   http_->Get("/", [](const httplib::Request&, httplib::Response& response) {
-    const std::string_view page = LandmarkPage();
-    response.set_content(page.data(), page.size(), "text/html; charset=utf-8");
+    http::ReplyPage(response, LandmarkPage());
   });
   http_->Get("/api/review", [this](const httplib::Request&, httplib::Response& response) {
     Guarded(response, [&] {
       response.set_header("Cache-Control", "no-store");
       response.set_content(ReviewJson(review_, ReadCurrentCorrections(), dir_.string()),
-                           "application/json");
+                           http::kJsonType);
     });
   });
   http_->Get(R"(/frames/([^/]+)\.png)",
@@ -194,14 +146,13 @@ void AnnotationServer::AddReviewRoutes() {
 
 void AnnotationServer::AddSelectionRoutes() {
   http_->Get("/", [](const httplib::Request&, httplib::Response& response) {
-    const std::string_view page = AnnotationPage();
-    response.set_content(page.data(), page.size(), "text/html; charset=utf-8");
+    http::ReplyPage(response, AnnotationPage());
   });
   http_->Get("/api/selection", [this](const httplib::Request&, httplib::Response& response) {
     Guarded(response, [&] {
       response.set_header("Cache-Control", "no-store");
       response.set_content(SelectionJson(selection_, ReadCurrentAnnotations(), dir_.string()),
-                           "application/json");
+                           http::kJsonType);
     });
   });
   http_->Get(R"(/crops/([^/]+)\.png)",
@@ -224,7 +175,7 @@ void AnnotationServer::ServeCrop(const httplib::Request& request,
   const appearance::SelectionItem* item = selection_.Find(id);
   if (item == nullptr || !StaysInsideFolder(item->crop) || !fs::is_regular_file(dir_ / item->crop))
     return ReplyError(response, 404, "no crop for item '" + id.substr(0, 40) + "'");
-  response.set_content(json_fields::ReadText(dir_ / item->crop), "image/png");
+  response.set_content(json_fields::ReadText(dir_ / item->crop), http::kPngType);
 }
 
 void AnnotationServer::ServeFrame(const httplib::Request& request,
@@ -233,12 +184,12 @@ void AnnotationServer::ServeFrame(const httplib::Request& request,
   const personal::ReviewItem* item = review_.Find(id);
   if (item == nullptr || !fs::is_regular_file(dir_ / item->image))
     return ReplyError(response, 404, "no frame for item '" + id.substr(0, 40) + "'");
-  response.set_content(json_fields::ReadText(dir_ / item->image), "image/png");
+  response.set_content(json_fields::ReadText(dir_ / item->image), http::kPngType);
 }
 
 void AnnotationServer::SaveLandmarks(const httplib::Request& request, httplib::Response& response) {
-  if (request.get_header_value("Content-Type").rfind("application/json", 0) != 0)
-    return ReplyError(response, 415, "landmarks must be sent as application/json");
+  if (!http::RequireJsonRequest(request, response, "landmarks must be sent as application/json"))
+    return;
   std::lock_guard lock(save_mutex_);
   personal::LandmarkCorrections corrections = ReadCurrentCorrections();
   const std::vector<std::string> ids = ApplyLandmarkUpdates(review_, request.body, &corrections);
@@ -256,7 +207,7 @@ void AnnotationServer::SaveLandmarks(const httplib::Request& request, httplib::R
   reply["decisions"] = decisions;
   reply["reviewed"] = saved.items.size();
   reply["total"] = review_.items.size();
-  response.set_content(reply.dump(), "application/json");
+  http::ReplyJson(response, reply);
 }
 
 void AnnotationServer::ServeAvatar(const httplib::Request& request, httplib::Response& response) {
@@ -265,14 +216,12 @@ void AnnotationServer::ServeAvatar(const httplib::Request& request, httplib::Res
   // The same query always gives the same picture: let the browser keep it while the slider
   // passes the same values again.
   response.set_header("Cache-Control", "private, max-age=600");
-  response.set_content(png, "image/png");
+  response.set_content(png, http::kPngType);
 }
 
 void AnnotationServer::SaveLabels(const httplib::Request& request, httplib::Response& response) {
-  // Another web site open in the same browser may send simple (text/plain) POSTs to 127.0.0.1;
-  // a JSON content type needs a CORS preflight, which this server never grants.
-  if (request.get_header_value("Content-Type").rfind("application/json", 0) != 0)
-    return ReplyError(response, 415, "labels must be sent as application/json");
+  if (!http::RequireJsonRequest(request, response, "labels must be sent as application/json"))
+    return;
   std::lock_guard lock(save_mutex_);
   appearance::Annotations annotations = ReadCurrentAnnotations();
   const std::vector<std::string> ids = ApplyLabelUpdates(selection_, request.body, &annotations);
@@ -284,7 +233,7 @@ void AnnotationServer::SaveLabels(const httplib::Request& request, httplib::Resp
   reply["labels"] = json::parse(LabelsJson(saved, ids));
   reply["labelled"] = PersonLabelCount(saved);
   reply["total"] = selection_.items.size();
-  response.set_content(reply.dump(), "application/json");
+  http::ReplyJson(response, reply);
 }
 
 }  // namespace avp::annotate

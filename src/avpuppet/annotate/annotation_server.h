@@ -40,6 +40,7 @@
 
 #include "avpuppet/annotate/avatar_view.h"
 #include "avpuppet/appearance/selection_file.h"
+#include "avpuppet/http/http_server.h"
 #include "avpuppet/personal/landmark_review.h"
 
 namespace httplib {
@@ -73,7 +74,9 @@ class AnnotationServer {
   AnnotationServer(const AnnotationServer&) = delete;
   AnnotationServer& operator=(const AnnotationServer&) = delete;
 
-  // Binds 127.0.0.1:options.port and returns the port bound (the chosen one for port 0).
+  // Binds 127.0.0.1:options.port and returns the port bound (the chosen one for port 0). From
+  // then on, requests must carry a loopback Host header naming that port (127.0.0.1:PORT,
+  // localhost:PORT or [::1]:PORT), else 403, against DNS rebinding.
   // Throws std::runtime_error if the port cannot be bound (e.g. in use).
   int Bind();
   // Serves requests until Stop(). Requires Bind().
@@ -110,8 +113,8 @@ class AnnotationServer {
   std::unique_ptr<httplib::Server> http_;
   AvatarViewRenderer renderer_;
   mutable std::mutex save_mutex_;  // one read-merge-write of the labels file at a time
-  std::atomic<bool> stop_requested_{false};
-  std::atomic<bool> serving_{false};
+  http::ServeState serve_state_;
+  std::atomic<int> port_{0};  // the port bound: requests must name 127.0.0.1:port_ as Host
 };
 
 }  // namespace avp::annotate

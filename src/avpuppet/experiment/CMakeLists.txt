@@ -12,7 +12,7 @@ configure_file(experiment_page.cpp.in ${CMAKE_CURRENT_BINARY_DIR}/experiment_pag
 avp_library(experiment
             SOURCES manifest.cpp design.cpp sqlite.cpp experiment_db.cpp answers_csv.cpp
                     experiment_server.cpp ${CMAKE_CURRENT_BINARY_DIR}/experiment_page.cpp
-            DEPS avpuppet::core avpuppet::io
+            DEPS avpuppet::core avpuppet::io avpuppet::http
             PRIVATE_DEPS PkgConfig::AVP_EXPERIMENT_HTTPLIB PkgConfig::AVP_SQLITE3
                          nlohmann_json::nlohmann_json Threads::Threads)
 

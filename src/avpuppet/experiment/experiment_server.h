@@ -34,6 +34,7 @@
 
 #include "avpuppet/experiment/experiment_db.h"
 #include "avpuppet/experiment/manifest.h"
+#include "avpuppet/http/http_server.h"
 
 namespace httplib {
 class Server;
@@ -68,6 +69,12 @@ class ExperimentServer {
 
  private:
   void AddRoutes();
+  void AddParticipantRoutes();  // register, state, stimulus, answer
+  void AddAdminRoutes();        // status, answers.csv
+  // The handlers behind the participant routes.
+  void Register(const httplib::Request& request, httplib::Response& response);
+  void ServeStimulus(const httplib::Request& request, httplib::Response& response);
+  void RecordAnswer(const httplib::Request& request, httplib::Response& response);
   // The participant whose token the request carries; nullopt after replying 401.
   std::optional<Participant> Authenticate(const httplib::Request& request,
                                           httplib::Response& response);
@@ -79,8 +86,7 @@ class ExperimentServer {
   const ExperimentServerOptions options_;
   std::unique_ptr<httplib::Server> http_;
   std::atomic<int> port_{0};  // the port bound
-  std::atomic<bool> stop_requested_{false};
-  std::atomic<bool> serving_{false};
+  http::ServeState serve_state_;
 };
 
 }  // namespace avp::experiment
