@@ -3,7 +3,7 @@
 # system includes, which keeps OpenCV's own C++20 deprecation warnings out of -Werror builds.
 avp_library(video
             SOURCES image_io.cpp opencv_interop.cpp resample.cpp video_source.cpp
-                    video_writer.cpp ffprobe.cpp ffmpeg_encoder.cpp audio_io.cpp
+                    video_writer.cpp child_process.cpp ffprobe.cpp ffmpeg_encoder.cpp audio_io.cpp
             DEPS avpuppet::core ${OpenCV_LIBS}
             PRIVATE_DEPS Threads::Threads)
 
