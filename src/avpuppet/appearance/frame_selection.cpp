@@ -4,11 +4,32 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <limits>
 #include <set>
 #include <stdexcept>
 
 namespace avp::appearance {
+namespace {
+
+// cv::kmeans draws its k-means++ seeds from cv::theRNG(), this thread's generator, and takes no
+// generator of its own. It is seeded here so that a selection depends only on its options, and
+// put back afterwards so that the caller's generator is as it was (no state leaks out of the
+// library).
+class SeededThreadRng {
+ public:
+  explicit SeededThreadRng(std::uint64_t seed) : saved_(cv::theRNG().state) {
+    cv::theRNG().state = seed;
+  }
+  ~SeededThreadRng() { cv::theRNG().state = saved_; }
+  SeededThreadRng(const SeededThreadRng&) = delete;
+  SeededThreadRng& operator=(const SeededThreadRng&) = delete;
+
+ private:
+  std::uint64_t saved_;
+};
+
+}  // namespace
 
 std::vector<int> SelectFrames(const std::vector<std::vector<float>>& features,
                               const SelectionOptions& options) {
@@ -28,11 +49,13 @@ std::vector<int> SelectFrames(const std::vector<std::vector<float>>& features,
     for (int i = 0; i < n; ++i) all[std::size_t(i)] = i;
     return all;
   }
-  cv::theRNG().state = options.seed;
   cv::Mat labels, centres;
-  cv::kmeans(data, k, labels,
-             cv::TermCriteria(cv::TermCriteria::COUNT | cv::TermCriteria::EPS, 100, 1e-4),
-             options.attempts, cv::KMEANS_PP_CENTERS, centres);
+  {
+    const SeededThreadRng rng(options.seed);
+    cv::kmeans(data, k, labels,
+               cv::TermCriteria(cv::TermCriteria::COUNT | cv::TermCriteria::EPS, 100, 1e-4),
+               options.attempts, cv::KMEANS_PP_CENTERS, centres);
+  }
   // Each codeword's nearest member. A codeword that lost all its members (possible in k-means)
   // gives no frame; a frame nearest to two codewords is kept once.
   std::vector<int> nearest(static_cast<std::size_t>(k), -1);

@@ -6,8 +6,10 @@
 #include <vector>
 
 #include "avpuppet/cli/commands.h"
+#include "avpuppet/render/renderer.h"
 
 int main(int argc, char** argv) {
+  avp::render::KeepFreedMemoryInTheHeap();  // process-wide, so here and not in the library
   CLI::App app{
       "avpuppet: measure the speech movements of a face in video and drive an avatar with "
       "them"};

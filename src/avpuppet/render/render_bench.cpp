@@ -78,6 +78,7 @@ Timing TimeRenders(avp::render::Renderer& renderer, avp::render::Scene& scene, c
 }  // namespace
 
 int main(int argc, char** argv) {
+  avp::render::KeepFreedMemoryInTheHeap();
   try {
     const int frames = argc > 1 ? std::stoi(argv[1]) : 200;
     avp::render::RendererOptions options;

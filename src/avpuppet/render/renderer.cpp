@@ -159,13 +159,8 @@ class CurrentContext {
   GlContext& context_;
 };
 
-// llvmpipe allocates and frees several megabytes on every frame (shaded vertices, the binned
-// scene). With glibc's default, adaptive thresholds that memory goes back to the kernel when it
-// is freed and is faulted in again, page by page, on the next frame; on the 2-core virtual
-// machines this project runs on, that cost about half the frame time (a 15k-triangle frame:
-// 31 ms -> 15 ms without antialiasing). Fixed thresholds keep it in the heap for reuse. The
-// setting is process-wide: allocations below 32 MiB come from the heap, and up to 64 MiB of
-// free memory at its top is retained.
+}  // namespace
+
 void KeepFreedMemoryInTheHeap() {
   static const bool done = [] {
     mallopt(M_MMAP_THRESHOLD, 32 << 20);
@@ -174,8 +169,6 @@ void KeepFreedMemoryInTheHeap() {
   }();
   (void)done;
 }
-
-}  // namespace
 
 std::string RendererOptions::Check() const {
   if (width < 1 || width > kMaxImageSide || height < 1 || height > kMaxImageSide) {
@@ -615,7 +608,6 @@ std::unique_ptr<Renderer> Renderer::Create(const RendererOptions& options) {
   if (const std::string reason = options.Check(); !reason.empty()) {
     throw std::runtime_error(reason);
   }
-  KeepFreedMemoryInTheHeap();
   const auto make = [&options](std::unique_ptr<GlContext> (*create_context)()) {
     auto impl = std::make_unique<Impl>(options, create_context());
     impl->context->Release();  // see the thread-safety note in renderer.h

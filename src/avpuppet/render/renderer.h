@@ -176,4 +176,14 @@ Point2 ProjectToImage(const Camera& camera, int width, int height, const Vec3& p
 float SrgbFromLinear(float linear);
 float LinearFromSrgb(float srgb);
 
+// llvmpipe allocates and frees several megabytes on every frame (shaded vertices, the binned
+// scene). With glibc's default, adaptive thresholds that memory goes back to the kernel when it
+// is freed and is faulted in again, page by page, on the next frame; on the 2-core virtual
+// machines this project runs on, that cost about half the frame time (a 15k-triangle frame:
+// 31 ms -> 15 ms without antialiasing). This fixes the thresholds so it stays in the heap for
+// reuse: allocations below 32 MiB come from the heap, and up to 64 MiB of free memory at its
+// top is retained. The setting is process-wide (glibc's mallopt), so the library never makes
+// it: a program that renders calls it once at start-up (avpuppet's main, render_bench).
+void KeepFreedMemoryInTheHeap();
+
 }  // namespace avp::render
