@@ -370,7 +370,8 @@ std::string MeanSd(const ScoreSummary& s) {
   return Percent(s.mean) + " (" + (s.sd ? Percent(*s.sd) : std::string("-")) + ")";
 }
 
-std::string ReportMarkdown(const Analysis& a) {
+// The input, the response alternatives and the groups.
+std::string MarkdownInput(const Analysis& a) {
   const AnswerSet& in = a.answers;
   std::map<std::string, std::set<std::string>> groups;
   for (const CellScore& c : a.cells) groups[c.group].insert(c.participant);
@@ -385,8 +386,12 @@ std::string ReportMarkdown(const Analysis& a) {
   md += "Response alternatives: " + alternatives + " (chance " + Percent(a.chance, 1) + "%).\n\n";
   md += "| group | participants |\n|---|---|\n";
   for (const auto& [g, p] : groups) md += "| " + g + " | " + std::to_string(p.size()) + " |\n";
+  return md;
+}
 
-  md += "\n## Design\n\n";
+// Each group's design and whether it is balanced.
+std::string MarkdownDesign(const Analysis& a) {
+  std::string md = "\n## Design\n\n";
   for (const GroupAnova& g : a.anovas) {
     md += "- **" + g.group + "**: " + std::to_string(g.participants.size()) + " participants, " +
           std::to_string(g.modalities.size()) + " modalities x " + std::to_string(g.vowels.size()) +
@@ -398,8 +403,12 @@ std::string ReportMarkdown(const Analysis& a) {
     for (const std::string& p : g.design_problems) md += "  - " + p + "\n";
     for (const std::string& n : g.notes) md += "  - " + n + "\n";
   }
+  return md;
+}
 
-  md +=
+// The identification scores by modality, vowel and noise.
+std::string MarkdownScores(const Analysis& a) {
+  std::string md =
       "\n## Identification scores\n\nPercent correct; mean (SD) over participants, each "
       "participant's trials pooled over the factors not shown.\n\n";
   md += "| modality | participants | score |\n|---|---|---|\n";
@@ -435,8 +444,13 @@ std::string ReportMarkdown(const Analysis& a) {
   md += "\nBy modality, vowel and noise:\n\n" + wide(a.by_modality_vowel_snr, true);
   md += "\nEvery participant's score in every cell: `scores_participants.csv`.\n";
   md += "\n![Identification score against SNR](scores_by_snr.svg)\n";
+  return md;
+}
 
-  md +=
+// The confusion matrices per modality, the vowels side by side.
+std::string MarkdownConfusions(const Analysis& a) {
+  const AnswerSet& in = a.answers;
+  std::string md =
       "\n## Confusion matrices\n\nCounts over all noise levels and participants; rows = the "
       "consonant presented, columns = the response; score = share of the consonant's trials "
       "identified (time-outs count as wrong; they are in the `timeouts` column of "
@@ -467,8 +481,12 @@ std::string ReportMarkdown(const Analysis& a) {
     md += "\n![" + std::string(ModalityName(mod)) + " confusion matrices](confusion_" +
           std::string(ModalityName(mod)) + ".svg)\n";
   }
+  return md;
+}
 
-  md +=
+// C_RV per noise level.
+std::string MarkdownVisualContribution(const Analysis& a) {
+  std::string md =
       "\n## Relative visual contribution\n\nC_RV = 1 - (C_N - C_S) / (1 - C_A) (Ouni et al. "
       "2007): C_N = HAV, C_S = AAV, C_A = mean of HAO and AAO (mean scores over "
       "participants, as proportions).\n\n| noise | C_N | C_S | C_A | C_RV "
@@ -478,8 +496,12 @@ std::string ReportMarkdown(const Analysis& a) {
     md += "| " + SnrLabel(v.snr) + " | " + cell(v.c_n) + " | " + cell(v.c_s) + " | " + cell(v.c_a) +
           " | " + (v.c_rv ? Fixed(*v.c_rv, 3) : v.note) + " |\n";
   }
+  return md;
+}
 
-  md +=
+// Each group's repeated-measures ANOVA, or why it was refused.
+std::string MarkdownAnova(const Analysis& a) {
+  std::string md =
       "\n## Repeated-measures ANOVA\n\nPer group, on the cell scores (proportions correct), "
       "within-subject factors modality, vowel and noise; each effect against its own subject "
       "x effect error. GG = Greenhouse-Geisser epsilon with its corrected df and p (1 where "
@@ -507,8 +529,13 @@ std::string ReportMarkdown(const Analysis& a) {
       if (!e.f) md += "\n- " + e.name + ": no error variance, F undefined";
     md += "\n";
   }
-  md += "\nTables: `scores_*.csv`, `confusion.csv`, `visual_contribution.csv`, `anova.csv`.\n";
   return md;
+}
+
+std::string ReportMarkdown(const Analysis& a) {
+  return MarkdownInput(a) + MarkdownDesign(a) + MarkdownScores(a) + MarkdownConfusions(a) +
+         MarkdownVisualContribution(a) + MarkdownAnova(a) +
+         "\nTables: `scores_*.csv`, `confusion.csv`, `visual_contribution.csv`, `anova.csv`.\n";
 }
 
 }  // namespace

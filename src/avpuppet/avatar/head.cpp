@@ -77,6 +77,32 @@ constexpr double kCavityJawShare = 0.5;
 constexpr V3 kTongueCentre{0.0, kMouthY - 4.0, 52.0};
 constexpr double kTongueRx = 21.0, kTongueRy = 13.0, kTongueRz = 20.0;
 
+// The rig: how far each control moves the mesh. Lengths in mm, angles in degrees; "per unit"
+// is per unit of the control (AvatarControls).
+constexpr double kJawMinDeg = -2.0, kJawMaxDeg = 30.0;  // jaw_deg is clamped to this
+constexpr double kRoundingLimit = 1.5;                  // |lip_rounding| at most
+constexpr double kLipGatherPerRounding = 0.30;          // share of x taken in by rounding, per unit
+constexpr double kLipSpreadPerRounding = 0.12;          // share of x let out by spreading, per unit
+constexpr double kLipProtrusionMm = 7.0;                // outer lips forward, per unit of rounding
+constexpr double kLipSpreadForwardMm = 2.0;             // outer lips forward, per unit of spreading
+constexpr double kRoundedOpeningMm = 1.6;               // vertical opening at the centre, per unit
+constexpr double kRoundedOpeningHalfWidthMm = 30.0;     // the opening fades to 0 at |x| = this
+constexpr double kLipClosingJawShare = 0.92;  // share of the jaw rotation closing takes back
+constexpr double kLipClosingLiftMm = 1.8;     // lower lip lift at full closing
+constexpr double kUpperLidOpenDeg = 30.0;     // upper lid edge above the eye's axis, open
+constexpr double kUpperLidTravelDeg = 45.0;   // ... and how far it comes down when closed
+constexpr double kLowerLidOpenDeg = -24.0;    // lower lid edge, open
+constexpr double kLowerLidTravelDeg = 10.0;   // ... and how far it rises when closed
+constexpr double kUpperLidBackDeg = 125.0, kLowerLidBackDeg = -120.0;  // the lids' far ends
+constexpr double kTongueBodyMmPerTb = 3.5;        // body forward (+) / back, per unit of TB
+constexpr double kTongueDorsumMmPerTd = 3.0;      // dorsum up at its middle, per unit of TD
+constexpr double kTongueDorsumSideMmPerTd = 1.5;  // ... either side of the middle
+constexpr double kTongueTipMmPerTt = 3.0;         // tip up (TTV) / forward (TTH), per unit
+constexpr double kTongueBladeMmPerTtv = 1.2, kTongueBladeMmPerTth = 1.0;  // the blade follows
+constexpr double kTongueJawShare = 0.9, kTongueJawSharePerJh = 0.1;       // of the jaw's rotation
+constexpr double kTongueJawShareMin = 0.5, kTongueJawShareMax = 1.2;
+constexpr double kTongueLiftMmPerJh = 1.0;
+
 const Rgb kSkin{0.87, 0.67, 0.56};
 const Rgb kLip{0.70, 0.34, 0.34};
 const Rgb kHair{0.24, 0.16, 0.11};
@@ -487,19 +513,24 @@ TonguePose PoseTongue(const TongueControls& t, double jaw_rad) {
   for (int i = 0; i < 5; ++i) {
     V3 p = rest[i];
     const double body = i >= 1 && i <= 3 ? 1.0 : 0.5;
-    p.z += 3.5 * t.tb * body;                                       // body front/back
-    p.y += (i == 2 ? 3.0 : (i == 1 || i == 3) ? 1.5 : 0.0) * t.td;  // dorsum bunching
+    p.z += kTongueBodyMmPerTb * t.tb * body;  // body front/back
+    p.y += (i == 2               ? kTongueDorsumMmPerTd
+            : (i == 1 || i == 3) ? kTongueDorsumSideMmPerTd
+                                 : 0.0) *
+           t.td;  // dorsum bunching
     if (i == 4) {
-      p.y += 3.0 * t.ttv;
-      p.z += 3.0 * t.tth;
+      p.y += kTongueTipMmPerTt * t.ttv;
+      p.z += kTongueTipMmPerTt * t.tth;
     }
     if (i == 3) {
-      p.y += 1.2 * t.ttv;
-      p.z += 1.0 * t.tth;
+      p.y += kTongueBladeMmPerTtv * t.ttv;
+      p.z += kTongueBladeMmPerTth * t.tth;
     }
     // The tongue rides on the jaw; JH scales how much of the jaw's rotation it follows.
-    p = RotateX(p, kJawPivot, jaw_rad * std::clamp(0.9 + 0.1 * t.jh, 0.5, 1.2));
-    p.y += 1.0 * t.jh;
+    p = RotateX(p, kJawPivot,
+                jaw_rad * std::clamp(kTongueJawShare + kTongueJawSharePerJh * t.jh,
+                                     kTongueJawShareMin, kTongueJawShareMax));
+    p.y += kTongueLiftMmPerJh * t.jh;
     pose.centre[static_cast<std::size_t>(i)] = p;
   }
   return pose;
@@ -523,9 +554,9 @@ V3 KeepInside(V3 p, double half_height, double jaw_rad) {
 
 const HeadMeshes& Head::Pose(const AvatarControls& controls) {
   const Rest& rest = *rest_;
-  const double jaw = std::clamp(controls.jaw_deg, -2.0, 30.0) * kPi / 180.0;
+  const double jaw = std::clamp(controls.jaw_deg, kJawMinDeg, kJawMaxDeg) * kPi / 180.0;
   const double closing = Clamp01(controls.lip_closing);
-  const double rounding = std::clamp(controls.lip_rounding, -1.5, 1.5);
+  const double rounding = std::clamp(controls.lip_rounding, -kRoundingLimit, kRoundingLimit);
 
   // --- Skin -----------------------------------------------------------------------------------
   Mesh& skin = posed_.skin;
@@ -538,20 +569,21 @@ const HeadMeshes& Head::Pose(const AvatarControls& controls) {
     // widens them a little.
     if (v.rounding > 0) {
       const double r = rounding * v.rounding;
-      const double gather = r > 0 ? 0.30 * r : 0.12 * r;
+      const double gather = r > 0 ? kLipGatherPerRounding * r : kLipSpreadPerRounding * r;
       p.x *= 1.0 - gather;
-      if (!v.inner) p.z += (r > 0 ? 7.0 : 2.0) * r;
+      if (!v.inner) p.z += (r > 0 ? kLipProtrusionMm : kLipSpreadForwardMm) * r;
       // Rounded lips open a little vertically at the centre.
-      p.y += (r > 0 ? 1.6 * r : 0.0) * v.lip_side * (1.0 - std::abs(p.x) / 30.0);
+      p.y += (r > 0 ? kRoundedOpeningMm * r : 0.0) * v.lip_side *
+             (1.0 - std::abs(p.x) / kRoundedOpeningHalfWidthMm);
     }
     p.y += controls.upper_lip_raise * v.upper_lip;
     p.y += controls.brow_raise * v.brow;
     // The jaw, then the lower lip's own closing movement, which takes back part of the jaw's
     // rotation and lifts the lip against the upper one.
     const double lower = v.lower_lip;
-    const double jaw_share = v.jaw * (1.0 - closing * lower * 0.92);
+    const double jaw_share = v.jaw * (1.0 - closing * lower * kLipClosingJawShare);
     p = RotateX(p, kJawPivot, jaw * jaw_share);
-    p.y += 1.8 * closing * lower;
+    p.y += kLipClosingLiftMm * closing * lower;
     skin.vertices[i] = MakeVertex(p, v.colour);
   }
   ComputeNormals(skin);
@@ -603,12 +635,13 @@ const HeadMeshes& Head::Pose(const AvatarControls& controls) {
     // Lids: spherical shells just outside the eyeball, as bands of angle about the eye's
     // horizontal axis; the upper lid's edge comes down over the eye as it closes.
     const double closure = Clamp01(e == 0 ? controls.eyelid_left : controls.eyelid_right);
-    const double upper_edge = (30.0 - 45.0 * closure) * kPi / 180.0;
-    const double lower_edge = (-24.0 + 10.0 * closure) * kPi / 180.0;
+    const double upper_edge = (kUpperLidOpenDeg - kUpperLidTravelDeg * closure) * kPi / 180.0;
+    const double lower_edge = (kLowerLidOpenDeg + kLowerLidTravelDeg * closure) * kPi / 180.0;
     struct Band {
       double from, to;  // angles about x, from the edge outwards
     };
-    const Band bands[2] = {{upper_edge, 125.0 * kPi / 180.0}, {lower_edge, -120.0 * kPi / 180.0}};
+    const Band bands[2] = {{upper_edge, kUpperLidBackDeg * kPi / 180.0},
+                           {lower_edge, kLowerLidBackDeg * kPi / 180.0}};
     for (const Band& band : bands) {
       constexpr int kRows = 8, kCols = 22;
       const std::uint32_t base = static_cast<std::uint32_t>(lids.vertices.size());
@@ -711,7 +744,7 @@ HeadMeasures Head::Measure(const AvatarControls& controls) {
   out.mouth_width_mm = Length(skin_point(rest.lip_inner_ring, 0) -
                               skin_point(rest.lip_inner_ring, rest.segments / 2));
   // The tongue against the cavity it must stay in.
-  const double jaw = std::clamp(controls.jaw_deg, -2.0, 30.0) * kPi / 180.0;
+  const double jaw = std::clamp(controls.jaw_deg, kJawMinDeg, kJawMaxDeg) * kPi / 180.0;
   for (const Vertex& v : m.tongue.vertices) {
     const V3 p{v.position[0], v.position[1], v.position[2]};
     const V3 q = RotateX(p, kJawPivot, -kCavityJawShare * jaw) - kTongueCentre;

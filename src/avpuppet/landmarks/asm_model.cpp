@@ -265,50 +265,49 @@ Shape68 AsmSearch(const AsmModel& m, const Image& image, const Shape68& start, i
   return out;
 }
 
-AsmModel TrainAsm(const std::vector<Shape68>& shapes, const std::function<Image(int)>& load,
-                  const AsmTrainingOptions& options) {
-  if (shapes.size() < 10)
-    throw std::invalid_argument("an ASM needs at least 10 annotated images, got " +
-                                std::to_string(shapes.size()));
-  if (options.levels < 1 || options.levels > 5)
-    throw std::invalid_argument("ASM levels must be 1..5");
-  AsmModel m;
-  m.profile = options.profile;
-  m.levels = options.levels;
-  m.profile_half = options.profile == ProfileKind::k1D ? 6 : 3;
-  m.search_half = options.profile == ProfileKind::k1D ? 4 : 3;
-  m.training_shapes = static_cast<int>(shapes.size());
+namespace {
 
-  // Generalised Procrustes: align every shape to the running mean, which is kept upright with
-  // its outer eye corners kCanonicalEyes apart and its centroid at the canvas centre.
-  const auto normalise = [](std::array<Point2, kLandmarkCount> p) {
-    const Point2 a = p[landmark::kRightEyeOuterCorner], b = p[landmark::kLeftEyeOuterCorner];
-    std::array<Point2, 2> from = {a, b};
-    const double half = kCanonicalEyes / 2;
-    std::array<Point2, 2> to = {Point2{-half, 0}, Point2{half, 0}};
-    p = Apply(FitSimilarity(from, to), p);
-    Point2 centroid;
-    for (const Point2& q : p) centroid = centroid + q;
-    centroid = (1.0 / kLandmarkCount) * centroid;
-    for (Point2& q : p) q = q - centroid + Point2{kCanonicalSize / 2.0, kCanonicalSize / 2.0};
-    return p;
-  };
-  std::array<Point2, kLandmarkCount> mean = normalise(shapes.front().points);
-  std::vector<Eigen::VectorXd> aligned(shapes.size());
+using CanonicalShape = std::array<Point2, kLandmarkCount>;
+
+// Upright, with its outer eye corners kCanonicalEyes apart and its centroid at the canvas centre.
+CanonicalShape NormaliseToCanvas(CanonicalShape p) {
+  const Point2 a = p[landmark::kRightEyeOuterCorner], b = p[landmark::kLeftEyeOuterCorner];
+  std::array<Point2, 2> from = {a, b};
+  const double half = kCanonicalEyes / 2;
+  std::array<Point2, 2> to = {Point2{-half, 0}, Point2{half, 0}};
+  p = Apply(FitSimilarity(from, to), p);
+  Point2 centroid;
+  for (const Point2& q : p) centroid = centroid + q;
+  centroid = (1.0 / kLandmarkCount) * centroid;
+  for (Point2& q : p) q = q - centroid + Point2{kCanonicalSize / 2.0, kCanonicalSize / 2.0};
+  return p;
+}
+
+// Generalised Procrustes: every shape aligned to the running mean, which NormaliseToCanvas keeps
+// in the canvas. Returns the mean; `aligned` gets the shapes aligned to it.
+CanonicalShape GeneralisedProcrustes(const std::vector<Shape68>& shapes,
+                                     std::vector<Eigen::VectorXd>& aligned) {
+  CanonicalShape mean = NormaliseToCanvas(shapes.front().points);
+  aligned.assign(shapes.size(), Eigen::VectorXd());
   for (int iteration = 0; iteration < 6; ++iteration) {
     Eigen::VectorXd sum = Eigen::VectorXd::Zero(2 * kLandmarkCount);
     for (std::size_t k = 0; k < shapes.size(); ++k) {
       aligned[k] = Vector(Apply(FitSimilarity(shapes[k].points, mean), shapes[k].points));
       sum += aligned[k];
     }
-    mean = normalise(Points(sum / double(shapes.size())));
+    mean = NormaliseToCanvas(Points(sum / double(shapes.size())));
   }
   for (std::size_t k = 0; k < shapes.size(); ++k)
     aligned[k] = Vector(Apply(FitSimilarity(shapes[k].points, mean), shapes[k].points));
-  m.mean = Vector(mean);
+  return mean;
+}
+
+// PCA of the aligned shapes around m.mean: modes up to the variance share kept.
+void FitShapeModes(const std::vector<Eigen::VectorXd>& aligned, const AsmTrainingOptions& options,
+                   AsmModel& m) {
   Eigen::MatrixXd covariance = Eigen::MatrixXd::Zero(2 * kLandmarkCount, 2 * kLandmarkCount);
   for (const Eigen::VectorXd& a : aligned) covariance += (a - m.mean) * (a - m.mean).transpose();
-  covariance /= double(shapes.size());
+  covariance /= double(aligned.size());
   Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eigen(covariance);
   const Eigen::VectorXd values = eigen.eigenvalues().reverse();
   const Eigen::MatrixXd vectors = eigen.eigenvectors().rowwise().reverse();
@@ -319,28 +318,40 @@ AsmModel TrainAsm(const std::vector<Shape68>& shapes, const std::function<Image(
     kept += values[modes++];
   m.modes = vectors.leftCols(modes);
   m.variances = values.head(modes);
+}
 
-  // The detector-box convention: each annotation's box from the detector's unit-box mean shape,
-  // and the annotations averaged in their boxes.
+// The detector-box convention: each annotation's box from the detector's unit-box mean shape,
+// and the annotations averaged in their boxes.
+CanonicalShape BoxMean(const std::vector<Shape68>& shapes, const AsmTrainingOptions& options) {
   if (std::all_of(options.detector_box_mean.begin(), options.detector_box_mean.end(),
                   [](const Point2& p) { return p.x == 0.0 && p.y == 0.0; }))
     throw std::invalid_argument("the detector's unit-box mean shape is needed (detector_box_mean)");
-  {
-    std::array<Point2, kLandmarkCount> sum{};
-    for (const Shape68& s : shapes) {
-      const ScaleTranslation st = FitScaleTranslation(options.detector_box_mean, s.points);
-      for (int i = 0; i < kLandmarkCount; ++i)
-        sum[std::size_t(i)] = sum[std::size_t(i)] + (1.0 / st.scale) * (s[i] - st.translation);
-    }
+  CanonicalShape sum{}, mean{};
+  for (const Shape68& s : shapes) {
+    const ScaleTranslation st = FitScaleTranslation(options.detector_box_mean, s.points);
     for (int i = 0; i < kLandmarkCount; ++i)
-      m.box_mean[std::size_t(i)] = (1.0 / shapes.size()) * sum[std::size_t(i)];
+      sum[std::size_t(i)] = sum[std::size_t(i)] + (1.0 / st.scale) * (s[i] - st.translation);
   }
+  for (int i = 0; i < kLandmarkCount; ++i)
+    mean[std::size_t(i)] = (1.0 / shapes.size()) * sum[std::size_t(i)];
+  return mean;
+}
 
-  // Profiles at the annotated points, each image in the canonical frame of its annotation.
+// The sums of a landmark's profile descriptors and of their outer products, at one level.
+struct ProfileMoments {
+  Eigen::VectorXd sum;
+  Eigen::MatrixXd outer;  // lower triangle
+};
+
+// The descriptors at the annotated points of every image, each in the canonical frame of its
+// annotation, per level and landmark (index level * kLandmarkCount + landmark).
+std::vector<ProfileMoments> ProfileMomentsOf(const std::vector<Shape68>& shapes,
+                                             const std::function<Image(int)>& load,
+                                             const CanonicalShape& mean, const AsmModel& m) {
   const int size = m.ProfileSize();
-  const std::size_t models = std::size_t(m.levels) * kLandmarkCount;
-  std::vector<Eigen::VectorXd> sums(models, Eigen::VectorXd::Zero(size));
-  std::vector<Eigen::MatrixXd> outers(models, Eigen::MatrixXd::Zero(size, size));
+  std::vector<ProfileMoments> moments(
+      std::size_t(m.levels) * kLandmarkCount,
+      {Eigen::VectorXd::Zero(size), Eigen::MatrixXd::Zero(size, size)});
   Eigen::VectorXf descriptor(size);
   const bool two_d = m.profile == ProfileKind::k2D;
   for (std::size_t k = 0; k < shapes.size(); ++k) {
@@ -350,7 +361,7 @@ AsmModel TrainAsm(const std::vector<Shape68>& shapes, const std::function<Image(
     const auto canonical = Apply(to_canonical, shapes[k].points);
     for (int level = 0; level < m.levels; ++level) {
       const double f = std::ldexp(1.0, -level);
-      std::array<Point2, kLandmarkCount> scaled{};
+      CanonicalShape scaled{};
       for (int i = 0; i < kLandmarkCount; ++i)
         scaled[std::size_t(i)] = f * canonical[std::size_t(i)];
       for (int i = 0; i < kLandmarkCount; ++i) {
@@ -365,36 +376,71 @@ AsmModel TrainAsm(const std::vector<Shape68>& shapes, const std::function<Image(
           Normalise(descriptor);
         }
         const Eigen::VectorXd d = descriptor.cast<double>();
-        const std::size_t index = std::size_t(level) * kLandmarkCount + std::size_t(i);
-        sums[index] += d;
-        outers[index].selfadjointView<Eigen::Lower>().rankUpdate(d);
+        ProfileMoments& pm = moments[std::size_t(level) * kLandmarkCount + std::size_t(i)];
+        pm.sum += d;
+        pm.outer.selfadjointView<Eigen::Lower>().rankUpdate(d);
       }
     }
   }
+  return moments;
+}
+
+// A landmark's profile model from the moments of its n descriptors: the full inverse covariance
+// (1D) or the leading eigenvectors plus an isotropic rest (2D).
+ProfileModel ProfileFromMoments(const ProfileMoments& moments, double n, bool two_d,
+                                int eigen_rank) {
+  const Eigen::Index size = moments.sum.size();
+  const Eigen::VectorXd mu = moments.sum / n;
+  Eigen::MatrixXd cov = moments.outer.selfadjointView<Eigen::Lower>();
+  cov = cov / n - mu * mu.transpose();
+  // A little ridge keeps the rarely varying directions from dominating the distance.
+  cov.diagonal().array() += 1e-3 * cov.trace() / double(size);
+  ProfileModel pm;
+  pm.mean = mu.cast<float>();
+  if (!two_d) {
+    pm.inverse_covariance = cov.inverse().cast<float>();
+  } else {
+    Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> e(cov);
+    const int rank = std::min(eigen_rank, int(size) - 1);
+    const Eigen::VectorXd ev = e.eigenvalues().reverse();
+    pm.eigenvalues = ev.head(rank).cast<float>();
+    pm.eigenvectors = e.eigenvectors().rowwise().reverse().leftCols(rank).transpose().cast<float>();
+    pm.rest_variance = float(std::max(ev.tail(size - rank).mean(), 1e-12));
+  }
+  return pm;
+}
+
+}  // namespace
+
+AsmModel TrainAsm(const std::vector<Shape68>& shapes, const std::function<Image(int)>& load,
+                  const AsmTrainingOptions& options) {
+  if (shapes.size() < 10)
+    throw std::invalid_argument("an ASM needs at least 10 annotated images, got " +
+                                std::to_string(shapes.size()));
+  if (options.levels < 1 || options.levels > 5)
+    throw std::invalid_argument("ASM levels must be 1..5");
+  AsmModel m;
+  m.profile = options.profile;
+  m.levels = options.levels;
+  m.profile_half = options.profile == ProfileKind::k1D ? 6 : 3;
+  m.search_half = options.profile == ProfileKind::k1D ? 4 : 3;
+  m.training_shapes = static_cast<int>(shapes.size());
+
+  std::vector<Eigen::VectorXd> aligned;
+  const CanonicalShape mean = GeneralisedProcrustes(shapes, aligned);
+  m.mean = Vector(mean);
+  FitShapeModes(aligned, options, m);
+  m.box_mean = BoxMean(shapes, options);
+
+  const std::vector<ProfileMoments> moments = ProfileMomentsOf(shapes, load, mean, m);
   const double n = double(shapes.size());
+  const bool two_d = m.profile == ProfileKind::k2D;
   m.profiles.assign(std::size_t(m.levels), std::vector<ProfileModel>(kLandmarkCount));
   for (int level = 0; level < m.levels; ++level)
-    for (int i = 0; i < kLandmarkCount; ++i) {
-      const std::size_t index = std::size_t(level) * kLandmarkCount + std::size_t(i);
-      const Eigen::VectorXd mu = sums[index] / n;
-      Eigen::MatrixXd cov = outers[index].selfadjointView<Eigen::Lower>();
-      cov = cov / n - mu * mu.transpose();
-      // A little ridge keeps the rarely varying directions from dominating the distance.
-      cov.diagonal().array() += 1e-3 * cov.trace() / size;
-      ProfileModel& pm = m.profiles[std::size_t(level)][std::size_t(i)];
-      pm.mean = mu.cast<float>();
-      if (!two_d) {
-        pm.inverse_covariance = cov.inverse().cast<float>();
-      } else {
-        Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> e(cov);
-        const int rank = std::min(options.eigen_rank, size - 1);
-        const Eigen::VectorXd ev = e.eigenvalues().reverse();
-        pm.eigenvalues = ev.head(rank).cast<float>();
-        pm.eigenvectors =
-            e.eigenvectors().rowwise().reverse().leftCols(rank).transpose().cast<float>();
-        pm.rest_variance = float(std::max(ev.tail(size - rank).mean(), 1e-12));
-      }
-    }
+    for (int i = 0; i < kLandmarkCount; ++i)
+      m.profiles[std::size_t(level)][std::size_t(i)] =
+          ProfileFromMoments(moments[std::size_t(level) * kLandmarkCount + std::size_t(i)], n,
+                             two_d, options.eigen_rank);
   return m;
 }
 

@@ -127,21 +127,18 @@ std::map<std::string, articulatory::ArticulatoryModel> SpeakerModels(
   return models;
 }
 
-PendingItem PrepareItem(const Recording& rec, const fs::path& work, const StimuliOptions& options) {
-  const auto log = [&](const std::string& m) {
-    if (options.log) options.log(m);
-  };
-  PendingItem pending;
-  ItemResult& out = pending.result;
-  out.recording = rec;
-  RecordingAudio audio = AnalyseRecordingAudio(rec.video, options.segment);
+void Log(const StimuliOptions& options, const std::string& message) {
+  if (options.log) options.log(message);
+}
+
+// Tracks and fits the whole recording, keeping the frames of the cut (the speech and its
+// margins, within the sound), and sets the cut's frames and samples in `out`.
+puppet::VideoParams TrackCut(const RecordingAudio& audio, const StimuliOptions& options,
+                             ItemResult& out, std::map<int, Image>& frames) {
+  const Recording& rec = out.recording;
   const std::vector<float>& samples = audio.track.samples;
   const int sr = audio.track.sample_rate;
-  out.sample_rate = sr;
-  out.segmentation = audio.segmentation;
   const Segmentation& seg = out.segmentation;
-
-  // Track the whole recording, keeping the frames that the cut may need.
   tracking::TrackVideoOptions video;
   video.source.path = rec.video;
   video.tracking = options.tracking;
@@ -157,9 +154,8 @@ PendingItem PrepareItem(const Recording& rec, const fs::path& work, const Stimul
   // The last frame must still have sound under it all.
   int f1 = std::min(static_cast<int>(std::ceil(keep_end * fps - 1e-6)),
                     static_cast<int>(std::floor(audio_end * fps + 1e-6)));
-  std::map<int, Image> frames;
   auto tracker = tracking::CreateFaceTracker(options.tracking);
-  log(rec.item + ": tracking " + rec.video.string());
+  Log(options, rec.item + ": tracking " + rec.video.string());
   puppet::VideoParams params =
       puppet::ParamsForVideo(rec.video.string(), video, *tracker, options.model, options.appearance,
                              [&](const Frame& frame, const TrackRecord&) {
@@ -181,14 +177,19 @@ PendingItem PrepareItem(const Recording& rec, const fs::path& work, const Stimul
                                               out.sample_count - 1);
   out.speech_last = std::clamp<std::int64_t>(std::llround(seg.offset_s * sr) - out.first_sample,
                                              out.speech_first + 1, out.sample_count);
+  return params;
+}
 
-  // The rest image: the most closed lips in the leading margin (else anywhere in the cut).
-  const int onset_frame = std::clamp(static_cast<int>(std::floor(seg.onset_s * fps)), f0, f1 - 1);
+// The rest image: the most closed lips in the leading margin (else anywhere in the cut).
+void FindRestFrame(const std::vector<TrackRecord>& records, ItemResult& out) {
+  const int f0 = out.first_frame, f1 = out.first_frame + out.frame_count;
+  const int onset_frame =
+      std::clamp(static_cast<int>(std::floor(out.segmentation.onset_s * out.fps)), f0, f1 - 1);
   int rest = -1;
   double best = std::numeric_limits<double>::infinity();
   for (auto [first, last] : {std::pair{f0, onset_frame + 1}, {f0, f1}}) {
     for (int i = first; i < last; ++i) {
-      const TrackRecord& r = params.input.records[std::size_t(i)];
+      const TrackRecord& r = records[std::size_t(i)];
       if (!r.success) continue;
       const double opening = LipOpening(r.landmarks);
       if (opening < best) best = opening, rest = i;
@@ -196,15 +197,24 @@ PendingItem PrepareItem(const Recording& rec, const fs::path& work, const Stimul
     if (rest >= 0) break;
   }
   if (rest < 0)
-    throw std::runtime_error(rec.Where() + ": no face in any frame of the cut of " +
-                             rec.video.string());
+    throw std::runtime_error(out.recording.Where() + ": no face in any frame of the cut of " +
+                             out.recording.video.string());
   out.rest_frame = rest;
   out.rest_lip_opening = best;
+}
 
-  // The four silent videos.
-  log(rec.item + ": " + std::to_string(out.frame_count) + " frames from " + std::to_string(f0) +
-      ", speech " + Fixed(seg.onset_s, 3) + "-" + Fixed(seg.offset_s, 3) + " s, rest frame " +
-      std::to_string(rest));
+// The four silent videos: the human cut and still (encoded), the avatar cut and at rest
+// (rendered).
+void MakeSilentVideos(const std::map<int, Image>& frames,
+                      const std::vector<articulatory::ParamsRecord>& track, const fs::path& work,
+                      const StimuliOptions& options, PendingItem& pending) {
+  const ItemResult& out = pending.result;
+  const Recording& rec = out.recording;
+  const int f0 = out.first_frame, f1 = out.first_frame + out.frame_count, rest = out.rest_frame;
+  const double fps = out.fps;
+  Log(options, rec.item + ": " + std::to_string(out.frame_count) + " frames from " +
+                   std::to_string(f0) + ", speech " + Fixed(out.segmentation.onset_s, 3) + "-" +
+                   Fixed(out.segmentation.offset_s, 3) + " s, rest frame " + std::to_string(rest));
   std::vector<const Image*> cut, still(std::size_t(out.frame_count), &frames.at(rest));
   for (int i = f0; i < f1; ++i) cut.push_back(&frames.at(i));
   fs::path* silent = pending.silent;
@@ -220,35 +230,39 @@ PendingItem PrepareItem(const Recording& rec, const fs::path& work, const Stimul
   // The avatar at rest: the rest frame's head pose and eyes, the mouth closed as the paper's
   // still images show it (the speaker's parameters at their closed frame still open the avatar's
   // mouth a little: they are relative to the speaker's mean face in speech).
-  articulatory::ParamsRecord rest_pose = params.track[std::size_t(rest)];
+  articulatory::ParamsRecord rest_pose = track[std::size_t(rest)];
   rest_pose.parameters = avatar::ClosedRestParameters(render.mapping);
   rest_pose.tongue = {0.0, 0.0, 0.0, 0.0, 0.0};
   std::vector<articulatory::ParamsRecord> avatar_cut, avatar_rest;
   for (int i = 0; i < out.frame_count; ++i) {
-    articulatory::ParamsRecord moving = params.track[std::size_t(f0 + i)];
+    articulatory::ParamsRecord moving = track[std::size_t(f0 + i)];
     articulatory::ParamsRecord resting = rest_pose;
     moving.frame = resting.frame = i;
     moving.timestamp_s = resting.timestamp_s = i / fps;
     avatar_cut.push_back(std::move(moving));
     avatar_rest.push_back(std::move(resting));
   }
-  log(rec.item + ": rendering the avatar");
+  Log(options, rec.item + ": rendering the avatar");
   puppet::RenderAvatarVideo(std::move(avatar_cut), silent[1], render);
   puppet::RenderAvatarVideo(std::move(avatar_rest), silent[3], render);
+}
 
-  // The noise of each condition, at the recording's level.
+// The cut's sound and the noise of each condition, at the recording's level.
+void MakeNoises(const std::vector<float>& samples, const StimuliOptions& options,
+                PendingItem& pending) {
+  ItemResult& out = pending.result;
   pending.speech.assign(samples.begin() + out.first_sample,
                         samples.begin() + out.first_sample + out.sample_count);
   const std::vector<float>& speech = pending.speech;
   const auto first = std::size_t(out.speech_first), last = std::size_t(out.speech_last);
-  out.noise_bandwidth = std::min(options.noise_bandwidth_hz / sr, 0.45);
+  out.noise_bandwidth = std::min(options.noise_bandwidth_hz / out.sample_rate, 0.45);
   pending.speech_rms = std::sqrt(MeanPower(speech, first, last));
   for (const Snr& snr : options.snrs) {
     ConditionResult c;
     c.snr = snr;
     std::vector<float> noise(speech.size(), 0.0f);
     if (snr) {
-      c.seed = NoiseSeed(options.seed, rec.item, SnrName(snr));
+      c.seed = NoiseSeed(options.seed, out.recording.item, SnrName(snr));
       noise = NoiseAtSnr(speech, first, last, *snr, c.seed, out.noise_bandwidth);
     }
     for (std::size_t k = 0; k < speech.size(); ++k)
@@ -257,6 +271,21 @@ PendingItem PrepareItem(const Recording& rec, const fs::path& work, const Stimul
     pending.noises.push_back(std::move(noise));
     out.conditions.push_back(std::move(c));
   }
+}
+
+// An item up to its sound: cut, rest frame, the four silent videos and the noises.
+PendingItem PrepareItem(const Recording& rec, const fs::path& work, const StimuliOptions& options) {
+  PendingItem pending;
+  ItemResult& out = pending.result;
+  out.recording = rec;
+  const RecordingAudio audio = AnalyseRecordingAudio(rec.video, options.segment);
+  out.sample_rate = audio.track.sample_rate;
+  out.segmentation = audio.segmentation;
+  std::map<int, Image> frames;
+  const puppet::VideoParams params = TrackCut(audio, options, out, frames);
+  FindRestFrame(params.input.records, out);
+  MakeSilentVideos(frames, params.track, work, options, pending);
+  MakeNoises(audio.track.samples, options, pending);
   return pending;
 }
 
