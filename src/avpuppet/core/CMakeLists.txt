@@ -1,4 +1,5 @@
-avp_library(core SOURCES geometry.cpp data_dir.cpp atomic_file.cpp statistics.cpp json_fields.cpp paths.cpp cache_dir.cpp
+avp_library(core SOURCES geometry.cpp data_dir.cpp atomic_file.cpp statistics.cpp json_fields.cpp paths.cpp
+            conditions.cpp cache_dir.cpp
             DEPS nlohmann_json::nlohmann_json)
 avp_test(core/geometry_test SOURCES geometry_test.cpp DEPS avpuppet::core)
 
