@@ -134,7 +134,7 @@ void Log(const StimuliOptions& options, const std::string& message) {
 // Tracks and fits the whole recording, keeping the frames of the cut (the speech and its
 // margins, within the sound), and sets the cut's frames and samples in `out`.
 pipeline::ParamsTrack TrackCut(const RecordingAudio& audio, const StimuliOptions& options,
-                             ItemResult& out, std::map<int, Image>& frames) {
+                               ItemResult& out, std::map<int, Image>& frames) {
   const Recording& rec = out.recording;
   const std::vector<float>& samples = audio.track.samples;
   const int sr = audio.track.sample_rate;
