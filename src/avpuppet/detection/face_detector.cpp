@@ -5,8 +5,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstdint>
-#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <iterator>
@@ -17,10 +15,9 @@
 #include <sstream>
 #include <stdexcept>
 #include <string>
-#include <string_view>
 
-#include "avpuppet/core/atomic_file.h"
 #include "avpuppet/core/cache_dir.h"
+#include "avpuppet/core/json_fields.h"
 #include "avpuppet/detection/dlib_interop.h"
 #include "avpuppet/video/opencv_interop.h"
 
@@ -36,16 +33,6 @@ void SortBestFirst(std::vector<Detection>* detections) {
 
 namespace {
 
-// FNV-1a over the serialised detector: a damaged cache file is decoded again, not trusted.
-std::uint64_t Digest(std::string_view bytes) {
-  std::uint64_t hash = 1469598103934665603ull;
-  for (const char ch : bytes) {
-    hash ^= static_cast<unsigned char>(ch);
-    hash *= 1099511628211ull;
-  }
-  return hash;
-}
-
 std::optional<std::filesystem::path> DetectorCachePath() {
   const std::optional<std::filesystem::path> dir = UserCacheDir();
   if (!dir) return std::nullopt;
@@ -54,18 +41,20 @@ std::optional<std::filesystem::path> DetectorCachePath() {
           "." + std::to_string(DLIB_PATCH_VERSION) + "-frontal_face_detector.dat");
 }
 
-// The file is the serialised detector followed by its 8-byte digest.
+// The file is the serialised detector followed by its digest (json_fields::Digest, 16 hex
+// digits): a damaged cache file is decoded again, not trusted.
+constexpr std::size_t kDigestSize = 16;
+
 std::optional<dlib::frontal_face_detector> ReadCachedDetector(const std::filesystem::path& path) {
   std::ifstream in(path, std::ios::binary);
   if (!in) return std::nullopt;
-  const std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-  if (bytes.size() <= sizeof(std::uint64_t)) return std::nullopt;
-  const std::string_view payload(bytes.data(), bytes.size() - sizeof(std::uint64_t));
-  std::uint64_t stored = 0;
-  std::memcpy(&stored, bytes.data() + payload.size(), sizeof stored);
-  if (stored != Digest(payload)) return std::nullopt;
+  std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  if (bytes.size() <= kDigestSize) return std::nullopt;
+  const std::string stored = bytes.substr(bytes.size() - kDigestSize);
+  bytes.resize(bytes.size() - kDigestSize);
+  if (stored != json_fields::Digest(bytes)) return std::nullopt;
   try {
-    std::istringstream stream{std::string(payload)};
+    std::istringstream stream(bytes);
     dlib::frontal_face_detector detector;
     dlib::deserialize(detector, stream);
     return detector;
@@ -79,15 +68,8 @@ void WriteCachedDetector(const std::filesystem::path& path,
   std::ostringstream stream;
   dlib::serialize(detector, stream);
   std::string bytes = stream.str();
-  const std::uint64_t digest = Digest(bytes);
-  bytes.append(reinterpret_cast<const char*>(&digest), sizeof digest);
-  std::error_code error;
-  std::filesystem::create_directories(path.parent_path(), error);
-  if (error) return;
-  try {
-    WriteFileAtomically(path, bytes);
-  } catch (const std::runtime_error&) {
-  }
+  bytes += json_fields::Digest(bytes);
+  WriteCacheFile(path, bytes);
 }
 
 }  // namespace

@@ -11,16 +11,15 @@
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
-#include <cstdio>
 #include <cstring>
 #include <fstream>
 #include <optional>
 #include <stdexcept>
 #include <string_view>
 
-#include "avpuppet/core/atomic_file.h"
 #include "avpuppet/core/cache_dir.h"
 #include "avpuppet/core/geometry.h"
+#include "avpuppet/core/json_fields.h"
 
 namespace avp::landmarks {
 
@@ -308,30 +307,14 @@ SourceStamp StampOf(const std::filesystem::path& path) {
           static_cast<std::int64_t>(st.st_mtim.tv_sec) * 1'000'000'000 + st.st_mtim.tv_nsec};
 }
 
-// <cache>/ert-<stem>-<FNV-1a of the absolute path>.flat: one cache file per model file.
+// <cache>/ert-<stem>-<digest of the absolute path>.flat: one cache file per model file.
 std::optional<std::filesystem::path> FlatCachePath(const std::filesystem::path& source) {
   const std::optional<std::filesystem::path> dir = UserCacheDir();
   if (!dir) return std::nullopt;
-  std::uint64_t hash = 1469598103934665603ull;
-  for (const char ch : std::filesystem::absolute(source).lexically_normal().string()) {
-    hash ^= static_cast<unsigned char>(ch);
-    hash *= 1099511628211ull;
-  }
-  char hex[17];
-  std::snprintf(hex, sizeof hex, "%016llx", static_cast<unsigned long long>(hash));
-  return *dir / ("ert-" + source.stem().string() + "-" + hex + ".flat");
-}
-
-// Best effort: a cache that cannot be written only costs the next start its second.
-void WriteFlatCache(const std::filesystem::path& path, const std::vector<std::byte>& image) {
-  std::error_code error;
-  std::filesystem::create_directories(path.parent_path(), error);
-  if (error) return;
-  try {
-    WriteFileAtomically(
-        path, std::string_view(reinterpret_cast<const char*>(image.data()), image.size()));
-  } catch (const std::runtime_error&) {
-  }
+  return *dir /
+         ("ert-" + source.stem().string() + "-" +
+          json_fields::Digest(std::filesystem::absolute(source).lexically_normal().string()) +
+          ".flat");
 }
 
 }  // namespace
@@ -349,7 +332,9 @@ ErtModel ErtModel::Load(const std::filesystem::path& path) {
   if (!cache || !c.Map(*cache, stamp)) {
     c.owned = FlattenDlibModel(path, stamp);
     c.Parse(c.owned.data(), c.owned.size(), stamp);
-    if (cache) WriteFlatCache(*cache, c.owned);
+    if (cache)
+      WriteCacheFile(
+          *cache, std::string_view(reinterpret_cast<const char*>(c.owned.data()), c.owned.size()));
   }
   for (int i = 0; i < kLandmarkCount; ++i)
     model.mean_shape_[static_cast<std::size_t>(i)] = {c.initial_shape(2 * i),
