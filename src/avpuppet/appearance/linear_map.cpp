@@ -19,33 +19,64 @@ Eigen::VectorXd LinearMap::Apply(const Eigen::VectorXd& x) const {
   return weights * (x - mean).cwiseProduct(scale) + intercept;
 }
 
-LinearMap FitLinearMap(const Eigen::MatrixXd& x, const Eigen::MatrixXd& y, double ridge) {
-  const Eigen::Index n = x.rows(), p = x.cols();
-  if (n < 2 || y.rows() != n) throw std::invalid_argument("a linear map needs at least 2 samples");
-  LinearMap map;
-  map.ridge = ridge;
-  map.mean = x.colwise().mean().transpose();
-  const Eigen::MatrixXd centred = x.rowwise() - map.mean.transpose();
-  const Eigen::VectorXd sd = (centred.colwise().squaredNorm() / double(n)).cwiseSqrt().transpose();
-  map.scale = sd.unaryExpr([](double s) { return s > 1e-12 ? 1.0 / s : 0.0; });
-  const Eigen::MatrixXd z = centred * map.scale.asDiagonal();
-  const Eigen::RowVectorXd y_mean = y.colwise().mean();
-  const Eigen::MatrixXd yc = y.rowwise() - y_mean;
-  // With more coefficients than samples the dual form is the smaller system.
-  const double lambda = std::max(ridge, 1e-12) * double(n);
-  Eigen::MatrixXd w;  // p x outputs
-  if (p <= n) {
-    Eigen::MatrixXd gram = z.transpose() * z;
-    gram.diagonal().array() += lambda;
-    w = gram.ldlt().solve(z.transpose() * yc);
-  } else {
-    Eigen::MatrixXd gram = z * z.transpose();
-    gram.diagonal().array() += lambda;
-    w = z.transpose() * gram.ldlt().solve(yc);
+namespace {
+
+// A ridge regression's work that does not depend on the ridge: the standardised coefficients,
+// their Gram matrix (primal when there are fewer coefficients than samples, dual otherwise) and
+// the right-hand side. Cross-validation solves it for every candidate ridge of a fold, so the
+// Gram matrix, which dominates the cost, is formed once per fold instead of once per ridge.
+class RidgeProblem {
+ public:
+  RidgeProblem(const Eigen::MatrixXd& x, const Eigen::MatrixXd& y) : n_(x.rows()) {
+    if (n_ < 2 || y.rows() != n_)
+      throw std::invalid_argument("a linear map needs at least 2 samples");
+    mean_ = x.colwise().mean().transpose();
+    const Eigen::MatrixXd centred = x.rowwise() - mean_.transpose();
+    const Eigen::VectorXd sd =
+        (centred.colwise().squaredNorm() / double(n_)).cwiseSqrt().transpose();
+    scale_ = sd.unaryExpr([](double s) { return s > 1e-12 ? 1.0 / s : 0.0; });
+    z_ = centred * scale_.asDiagonal();
+    y_mean_ = y.colwise().mean();
+    const Eigen::MatrixXd yc = y.rowwise() - y_mean_;
+    primal_ = x.cols() <= n_;
+    if (primal_) {
+      gram_ = z_.transpose() * z_;
+      rhs_ = z_.transpose() * yc;
+    } else {
+      gram_ = z_ * z_.transpose();
+      rhs_ = yc;
+    }
   }
-  map.weights = w.transpose();
-  map.intercept = y_mean.transpose();
-  return map;
+
+  LinearMap Solve(double ridge) const {
+    LinearMap map;
+    map.ridge = ridge;
+    map.mean = mean_;
+    map.scale = scale_;
+    const double lambda = std::max(ridge, 1e-12) * double(n_);
+    Eigen::MatrixXd gram = gram_;
+    gram.diagonal().array() += lambda;
+    const Eigen::MatrixXd w =  // p x outputs
+        primal_ ? Eigen::MatrixXd(gram.ldlt().solve(rhs_))
+                : Eigen::MatrixXd(z_.transpose() * gram.ldlt().solve(rhs_));
+    map.weights = w.transpose();
+    map.intercept = y_mean_.transpose();
+    return map;
+  }
+
+ private:
+  Eigen::Index n_;
+  Eigen::VectorXd mean_, scale_;
+  Eigen::MatrixXd z_;
+  Eigen::RowVectorXd y_mean_;
+  bool primal_ = true;  // with more coefficients than samples the dual form is the smaller system
+  Eigen::MatrixXd gram_, rhs_;
+};
+
+}  // namespace
+
+LinearMap FitLinearMap(const Eigen::MatrixXd& x, const Eigen::MatrixXd& y, double ridge) {
+  return RidgeProblem(x, y).Solve(ridge);
 }
 
 Eigen::MatrixXd SelectRows(const Eigen::MatrixXd& m, const std::vector<int>& rows) {
@@ -106,18 +137,22 @@ void Split(const std::vector<int>& folds, int fold, std::vector<int>* train,
     (folds[i] == fold ? test : train)->push_back(static_cast<int>(i));
 }
 
-// Held-out predictions of every sample at one ridge.
-Eigen::MatrixXd Predictions(const Eigen::MatrixXd& x, const Eigen::MatrixXd& y,
-                            const std::vector<int>& folds, double ridge) {
-  Eigen::MatrixXd predicted(y.rows(), y.cols());
+// Held-out predictions of every sample, one matrix per ridge.
+std::vector<Eigen::MatrixXd> Predictions(const Eigen::MatrixXd& x, const Eigen::MatrixXd& y,
+                                         const std::vector<int>& folds,
+                                         const std::vector<double>& ridges) {
+  std::vector<Eigen::MatrixXd> predicted(ridges.size(), Eigen::MatrixXd(y.rows(), y.cols()));
   std::vector<int> train, test;
   for (int f = 0; f < FoldCount(folds); ++f) {
     Split(folds, f, &train, &test);
     if (test.empty()) continue;
     if (train.size() < 2)
       throw std::invalid_argument("a fold leaves fewer than 2 training samples");
-    const LinearMap map = FitLinearMap(SelectRows(x, train), SelectRows(y, train), ridge);
-    for (int i : test) predicted.row(i) = map.Apply(x.row(i).transpose()).transpose();
+    const RidgeProblem problem(SelectRows(x, train), SelectRows(y, train));
+    for (std::size_t r = 0; r < ridges.size(); ++r) {
+      const LinearMap map = problem.Solve(ridges[r]);
+      for (int i : test) predicted[r].row(i) = map.Apply(x.row(i).transpose()).transpose();
+    }
   }
   return predicted;
 }
@@ -130,11 +165,12 @@ double ChooseRidge(const Eigen::MatrixXd& x, const Eigen::MatrixXd& y,
   const Eigen::RowVectorXd var =
       ((y.rowwise() - y.colwise().mean()).colwise().squaredNorm() / double(y.rows()))
           .unaryExpr([](double v) { return v > 1e-12 ? v : 1.0; });
+  const std::vector<Eigen::MatrixXd> predicted = Predictions(x, y, folds, options.ridges);
   double best = options.ridges.front(), best_error = std::numeric_limits<double>::infinity();
-  for (double ridge : options.ridges) {
-    const Eigen::MatrixXd e = Predictions(x, y, folds, ridge) - y;
+  for (std::size_t r = 0; r < options.ridges.size(); ++r) {
+    const Eigen::MatrixXd e = predicted[r] - y;
     const double error = (e.colwise().squaredNorm().array() / var.array()).sum();
-    if (error < best_error) best_error = error, best = ridge;
+    if (error < best_error) best_error = error, best = options.ridges[r];
   }
   return best;
 }
