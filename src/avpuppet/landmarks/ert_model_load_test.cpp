@@ -1,7 +1,10 @@
 // Loading the landmark model (dlib's file, installed by scripts/setup; no ../shared/data): files
 // that are not models, the mean shape's box, and the flat, memory-mapped copy in the user's cache
 // folder - written on the first load, used on the next, rebuilt when stale or damaged, skipped
-// when unwritable - with the same landmarks whichever way the model was loaded.
+// when unwritable - with the same landmarks whichever way the model was loaded. The cache's
+// failure cases use a small model that dlib's own trainer writes (the same file format as the
+// 100 MB default model, which would take most of this test's time to read under the
+// sanitizers).
 #include <gtest/gtest.h>
 
 #include <chrono>
@@ -10,6 +13,8 @@
 #include <filesystem>
 #include <fstream>
 #include <random>
+
+#include <dlib/image_processing/shape_predictor_trainer.h>
 
 #include "avpuppet/core/testing/temp_dir.h"
 #include "avpuppet/landmarks/ert_model.h"
@@ -59,6 +64,36 @@ void ExpectSamePrediction(const ErtModel& a, const ErtModel& b) {
   }
 }
 
+// A small 68-point model trained by dlib on textured images (a few trees of depth 2), written to
+// `path` in dlib's format.
+void WriteSmallModel(const fs::path& path) {
+  std::mt19937 random(11);
+  std::normal_distribution<double> jitter(0.0, 2.0);
+  std::uniform_int_distribution<int> noise(0, 255);
+  dlib::array<dlib::array2d<unsigned char>> images(6);
+  std::vector<std::vector<dlib::full_object_detection>> faces(images.size());
+  for (std::size_t k = 0; k < images.size(); ++k) {
+    images[k].set_size(120, 120);
+    for (long y = 0; y < 120; ++y)
+      for (long x = 0; x < 120; ++x) images[k][y][x] = static_cast<unsigned char>(noise(random));
+    std::vector<dlib::point> parts;
+    for (int i = 0; i < kLandmarkCount; ++i)
+      parts.emplace_back(long(30 + (i % 9) * 7 + jitter(random)),
+                         long(30 + (i / 9) * 7 + jitter(random)));
+    faces[k].emplace_back(dlib::rectangle(20, 20, 100, 100), parts);
+  }
+  dlib::shape_predictor_trainer trainer;
+  trainer.set_cascade_depth(3);
+  trainer.set_num_trees_per_cascade_level(4);
+  trainer.set_tree_depth(2);
+  trainer.set_oversampling_amount(2);
+  trainer.set_feature_pool_size(40);
+  trainer.set_num_test_splits(5);
+  trainer.set_num_threads(1);
+  const dlib::shape_predictor model = trainer.train(images, faces);
+  dlib::serialize(path.string()) << model;
+}
+
 TEST_F(ErtCacheTest, FirstLoadWritesTheFlatCopyAndTheNextMapsIt) {
   const ErtModel first = ErtModel::Load(kDefaultErtModel);
   EXPECT_FALSE(first.from_cache());
@@ -78,12 +113,14 @@ TEST_F(ErtCacheTest, FirstLoadWritesTheFlatCopyAndTheNextMapsIt) {
 }
 
 TEST_F(ErtCacheTest, DamagedCacheIsRebuilt) {
-  const ErtModel reference = ErtModel::Load(kDefaultErtModel);
+  const fs::path model = dir_ / "small.dat";
+  WriteSmallModel(model);
+  const ErtModel reference = ErtModel::Load(model);
   const auto files = CacheFiles();
   ASSERT_EQ(files.size(), 1u);
   const auto size = fs::file_size(files[0]);
   fs::resize_file(files[0], size / 2);  // truncated, as by a full disk
-  const ErtModel rebuilt = ErtModel::Load(kDefaultErtModel);
+  const ErtModel rebuilt = ErtModel::Load(model);
   EXPECT_FALSE(rebuilt.from_cache());
   EXPECT_EQ(fs::file_size(files[0]), size);
   ExpectSamePrediction(reference, rebuilt);
@@ -93,15 +130,15 @@ TEST_F(ErtCacheTest, DamagedCacheIsRebuilt) {
     f.seekp(8);
     f.put('\x7f');
   }
-  EXPECT_FALSE(ErtModel::Load(kDefaultErtModel).from_cache());
-  EXPECT_TRUE(ErtModel::Load(kDefaultErtModel).from_cache());
+  EXPECT_FALSE(ErtModel::Load(model).from_cache());
+  EXPECT_TRUE(ErtModel::Load(model).from_cache());
 }
 
 TEST_F(ErtCacheTest, ChangedModelFileIsNotServedFromTheOldCopy) {
   // A copy of the model that then changes (same path, new modification time): the cached
   // flat image was made from the old file and must not be used.
   const fs::path model = dir_ / "model.dat";
-  fs::copy_file(kDefaultErtModel, model);
+  WriteSmallModel(model);
   const ErtModel first = ErtModel::Load(model);
   EXPECT_TRUE(ErtModel::Load(model).from_cache());
   fs::last_write_time(model, fs::last_write_time(model) + std::chrono::seconds(5));
@@ -117,7 +154,8 @@ TEST_F(ErtCacheTest, ChangedModelFileIsNotServedFromTheOldCopy) {
 
 TEST_F(ErtCacheTest, UnwritableCacheFolderStillLoads) {
   { std::ofstream(dir_ / "cache") << "a file where the folder should be"; }
-  const ErtModel model = ErtModel::Load(kDefaultErtModel);
+  WriteSmallModel(dir_ / "small.dat");
+  const ErtModel model = ErtModel::Load(dir_ / "small.dat");
   EXPECT_FALSE(model.from_cache());
   EXPECT_TRUE(fs::is_regular_file(dir_ / "cache"));
 }
