@@ -337,10 +337,31 @@ CanonicalShape BoxMean(const std::vector<Shape68>& shapes, const AsmTrainingOpti
   return mean;
 }
 
-// The sums of a landmark's profile descriptors and of their outer products, at one level.
+// The sums of a landmark's profile descriptors and of their outer products, at one level. The
+// descriptors are gathered into blocks of kBlock columns and added as one rank-k update each: a
+// blocked product instead of one rank-1 update per image.
 struct ProfileMoments {
+  static constexpr Eigen::Index kBlock = 64;
   Eigen::VectorXd sum;
-  Eigen::MatrixXd outer;  // lower triangle
+  Eigen::MatrixXd outer;    // lower triangle
+  Eigen::MatrixXd pending;  // descriptor columns not yet in `outer`
+  Eigen::Index filled = 0;
+
+  explicit ProfileMoments(int size)
+      : sum(Eigen::VectorXd::Zero(size)),
+        outer(Eigen::MatrixXd::Zero(size, size)),
+        pending(size, kBlock) {}
+
+  void Add(const Eigen::VectorXd& d) {
+    sum += d;
+    pending.col(filled++) = d;
+    if (filled == kBlock) Flush();
+  }
+  void Flush() {
+    if (filled == 0) return;
+    outer.selfadjointView<Eigen::Lower>().rankUpdate(pending.leftCols(filled));
+    filled = 0;
+  }
 };
 
 // The descriptors at the annotated points of every image, each in the canonical frame of its
@@ -349,9 +370,7 @@ std::vector<ProfileMoments> ProfileMomentsOf(const std::vector<Shape68>& shapes,
                                              const std::function<Image(int)>& load,
                                              const CanonicalShape& mean, const AsmModel& m) {
   const int size = m.ProfileSize();
-  std::vector<ProfileMoments> moments(
-      std::size_t(m.levels) * kLandmarkCount,
-      {Eigen::VectorXd::Zero(size), Eigen::MatrixXd::Zero(size, size)});
+  std::vector<ProfileMoments> moments(std::size_t(m.levels) * kLandmarkCount, ProfileMoments(size));
   Eigen::VectorXf descriptor(size);
   const bool two_d = m.profile == ProfileKind::k2D;
   for (std::size_t k = 0; k < shapes.size(); ++k) {
@@ -376,12 +395,11 @@ std::vector<ProfileMoments> ProfileMomentsOf(const std::vector<Shape68>& shapes,
           Normalise(descriptor);
         }
         const Eigen::VectorXd d = descriptor.cast<double>();
-        ProfileMoments& pm = moments[std::size_t(level) * kLandmarkCount + std::size_t(i)];
-        pm.sum += d;
-        pm.outer.selfadjointView<Eigen::Lower>().rankUpdate(d);
+        moments[std::size_t(level) * kLandmarkCount + std::size_t(i)].Add(d);
       }
     }
   }
+  for (ProfileMoments& pm : moments) pm.Flush();
   return moments;
 }
 
