@@ -10,7 +10,6 @@ namespace {
 
 using appearance::Annotations;
 using appearance::kTongueLabelLimit;
-using appearance::kTongueLabelNames;
 using appearance::Label;
 using appearance::Region;
 using appearance::Selection;
@@ -23,8 +22,7 @@ json LabelToJson(const Label& label) {
   json j = json::object();
   if (label.eyelid) j["eyelid"] = *label.eyelid;
   if (label.tongue)
-    for (std::size_t k = 0; k < kTongueLabelNames.size(); ++k)
-      j[kTongueLabelNames[k]] = (*label.tongue)[k];
+    for (const auto& [member, name] : TongueShape::kChannels) j[name] = *label.tongue.*member;
   j["source"] = label.source;
   return j;
 }
@@ -64,7 +62,8 @@ Label ParseLabel(const SelectionItem& item, const json& update) {
   const bool eye = IsEye(item.region);
   for (const auto& [key, value] : update.items()) {
     bool known = eye ? key == "eyelid" : false;
-    for (const char* name : kTongueLabelNames) known = known || (!eye && key == name);
+    for (const auto& channel : TongueShape::kChannels)
+      known = known || (!eye && key == channel.name);
     if (!known)
       Reject(item.id, "unexpected key '" + key + "' (" +
                           (eye ? "eye items take eyelid"
@@ -76,11 +75,9 @@ Label ParseLabel(const SelectionItem& item, const json& update) {
   if (eye) {
     label.eyelid = NumberIn(item.id, update, "eyelid", 0.0, 1.0);
   } else {
-    std::array<double, 4> tongue{};
-    for (std::size_t k = 0; k < kTongueLabelNames.size(); ++k)
-      tongue[k] =
-          NumberIn(item.id, update, kTongueLabelNames[k], -kTongueLabelLimit, kTongueLabelLimit);
-    label.tongue = tongue;
+    TongueShape& tongue = label.tongue.emplace();
+    for (const auto& [member, name] : TongueShape::kChannels)
+      tongue.*member = NumberIn(item.id, update, name, -kTongueLabelLimit, kTongueLabelLimit);
   }
   return label;
 }

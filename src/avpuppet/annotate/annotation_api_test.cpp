@@ -67,7 +67,7 @@ TEST(ApplyLabelUpdates, SetsAllFourTongueValues) {
       &a);
   const auto& label = a.labels.at("mouth-001");
   ASSERT_TRUE(label.tongue);
-  EXPECT_EQ(*label.tongue, (std::array<double, 4>{1.5, 0.0, -0.75, 3.0}));
+  EXPECT_EQ(*label.tongue, (TongueShape{1.5, 0.0, -0.75, 3.0}));
   EXPECT_FALSE(label.eyelid);
   EXPECT_EQ(label.source, "person");
   EXPECT_EQ(a.labels.at("eye_l-000").source, "landmarks");  // the others stay

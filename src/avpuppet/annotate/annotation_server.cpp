@@ -7,6 +7,7 @@
 #include <cstdlib>
 #include <sstream>
 #include <stdexcept>
+#include <string_view>
 #include <utility>
 
 #include "avpuppet/annotate/annotation_api.h"
@@ -49,10 +50,11 @@ AvatarView ParseAvatarQuery(const httplib::Request& request) {
   AvatarView view;
   view.region = appearance::ParseRegion(request.get_param_value("region"));
   view.eyelid = QueryNumber(request, "eyelid", 0.0, 1.0, 0.0);
-  const char* keys[] = {"tb", "td", "ttv", "tth"};
+  // The query keys are the channels' names without it: tb, td, ttv, tth.
+  constexpr std::string_view kTonguePrefix = "tongue_";
   const double limit = appearance::kTongueLabelLimit;
-  for (std::size_t k = 0; k < view.tongue.size(); ++k)
-    view.tongue[k] = QueryNumber(request, keys[k], -limit, limit, 0.0);
+  for (const auto& [member, name] : TongueShape::kChannels)
+    view.tongue.*member = QueryNumber(request, name + kTonguePrefix.size(), -limit, limit, 0.0);
   return view;
 }
 

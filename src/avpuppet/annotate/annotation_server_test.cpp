@@ -147,7 +147,7 @@ TEST_F(AnnotationServerTest, SavingWritesAnnotationsAsAPersonsLabels) {
       appearance::ReadAnnotations(dir_.path(), appearance::ReadSelection(dir_.path()));
   EXPECT_DOUBLE_EQ(*saved.labels.at("eye_r-001").eyelid, 0.42);
   EXPECT_EQ(saved.labels.at("eye_r-001").source, "person");
-  EXPECT_EQ(*saved.labels.at("mouth-002").tongue, (std::array<double, 4>{1.5, -0.25, 0.75, 0}));
+  EXPECT_EQ(*saved.labels.at("mouth-002").tongue, (TongueShape{1.5, -0.25, 0.75, 0}));
   EXPECT_EQ(saved.labels.at("mouth-002").source, "person");
   // Untouched: the pre-filled eyelid of the other eye.
   EXPECT_EQ(saved.labels.at("eye_l-000").source, "landmarks");
@@ -175,7 +175,7 @@ TEST_F(AnnotationServerTest, TheFileOnDiskIsTheTruth) {
   // A label changed behind the server's back shows on the page and survives the next save.
   appearance::Selection selection = appearance::ReadSelection(dir_.path());
   appearance::Annotations edited = appearance::ReadAnnotations(dir_.path(), selection);
-  edited.labels["mouth-003"] = {std::nullopt, std::array<double, 4>{1, 2, 3, -3}, "person"};
+  edited.labels["mouth-003"] = {std::nullopt, TongueShape{1, 2, 3, -3}, "person"};
   appearance::WriteAnnotations(dir_.path(), selection, edited);
   ASSERT_EQ(Post(R"({"eye_l-000": {"eyelid": 0.5}})"), 200);
   const json j = json::parse(client_->Get("/api/selection")->body);

@@ -52,14 +52,10 @@ avatar::AvatarControls AvatarViewControls(const AvatarView& view) {
   avatar::AvatarControls c;
   if (view.region == Region::kMouth) {
     c.jaw_deg = kMouthViewJawDeg;
-    c.tongue.tb = view.tongue[0];
-    c.tongue.td = view.tongue[1];
-    c.tongue.ttv = view.tongue[2];
-    c.tongue.tth = view.tongue[3];
+    c.tongue = Tongue::Of(0.0, view.tongue);
   } else {
     // Both lids: the crop shows one eye, and a face with one lid closed would look odd to match.
-    c.eyelid_left = view.eyelid;
-    c.eyelid_right = view.eyelid;
+    c.eyelid = {view.eyelid, view.eyelid};
   }
   return c;
 }

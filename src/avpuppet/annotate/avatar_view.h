@@ -23,8 +23,8 @@ namespace avp::annotate {
 // What to show. Eye regions use `eyelid`, the mouth uses `tongue`; the other is ignored.
 struct AvatarView {
   appearance::Region region = appearance::Region::kEyeLeft;
-  double eyelid = 0.0;             // both lids: 0 open (at rest) .. 1 closed
-  std::array<double, 4> tongue{};  // TB, TD, TTV, TTH in Badin's units, about -3..3
+  double eyelid = 0.0;  // both lids: 0 open (at rest) .. 1 closed
+  TongueShape tongue;   // Badin's units, about -3..3
 };
 
 // Image size of every view, pixels (3:2, both framings fit it).

@@ -6,6 +6,7 @@
 #include <cstdio>
 #include <stdexcept>
 
+#include "avpuppet/appearance/eyelids.h"
 #include "avpuppet/appearance/json_fields.h"
 #include "avpuppet/core/atomic_file.h"
 
@@ -24,6 +25,25 @@ Eigen::VectorXd ToVector(const std::vector<float>& v) {
   Eigen::VectorXd x(static_cast<Eigen::Index>(v.size()));
   for (std::size_t i = 0; i < v.size(); ++i) x[Eigen::Index(i)] = v[i];
   return x;
+}
+
+// The tongue map's boundary: its outputs are TongueShape's channels, in order.
+std::vector<std::string> TongueOutputNames() {
+  std::vector<std::string> names;
+  for (const auto& channel : TongueShape::kChannels) names.emplace_back(channel.name);
+  return names;
+}
+Eigen::VectorXd TongueToVector(const TongueShape& t) {
+  Eigen::VectorXd v(Eigen::Index(TongueShape::kChannels.size()));
+  for (std::size_t k = 0; k < TongueShape::kChannels.size(); ++k)
+    v[Eigen::Index(k)] = t.*TongueShape::kChannels[k].member;
+  return v;
+}
+TongueShape TongueFromVector(const Eigen::VectorXd& v) {
+  TongueShape t;
+  for (std::size_t k = 0; k < TongueShape::kChannels.size(); ++k)
+    t.*TongueShape::kChannels[k].member = v[Eigen::Index(k)];
+  return t;
 }
 
 struct Samples {
@@ -122,7 +142,7 @@ AppearanceModel TrainAppearance(const Selection& selection, const Annotations& a
       eyes.y.push_back(Eigen::VectorXd::Constant(1, *label.eyelid));
     } else if (item.region == Region::kMouth && label.tongue) {
       mouth.x.push_back(ToVector(item.coefficients));
-      mouth.y.push_back(Eigen::Map<const Eigen::Vector4d>(label.tongue->data()));
+      mouth.y.push_back(TongueToVector(*label.tongue));
     }
   }
   const int need = std::max(options.min_labels, 3);
@@ -140,8 +160,7 @@ AppearanceModel TrainAppearance(const Selection& selection, const Annotations& a
     model.eyelid_report = std::move(report);
   }
   if (mouth_count >= need) {
-    auto [map, report] =
-        Train(mouth, {"tongue_tb", "tongue_td", "tongue_ttv", "tongue_tth"}, options);
+    auto [map, report] = Train(mouth, TongueOutputNames(), options);
     model.tongue = std::move(map);
     model.tongue_report = std::move(report);
   }
@@ -192,8 +211,8 @@ AppearanceModel LoadAppearanceModel(const std::filesystem::path& path) {
   model.features = FeatureOptionsFromJson(Field(j, "features", source), source);
   ReadMap(j, model.features.eye.Coefficients(), 1, source, "eyelid", &model.eyelid,
           &model.eyelid_report);
-  ReadMap(j, model.features.mouth.Coefficients(), 4, source, "tongue", &model.tongue,
-          &model.tongue_report);
+  ReadMap(j, model.features.mouth.Coefficients(), int(TongueShape::kChannels.size()), source,
+          "tongue", &model.tongue, &model.tongue_report);
   if (!model.eyelid && !model.tongue) Fail(source, "holds no map");
   return model;
 }
@@ -217,13 +236,15 @@ FaceState EstimateAppearance(const AppearanceModel& model, const Image& image, c
         continue;
       }
       const double v = model.eyelid->Apply(ToVector(f[r].coefficients))[0];
-      state.eyelid[r == Region::kEyeLeft ? 0 : 1] = std::clamp(v, 0.0, 1.0);
+      state.eyelid.*EyelidOf(r) = std::clamp(v, 0.0, 1.0);
     }
   if (model.tongue) {
     if (f[Region::kMouth].ok) {
-      const Eigen::VectorXd t = model.tongue->Apply(ToVector(f[Region::kMouth].coefficients));
-      for (int k = 0; k < 4; ++k)
-        state.tongue[std::size_t(k)] = std::clamp(t[k], -kTongueLabelLimit, kTongueLabelLimit);
+      state.tongue =
+          TongueFromVector(model.tongue->Apply(ToVector(f[Region::kMouth].coefficients)));
+      for (const auto& [member, name] : TongueShape::kChannels)
+        state.tongue.*member =
+            std::clamp(state.tongue.*member, -kTongueLabelLimit, kTongueLabelLimit);
     } else {
       failed(Region::kMouth);
     }

@@ -3,7 +3,6 @@
 // train-appearance`), stored as versioned JSON, and applied per frame.
 #pragma once
 
-#include <array>
 #include <filesystem>
 #include <limits>
 #include <optional>
@@ -12,6 +11,7 @@
 #include "avpuppet/appearance/features.h"
 #include "avpuppet/appearance/linear_map.h"
 #include "avpuppet/appearance/selection_file.h"
+#include "avpuppet/core/face_controls.h"
 #include "avpuppet/core/types.h"
 
 namespace avp::appearance {
@@ -22,8 +22,8 @@ struct FaceState {
   static constexpr double kUnknown = std::numeric_limits<double>::quiet_NaN();
   bool eyes_measured = false;    // the model has an eyelid map (values NaN where a crop failed)
   bool tongue_measured = false;  // the model has a tongue map
-  std::array<double, 2> eyelid{kUnknown, kUnknown};  // left, right: 0 open .. 1 closed
-  std::array<double, 4> tongue{kUnknown, kUnknown, kUnknown, kUnknown};  // tb, td, ttv, tth
+  Eyelids eyelid{kUnknown, kUnknown};                          // closure
+  TongueShape tongue{kUnknown, kUnknown, kUnknown, kUnknown};  // jh comes from the jaw
 };
 
 struct AppearanceModel {
@@ -32,7 +32,7 @@ struct AppearanceModel {
   FeatureOptions features;
   // Both eyes share one map (the left eye's patch is mirrored): twice the training samples.
   std::optional<LinearMap> eyelid;
-  std::optional<LinearMap> tongue;  // 4 outputs: tb, td, ttv, tth
+  std::optional<LinearMap> tongue;  // outputs: TongueShape::kChannels
   std::optional<MapReport> eyelid_report;
   std::optional<MapReport> tongue_report;
 };

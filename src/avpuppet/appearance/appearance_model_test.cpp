@@ -41,8 +41,7 @@ Annotations Labels(const Selection& s) {
     Label label;
     label.source = "person";
     if (item.region == Region::kMouth)
-      label.tongue =
-          std::array<double, 4>{0.5 * c[0], -0.4 * c[1] + 0.3 * c[2], 0.2 * c[3], 0.1 * c[4]};
+      label.tongue = TongueShape{0.5 * c[0], -0.4 * c[1] + 0.3 * c[2], 0.2 * c[3], 0.1 * c[4]};
     else
       label.eyelid = std::clamp(0.5 + 0.1 * c[0] - 0.05 * c[5], 0.0, 1.0);
     a.labels[item.id] = label;
@@ -63,7 +62,7 @@ TEST(SelectionFile, RoundTripsAndDigestTiesTheAnnotations) {
   WriteAnnotations(dir.path(), back, Labels(back));
   const Annotations a = ReadAnnotations(dir.path(), back);
   EXPECT_EQ(a.labels.size(), 10u);
-  EXPECT_EQ(a.labels.at("mouth-7").tongue->at(0), Labels(back).labels.at("mouth-7").tongue->at(0));
+  EXPECT_EQ(a.labels.at("mouth-7").tongue->tb, Labels(back).labels.at("mouth-7").tongue->tb);
   // A new selection in the same folder: the old annotations no longer fit it.
   Selection other = MakeSelection(6, 4, 2);
   WriteSelection(dir.path(), &other);
@@ -93,7 +92,7 @@ TEST(SelectionFile, BadLabelsNameTheItem) {
       testing::ErrorOf([&] { WriteAnnotations(dir.path(), s, a); }).find("not in the selection"),
       std::string::npos);
   a.labels.clear();
-  a.labels["mouth-3"].tongue = std::array<double, 4>{0, 0, 4, 0};
+  a.labels["mouth-3"].tongue = TongueShape{0, 0, 4, 0};
   EXPECT_NE(testing::ErrorOf([&] {
               WriteAnnotations(dir.path(), s, a);
             }).find("tongue_ttv must be within"),

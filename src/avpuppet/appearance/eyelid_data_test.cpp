@@ -95,14 +95,14 @@ TEST(GridS1Eyelids, BlinkShowsWhereItIsAndNowhereElse) {
   tracking::TrackSource(*stream, *tracker, [&](const Frame& frame, const TrackRecord& record) {
     EXPECT_TRUE(record.success) << "frame " << frame.index;
     const FaceState state = EstimateAppearance(model, frame.image, record.landmarks);
-    s.image.push_back((state.eyelid[0] + state.eyelid[1]) / 2);
+    s.image.push_back((state.eyelid.left + state.eyelid.right) / 2);
     shapes.push_back(record.landmarks);
     return true;
   });
-  const std::array<double, 2> open = OpenEyeReference(shapes);
+  const Eyelids open = OpenEyeReference(shapes);
   for (const Shape68& shape : shapes)
-    s.landmarks.push_back((LandmarkClosure(EyeOpening(shape, Region::kEyeLeft), open[0]) +
-                           LandmarkClosure(EyeOpening(shape, Region::kEyeRight), open[1])) /
+    s.landmarks.push_back((LandmarkClosure(EyeOpening(shape, Region::kEyeLeft), open.left) +
+                           LandmarkClosure(EyeOpening(shape, Region::kEyeRight), open.right)) /
                           2);
   ASSERT_EQ(s.image.size(), 75u);
 

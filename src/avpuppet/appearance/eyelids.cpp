@@ -15,13 +15,17 @@ double EyeOpening(const Shape68& s, Region eye) {
   return (Distance(s[b + 1], s[b + 5]) + Distance(s[b + 2], s[b + 4])) / (2.0 * width);
 }
 
-std::array<double, 2> OpenEyeReference(const std::vector<Shape68>& shapes) {
+Eyelids OpenEyeReference(const std::vector<Shape68>& shapes) {
   std::vector<double> left, right;
   for (const Shape68& s : shapes) {
     left.push_back(EyeOpening(s, Region::kEyeLeft));
     right.push_back(EyeOpening(s, Region::kEyeRight));
   }
   return {Median(left), Median(right)};
+}
+
+double Eyelids::*EyelidOf(Region eye) {
+  return eye == Region::kEyeLeft ? &Eyelids::left : &Eyelids::right;
 }
 
 double LandmarkClosure(double opening, double open_reference) {

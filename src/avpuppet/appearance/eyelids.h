@@ -4,10 +4,10 @@
 // fallback and as the automatic first label that a person corrects.
 #pragma once
 
-#include <array>
 #include <vector>
 
 #include "avpuppet/appearance/features.h"
+#include "avpuppet/core/face_controls.h"
 #include "avpuppet/core/types.h"
 
 namespace avp::appearance {
@@ -16,9 +16,12 @@ namespace avp::appearance {
 // point distances over the corner-to-corner distance (about 0.3 open, 0 closed).
 double EyeOpening(const Shape68& shape, Region eye);
 
-// The speaker's open level for each eye (left, right): the median opening over frames, which
-// blinks (a few percent of frames) barely move.
-std::array<double, 2> OpenEyeReference(const std::vector<Shape68>& shapes);
+// The speaker's open level for each eye: the median opening over frames, which blinks (a few
+// percent of frames) barely move. An opening per eye, not a closure.
+Eyelids OpenEyeReference(const std::vector<Shape68>& shapes);
+
+// The member of Eyelids that holds `eye`'s value (kEyeLeft or kEyeRight).
+double Eyelids::*EyelidOf(Region eye);
 
 // Closure 0 (as open as the reference, or wider) .. 1 (lid points together).
 double LandmarkClosure(double opening, double open_reference);

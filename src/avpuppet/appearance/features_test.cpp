@@ -150,7 +150,7 @@ TEST(Eyelids, ClosureFromLidPoints) {
   EXPECT_NEAR(LandmarkClosure(EyeOpening(half, Region::kEyeLeft), reference), 0.5, 1e-9);
   EXPECT_EQ(LandmarkClosure(2 * reference, reference), 0.0);
   EXPECT_EQ(LandmarkClosure(0.0, reference), 1.0);
-  EXPECT_EQ(OpenEyeReference({open, open, half})[0], reference);
+  EXPECT_EQ(OpenEyeReference({open, open, half}).left, reference);
 }
 
 }  // namespace

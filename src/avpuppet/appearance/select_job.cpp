@@ -118,7 +118,7 @@ SelectJobResult SelectFramesForAnnotation(const std::vector<std::string>& inputs
 
   std::vector<Shape68> shapes;
   for (const FrameRecord& f : frames) shapes.push_back(f.shape);
-  const std::array<double, 2> open = OpenEyeReference(shapes);
+  const Eyelids open = OpenEyeReference(shapes);
 
   // Per region: the frames that have its features, and the codewords' nearest frames.
   struct Chosen {
@@ -168,11 +168,9 @@ SelectJobResult SelectFramesForAnnotation(const std::vector<std::string>& inputs
     item.timestamp_s = f.timestamp_s;
     item.crop = "crops/" + item.id + ".png";
     item.coefficients = f.features[item.region].coefficients;
-    if (item.region != Region::kMouth) {
-      const int side = item.region == Region::kEyeLeft ? 0 : 1;
+    if (item.region != Region::kMouth)
       item.landmark_eyelid =
-          LandmarkClosure(EyeOpening(f.shape, item.region), open[std::size_t(side)]);
-    }
+          LandmarkClosure(EyeOpening(f.shape, item.region), open.*EyelidOf(item.region));
     wanted[{f.input, f.frame}].push_back(c);
   }
   std::vector<std::pair<std::string, cv::Mat>> sheet(chosen.size());

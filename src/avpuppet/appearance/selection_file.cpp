@@ -2,6 +2,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include <algorithm>
 #include <set>
 #include <stdexcept>
 
@@ -150,9 +151,9 @@ void CheckLabel(const std::string& source, const Selection& selection, const std
   if (label.eyelid && !(*label.eyelid >= 0.0 && *label.eyelid <= 1.0))
     Fail(source, id + ": eyelid must be within 0..1");
   if (label.tongue)
-    for (std::size_t k = 0; k < 4; ++k)
-      if (!(std::abs((*label.tongue)[k]) <= kTongueLabelLimit))
-        Fail(source, id + ": " + kTongueLabelNames[k] + " must be within -3..3");
+    for (const auto& [member, name] : TongueShape::kChannels)
+      if (!(std::abs(*label.tongue.*member) <= kTongueLabelLimit))
+        Fail(source, id + ": " + name + " must be within -3..3");
 }
 
 }  // namespace
@@ -172,12 +173,12 @@ Annotations ReadAnnotations(const std::filesystem::path& dir, const Selection& s
     Label label;
     const std::string where = source + ": " + id;
     if (e.contains("eyelid")) label.eyelid = Number(e["eyelid"], where, "eyelid");
-    if (e.contains("tongue_tb") || e.contains("tongue_td") || e.contains("tongue_ttv") ||
-        e.contains("tongue_tth")) {
-      std::array<double, 4> t{};
-      for (std::size_t k = 0; k < 4; ++k)
-        t[k] = Number(Field(e, kTongueLabelNames[k], where), where, kTongueLabelNames[k]);
-      label.tongue = t;
+    const auto& tongue = TongueShape::kChannels;
+    if (std::any_of(tongue.begin(), tongue.end(),
+                    [&](const auto& channel) { return e.contains(channel.name); })) {
+      TongueShape& t = label.tongue.emplace();
+      for (const auto& [member, name] : tongue)
+        t.*member = Number(Field(e, name, where), where, name);
     }
     label.source = e.contains("source") ? String(e["source"], where, "source") : "";
     CheckLabel(source, selection, id, label);
@@ -197,7 +198,7 @@ void WriteAnnotations(const std::filesystem::path& dir, const Selection& selecti
     json e;
     if (label.eyelid) e["eyelid"] = *label.eyelid;
     if (label.tongue)
-      for (std::size_t k = 0; k < 4; ++k) e[kTongueLabelNames[k]] = (*label.tongue)[k];
+      for (const auto& [member, name] : TongueShape::kChannels) e[name] = *label.tongue.*member;
     e["source"] = label.source;
     labels[id] = std::move(e);
   }

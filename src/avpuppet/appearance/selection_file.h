@@ -12,7 +12,6 @@
 // trained against another selection by mistake.
 #pragma once
 
-#include <array>
 #include <filesystem>
 #include <map>
 #include <optional>
@@ -20,12 +19,12 @@
 #include <vector>
 
 #include "avpuppet/appearance/features.h"
+#include "avpuppet/core/face_controls.h"
 
 namespace avp::appearance {
 
-// Tongue parameters a person sets (JH follows the jaw): Badin's units, about -3..3.
-constexpr std::array<const char*, 4> kTongueLabelNames = {"tongue_tb", "tongue_td", "tongue_ttv",
-                                                          "tongue_tth"};
+// Tongue labels are a TongueShape (JH follows the jaw), named by TongueShape::kChannels: Badin's
+// units, about -3..3.
 constexpr double kTongueLabelLimit = 3.0;  // labels must lie within +-3
 
 struct SelectionItem {
@@ -53,7 +52,7 @@ struct Selection {
 // `tongue`. `source` says who set it: "landmarks" (automatic) or "person".
 struct Label {
   std::optional<double> eyelid;
-  std::optional<std::array<double, 4>> tongue;  // tb, td, ttv, tth
+  std::optional<TongueShape> tongue;
   std::string source;
 };
 

@@ -138,9 +138,9 @@ ParamsRecord ComputeParams(const ArticulatoryModel& model, const TrackRecord& re
         appearance::LandmarkClosure(appearance::EyeOpening(record.landmarks, Region::kEyeRight),
                                     appearance::EyeOpening(mean, Region::kEyeRight))};
   }
-  out.tongue = {fit.parameters[kJaw1], 0.0, 0.0, 0.0, 0.0};
-  if (image && image->tongue_measured)
-    for (std::size_t k = 0; k < 4; ++k) out.tongue[k + 1] = image->tongue[k];
+  // JH is the jaw; the shape comes from the mouth's map, or rests without one.
+  out.tongue = Tongue::Of(fit.parameters[kJaw1],
+                          image && image->tongue_measured ? image->tongue : TongueShape{});
   return out;
 }
 

@@ -23,9 +23,8 @@ constexpr std::array<const char*, kPoseColumnCount> kPoseColumns = {
     "pose_Tx", "pose_Ty", "pose_Tz", "pose_Rx",   "pose_Ry",
     "pose_Rz", "head_x",  "head_y",  "head_scale"};
 
-constexpr int kAppearanceColumnCount = 7;
-constexpr std::array<const char*, kAppearanceColumnCount> kAppearanceColumns = {
-    "eyelid_l", "eyelid_r", "tongue_jh", "tongue_tb", "tongue_td", "tongue_ttv", "tongue_tth"};
+// The appearance columns: Eyelids::kChannels, then Tongue::kChannels.
+constexpr int kAppearanceColumnCount = int(Eyelids::kChannels.size() + Tongue::kChannels.size());
 
 // An empty cell for a value not measured.
 void AppendOptional(std::string& out, double value, int decimals) {
@@ -50,7 +49,8 @@ std::string Header(LandmarkColumns landmarks) {
   std::string h = "frame,timestamp,confidence,success";
   for (int i = 0; i < kPoseColumnCount; ++i) (h += ',') += kPoseColumns[i];
   for (std::string_view name : kParameterNames) (h += ',') += name;
-  for (const char* name : kAppearanceColumns) (h += ',') += name;
+  for (const auto& channel : Eyelids::kChannels) (h += ',') += channel.name;
+  for (const auto& channel : Tongue::kChannels) (h += ',') += channel.name;
   h += ",fit_error";
   const char* prefixes[2][2] = {{"x_", "y_"}, {"mx_", "my_"}};
   for (int set = 0; set < LandmarkSets(landmarks); ++set)
@@ -69,6 +69,26 @@ void AppendShape(std::string& row, const Shape68& shape) {
     AppendNumber(row, p.y, 3);
   }
 }
+
+// The columns of a struct's channels that a table has; an absent column or an empty cell reads
+// as not measured.
+template <class Controls, std::size_t N>
+class OptionalColumns {
+ public:
+  OptionalColumns(const io::CsvReader& csv, const std::array<Channel<Controls>, N>& channels)
+      : channels_(channels) {
+    for (std::size_t k = 0; k < N; ++k) columns_[k] = csv.FindColumn(channels[k].name);
+  }
+  void Read(const io::CsvReader& csv, Controls* out) const {
+    for (std::size_t k = 0; k < N; ++k)
+      out->*channels_[k].member = columns_[k] && !csv.Empty(*columns_[k]) ? csv.Number(*columns_[k])
+                                                                          : ParamsRecord::kUnknown;
+  }
+
+ private:
+  const std::array<Channel<Controls>, N>& channels_;
+  std::array<std::optional<std::size_t>, N> columns_;
+};
 
 }  // namespace
 
@@ -111,8 +131,8 @@ void ParamsCsvWriter::Write(const ParamsRecord& r) {
       row += ',';
       AppendNumber(row, v, 4);
     }
-    for (double v : r.eyelid) AppendOptional(row, v, 4);
-    for (double v : r.tongue) AppendOptional(row, v, 4);
+    for (const auto& [member, name] : Eyelids::kChannels) AppendOptional(row, r.eyelid.*member, 4);
+    for (const auto& [member, name] : Tongue::kChannels) AppendOptional(row, r.tongue.*member, 4);
     row += ',';
     AppendNumber(row, r.fit_error, 4);
     switch (landmarks_) {
@@ -146,12 +166,8 @@ std::vector<ParamsRecord> ReadParamsCsv(const std::filesystem::path& path) {
   std::array<std::size_t, kParameterCount> parameters{};
   for (int k = 0; k < kParameterCount; ++k) parameters[k] = csv.Column(kParameterNames[k]);
   const std::optional<std::size_t> fit_error = csv.FindColumn("fit_error");
-  std::array<std::optional<std::size_t>, kAppearanceColumnCount> appearance;
-  for (int k = 0; k < kAppearanceColumnCount; ++k)
-    appearance[std::size_t(k)] = csv.FindColumn(kAppearanceColumns[std::size_t(k)]);
-  const auto optional_number = [&](const std::optional<std::size_t>& column) {
-    return column && !csv.Empty(*column) ? csv.Number(*column) : ParamsRecord::kUnknown;
-  };
+  const OptionalColumns eyelid_columns(csv, Eyelids::kChannels);
+  const OptionalColumns tongue_columns(csv, Tongue::kChannels);
   // Landmark columns: all 136 of a set, or none.
   const auto find_shape = [&](const char* x, const char* y) {
     std::optional<std::array<std::size_t, 2 * kLandmarkCount>> columns;
@@ -190,8 +206,8 @@ std::vector<ParamsRecord> ReadParamsCsv(const std::filesystem::path& path) {
                        csv.Number(pose[7])};
     if (!(r.head_to_image.scale > 0.0)) throw csv.BadValue(pose[8]);
     for (int k = 0; k < kParameterCount; ++k) r.parameters[k] = csv.Number(parameters[k]);
-    for (std::size_t k = 0; k < 2; ++k) r.eyelid[k] = optional_number(appearance[k]);
-    for (std::size_t k = 0; k < 5; ++k) r.tongue[k] = optional_number(appearance[k + 2]);
+    eyelid_columns.Read(csv, &r.eyelid);
+    tongue_columns.Read(csv, &r.tongue);
     if (fit_error) r.fit_error = csv.Number(*fit_error);
     if (observed) {
       r.has_landmarks = true;

@@ -26,6 +26,7 @@
 #include "avpuppet/articulatory/articulatory_model.h"
 #include "avpuppet/articulatory/head_pose.h"
 #include "avpuppet/core/atomic_file.h"
+#include "avpuppet/core/face_controls.h"
 #include "avpuppet/core/types.h"
 
 namespace avp::articulatory {
@@ -39,9 +40,8 @@ struct ParamsRecord {
   Similarity2 head_to_image;
   Parameters parameters{};
   static constexpr double kUnknown = std::numeric_limits<double>::quiet_NaN();
-  std::array<double, 2> eyelid{kUnknown, kUnknown};  // left, right; NaN: not measured
-  std::array<double, 5> tongue{kUnknown, kUnknown, kUnknown, kUnknown,
-                               kUnknown};  // jh tb td ttv tth
+  Eyelids eyelid{kUnknown, kUnknown};                               // closure; NaN: not measured
+  Tongue tongue{kUnknown, kUnknown, kUnknown, kUnknown, kUnknown};  // jh = jaw1
   double fit_error = 0.0;
   bool has_landmarks = false;  // landmarks below were read or are to be written
   Shape68 landmarks;           // observed, image pixels

@@ -73,10 +73,11 @@ TEST(ParamsTable, RoundTripKeepsParametersPoseAndLandmarks) {
     ASSERT_TRUE(back[i].has_landmarks && back[i].has_reconstruction);
     EXPECT_NEAR(back[i].landmarks[57].y, written[i].landmarks[57].y, 5e-4);
     EXPECT_NEAR(back[i].reconstruction[57].y, written[i].reconstruction[57].y, 5e-4);
-    for (std::size_t e = 0; e < 2; ++e) EXPECT_NEAR(back[i].eyelid[e], written[i].eyelid[e], 5e-5);
+    EXPECT_NEAR(back[i].eyelid.left, written[i].eyelid.left, 5e-5);
+    EXPECT_NEAR(back[i].eyelid.right, written[i].eyelid.right, 5e-5);
     // Without an appearance model the tongue follows the jaw: jh is jaw1, the rest at rest.
-    EXPECT_NEAR(back[i].tongue[0], written[i].parameters[kJaw1], 5e-5);
-    for (std::size_t k = 1; k < 5; ++k) EXPECT_EQ(back[i].tongue[k], 0.0);
+    EXPECT_NEAR(back[i].tongue.jh, written[i].parameters[kJaw1], 5e-5);
+    EXPECT_EQ(back[i].tongue.Shape(), TongueShape{});
   }
 }
 
@@ -94,13 +95,13 @@ TEST(ParamsTable, AppearanceReadingsAndGapsRoundTrip) {
   writer.Write(written);
   writer.Commit();
   const ParamsRecord back = ReadParamsCsv(dir / "p.csv").at(0);
-  EXPECT_EQ(back.eyelid[0], 0.25);
-  EXPECT_TRUE(std::isnan(back.eyelid[1]));  // an empty cell, not a made-up value
-  EXPECT_NEAR(back.tongue[0], written.parameters[kJaw1], 5e-5);
-  EXPECT_EQ(back.tongue[1], 1.5);
-  EXPECT_EQ(back.tongue[2], -0.5);
-  EXPECT_EQ(back.tongue[3], 0.75);
-  EXPECT_TRUE(std::isnan(back.tongue[4]));
+  EXPECT_EQ(back.eyelid.left, 0.25);
+  EXPECT_TRUE(std::isnan(back.eyelid.right));  // an empty cell, not a made-up value
+  EXPECT_NEAR(back.tongue.jh, written.parameters[kJaw1], 5e-5);
+  EXPECT_EQ(back.tongue.tb, 1.5);
+  EXPECT_EQ(back.tongue.td, -0.5);
+  EXPECT_EQ(back.tongue.ttv, 0.75);
+  EXPECT_TRUE(std::isnan(back.tongue.tth));
 }
 
 TEST(ParamsTable, ParametersOnlyTableHasNoLandmarkColumns) {

@@ -208,12 +208,13 @@ AvatarControls MapRecord(const ParamsRecord& r, const articulatory::Parameters& 
   const auto measured = [](double value, double last) {
     return std::isfinite(value) ? value : last;
   };
-  c.eyelid_left = measured(r.eyelid[0], previous.eyelid_left);
-  c.eyelid_right = measured(r.eyelid[1], previous.eyelid_right);
-  c.tongue.tb = measured(r.tongue[1], previous.tongue.tb);
-  c.tongue.td = measured(r.tongue[2], previous.tongue.td);
-  c.tongue.ttv = measured(r.tongue[3], previous.tongue.ttv);
-  c.tongue.tth = measured(r.tongue[4], previous.tongue.tth);
+  for (const auto& [lid, name] : Eyelids::kChannels)
+    c.eyelid.*lid = measured(r.eyelid.*lid, previous.eyelid.*lid);
+  const TongueShape shape = r.tongue.Shape(), last = previous.tongue.Shape();
+  TongueShape held;
+  for (const auto& [member, name] : TongueShape::kChannels)
+    held.*member = measured(shape.*member, last.*member);
+  c.tongue = Tongue::Of(0.0, held);
   c.head.rx = m.head_rotation * r.pose.rx_rad;
   c.head.ry = m.head_rotation * r.pose.ry_rad;
   c.head.rz = m.head_rotation * r.pose.rz_rad;

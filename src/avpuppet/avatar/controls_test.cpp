@@ -73,17 +73,17 @@ TEST(Controls, EyelidsAndTongueGoAcrossAndGapsHoldTheLastValue) {
                                                    out.push_back(stream.Next(r));
                                                  return out;
                                                }()}) {
-    EXPECT_DOUBLE_EQ(c[0].eyelid_left, 0.2);
-    EXPECT_DOUBLE_EQ(c[0].eyelid_right, 0.3);
+    EXPECT_DOUBLE_EQ(c[0].eyelid.left, 0.2);
+    EXPECT_DOUBLE_EQ(c[0].eyelid.right, 0.3);
     EXPECT_DOUBLE_EQ(c[0].tongue.tb, 1.0);
     EXPECT_DOUBLE_EQ(c[0].tongue.tth, -0.5);
     EXPECT_DOUBLE_EQ(c[0].tongue.jh, 0.0);  // the jaw rotation carries the tongue already
-    EXPECT_DOUBLE_EQ(c[1].eyelid_left, 0.9);
-    EXPECT_DOUBLE_EQ(c[1].eyelid_right, 0.3);  // held
+    EXPECT_DOUBLE_EQ(c[1].eyelid.left, 0.9);
+    EXPECT_DOUBLE_EQ(c[1].eyelid.right, 0.3);  // held
     EXPECT_DOUBLE_EQ(c[1].tongue.tb, 1.0);     // held
     EXPECT_DOUBLE_EQ(c[1].tongue.td, -2.0);
     // A table without the columns (all NaN from the start): lids open, tongue at rest.
-    EXPECT_DOUBLE_EQ(ControlsForTrack(Track(2), {})[1].eyelid_left, 0.0);
+    EXPECT_DOUBLE_EQ(ControlsForTrack(Track(2), {})[1].eyelid.left, 0.0);
   }
 }
 

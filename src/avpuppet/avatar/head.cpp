@@ -501,7 +501,7 @@ struct TonguePose {
   std::array<double, 5> half_width, half_height;
 };
 
-TonguePose PoseTongue(const TongueControls& t, double jaw_rad) {
+TonguePose PoseTongue(const Tongue& t, double jaw_rad) {
   TonguePose pose;
   // Rest centreline (sagittal, x = 0): root low at the back, dorsum, blade, tip behind the
   // lower incisors.
@@ -634,7 +634,7 @@ const HeadMeshes& Head::Pose(const AvatarControls& controls) {
 
     // Lids: spherical shells just outside the eyeball, as bands of angle about the eye's
     // horizontal axis; the upper lid's edge comes down over the eye as it closes.
-    const double closure = Clamp01(e == 0 ? controls.eyelid_left : controls.eyelid_right);
+    const double closure = Clamp01(controls.eyelid.*Eyelids::kChannels[std::size_t(e)].member);
     const double upper_edge = (kUpperLidOpenDeg - kUpperLidTravelDeg * closure) * kPi / 180.0;
     const double lower_edge = (kLowerLidOpenDeg + kLowerLidTravelDeg * closure) * kPi / 180.0;
     struct Band {
@@ -754,10 +754,11 @@ HeadMeasures Head::Measure(const AvatarControls& controls) {
     out.tongue_outside_mm = std::max(out.tongue_outside_mm, (e - 1.0) * kTongueRy);
   }
   for (int e = 0; e < 2; ++e) {
-    const double closure = Clamp01(e == 0 ? controls.eyelid_left : controls.eyelid_right);
+    const auto lid = Eyelids::kChannels[std::size_t(e)].member;
+    const double closure = Clamp01(controls.eyelid.*lid);
     // The visible eye spans the lid edges' angles; the upper lid's travel covers it.
     const double open_span = 30.0 + 24.0, span = (30.0 - 45.0 * closure) - (-24.0 + 10.0 * closure);
-    out.lid_cover[static_cast<std::size_t>(e)] = Clamp01(1.0 - span / open_span);
+    out.lid_cover.*lid = Clamp01(1.0 - span / open_span);
   }
   return out;
 }

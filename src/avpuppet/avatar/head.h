@@ -11,16 +11,10 @@
 #include <memory>
 #include <vector>
 
+#include "avpuppet/core/face_controls.h"
 #include "avpuppet/render/renderer.h"
 
 namespace avp::avatar {
-
-// Badin & Serrurier's tongue parameters, in their SD-like units (about -3..3): JH jaw height,
-// TB tongue body front(+)/back(-), TD dorsum bunching(+)/flattening(-), TTV tip up(+)/down(-),
-// TTH tip forward(+)/back(-).
-struct TongueControls {
-  double jh = 0.0, tb = 0.0, td = 0.0, ttv = 0.0, tth = 0.0;
-};
 
 struct HeadMotion {
   double rx = 0.0, ry = 0.0, rz = 0.0;  // radians, camera axes: pitch (nod down +), yaw, roll
@@ -34,9 +28,8 @@ struct AvatarControls {
   double lip_closing = 0.0;      // 0 .. 1: the lower lip rises against the upper one
   double upper_lip_raise = 0.0;  // mm, + up
   double brow_raise = 0.0;       // mm, + up
-  double eyelid_left = 0.0;      // the avatar's own left eye: 0 open .. 1 closed
-  double eyelid_right = 0.0;
-  TongueControls tongue;
+  Eyelids eyelid;                // the avatar's own left and right eye: 0 open .. 1 closed
+  Tongue tongue;                 // Badin's units (core/face_controls.h)
   HeadMotion head;
 };
 
@@ -57,7 +50,7 @@ struct HeadMeasures {
   double lip_gap_mm = 0.0;         // inner-lip opening at the midline
   double mouth_width_mm = 0.0;     // between the lip corners
   double tongue_outside_mm = 0.0;  // how far any tongue point is outside the mouth cavity (0: in)
-  std::array<double, 2> lid_cover{};  // fraction of each eyeball's front covered, left, right
+  Eyelids lid_cover;               // fraction of each eyeball's front covered
 };
 
 class Head {

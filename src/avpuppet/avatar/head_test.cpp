@@ -137,11 +137,11 @@ TEST(Head, TongueStaysInsideTheMouthOverTheParameterRanges) {
 TEST(Head, LidsCloseOverTheEyes) {
   Head head;
   AvatarControls c;
-  EXPECT_LT(head.Measure(c).lid_cover[0], 0.05);
-  c.eyelid_left = 1.0;
+  EXPECT_LT(head.Measure(c).lid_cover.left, 0.05);
+  c.eyelid.left = 1.0;
   const HeadMeasures m = head.Measure(c);
-  EXPECT_GT(m.lid_cover[0], 0.95);
-  EXPECT_LT(m.lid_cover[1], 0.05);  // the other eye stays open
+  EXPECT_GT(m.lid_cover.left, 0.95);
+  EXPECT_LT(m.lid_cover.right, 0.05);  // the other eye stays open
 }
 
 TEST(Head, PoseIsDeterministic) {

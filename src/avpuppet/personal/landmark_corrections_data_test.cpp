@@ -33,17 +33,19 @@ namespace fs = std::filesystem;
 using appearance::Region;
 
 // (clip, frame) -> closure per eye (left, right); -1 where that eye was not labelled.
-std::map<std::pair<std::string, int>, std::array<double, 2>> ReadLabels() {
+std::map<std::pair<std::string, int>, Eyelids> ReadLabels() {
   const char* source = std::getenv("AVP_SOURCE_DIR");
   io::CsvReader csv(fs::path(source ? source : ".") /
                     "src/avpuppet/appearance/testdata/grid_s1_eyelids.csv");
   const std::size_t clip = csv.Column("clip"), frame = csv.Column("frame"), eye = csv.Column("eye"),
                     eyelid = csv.Column("eyelid");
-  std::map<std::pair<std::string, int>, std::array<double, 2>> labels;
+  std::map<std::pair<std::string, int>, Eyelids> labels;
   while (csv.Next()) {
     auto [it, added] = labels.try_emplace({std::string(csv.Cell(clip)), int(csv.Integer(frame))},
-                                          std::array<double, 2>{-1.0, -1.0});
-    it->second[csv.Cell(eye) == "eye_l" ? 0 : 1] = csv.Number(eyelid);
+                                          Eyelids{-1.0, -1.0});
+    it->second.*
+        appearance::EyelidOf(csv.Cell(eye) == "eye_l" ? Region::kEyeLeft : Region::kEyeRight) =
+        csv.Number(eyelid);
   }
   return labels;
 }
@@ -62,30 +64,29 @@ void CloseLids(Shape68* shape, Region eye, double closure, double open_reference
 }
 
 // Each eye's closure per frame of `clip` tracked by `tracking`, against the clip's median.
-std::vector<std::array<double, 2>> Closures(const fs::path& clip,
-                                            const tracking::TrackingOptions& tracking) {
+std::vector<Eyelids> Closures(const fs::path& clip, const tracking::TrackingOptions& tracking) {
   tracking::TrackVideoOptions options;
   options.source.path = clip;
   options.tracking = tracking;
   const tracking::TrackVideoResult r = tracking::TrackVideo(options);
   std::vector<Shape68> shapes;
   for (const TrackRecord& record : r.records) shapes.push_back(record.landmarks);
-  const std::array<double, 2> open = appearance::OpenEyeReference(shapes);
-  std::vector<std::array<double, 2>> closures;
+  const Eyelids open = appearance::OpenEyeReference(shapes);
+  std::vector<Eyelids> closures;
   for (const Shape68& s : shapes)
     closures.push_back(
-        {appearance::LandmarkClosure(appearance::EyeOpening(s, Region::kEyeLeft), open[0]),
-         appearance::LandmarkClosure(appearance::EyeOpening(s, Region::kEyeRight), open[1])});
+        {appearance::LandmarkClosure(appearance::EyeOpening(s, Region::kEyeLeft), open.left),
+         appearance::LandmarkClosure(appearance::EyeOpening(s, Region::kEyeRight), open.right)});
   return closures;
 }
 
 struct BlinkFigures {
   double first = 0, second = 0, outside = 0;  // peak closure, mean of the eyes
 };
-BlinkFigures Blinks(const std::vector<std::array<double, 2>>& closures) {
+BlinkFigures Blinks(const std::vector<Eyelids>& closures) {
   BlinkFigures f;
   for (std::size_t k = 0; k < closures.size(); ++k) {
-    const double c = (closures[k][0] + closures[k][1]) / 2;
+    const double c = (closures[k].left + closures[k].right) / 2;
     if (k >= 42 && k <= 45) f.first = std::max(f.first, c);
     if (k >= 49 && k <= 54) f.second = std::max(f.second, c);
     if (k < 41 || k > 63) f.outside = std::max(f.outside, c);
@@ -116,7 +117,7 @@ TEST(LandmarkCorrections, CorrectedLidsTeachAPersonalTrackerToBlink) {
   const SpeakerFrames tracked = TrackSpeaker(clips, speaker);
   std::vector<Shape68> all;
   for (const SpeakerFrame& f : tracked.faces) all.push_back(f.shape);
-  const std::array<double, 2> open = appearance::OpenEyeReference(all);
+  const Eyelids open = appearance::OpenEyeReference(all);
   LandmarkReview review;
   review.inputs = clips;
   LandmarkCorrections corrections;
@@ -137,8 +138,10 @@ TEST(LandmarkCorrections, CorrectedLidsTeachAPersonalTrackerToBlink) {
     for (Point2& p : item.tracked.points) p = p - f.origin;
     video::SaveImage(review_dir / item.image, f.crop);
     Shape68 shape = item.tracked;
-    if (it->second[0] >= 0) CloseLids(&shape, Region::kEyeLeft, it->second[0], open[0]);
-    if (it->second[1] >= 0) CloseLids(&shape, Region::kEyeRight, it->second[1], open[1]);
+    for (Region eye : {Region::kEyeLeft, Region::kEyeRight}) {
+      const auto lid = appearance::EyelidOf(eye);
+      if (it->second.*lid >= 0) CloseLids(&shape, eye, it->second.*lid, open.*lid);
+    }
     corrected[item.id] = shape;
     review.items.push_back(std::move(item));
   }

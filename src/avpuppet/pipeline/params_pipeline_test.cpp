@@ -38,8 +38,8 @@ void ExpectSameRecords(const std::vector<ParamsRecord>& a, const std::vector<Par
       EXPECT_DOUBLE_EQ(a[i].parameters[k], b[i].parameters[k]);
     EXPECT_DOUBLE_EQ(a[i].pose.tx_mm, b[i].pose.tx_mm);
     EXPECT_DOUBLE_EQ(a[i].pose.tz_mm, b[i].pose.tz_mm);
-    EXPECT_DOUBLE_EQ(a[i].eyelid[0], b[i].eyelid[0]);
-    EXPECT_DOUBLE_EQ(a[i].tongue[0], b[i].tongue[0]);
+    EXPECT_DOUBLE_EQ(a[i].eyelid.left, b[i].eyelid.left);
+    EXPECT_DOUBLE_EQ(a[i].tongue.jh, b[i].tongue.jh);
     EXPECT_DOUBLE_EQ(a[i].fit_error, b[i].fit_error);
     EXPECT_EQ(a[i].landmarks, b[i].landmarks);
   }

@@ -79,7 +79,7 @@ TEST_F(AvatarRender, ClosingALidCoversTheEyeball) {
   const auto white = [](int r, int g, int b) { return r > 190 && g > 190 && b > 190; };
   avatar::AvatarControls c;
   const Image open = Render(c);
-  c.eyelid_left = 1.0;
+  c.eyelid.left = 1.0;
   const Image closed = Render(c);
   EXPECT_GT(Count(open, left_eye, white), 20);
   EXPECT_EQ(Count(closed, left_eye, white), 0);

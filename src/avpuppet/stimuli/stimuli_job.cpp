@@ -235,7 +235,7 @@ void MakeSilentVideos(const std::map<int, Image>& frames,
   // mouth a little: they are relative to the speaker's mean face in speech).
   articulatory::ParamsRecord rest_pose = track[std::size_t(rest)];
   rest_pose.parameters = avatar::ClosedRestParameters(render.mapping);
-  rest_pose.tongue = {0.0, 0.0, 0.0, 0.0, 0.0};
+  rest_pose.tongue = Tongue{};
   std::vector<articulatory::ParamsRecord> avatar_cut, avatar_rest;
   for (int i = 0; i < out.frame_count; ++i) {
     articulatory::ParamsRecord moving = track[std::size_t(f0 + i)];
