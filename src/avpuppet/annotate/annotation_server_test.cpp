@@ -231,7 +231,7 @@ class LandmarkServerTest : public ::testing::Test {
     json points = json::array();
     for (int k = 0; k < kLandmarkCount; ++k) {
       const Point2 p = review_.items[1].tracked[k];
-      points.push_back({p.x, p.y + (k == 57 ? dy : 0.0)});
+      points.push_back({p.x, p.y + (k == landmark::kLowerLipBottom ? dy : 0.0)});
     }
     return points;
   }
@@ -278,8 +278,9 @@ TEST_F(LandmarkServerTest, SavesDecisionsIntoTheCorrectionsFile) {
   ASSERT_EQ(saved.items.size(), 3u);
   const personal::Correction& c = saved.items.at("frame-002");
   EXPECT_EQ(c.decision, personal::ReviewDecision::kCorrected);
-  EXPECT_NEAR(c.points[57].y, review_.items[1].tracked[57].y + 4.5, 0.01);
-  EXPECT_NEAR(c.points[56].y, review_.items[1].tracked[56].y, 0.01);
+  const int lip = landmark::kLowerLipBottom, beside = lip - 1;
+  EXPECT_NEAR(c.points[lip].y, review_.items[1].tracked[lip].y + 4.5, 0.01);
+  EXPECT_NEAR(c.points[beside].y, review_.items[1].tracked[beside].y, 0.01);
   EXPECT_EQ(saved.items.at("frame-003").decision, personal::ReviewDecision::kRejected);
   EXPECT_EQ(saved.items.at("frame-001").decision, personal::ReviewDecision::kAccepted);
   EXPECT_EQ(server_->Progress(), "3 of 3 frames reviewed (1 corrected, 1 accepted, 1 rejected)");

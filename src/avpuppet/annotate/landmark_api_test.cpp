@@ -28,7 +28,7 @@ TEST(LandmarkApi, ReviewJsonShowsTrackedPointsAndDecisions) {
   const personal::LandmarkReview review = testing::WriteFixtureReview(dir.path());
   personal::LandmarkCorrections corrections{review.digest, {}};
   Shape68 moved = review.items[0].tracked;
-  moved[8].y += 3;
+  moved[landmark::kChin].y += 3;
   corrections.items["frame-001"] = {ReviewDecision::kCorrected, moved};
   corrections.items["frame-003"] = {ReviewDecision::kRejected, {}};
   const json j = json::parse(ReviewJson(review, corrections, "some/folder"));
@@ -38,8 +38,10 @@ TEST(LandmarkApi, ReviewJsonShowsTrackedPointsAndDecisions) {
   EXPECT_EQ(j["corrected"], 1);
   EXPECT_EQ(j["rejected"], 1);
   EXPECT_EQ(j["items"][0]["decision"], "corrected");
-  EXPECT_DOUBLE_EQ(j["items"][0]["points"][8][1].get<double>(), moved[8].y);
-  EXPECT_DOUBLE_EQ(j["items"][0]["tracked"][8][1].get<double>(), review.items[0].tracked[8].y);
+  EXPECT_DOUBLE_EQ(j["items"][0]["points"][landmark::kChin][1].get<double>(),
+                   moved[landmark::kChin].y);
+  EXPECT_DOUBLE_EQ(j["items"][0]["tracked"][landmark::kChin][1].get<double>(),
+                   review.items[0].tracked[landmark::kChin].y);
   EXPECT_TRUE(j["items"][1]["decision"].is_null());
   EXPECT_EQ(j["items"][2]["decision"], "rejected");
   EXPECT_TRUE(j["items"][2]["points"].is_null());

@@ -19,10 +19,15 @@ Shape68 Face(double cx, double cy, double scale, double roll) {
     const double c = std::cos(roll), n = std::sin(roll);
     s[i] = {cx + scale * (c * x - n * y), cy + scale * (n * x + c * y)};
   };
-  put(36, -50, -40), put(39, -15, -40), put(42, 15, -40), put(45, 50, -40);
-  put(37, -40, -45), put(38, -25, -45), put(40, -25, -35), put(41, -40, -35);
-  put(43, 25, -45), put(44, 40, -45), put(46, 40, -35), put(47, 25, -35);
-  put(48, -25, 40), put(54, 25, 40), put(62, 0, 36), put(66, 0, 44);
+  using namespace landmark;
+  put(kRightEyeOuterCorner, -50, -40), put(kRightEyeInnerCorner, -15, -40);
+  put(kLeftEyeInnerCorner, 15, -40), put(kLeftEyeOuterCorner, 50, -40);
+  put(kRightUpperLidFirst, -40, -45), put(kRightUpperLidLast, -25, -45);
+  put(kRightLowerLidFirst, -25, -35), put(kRightLowerLidLast, -40, -35);
+  put(kLeftUpperLidFirst, 25, -45), put(kLeftUpperLidLast, 40, -45);
+  put(kLeftLowerLidFirst, 40, -35), put(kLeftLowerLidLast, 25, -35);
+  put(kRightMouthCorner, -25, 40), put(kLeftMouthCorner, 25, 40);
+  put(kInnerUpperLipMiddle, 0, 36), put(kInnerLowerLipMiddle, 0, 44);
   return s;
 }
 
@@ -104,8 +109,13 @@ TEST(Features, LeftEyeIsMirrored) {
   cv::flip(video::AsMat(image), flipped, 1);
   const Shape68 face = Face(200, 200, 1.5, 0.0);
   Shape68 mirrored;
-  // Mirroring swaps the eyes: 36 <-> 45, 39 <-> 42, 48 <-> 54.
-  const std::vector<std::pair<int, int>> swaps = {{36, 45}, {39, 42}, {48, 54}, {62, 62}, {66, 66}};
+  // Mirroring swaps the eyes and the mouth corners; the lips' middle points stay.
+  using namespace landmark;
+  const std::vector<std::pair<int, int>> swaps = {{kRightEyeOuterCorner, kLeftEyeOuterCorner},
+                                                  {kRightEyeInnerCorner, kLeftEyeInnerCorner},
+                                                  {kRightMouthCorner, kLeftMouthCorner},
+                                                  {kInnerUpperLipMiddle, kInnerUpperLipMiddle},
+                                                  {kInnerLowerLipMiddle, kInnerLowerLipMiddle}};
   for (auto [a, b] : swaps) {
     mirrored[a] = {399 - face[b].x, face[b].y};
     mirrored[b] = {399 - face[a].x, face[a].y};
@@ -141,12 +151,13 @@ TEST(Eyelids, ClosureFromLidPoints) {
   EXPECT_NEAR(EyeOpening(open, Region::kEyeLeft), 10.0 / 35.0, 1e-9);
   const double reference = EyeOpening(open, Region::kEyeLeft);
   Shape68 half = open;
-  for (int i : {43, 44})
-    half[i] = {0.75 * open[i].x + 0.25 * open[i + (i == 43 ? 4 : 2)].x,
-               0.75 * open[i].y + 0.25 * open[i + (i == 43 ? 4 : 2)].y};
-  for (int i : {46, 47})
-    half[i] = {0.75 * open[i].x + 0.25 * open[i == 47 ? 43 : 44].x,
-               0.75 * open[i].y + 0.25 * open[i == 47 ? 43 : 44].y};
+  // Each left lid point a quarter of the way to the one facing it.
+  using namespace landmark;
+  for (auto [upper, lower] : {std::pair{kLeftUpperLidFirst, kLeftLowerLidLast},
+                              std::pair{kLeftUpperLidLast, kLeftLowerLidFirst}}) {
+    half[upper] = 0.75 * open[upper] + 0.25 * open[lower];
+    half[lower] = 0.75 * open[lower] + 0.25 * open[upper];
+  }
   EXPECT_NEAR(LandmarkClosure(EyeOpening(half, Region::kEyeLeft), reference), 0.5, 1e-9);
   EXPECT_EQ(LandmarkClosure(2 * reference, reference), 0.0);
   EXPECT_EQ(LandmarkClosure(0.0, reference), 1.0);

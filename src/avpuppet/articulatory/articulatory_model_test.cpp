@@ -216,7 +216,7 @@ TEST(TrainModel, RejectsTooFewOrNonFiniteShapes) {
   std::vector<Shape68> few(5, testing::NeutralFace());
   EXPECT_THROW(TrainModel(few, {}), std::invalid_argument);
   std::vector<Shape68> shapes = Observed(SyntheticSequence({.frames = 50}));
-  shapes[10][57].y = std::numeric_limits<double>::quiet_NaN();
+  shapes[10][landmark::kLowerLipBottom].y = std::numeric_limits<double>::quiet_NaN();
   EXPECT_THROW(TrainModel(shapes, {}), std::invalid_argument);
 }
 
@@ -230,7 +230,8 @@ TEST(TrainModel, DropsTrackingFailuresAsOutliers) {
   std::vector<Shape68> shapes = clean;
   // A landmark tracker that slipped: the mouth points land on the nose.
   for (int f = 0; f < 400; f += 40)
-    for (int i = 48; i <= 67; ++i) shapes[static_cast<std::size_t>(f)][i].y -= 60.0;
+    for (int i = landmark::kOuterLipFirst; i <= landmark::kInnerLipLast; ++i)
+      shapes[static_cast<std::size_t>(f)][i].y -= 60.0;
   const ArticulatoryModel robust = TrainModel(shapes, {});
   EXPECT_EQ(robust.provenance.frames_rejected, 10);
   EXPECT_EQ(robust.provenance.frames, 390);

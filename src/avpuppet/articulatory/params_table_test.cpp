@@ -71,8 +71,9 @@ TEST(ParamsTable, RoundTripKeepsParametersPoseAndLandmarks) {
     EXPECT_NEAR(back[i].pose.tz_mm, written[i].pose.tz_mm, 5e-3);
     EXPECT_NEAR(back[i].head_to_image.scale, written[i].head_to_image.scale, 1e-6);
     ASSERT_TRUE(back[i].has_landmarks && back[i].has_reconstruction);
-    EXPECT_NEAR(back[i].landmarks[57].y, written[i].landmarks[57].y, 5e-4);
-    EXPECT_NEAR(back[i].reconstruction[57].y, written[i].reconstruction[57].y, 5e-4);
+    const int lip = landmark::kLowerLipBottom;
+    EXPECT_NEAR(back[i].landmarks[lip].y, written[i].landmarks[lip].y, 5e-4);
+    EXPECT_NEAR(back[i].reconstruction[lip].y, written[i].reconstruction[lip].y, 5e-4);
     EXPECT_NEAR(back[i].eyelid.left, written[i].eyelid.left, 5e-5);
     EXPECT_NEAR(back[i].eyelid.right, written[i].eyelid.right, 5e-5);
     // Without an appearance model the tongue follows the jaw: jh is jaw1, the rest at rest.

@@ -24,8 +24,8 @@ TEST(Geometry, IouOfIdenticalDisjointAndHalfOverlappingBoxes) {
 TEST(Geometry, NormalisedErrorDividesByOuterEyeCornerDistance) {
   Shape68 ref;
   for (int i = 0; i < kLandmarkCount; ++i) ref[i] = {static_cast<double>(i), 0.0};
-  ref[36] = {0, 0};
-  ref[45] = {50, 0};
+  ref[landmark::kRightEyeOuterCorner] = {0, 0};
+  ref[landmark::kLeftEyeOuterCorner] = {50, 0};
   Shape68 est = ref;
   for (auto& p : est.points) p.y += 2.0;  // every point 2 px off
   EXPECT_NEAR(MeanPointDistance(est, ref), 2.0, 1e-12);

@@ -61,6 +61,12 @@ inline constexpr int kOuterUpperLipFirst = 49, kOuterUpperLipLast = 53;  // betw
 inline constexpr int kOuterLowerLipFirst = 55, kOuterLowerLipLast = 59;
 inline constexpr int kInnerUpperLipFirst = 61, kInnerUpperLipLast = 63;  // right to left
 inline constexpr int kInnerLowerLipFirst = 65, kInnerLowerLipLast = 67;  // left to right
+// The lids between the eye corners: upper lids image left to right, lower lids right to left
+// (first upper faces last lower).
+inline constexpr int kRightUpperLidFirst = 37, kRightUpperLidLast = 38;
+inline constexpr int kRightLowerLidFirst = 40, kRightLowerLidLast = 41;
+inline constexpr int kLeftUpperLidFirst = 43, kLeftUpperLidLast = 44;
+inline constexpr int kLeftLowerLidFirst = 46, kLeftLowerLidLast = 47;
 // Single points. Outer eye corners: the 300-W normalisation distance.
 inline constexpr int kChin = 8;     // menton, the jaw contour's middle
 inline constexpr int kNasion = 27;  // top of the nose ridge, between the eyes

@@ -9,8 +9,8 @@ namespace {
 TEST(CompareTracks, CountsFramesAndAveragesNormalisedDifference) {
   TrackRecord a, b;
   a.success = b.success = true;
-  b.landmarks[36] = {0, 0};
-  b.landmarks[45] = {100, 0};
+  b.landmarks[landmark::kRightEyeOuterCorner] = {0, 0};
+  b.landmarks[landmark::kLeftEyeOuterCorner] = {100, 0};
   a.landmarks = b.landmarks;
   for (auto& p : a.landmarks.points) p.x += 3.0;  // 3 px off everywhere: 0.03
   TrackRecord missing;
@@ -24,8 +24,8 @@ TEST(CompareTracks, CountsFramesAndAveragesNormalisedDifference) {
 TEST(StablePointJitter, IsTheMeanStepOfTheStablePointsOverInterocularDistance) {
   TrackRecord a;
   a.success = true;
-  a.landmarks[36] = {0, 0};
-  a.landmarks[45] = {50, 0};
+  a.landmarks[landmark::kRightEyeOuterCorner] = {0, 0};
+  a.landmarks[landmark::kLeftEyeOuterCorner] = {50, 0};
   TrackRecord b = a;
   for (auto& p : b.landmarks.points) p.y += 1.0;  // every point 1 px down
   TrackRecord gone;

@@ -68,8 +68,9 @@ TEST_P(Asm, ModelFileRoundTripsExactlyAndRejectsDamage) {
   EXPECT_EQ(back.profile, model.profile);
   EXPECT_EQ(back.mean, model.mean);
   EXPECT_EQ(back.modes, model.modes);
-  EXPECT_EQ(back.profiles[2][36].mean, model.profiles[2][36].mean);
-  EXPECT_EQ(back.profiles[0][8].eigenvectors, model.profiles[0][8].eigenvectors);
+  const int eye = landmark::kRightEyeOuterCorner, chin = landmark::kChin;
+  EXPECT_EQ(back.profiles[2][eye].mean, model.profiles[2][eye].mean);
+  EXPECT_EQ(back.profiles[0][chin].eigenvectors, model.profiles[0][chin].eigenvectors);
   const Shape68& truth = faces_.shapes[3];
   const Image image = video::LoadImage(faces_.images[3]);
   EXPECT_EQ(AsmSearch(back, image, truth), AsmSearch(model, image, truth));

@@ -53,7 +53,7 @@ std::map<std::pair<std::string, int>, Eyelids> ReadLabels() {
 // The lid points as a person closing the eye to `closure` would drag them: each upper lid point
 // moves along the line to its lower partner until the opening is (1 - closure) x the open eye's.
 void CloseLids(Shape68* shape, Region eye, double closure, double open_reference) {
-  const int b = eye == Region::kEyeLeft ? 42 : 36;
+  const int b = eye == Region::kEyeLeft ? landmark::kLeftEyeFirst : landmark::kRightEyeFirst;
   const double width = Distance((*shape)[b], (*shape)[b + 3]);
   for (auto [upper, lower] : {std::pair{b + 1, b + 5}, std::pair{b + 2, b + 4}}) {
     const Point2 u = (*shape)[upper], l = (*shape)[lower];

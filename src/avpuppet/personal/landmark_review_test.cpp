@@ -126,11 +126,11 @@ TEST(LandmarkReview, BadCorrectionsAreRefusedWithTheItemNamed) {
   LandmarkCorrections other{"0123456789abcdef", {}};
   EXPECT_NE(message(other).find("another review"), std::string::npos);
   Shape68 slip = RingShape();
-  slip[48] = {400, 60};  // dragged far off the face
+  slip[landmark::kRightMouthCorner] = {400, 60};  // dragged far off the face
   LandmarkCorrections far{review.digest, {{"frame-002", {ReviewDecision::kCorrected, slip}}}};
   EXPECT_NE(message(far).find("frame-002: landmark 48 lies far outside the face"),
             std::string::npos);
-  slip[48] = {std::nan(""), 60};
+  slip[landmark::kRightMouthCorner] = {std::nan(""), 60};
   far.items["frame-002"].points = slip;
   EXPECT_NE(message(far).find("frame-002"), std::string::npos);
   EXPECT_FALSE(fs::exists(dir.path() / "landmark_corrections.json"));  // nothing was written
