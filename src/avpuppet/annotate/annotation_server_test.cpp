@@ -147,7 +147,7 @@ TEST_F(AnnotationServerTest, SavingWritesAnnotationsAsAPersonsLabels) {
       appearance::ReadAnnotations(dir_.path(), appearance::ReadSelection(dir_.path()));
   EXPECT_DOUBLE_EQ(*saved.labels.at("eye_r-001").eyelid, 0.42);
   EXPECT_EQ(saved.labels.at("eye_r-001").source, "person");
-  EXPECT_EQ(*saved.labels.at("mouth-002").tongue, (std::array<double, 4>{1.5, -0.25, 0.75, 0}));
+  EXPECT_EQ(*saved.labels.at("mouth-002").tongue, (TongueShape{1.5, -0.25, 0.75, 0}));
   EXPECT_EQ(saved.labels.at("mouth-002").source, "person");
   // Untouched: the pre-filled eyelid of the other eye.
   EXPECT_EQ(saved.labels.at("eye_l-000").source, "landmarks");
@@ -175,7 +175,7 @@ TEST_F(AnnotationServerTest, TheFileOnDiskIsTheTruth) {
   // A label changed behind the server's back shows on the page and survives the next save.
   appearance::Selection selection = appearance::ReadSelection(dir_.path());
   appearance::Annotations edited = appearance::ReadAnnotations(dir_.path(), selection);
-  edited.labels["mouth-003"] = {std::nullopt, std::array<double, 4>{1, 2, 3, -3}, "person"};
+  edited.labels["mouth-003"] = {std::nullopt, TongueShape{1, 2, 3, -3}, "person"};
   appearance::WriteAnnotations(dir_.path(), selection, edited);
   ASSERT_EQ(Post(R"({"eye_l-000": {"eyelid": 0.5}})"), 200);
   const json j = json::parse(client_->Get("/api/selection")->body);
@@ -231,7 +231,7 @@ class LandmarkServerTest : public ::testing::Test {
     json points = json::array();
     for (int k = 0; k < kLandmarkCount; ++k) {
       const Point2 p = review_.items[1].tracked[k];
-      points.push_back({p.x, p.y + (k == 57 ? dy : 0.0)});
+      points.push_back({p.x, p.y + (k == landmark::kLowerLipBottom ? dy : 0.0)});
     }
     return points;
   }
@@ -278,8 +278,9 @@ TEST_F(LandmarkServerTest, SavesDecisionsIntoTheCorrectionsFile) {
   ASSERT_EQ(saved.items.size(), 3u);
   const personal::Correction& c = saved.items.at("frame-002");
   EXPECT_EQ(c.decision, personal::ReviewDecision::kCorrected);
-  EXPECT_NEAR(c.points[57].y, review_.items[1].tracked[57].y + 4.5, 0.01);
-  EXPECT_NEAR(c.points[56].y, review_.items[1].tracked[56].y, 0.01);
+  const int lip = landmark::kLowerLipBottom, beside = lip - 1;
+  EXPECT_NEAR(c.points[lip].y, review_.items[1].tracked[lip].y + 4.5, 0.01);
+  EXPECT_NEAR(c.points[beside].y, review_.items[1].tracked[beside].y, 0.01);
   EXPECT_EQ(saved.items.at("frame-003").decision, personal::ReviewDecision::kRejected);
   EXPECT_EQ(saved.items.at("frame-001").decision, personal::ReviewDecision::kAccepted);
   EXPECT_EQ(server_->Progress(), "3 of 3 frames reviewed (1 corrected, 1 accepted, 1 rejected)");
