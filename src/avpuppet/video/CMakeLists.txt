@@ -1,19 +1,23 @@
 # OpenCV is a public dependency: opencv_interop.h includes OpenCV headers and other stages'
 # .cpp files include it. The imported OpenCV targets bring their include directories as
 # system includes, which keeps OpenCV's own C++20 deprecation warnings out of -Werror builds.
+# Video is decoded with FFmpeg's libraries directly (libav_decoder.h). libavdevice (cameras) is
+# opened with dlopen when a camera is: only its header is needed here.
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(AVP_LIBAV REQUIRED IMPORTED_TARGET libavformat libavcodec libswscale libavutil)
+pkg_check_modules(AVP_LIBAVDEVICE REQUIRED libavdevice)
 avp_library(video
-            SOURCES image_io.cpp opencv_interop.cpp resample.cpp video_source.cpp
+            SOURCES image_io.cpp opencv_interop.cpp resample.cpp video_source.cpp libav_decoder.cpp
                     video_writer.cpp child_process.cpp ffprobe.cpp ffmpeg_encoder.cpp audio_io.cpp
             DEPS avpuppet::core ${OpenCV_LIBS}
-            PRIVATE_DEPS Threads::Threads)
+            PRIVATE_DEPS PkgConfig::AVP_LIBAV Threads::Threads ${CMAKE_DL_LIBS})
+target_include_directories(avpuppet_video PRIVATE ${AVP_LIBAVDEVICE_INCLUDE_DIRS})
 
 avp_test(video/image_io_test SOURCES image_io_test.cpp DEPS avpuppet::video)
 avp_test(video/resample_test SOURCES resample_test.cpp DEPS avpuppet::video)
 avp_test(video/prefetching_source_test SOURCES prefetching_source_test.cpp DEPS avpuppet::video)
 avp_test(video/image_folder_test SOURCES image_folder_test.cpp DEPS avpuppet::video)
 avp_test(video/camera_test SOURCES camera_test.cpp DEPS avpuppet::video)
-# The leaks are inside OpenCV's camera backends (libusb), not ours; see camera_test.cpp.
-set_property(TEST video/camera_test APPEND PROPERTY ENVIRONMENT "ASAN_OPTIONS=detect_leaks=0")
 avp_test(video/video_writer_test SOURCES video_writer_test.cpp DEPS avpuppet::video)
 avp_test(video/video_source_test SOURCES video_source_test.cpp DEPS avpuppet::video
          LABELS data)

@@ -1,6 +1,5 @@
-// Opening a camera that does not exist. Kept in its own executable: OpenCV's CAP_ANY probing
-// goes through third-party camera backends (libusb enumeration) that leak on exit, which
-// LeakSanitizer would otherwise blame on the whole input-error suite.
+// Opening a camera that does not exist (/dev/video63): a one-line error, without loading
+// libavdevice.
 #include <stdexcept>
 #include <string>
 

@@ -3,6 +3,7 @@
 #include <unistd.h>
 
 #include <cstdio>
+#include <fstream>
 #include <memory>
 #include <stdexcept>
 #include <system_error>
@@ -48,8 +49,10 @@ FfmpegEncoder::FfmpegEncoder(fs::path path, const EncoderOptions& o) : impl_(new
   impl_->path = std::move(path);
   impl_->partial = PartialPath(impl_->path);
   impl_->options = o;
-  // Fail early, with our own message, when the folder cannot take the file.
+  // Fail early, with our own message, when the folder cannot take the file. The temporary file
+  // then exists from the start (ffmpeg overwrites it), as the only file beside the output.
   { AtomicFileWriter probe(impl_->path); }
+  std::ofstream{impl_->partial, std::ios::binary};
 
   char size[32], rate[32];
   std::snprintf(size, sizeof size, "%dx%d", o.width, o.height);
@@ -70,9 +73,15 @@ FfmpegEncoder::FfmpegEncoder(fs::path path, const EncoderOptions& o) : impl_(new
               {"-c:v", "libx264", "-preset", o.preset, "-crf", std::to_string(o.crf), "-pix_fmt",
                "yuv420p", "-movflags", "+faststart", "-f", "mp4", impl_->partial.string()});
 
-  impl_->ffmpeg = std::make_unique<ChildProcess>(
-      args, ChildStreams{
-                .in = ChildStream::kPipe, .out = ChildStream::kInherit, .err = ChildStream::kPipe});
+  try {
+    impl_->ffmpeg = std::make_unique<ChildProcess>(args, ChildStreams{.in = ChildStream::kPipe,
+                                                                      .out = ChildStream::kInherit,
+                                                                      .err = ChildStream::kPipe});
+  } catch (...) {
+    std::error_code ignored;
+    fs::remove(impl_->partial, ignored);
+    throw;
+  }
   impl_->running = true;
   impl_->reader = std::thread([impl = impl_.get()] {
     char buf[1024];

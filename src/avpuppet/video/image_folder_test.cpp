@@ -132,6 +132,76 @@ TEST(InputErrorTest, NonVideoFiles) {
   EXPECT_EQ(OpenError(options), "not a file: " + dir.path().string());
 }
 
+// Real files made with the ffmpeg program: a cut-off MP4 (its index is at the end, so nothing
+// can be read), a cut-off MPEG-1 stream (frames until the cut), and sound without pictures.
+TEST(InputErrorTest, TruncatedAndSoundOnlyFiles) {
+  TempDir dir;
+  const fs::path mp4 = dir.path() / "clip.mp4", mpg = dir.path() / "clip.mpg";
+  const fs::path wav = dir.path() / "tone.wav";
+  test_support::Ffmpeg({"-f", "lavfi", "-i", "testsrc=size=64x48:rate=25:duration=2", "-c:v",
+                        "libx264", "-pix_fmt", "yuv420p", mp4.string()});
+  test_support::Ffmpeg({"-f", "lavfi", "-i", "testsrc=size=64x48:rate=25:duration=2", "-c:v",
+                        "mpeg1video", "-f", "mpeg", mpg.string()});
+  test_support::Ffmpeg({"-f", "lavfi", "-i", "sine=frequency=440:duration=1", wav.string()});
+
+  auto full = VideoSource::Open(PathOptions(mpg));
+  int full_frames = 0;
+  for (Frame frame; full->Read(&frame);) ++full_frames;
+  EXPECT_EQ(full_frames, 50);
+
+  const fs::path cut_mp4 = dir.path() / "cut.mp4", cut_mpg = dir.path() / "cut.mpg";
+  fs::copy_file(mp4, cut_mp4);
+  fs::resize_file(cut_mp4, fs::file_size(mp4) / 2);
+  EXPECT_EQ(OpenError(PathOptions(cut_mp4)), "cannot decode video: " + cut_mp4.string());
+  fs::copy_file(mpg, cut_mpg);
+  fs::resize_file(cut_mpg, fs::file_size(mpg) / 2);
+  auto cut = VideoSource::Open(PathOptions(cut_mpg));
+  int cut_frames = 0;
+  for (Frame frame; cut->Read(&frame);) {
+    EXPECT_EQ(frame.image.width(), 64);
+    ++cut_frames;
+  }
+  EXPECT_GT(cut_frames, 5);
+  EXPECT_LT(cut_frames, full_frames);
+
+  EXPECT_EQ(OpenError(PathOptions(wav)),
+            "cannot decode video: " + wav.string() + " (no video stream)");
+}
+
+// A display rotation in the container turns the frames the way the ffmpeg program shows them:
+// rotation 90 (ffprobe's figure) is a quarter turn counterclockwise.
+TEST(RotatedVideoTest, FramesAreTurnedUpright) {
+  TempDir dir;
+  const fs::path plain = dir.path() / "plain.mp4", rotated = dir.path() / "rotated.mp4";
+  test_support::Ffmpeg({"-f", "lavfi", "-i", "testsrc=size=64x48:rate=25:duration=0.4", "-c:v",
+                        "libx264", "-pix_fmt", "yuv420p", plain.string()});
+  test_support::Ffmpeg(
+      {"-i", plain.string(), "-c", "copy", "-metadata:s:v:0", "rotate=90", rotated.string()});
+  auto a = VideoSource::Open(PathOptions(plain));
+  auto b = VideoSource::Open(PathOptions(rotated));
+  EXPECT_EQ(b->Info().width, 48);
+  EXPECT_EQ(b->Info().height, 64);
+  Frame upright, turned;
+  int frames = 0;
+  while (a->Read(&upright)) {
+    ASSERT_TRUE(b->Read(&turned));
+    ASSERT_EQ(turned.image.width(), 48);
+    ASSERT_EQ(turned.image.height(), 64);
+    int differing = 0;
+    for (int y = 0; y < 64; ++y) {
+      for (int x = 0; x < 48; ++x) {
+        for (int c = 0; c < 3; ++c) {
+          differing += turned.image.row(y)[3 * x + c] != upright.image.row(x)[3 * (63 - y) + c];
+        }
+      }
+    }
+    EXPECT_EQ(differing, 0) << "frame " << frames;
+    ++frames;
+  }
+  EXPECT_EQ(frames, 10);
+  EXPECT_FALSE(b->Read(&turned));
+}
+
 TEST(InputErrorTest, OptionsCheck) {
   SourceOptions options;
   EXPECT_NE(options.Check(), "");  // no path

@@ -1,16 +1,9 @@
 #include "avpuppet/video/opencv_interop.h"
 
-#include <cstdlib>
-
 #include <stdexcept>
 #include <string>
 
 namespace avp::video {
-
-void QuietFfmpegLogs() {
-  // 0 is AV_LOG_PANIC: only messages about to abort the process.
-  setenv("OPENCV_FFMPEG_LOGLEVEL", "0", /*overwrite=*/0);
-}
 
 Image ToImage(const cv::Mat& mat) {
   if (mat.depth() != CV_8U || (mat.channels() != 1 && mat.channels() != 3)) {

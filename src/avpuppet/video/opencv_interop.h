@@ -18,11 +18,6 @@ inline cv::Mat AsMat(const Image& image) {
                  const_cast<std::uint8_t*>(image.data()), image.stride());
 }
 
-// FFmpeg prints its own diagnostics ("moov atom not found", decoder warnings) on stderr, which
-// would break avpuppet's one-line errors. Call before the first cv::VideoCapture/VideoWriter:
-// OpenCV reads OPENCV_FFMPEG_LOGLEVEL once. A value the user set is left alone.
-void QuietFfmpegLogs();
-
 // Copies an 8-bit 1- or 3-channel Mat into an Image.
 Image ToImage(const cv::Mat& mat);
 

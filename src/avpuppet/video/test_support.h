@@ -17,6 +17,7 @@
 
 #include "avpuppet/core/testing/temp_dir.h"
 #include "avpuppet/core/types.h"
+#include "avpuppet/video/ffprobe.h"
 #include "avpuppet/video/video_source.h"
 
 namespace avp::video::test_support {
@@ -39,6 +40,14 @@ inline Image Pattern(int width, int height, int phase) {
 
 inline std::vector<std::uint8_t> Pixels(const Image& image) {
   return {image.data(), image.data() + image.stride() * static_cast<std::size_t>(image.height())};
+}
+
+// Runs `ffmpeg -nostdin -v error -y ARGS...` (test inputs made on the spot, as real files);
+// throws std::runtime_error with ffmpeg's last message if it fails.
+inline void Ffmpeg(std::vector<std::string> args) {
+  args.insert(args.begin(), {"ffmpeg", "-nostdin", "-v", "error", "-y"});
+  const ProgramResult result = RunProgram(args);
+  if (result.status != 0) throw std::runtime_error("ffmpeg failed: " + result.last_error_line);
 }
 
 // Frames with the given timestamps. Source frame j is a (j + 1) x 1 grey image, so which source

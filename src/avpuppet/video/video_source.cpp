@@ -17,13 +17,8 @@
 #include <utility>
 #include <vector>
 
-#include <opencv2/core.hpp>
-#include <opencv2/core/utils/logger.hpp>
-#include <opencv2/imgproc.hpp>
-#include <opencv2/videoio.hpp>
-
 #include "avpuppet/video/image_io.h"
-#include "avpuppet/video/opencv_interop.h"
+#include "avpuppet/video/libav_decoder.h"
 #include "avpuppet/video/resample.h"
 
 namespace avp::video {
@@ -36,64 +31,30 @@ constexpr double kFallbackFps = 25.0;
 
 bool UsableFps(double fps) { return std::isfinite(fps) && fps > 0.0 && fps < 10000.0; }
 
-std::string FourccText(int fourcc) {
-  std::string text;
-  for (int shift = 0; shift < 32; shift += 8) {
-    const char c = static_cast<char>((fourcc >> shift) & 0xff);
-    if (c > ' ' && c < 127) text += c;
-  }
-  return text;
-}
-
-// OpenCV reports either the container's codec tag or the first four letters of FFmpeg's codec
-// name; map the common ones back to the names ffprobe prints.
-std::string CodecName(int fourcc) {
-  const std::string text = FourccText(fourcc);
-  if (text == "avc1" || text == "h264" || text == "H264") return "h264";
-  if (text == "hev1" || text == "hvc1" || text == "hevc") return "hevc";
-  if (text == "mp4v" || text == "FMP4" || text == "XVID" || text == "DIVX") return "mpeg4";
-  if (text == "mpeg") return "mpeg1/2video";
-  return text.empty() ? "unknown codec" : text;
-}
-
 std::string Describe(const std::string& what, int width, int height, double fps) {
   std::ostringstream out;
   out << what << ' ' << width << 'x' << height << ' ' << fps << " fps";
   return out.str();
 }
 
-// Frames must be BGR (types.h); decoders and cameras occasionally deliver grey or BGRA.
-Image ToBgrImage(const cv::Mat& mat) {
-  if (mat.depth() == CV_8U && mat.channels() == 3) return ToImage(mat);
-  cv::Mat bgr;
-  if (mat.channels() == 4) {
-    cv::cvtColor(mat, bgr, cv::COLOR_BGRA2BGR);
-  } else if (mat.channels() == 1) {
-    cv::cvtColor(mat, bgr, cv::COLOR_GRAY2BGR);
-  } else {
-    throw std::runtime_error("unsupported decoded frame type " + std::to_string(mat.type()));
-  }
-  if (bgr.depth() != CV_8U) bgr.convertTo(bgr, CV_8U);
-  return ToImage(bgr);
-}
-
-// A video file or a camera through cv::VideoCapture.
+// A video file or a camera through FFmpeg's libraries (libav_decoder.h).
 class CaptureSource : public VideoSource {
  public:
-  CaptureSource(cv::VideoCapture capture, std::string name, bool live)
-      : capture_(std::move(capture)), name_(std::move(name)), live_(live) {}
+  CaptureSource(std::unique_ptr<LibavDecoder> decoder, std::string name, bool live)
+      : decoder_(std::move(decoder)), name_(std::move(name)), live_(live) {}
 
   // Decodes the first frame now, so that Open() fails for files that open but do not decode
   // and Info() reports the size actually delivered. Returns false if there is no frame.
-  bool Prime(const std::string& codec) {
-    const double reported_fps = capture_.get(cv::CAP_PROP_FPS);
+  bool Prime(const std::string& what) {
+    const DecoderProperties& properties = decoder_->Properties();
+    const double reported_fps = properties.fps;
     info_.native_fps = UsableFps(reported_fps) ? reported_fps : 0.0;
     index_fps_ = UsableFps(reported_fps) ? reported_fps : kFallbackFps;
-    info_.width = static_cast<int>(capture_.get(cv::CAP_PROP_FRAME_WIDTH));
-    info_.height = static_cast<int>(capture_.get(cv::CAP_PROP_FRAME_HEIGHT));
-    if (!live_) {
-      const double count = capture_.get(cv::CAP_PROP_FRAME_COUNT);
-      if (std::isfinite(count) && count > 0) info_.frame_count = static_cast<int>(count);
+    info_.width = properties.width;
+    info_.height = properties.height;
+    if (!live_ && properties.frame_count > 0 &&
+        properties.frame_count <= std::numeric_limits<int>::max()) {
+      info_.frame_count = static_cast<int>(properties.frame_count);
     }
     pending_.emplace();
     if (!Decode(&*pending_)) {
@@ -103,7 +64,7 @@ class CaptureSource : public VideoSource {
     info_.width = pending_->image.width();
     info_.height = pending_->image.height();
     info_.output_fps = info_.native_fps > 0 ? info_.native_fps : index_fps_;
-    info_.description = Describe(codec, info_.width, info_.height, info_.output_fps);
+    info_.description = Describe(what, info_.width, info_.height, info_.output_fps);
     return true;
   }
 
@@ -121,38 +82,31 @@ class CaptureSource : public VideoSource {
  private:
   bool Decode(Frame* frame) {
     if (ended_) return false;
-    // Decoding straight into the Frame's own buffer: OpenCV copies its converted frame into
-    // the Mat header without reallocating when size and type match, so the only copy is
-    // OpenCV's own.
     Image image;
-    if (info_.width > 0 && info_.height > 0) image = Image(info_.width, info_.height, 3);
-    cv::Mat mat = image.empty() ? cv::Mat() : AsMat(image);
+    std::optional<double> position_s;
     bool ok = false;
     try {
-      ok = capture_.read(mat);
-    } catch (const cv::Exception& e) {
+      ok = decoder_->Read(&image, &position_s);
+    } catch (const std::exception& e) {
       // A broken stream ends the video (video_source.h); say why rather than stop silently.
       std::cerr << "warning: " << name_ << ": decode error, stream ends: " << e.what() << '\n';
       ok = false;
     }
-    if (!ok || mat.empty()) {
+    if (!ok || image.empty()) {
       ended_ = true;
       return false;
     }
-    if (image.empty() || mat.data != image.data()) image = ToBgrImage(mat);
-
     frame->index = next_index_;
-    frame->timestamp_s = NextTimestamp();
+    frame->timestamp_s = NextTimestamp(position_s.value_or(0.0));
     frame->image = std::move(image);
     ++next_index_;
     return true;
   }
 
-  // POS_MSEC when it is finite and increasing; otherwise the index at the nominal rate
-  // (files) or the wall clock (cameras, whose position is often a driver clock or 0). Kept
-  // strictly increasing so resampling and tracking can rely on order.
-  double NextTimestamp() {
-    const double pos_s = capture_.get(cv::CAP_PROP_POS_MSEC) / 1000.0;
+  // The decoder's position when it is finite and increasing; otherwise the index at the
+  // nominal rate (files) or the wall clock (cameras, whose position is often a driver clock or
+  // 0). Kept strictly increasing so resampling and tracking can rely on order.
+  double NextTimestamp(double pos_s) {
     const bool first = next_index_ == 0;
     double ts = std::numeric_limits<double>::quiet_NaN();
     if (live_) {
@@ -177,7 +131,7 @@ class CaptureSource : public VideoSource {
     return ts;
   }
 
-  cv::VideoCapture capture_;
+  std::unique_ptr<LibavDecoder> decoder_;
   std::string name_;
   bool live_;
   StreamInfo info_;
@@ -266,51 +220,37 @@ std::unique_ptr<VideoSource> OpenFile(const fs::path& path) {
   if (!fs::exists(path, ec)) throw std::runtime_error("no such file: " + path.string());
   if (!fs::is_regular_file(path, ec)) throw std::runtime_error("not a file: " + path.string());
   const std::string cannot = "cannot decode video: " + path.string();
-  cv::VideoCapture capture;
-  try {
-    capture.open(path.string(), cv::CAP_FFMPEG);
-  } catch (const cv::Exception&) {
-    throw std::runtime_error(cannot);
+  LibavDecoder::OpenError error = LibavDecoder::OpenError::kNone;
+  std::unique_ptr<LibavDecoder> decoder = LibavDecoder::Open(path.string(), nullptr, &error);
+  if (error == LibavDecoder::OpenError::kNoVideoStream) {
+    throw std::runtime_error(cannot + " (no video stream)");
   }
-  if (!capture.isOpened()) throw std::runtime_error(cannot);
-  const int fourcc = static_cast<int>(capture.get(cv::CAP_PROP_FOURCC));
+  if (error == LibavDecoder::OpenError::kNoDecoder) {
+    throw std::runtime_error(cannot + " (no decoder for its video codec)");
+  }
+  if (!decoder) throw std::runtime_error(cannot);
   // FFmpeg's tty demuxer renders any .txt-like file as "ansi" video; that is never a clip.
-  if (FourccText(fourcc) == "ansi") throw std::runtime_error(cannot + " (a text file)");
-  auto source = std::make_unique<CaptureSource>(std::move(capture), path.string(), false);
-  if (!source->Prime(CodecName(fourcc))) throw std::runtime_error(cannot + " (no frames)");
+  if (decoder->Properties().text) throw std::runtime_error(cannot + " (a text file)");
+  const std::string codec = decoder->Properties().codec;
+  auto source = std::make_unique<CaptureSource>(std::move(decoder), path.string(), false);
+  if (!source->Prime(codec)) throw std::runtime_error(cannot + " (no frames)");
   return source;
 }
 
-// OpenCV logs a warning from every backend that fails to open a camera; our own one-line
-// error says the same, so those are muted while probing (OpenCV's log level is process-wide).
-class QuietOpenCvLog {
- public:
-  QuietOpenCvLog()
-      : previous_(cv::utils::logging::setLogLevel(cv::utils::logging::LOG_LEVEL_ERROR)) {}
-  ~QuietOpenCvLog() { cv::utils::logging::setLogLevel(previous_); }
-  QuietOpenCvLog(const QuietOpenCvLog&) = delete;
-  QuietOpenCvLog& operator=(const QuietOpenCvLog&) = delete;
-
- private:
-  cv::utils::logging::LogLevel previous_;
-};
-
+// /dev/videoN through libavdevice's video4linux2 input.
 std::unique_ptr<VideoSource> OpenCamera(int index) {
-  const std::string cannot = "cannot open camera " + std::to_string(index);
-  const QuietOpenCvLog quiet;
-  for (const int api : {static_cast<int>(cv::CAP_V4L2), static_cast<int>(cv::CAP_ANY)}) {
-    cv::VideoCapture capture;
-    try {
-      capture.open(index, api);
-    } catch (const cv::Exception&) {
-      continue;
-    }
-    if (!capture.isOpened()) continue;
-    auto source = std::make_unique<CaptureSource>(std::move(capture),
-                                                  "camera " + std::to_string(index), true);
-    if (source->Prime("camera " + std::to_string(index))) return source;
-  }
-  throw std::runtime_error(cannot);
+  const std::string name = "camera " + std::to_string(index);
+  const std::string cannot = "cannot open " + name;
+  const std::string device = "/dev/video" + std::to_string(index);
+  std::error_code ec;
+  if (!fs::exists(device, ec)) throw std::runtime_error(cannot);
+  if (!RegisterCameraDevices()) throw std::runtime_error(cannot + " (libavdevice is missing)");
+  LibavDecoder::OpenError error = LibavDecoder::OpenError::kNone;
+  std::unique_ptr<LibavDecoder> decoder = LibavDecoder::Open(device, "video4linux2", &error);
+  if (!decoder) throw std::runtime_error(cannot);
+  auto source = std::make_unique<CaptureSource>(std::move(decoder), name, true);
+  if (!source->Prime(name)) throw std::runtime_error(cannot + " (no frames)");
+  return source;
 }
 
 std::unique_ptr<VideoSource> OpenFolder(const fs::path& folder, double fps) {

@@ -13,9 +13,8 @@
 
 #include <opencv2/core.hpp>
 #include <opencv2/imgproc.hpp>
-#include <opencv2/videoio.hpp>
 
-#include "avpuppet/core/atomic_file.h"
+#include "avpuppet/video/ffmpeg_encoder.h"
 #include "avpuppet/video/opencv_interop.h"
 
 namespace avp::video {
@@ -23,53 +22,47 @@ namespace fs = std::filesystem;
 
 struct VideoWriter::Impl {
   fs::path path;
-  fs::path partial;
   int width = 0;
   int height = 0;
-  cv::VideoWriter writer;
+  std::unique_ptr<FfmpegEncoder> encoder;  // writes under a temporary name until Commit()
+  Image padded;                            // odd sizes: the frame with its last row/column doubled
   bool committed = false;
 
-  void Discard() {
-    try {
-      writer.release();
-    } catch (const cv::Exception&) {
-      // Nothing useful to do: the file is removed below either way.
+  // x264's yuv420p needs even sizes; an odd frame gets its last column/row repeated.
+  const Image& Even(const Image& image) {
+    if (image.width() % 2 == 0 && image.height() % 2 == 0) return image;
+    const int even_width = image.width() + image.width() % 2;
+    const int even_height = image.height() + image.height() % 2;
+    if (padded.empty()) padded = Image(even_width, even_height, 3);
+    for (int y = 0; y < even_height; ++y) {
+      const std::uint8_t* src = image.row(std::min(y, image.height() - 1));
+      std::uint8_t* dst = padded.row(y);
+      std::copy(src, src + image.stride(), dst);
+      if (even_width != image.width())
+        std::copy(src + image.stride() - 3, src + image.stride(), dst + image.stride());
     }
-    std::error_code ec;
-    fs::remove(partial, ec);
+    return padded;
   }
 };
 
 VideoWriter::VideoWriter(fs::path path, int width, int height, double fps)
     : impl_(std::make_unique<Impl>()) {
-  QuietFfmpegLogs();
   if (width <= 0 || height <= 0 || !(fps > 0) || !std::isfinite(fps)) {
     throw std::runtime_error("invalid video size or frame rate for " + path.string());
   }
   impl_->path = std::move(path);
-  impl_->partial = PartialPath(impl_->path);
   impl_->width = width;
   impl_->height = height;
-  // H.264 plays everywhere; MPEG-4 part 2 is the fallback for FFmpeg builds without an H.264
-  // encoder. Both go into the container FFmpeg picks from the (kept) .mp4 extension.
-  for (const int fourcc :
-       {cv::VideoWriter::fourcc('a', 'v', 'c', '1'), cv::VideoWriter::fourcc('m', 'p', '4', 'v')}) {
-    try {
-      if (impl_->writer.open(impl_->partial.string(), cv::CAP_FFMPEG, fourcc, fps,
-                             cv::Size(width, height), true)) {
-        return;
-      }
-    } catch (const cv::Exception&) {
-      // Try the next codec.
-    }
-    impl_->Discard();
-  }
-  throw std::runtime_error("cannot open an H.264 or MPEG-4 encoder for " + impl_->path.string());
+  EncoderOptions options;
+  options.width = width + width % 2;
+  options.height = height + height % 2;
+  options.fps = fps;
+  options.preset = "veryfast";  // overlays are for checking by eye: speed over size
+  options.crf = 23;             // x264's default quality, as OpenCV's writer asked for
+  impl_->encoder = std::make_unique<FfmpegEncoder>(impl_->path, options);
 }
 
-VideoWriter::~VideoWriter() {
-  if (!impl_->committed) impl_->Discard();
-}
+VideoWriter::~VideoWriter() = default;  // without Commit(), the encoder removes its file
 
 void VideoWriter::Write(const Image& image) {
   if (impl_->committed) throw std::runtime_error("write after commit: " + impl_->path.string());
@@ -80,19 +73,13 @@ void VideoWriter::Write(const Image& image) {
             << "x3: " << impl_->path.string();
     throw std::runtime_error(message.str());
   }
-  impl_->writer.write(AsMat(image));
+  impl_->encoder->Write(impl_->Even(image));
 }
 
 void VideoWriter::Commit() {
   if (impl_->committed) return;
-  impl_->writer.release();  // flushes the encoder and writes the MP4 index
-  std::error_code ec;
-  if (!fs::is_regular_file(impl_->partial, ec) || fs::file_size(impl_->partial, ec) == 0) {
-    impl_->Discard();
-    throw std::runtime_error("video encoder wrote nothing: " + impl_->path.string());
-  }
-  CommitPartial(impl_->partial, impl_->path);
   impl_->committed = true;
+  impl_->encoder->Commit();  // flushes x264, writes the MP4 index, renames into place
 }
 
 // ---------------------------------------------------------------------------------------------
