@@ -43,7 +43,9 @@ if(AVP_SANITIZE)
   add_link_options(-fsanitize=address,undefined)
 endif()
 
-find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs videoio objdetect)
+# Only the OpenCV modules avpuppet uses: opencv_videoio and opencv_imgcodecs pull ~210 shared
+# libraries that cost every command ~0.3 s of start-up (video/CMakeLists.txt).
+find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc objdetect)
 find_package(dlib REQUIRED)
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(CLI11 REQUIRED)

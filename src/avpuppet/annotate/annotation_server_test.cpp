@@ -4,7 +4,7 @@
 #include <gtest/gtest.h>
 #include <httplib.h>
 #include <nlohmann/json.hpp>
-#include <opencv2/imgcodecs.hpp>
+#include <opencv2/core.hpp>
 
 #include <fstream>
 #include <iterator>
@@ -14,6 +14,8 @@
 #include "avpuppet/annotate/testing/fixture_selection.h"
 #include "avpuppet/core/testing/error_of.h"
 #include "avpuppet/core/testing/temp_dir.h"
+#include "avpuppet/video/image_io.h"
+#include "avpuppet/video/opencv_interop.h"
 
 namespace avp::annotate {
 namespace {
@@ -47,8 +49,11 @@ class AnnotationServerTest : public ::testing::Test {
     const auto reply = client_->Get("/api/avatar.png?" + query);
     if (!reply || reply->status != 200) return {};
     EXPECT_EQ(reply->get_header_value("Content-Type"), "image/png");
-    const std::vector<unsigned char> bytes(reply->body.begin(), reply->body.end());
-    return cv::imdecode(bytes, cv::IMREAD_COLOR);
+    try {
+      return video::AsMat(video::DecodeImage(reply->body, "avatar.png")).clone();
+    } catch (const std::runtime_error&) {
+      return {};
+    }
   }
 
   int Status(const httplib::Result& reply) { return reply ? reply->status : -1; }

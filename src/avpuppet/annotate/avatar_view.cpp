@@ -1,7 +1,5 @@
 #include "avpuppet/annotate/avatar_view.h"
 
-#include <opencv2/imgcodecs.hpp>
-
 #include <cmath>
 #include <future>
 #include <numbers>
@@ -10,7 +8,7 @@
 #include <vector>
 
 #include "avpuppet/puppet/avatar_scene.h"
-#include "avpuppet/video/opencv_interop.h"
+#include "avpuppet/video/image_io.h"
 
 namespace avp::annotate {
 namespace {
@@ -83,10 +81,11 @@ render::Scene AvatarViewScene(const avatar::HeadMeshes& meshes, const AvatarView
 }
 
 std::string EncodePng(const Image& image) {
-  std::vector<unsigned char> png;
-  if (!cv::imencode(".png", video::AsMat(image), png))
+  try {
+    return video::EncodePng(image);
+  } catch (const std::runtime_error&) {
     throw std::runtime_error("cannot encode the avatar image as PNG");
-  return std::string(png.begin(), png.end());
+  }
 }
 
 AvatarViewRenderer::AvatarViewRenderer(std::string backend)

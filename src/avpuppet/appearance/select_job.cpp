@@ -1,6 +1,5 @@
 #include "avpuppet/appearance/select_job.h"
 
-#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include <algorithm>
@@ -12,6 +11,7 @@
 #include "avpuppet/appearance/eyelids.h"
 #include "avpuppet/core/atomic_file.h"
 #include "avpuppet/tracking/track_video.h"
+#include "avpuppet/video/image_io.h"
 #include "avpuppet/video/opencv_interop.h"
 
 namespace avp::appearance {
@@ -59,6 +59,15 @@ cv::Mat ContextCrop(const Image& image, const Shape68& shape, Region region,
                  cv::INTER_LINEAR | cv::WARP_INVERSE_MAP, cv::BORDER_CONSTANT);
   if (out.channels() == 1) cv::cvtColor(out, out, cv::COLOR_GRAY2BGR);
   return out;
+}
+
+// Writes `image` as PNG at `path`; an error names `shown` (where the file will end up).
+void WritePng(const fs::path& path, const cv::Mat& image, const fs::path& shown) {
+  try {
+    video::SaveImage(path, video::ToImage(image));
+  } catch (const std::runtime_error&) {
+    throw std::runtime_error("cannot write " + shown.string());
+  }
 }
 
 // All crops on one page, in item order, each captioned with its id.
@@ -187,8 +196,7 @@ SelectJobResult SelectFramesForAnnotation(const std::vector<std::string>& inputs
         const FrameRecord& f = frames[std::size_t(chosen[c].frame_record)];
         cv::Mat crop =
             ContextCrop(frame.image, f.shape, item.region, options.features, options.crop_width);
-        if (!cv::imwrite((staging / item.crop).string(), crop))
-          throw std::runtime_error("cannot write " + (output / item.crop).string());
+        WritePng(staging / item.crop, crop, output / item.crop);
         sheet[c] = {item.id, std::move(crop)};
       }
     }
@@ -198,8 +206,7 @@ SelectJobResult SelectFramesForAnnotation(const std::vector<std::string>& inputs
       throw std::runtime_error(
           selection.items[c].input + ": frame " + std::to_string(selection.items[c].frame) +
           " was not decoded again; the video does not decode the same way twice");
-  if (!cv::imwrite((staging / "contact_sheet.png").string(), ContactSheet(sheet)))
-    throw std::runtime_error("cannot write " + (output / "contact_sheet.png").string());
+  WritePng(staging / "contact_sheet.png", ContactSheet(sheet), output / "contact_sheet.png");
   WriteSelection(staging, &selection);
   Annotations annotations;
   annotations.selection_digest = selection.digest;

@@ -1,6 +1,5 @@
 #include "avpuppet/annotate/testing/fixture_review.h"
 
-#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include <stdexcept>
@@ -8,6 +7,8 @@
 #include <vector>
 
 #include "avpuppet/articulatory/testing/synthetic_face.h"
+#include "avpuppet/video/image_io.h"
+#include "avpuppet/video/opencv_interop.h"
 
 namespace avp::annotate::testing {
 namespace {
@@ -71,8 +72,7 @@ personal::LandmarkReview WriteFixtureReview(const fs::path& dir) {
     item.confidence = i == 0 ? 0.31 : 0.8;
     item.residual_z = i == 1 ? 6.2 : 0.4;
     item.tracked = shape;
-    if (!cv::imwrite((dir / item.image).string(), DrawFace(shape)))
-      throw std::runtime_error((dir / item.image).string() + ": cannot write");
+    video::SaveImage(dir / item.image, video::ToImage(DrawFace(shape)));
     review.items.push_back(item);
   }
   personal::WriteLandmarkReview(dir, &review);

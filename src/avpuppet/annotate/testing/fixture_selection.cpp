@@ -1,10 +1,12 @@
 #include "avpuppet/annotate/testing/fixture_selection.h"
 
-#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include <stdexcept>
 #include <string>
+
+#include "avpuppet/video/image_io.h"
+#include "avpuppet/video/opencv_interop.h"
 
 namespace avp::annotate::testing {
 namespace {
@@ -48,8 +50,7 @@ appearance::SelectionItem Item(const appearance::FeatureOptions& features, Regio
 }
 
 void WriteCrop(const fs::path& dir, const appearance::SelectionItem& item, const cv::Mat& image) {
-  if (!cv::imwrite((dir / item.crop).string(), image))
-    throw std::runtime_error((dir / item.crop).string() + ": cannot write");
+  video::SaveImage(dir / item.crop, video::ToImage(image));
 }
 
 }  // namespace
