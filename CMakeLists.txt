@@ -43,9 +43,13 @@ if(AVP_SANITIZE)
   add_link_options(-fsanitize=address,undefined)
 endif()
 
-# Only the OpenCV modules avpuppet uses: opencv_videoio and opencv_imgcodecs pull ~210 shared
-# libraries that cost every command ~0.3 s of start-up (video/CMakeLists.txt).
-find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc objdetect)
+# OpenCV: only the modules avpuppet uses, as the targets opencv_core, opencv_imgproc and
+# opencv_objdetect. opencv_videoio and opencv_imgcodecs pull ~210 shared libraries that cost
+# every command ~0.3 s of start-up (video/CMakeLists.txt). OpenCV's own CMake package comes only
+# with libopencv-dev, which installs every module (VTK with viz, ...); scripts/setup installs
+# the module packages instead, so the libraries are found here.
+include(cmake/opencv_modules.cmake)
+avp_find_opencv_modules(4 core imgproc objdetect)
 find_package(dlib REQUIRED)
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(CLI11 REQUIRED)
