@@ -1,0 +1,18 @@
+# tinygltf (Debian's libtinygltf-dev header, compiled here once: tinygltf_impl.cpp) parses; stb
+# (libstb-dev's shared library) decodes the base-colour images.
+find_path(AVP_TINYGLTF_INCLUDE_DIR tiny_gltf.h REQUIRED DOC "libtinygltf-dev (scripts/setup)")
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(AVP_STB REQUIRED IMPORTED_TARGET stb)
+
+avp_library(gltf
+            SOURCES avatar_asset.cpp gltf_loader.cpp morph.cpp vrm.cpp image_decode.cpp tinygltf_impl.cpp
+            DEPS avpuppet::core
+            PRIVATE_DEPS nlohmann_json::nlohmann_json PkgConfig::AVP_STB)
+# Every file including tiny_gltf.h must see the same TinyGLTF class: no stb in tinygltf.
+target_compile_definitions(avpuppet_gltf PRIVATE TINYGLTF_NO_STB_IMAGE TINYGLTF_NO_STB_IMAGE_WRITE)
+
+avp_test(gltf/gltf_loader_test SOURCES gltf_loader_test.cpp DEPS avpuppet::gltf PkgConfig::AVP_STB
+         nlohmann_json::nlohmann_json)
+avp_test(gltf/gltf_errors_test SOURCES gltf_errors_test.cpp DEPS avpuppet::gltf
+         nlohmann_json::nlohmann_json)
+avp_test(gltf/morph_test SOURCES morph_test.cpp DEPS avpuppet::gltf nlohmann_json::nlohmann_json)
