@@ -16,3 +16,11 @@ avp_test(gltf/gltf_loader_test SOURCES gltf_loader_test.cpp DEPS avpuppet::gltf 
 avp_test(gltf/gltf_errors_test SOURCES gltf_errors_test.cpp DEPS avpuppet::gltf
          nlohmann_json::nlohmann_json)
 avp_test(gltf/morph_test SOURCES morph_test.cpp DEPS avpuppet::gltf nlohmann_json::nlohmann_json)
+avp_test(gltf/ict_face_data_test SOURCES ict_face_data_test.cpp DEPS avpuppet::gltf LABELS data)
+
+# Milliseconds per CPU morph of the ICT head, a few targets and all 53: not a test.
+add_executable(gltf_morph_bench morph_bench.cpp)
+target_link_libraries(gltf_morph_bench PRIVATE avpuppet::gltf)
+if(AVP_SANITIZE)
+  set_target_properties(gltf_morph_bench PROPERTIES EXCLUDE_FROM_ALL TRUE)
+endif()
