@@ -273,5 +273,39 @@ TEST_F(GltfErrors, BadFaceExtras) {
   EXPECT_HAS(ErrorOfGlb(eye), "extras.eyeballs.left.centre is not an array of 3 numbers");
 }
 
+// Every integer of the document (accessors, bufferViews, sparse blocks, primitives, nodes, VRM
+// bindings, landmarks) replaced, one at a time, by awkward values: each file either loads or is
+// refused with a runtime_error (under the sanitizers: without reading out of range).
+TEST_F(GltfErrors, AwkwardNumbersAnywhereLoadOrFailCleanly) {
+  GlbBuilder base = QuadWithTargets();
+  base.json["extensions"]["VRMC_vrm"]["expressions"]["preset"]["aa"]["morphTargetBinds"] = {
+      {{"node", 0}, {"index", 1}, {"weight", 1}}};
+  base.json["meshes"][0]["extras"]["landmarks68"] = {{{"id", 0}, {"primitive", 0}, {"vertex", 2}}};
+  // Paths of every integer in the document.
+  std::vector<nlohmann::json::json_pointer> numbers;
+  const nlohmann::json flat = base.json.flatten();
+  for (const auto& [path, value] : flat.items()) {
+    if (value.is_number_integer() || value.is_number_unsigned()) numbers.emplace_back(path);
+  }
+  ASSERT_GT(numbers.size(), 40u);
+  const std::vector<long long> awkward = {-1, 0, 1, 3, 5, 13, 4096, 2147483647LL, 4294967301LL};
+  int loaded = 0, refused = 0;
+  for (const auto& path : numbers) {
+    for (long long value : awkward) {
+      GlbBuilder b = base;
+      b.json[path] = value;
+      GlbBuilder::WriteBytes(dir_ / "awkward.glb", b.Glb());
+      try {
+        LoadAvatarAsset(dir_ / "awkward.glb");
+        ++loaded;
+      } catch (const std::runtime_error&) {
+        ++refused;
+      }
+    }
+  }
+  EXPECT_GT(refused, 0);
+  EXPECT_GT(loaded, 0);
+}
+
 }  // namespace
 }  // namespace avp::gltf
