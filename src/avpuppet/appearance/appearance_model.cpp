@@ -217,10 +217,10 @@ AppearanceModel LoadAppearanceModel(const std::filesystem::path& path) {
   return model;
 }
 
-FaceState EstimateAppearance(const AppearanceModel& model, const Image& image, const Shape68& shape,
+AppearanceReading EstimateAppearance(const AppearanceModel& model, const Image& image, const Shape68& shape,
                              std::string* failures) {
   const FaceFeatures f = ExtractFeatures(image, shape, model.features);
-  FaceState state;
+  AppearanceReading state;
   state.eyes_measured = model.eyelid.has_value();
   state.tongue_measured = model.tongue.has_value();
   const auto failed = [&](Region r) {
@@ -252,9 +252,9 @@ FaceState EstimateAppearance(const AppearanceModel& model, const Image& image, c
   return state;
 }
 
-FaceState AppearanceReader::Read(const Image& image, const Shape68& shape) {
+AppearanceReading AppearanceReader::Read(const Image& image, const Shape68& shape) {
   std::string failures;
-  FaceState state = EstimateAppearance(*model_, image, shape, &failures);
+  AppearanceReading state = EstimateAppearance(*model_, image, shape, &failures);
   if (!failures.empty() && unreadable_++ == 0) first_ = failures;
   return state;
 }

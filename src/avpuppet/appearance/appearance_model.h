@@ -18,7 +18,7 @@ namespace avp::appearance {
 
 // What the image tells about one frame; NaN where it tells nothing (no map, or the region's crop
 // failed).
-struct FaceState {
+struct AppearanceReading {
   static constexpr double kUnknown = std::numeric_limits<double>::quiet_NaN();
   bool eyes_measured = false;    // the model has an eyelid map (values NaN where a crop failed)
   bool tongue_measured = false;  // the model has a tongue map
@@ -57,7 +57,7 @@ AppearanceModel LoadAppearanceModel(const std::filesystem::path& path);
 
 // One frame. Predictions are clamped to the parameters' ranges (eyelid 0..1, tongue +-3).
 // `failures`, if given, receives why a region gave nothing ("eye_l: leaves the image").
-FaceState EstimateAppearance(const AppearanceModel& model, const Image& image, const Shape68& shape,
+AppearanceReading EstimateAppearance(const AppearanceModel& model, const Image& image, const Shape68& shape,
                              std::string* failures = nullptr);
 
 // EstimateAppearance over a video, frame by frame, keeping count of the frames it could not
@@ -65,7 +65,7 @@ FaceState EstimateAppearance(const AppearanceModel& model, const Image& image, c
 class AppearanceReader {
  public:
   explicit AppearanceReader(const AppearanceModel& model) : model_(&model) {}
-  FaceState Read(const Image& image, const Shape68& shape);
+  AppearanceReading Read(const Image& image, const Shape68& shape);
   int unreadable() const { return unreadable_; }
   // "" when every frame was read, else e.g. "12 frames unreadable (first: eye_l: too small
   // (12.0 px < 15 px)); their eyelid or tongue cells are empty".

@@ -94,7 +94,7 @@ TEST(GridS1Eyelids, BlinkShowsWhereItIsAndNowhereElse) {
   std::vector<Shape68> shapes;
   tracking::TrackSource(*stream, *tracker, [&](const Frame& frame, const TrackRecord& record) {
     EXPECT_TRUE(record.success) << "frame " << frame.index;
-    const FaceState state = EstimateAppearance(model, frame.image, record.landmarks);
+    const AppearanceReading state = EstimateAppearance(model, frame.image, record.landmarks);
     s.image.push_back((state.eyelid.left + state.eyelid.right) / 2);
     shapes.push_back(record.landmarks);
     return true;

@@ -108,7 +108,7 @@ Camera CameraFor(const LandmarkInput& input, const ArticulatoryModel& model) {
 
 ParamsRecord ComputeParams(const ArticulatoryModel& model, const TrackRecord& record,
                            const Camera& camera, const FitOptions& options,
-                           const appearance::FaceState* image) {
+                           const appearance::AppearanceReading* image) {
   ParamsRecord out;
   out.frame = record.frame;
   out.timestamp_s = record.timestamp_s;

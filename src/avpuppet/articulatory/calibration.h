@@ -50,7 +50,7 @@ Camera CameraFor(const LandmarkInput& input, const ArticulatoryModel& model);
 // from the jaw alone (tb, td, ttv, tth at rest). tongue_jh is jaw1 either way.
 ParamsRecord ComputeParams(const ArticulatoryModel& model, const TrackRecord& record,
                            const Camera& camera, const FitOptions& options,
-                           const appearance::FaceState* image = nullptr);
+                           const appearance::AppearanceReading* image = nullptr);
 
 // Where a params table's eyelids and tongue come from, for the output's header line:
 // "eyelids from the eye appearance map, tongue follows the jaw only (no tongue map)".

@@ -86,10 +86,10 @@ TEST(ParamsTable, AppearanceReadingsAndGapsRoundTrip) {
   const Fixture f = Make();
   TempDir dir;
   ParamsCsvWriter writer(dir / "p.csv", LandmarkColumns::kNone);
-  appearance::FaceState state;
+  appearance::AppearanceReading state;
   state.eyes_measured = state.tongue_measured = true;
-  state.eyelid = {0.25, appearance::FaceState::kUnknown};  // the right eye's crop failed
-  state.tongue = {1.5, -0.5, 0.75, appearance::FaceState::kUnknown};
+  state.eyelid = {0.25, appearance::AppearanceReading::kUnknown};  // the right eye's crop failed
+  state.tongue = {1.5, -0.5, 0.75, appearance::AppearanceReading::kUnknown};
   const TrackRecord& face =
       *std::find_if(f.track.begin(), f.track.end(), [](const TrackRecord& r) { return r.success; });
   const ParamsRecord written = ComputeParams(f.model, face, {}, {}, &state);

@@ -11,15 +11,10 @@
 #include <memory>
 #include <vector>
 
-#include "avpuppet/core/face_controls.h"
+#include "avpuppet/core/face_state.h"
 #include "avpuppet/render/renderer.h"
 
 namespace avp::avatar {
-
-struct HeadMotion {
-  double rx = 0.0, ry = 0.0, rz = 0.0;  // radians, camera axes: pitch (nod down +), yaw, roll
-  double tx = 0.0, ty = 0.0, tz = 0.0;  // mm
-};
 
 // What the avatar can do, in physical units.
 struct AvatarControls {

@@ -3,6 +3,7 @@ avp_library(core SOURCES geometry.cpp data_dir.cpp atomic_file.cpp statistics.cp
             DEPS nlohmann_json::nlohmann_json)
 avp_test(core/geometry_test SOURCES geometry_test.cpp DEPS avpuppet::core)
 avp_test(core/face_controls_test SOURCES face_controls_test.cpp DEPS avpuppet::core)
+avp_test(core/face_state_test SOURCES face_state_test.cpp DEPS avpuppet::core)
 
 # main() of every test executable (avp_test): GoogleTest's, with skips reported as skips.
 add_library(avpuppet_gtest_main STATIC testing/gtest_main.cpp)

@@ -28,9 +28,9 @@ class FrameReader {
     if (model) reader_.emplace(*model);
   }
   bool active() const { return reader_.has_value(); }
-  appearance::FaceState Read(const Frame& frame, const TrackRecord& record) {
+  appearance::AppearanceReading Read(const Frame& frame, const TrackRecord& record) {
     return reader_ && record.success ? reader_->Read(frame.image, record.landmarks)
-                                     : appearance::FaceState{};
+                                     : appearance::AppearanceReading{};
   }
   std::string Notice() const {
     return reader_ && reader_->unreadable() > 0 ? reader_->Summary() : std::string();
@@ -70,7 +70,7 @@ ParamsTrack ParamsForInput(const std::string& path, const ParamsOptions& options
   }
   ParamsTrack out;
   FrameReader reader(options.appearance);
-  std::vector<appearance::FaceState> states;
+  std::vector<appearance::AppearanceReading> states;
   out.input = articulatory::LoadLandmarkInput(path, video, tracker,
                                               [&](const Frame& frame, const TrackRecord& record) {
                                                 if (reader.active())
@@ -117,7 +117,7 @@ StreamSummary ParamsStream::Run(const ParamsCallback& on_params) {
   FrameReader reader(options_.appearance);
   StreamSummary summary;
   tracking::TrackSource(*source_, *tracker_, [&](const Frame& frame, const TrackRecord& record) {
-    const appearance::FaceState state = reader.Read(frame, record);
+    const appearance::AppearanceReading state = reader.Read(frame, record);
     const articulatory::ParamsRecord params = articulatory::ComputeParams(
         *options_.model, record, camera, options_.fit, reader.active() ? &state : nullptr);
     ++summary.frames;

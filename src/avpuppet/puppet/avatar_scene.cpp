@@ -11,7 +11,7 @@ View ParseView(const std::string& name) {
   throw std::invalid_argument("unknown view '" + name + "' (front, side, xray)");
 }
 
-render::Scene AvatarScene(const avatar::HeadMeshes& meshes, const avatar::HeadMotion& motion,
+render::Scene AvatarScene(const avatar::HeadMeshes& meshes, const HeadMotion& motion,
                           const SceneOptions& options, int width, int height) {
   render::Scene scene;
   scene.background = options.background;

@@ -19,7 +19,7 @@ struct SceneOptions {
 };
 
 // A scene drawing `meshes` (which must outlive it) moved by `motion`.
-render::Scene AvatarScene(const avatar::HeadMeshes& meshes, const avatar::HeadMotion& motion,
+render::Scene AvatarScene(const avatar::HeadMeshes& meshes, const HeadMotion& motion,
                           const SceneOptions& options, int width, int height);
 
 }  // namespace avp::puppet
