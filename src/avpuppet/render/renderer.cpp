@@ -34,6 +34,7 @@ uniform mat4 u_clip_from_world;
 uniform mat4 u_world_from_model;
 uniform mat3 u_normal_world_from_model;
 uniform float u_opacity;
+uniform vec4 u_base_color;  // linear RGBA, multiplies the vertex colour
 
 out vec3 v_position_world;
 out vec3 v_normal_world;
@@ -43,14 +44,18 @@ void main() {
   vec4 position_world = u_world_from_model * vec4(a_position, 1.0);
   v_position_world = position_world.xyz;
   v_normal_world = u_normal_world_from_model * a_normal;
-  v_color = vec4(a_color.rgb, a_color.a * u_opacity);
+  v_color = a_color * u_base_color;
+  v_color.a *= u_opacity;
   gl_Position = u_clip_from_world * position_world;
 }
 )";
 
 // Blinn-Phong per fragment, both sides lit, in linear light; the result is sRGB-encoded here
-// rather than by an sRGB framebuffer (see CreateFramebuffers).
-constexpr char kFragmentShader[] = R"(#version 330 core
+// rather than by an sRGB framebuffer (see CreateFramebuffers). Compiled twice: with ALPHA_MASK
+// defined for DrawItem::alpha_cutoff items, so that the other items' shader has no discard
+// (a discard makes llvmpipe test depth after shading instead of before).
+constexpr char kFragmentShaderVersion[] = "#version 330 core\n";
+constexpr char kFragmentShader[] = R"(
 in vec3 v_position_world;
 in vec3 v_normal_world;
 in vec4 v_color;
@@ -61,10 +66,14 @@ uniform float u_ambient;
 uniform float u_diffuse;
 uniform float u_specular;
 uniform float u_shininess;
+uniform float u_alpha_cutoff;
 
 out vec4 frag_color;
 
 void main() {
+#ifdef ALPHA_MASK
+  if (v_color.a < u_alpha_cutoff) discard;
+#endif
   vec3 to_eye = normalize(u_eye_world - v_position_world);
   float normal_length = length(v_normal_world);
   vec3 n = normal_length > 1e-12 ? v_normal_world / normal_length : to_eye;
@@ -76,7 +85,11 @@ void main() {
   lit = clamp(lit, 0.0, 1.0);
   vec3 encoded = mix(12.92 * lit, 1.055 * pow(lit, vec3(1.0 / 2.4)) - 0.055,
                      step(vec3(0.0031308), lit));
+#ifdef ALPHA_MASK
+  frag_color = vec4(encoded, 1.0);
+#else
   frag_color = vec4(encoded, v_color.a);
+#endif
 }
 )";
 
@@ -213,17 +226,24 @@ struct Renderer::Impl {
   std::string gl_renderer;
   std::string gl_version;
 
-  GLuint program = 0;
-  GLint u_clip_from_world = -1;
-  GLint u_world_from_model = -1;
-  GLint u_normal_world_from_model = -1;
-  GLint u_opacity = -1;
-  GLint u_eye_world = -1;
-  GLint u_to_light_world = -1;
-  GLint u_ambient = -1;
-  GLint u_diffuse = -1;
-  GLint u_specular = -1;
-  GLint u_shininess = -1;
+  struct Program {
+    GLuint program = 0;
+    GLint u_clip_from_world = -1;
+    GLint u_world_from_model = -1;
+    GLint u_normal_world_from_model = -1;
+    GLint u_opacity = -1;
+    GLint u_base_color = -1;
+    GLint u_eye_world = -1;
+    GLint u_to_light_world = -1;
+    GLint u_ambient = -1;
+    GLint u_diffuse = -1;
+    GLint u_specular = -1;
+    GLint u_shininess = -1;
+    GLint u_alpha_cutoff = -1;
+  };
+  Program shaded;  // every item but the alpha-masked ones
+  Program masked;  // DrawItem::alpha_cutoff > 0
+  const Program* program_in_use = nullptr;
 
   // GL objects are not deleted one by one: destroying the context frees them all (it shares
   // nothing), and it may be destroyed on a thread where it is not current.
@@ -248,7 +268,8 @@ struct Renderer::Impl {
       throw std::runtime_error(context->backend() + ": OpenGL " + gl_version +
                                " is older than 3.3");
     }
-    CreateProgram();
+    shaded = CreateProgram(false);
+    masked = CreateProgram(true);
     CreateFramebuffers();
     CheckGlError("setting up the renderer");
   }
@@ -283,10 +304,15 @@ struct Renderer::Impl {
     return shader;
   }
 
-  void CreateProgram() {
+  Program CreateProgram(bool alpha_mask) {
     const GLuint vertex_shader = CompileShader(GL_VERTEX_SHADER, kVertexShader);
-    const GLuint fragment_shader = CompileShader(GL_FRAGMENT_SHADER, kFragmentShader);
-    program = gl.CreateProgram();
+    const std::string fragment_source = std::string(kFragmentShaderVersion) +
+                                        (alpha_mask ? "#define ALPHA_MASK\n" : "") +
+                                        kFragmentShader;
+    const GLuint fragment_shader = CompileShader(GL_FRAGMENT_SHADER, fragment_source.c_str());
+    Program p;
+    const GLuint program = gl.CreateProgram();
+    p.program = program;
     gl.AttachShader(program, vertex_shader);
     gl.AttachShader(program, fragment_shader);
     gl.LinkProgram(program);
@@ -301,16 +327,19 @@ struct Renderer::Impl {
       log.resize(static_cast<std::size_t>(length));
       throw std::runtime_error(context->backend() + ": shader linking failed: " + FirstLine(log));
     }
-    u_clip_from_world = gl.GetUniformLocation(program, "u_clip_from_world");
-    u_world_from_model = gl.GetUniformLocation(program, "u_world_from_model");
-    u_normal_world_from_model = gl.GetUniformLocation(program, "u_normal_world_from_model");
-    u_opacity = gl.GetUniformLocation(program, "u_opacity");
-    u_eye_world = gl.GetUniformLocation(program, "u_eye_world");
-    u_to_light_world = gl.GetUniformLocation(program, "u_to_light_world");
-    u_ambient = gl.GetUniformLocation(program, "u_ambient");
-    u_diffuse = gl.GetUniformLocation(program, "u_diffuse");
-    u_specular = gl.GetUniformLocation(program, "u_specular");
-    u_shininess = gl.GetUniformLocation(program, "u_shininess");
+    p.u_clip_from_world = gl.GetUniformLocation(program, "u_clip_from_world");
+    p.u_world_from_model = gl.GetUniformLocation(program, "u_world_from_model");
+    p.u_normal_world_from_model = gl.GetUniformLocation(program, "u_normal_world_from_model");
+    p.u_opacity = gl.GetUniformLocation(program, "u_opacity");
+    p.u_base_color = gl.GetUniformLocation(program, "u_base_color");
+    p.u_eye_world = gl.GetUniformLocation(program, "u_eye_world");
+    p.u_to_light_world = gl.GetUniformLocation(program, "u_to_light_world");
+    p.u_ambient = gl.GetUniformLocation(program, "u_ambient");
+    p.u_diffuse = gl.GetUniformLocation(program, "u_diffuse");
+    p.u_specular = gl.GetUniformLocation(program, "u_specular");
+    p.u_shininess = gl.GetUniformLocation(program, "u_shininess");
+    p.u_alpha_cutoff = gl.GetUniformLocation(program, "u_alpha_cutoff");
+    return p;
   }
 
   GLuint NewRenderbuffer(int samples, GLenum format) {
@@ -467,7 +496,23 @@ struct Renderer::Impl {
     return buffers;
   }
 
-  void SetItemUniforms(const DrawItem& item) {
+  // Scene-wide uniforms of both programs, set once per frame.
+  void SetSceneUniforms(const Program& p, const Scene& scene, const Matrix4& clip_from_world,
+                        const Vector3& to_light) {
+    gl.UseProgram(p.program);
+    gl.UniformMatrix4fv(p.u_clip_from_world, 1, GL_FALSE, clip_from_world.data());
+    gl.Uniform3fv(p.u_eye_world, 1, scene.camera.eye.data());
+    gl.Uniform3fv(p.u_to_light_world, 1, to_light.data());
+    gl.Uniform1f(p.u_ambient, scene.light.ambient);
+    gl.Uniform1f(p.u_diffuse, scene.light.diffuse);
+  }
+
+  void SetItemUniforms(const DrawItem& item, const Light& light) {
+    const Program& p = item.alpha_cutoff > 0.0f ? masked : shaded;
+    if (program_in_use != &p) {
+      gl.UseProgram(p.program);
+      program_in_use = &p;
+    }
     const Matrix4 world_from_model = ToEigen(item.model);
     const Eigen::Matrix3f linear = world_from_model.topLeftCorner<3, 3>();
     const float determinant = linear.determinant();
@@ -475,9 +520,17 @@ struct Renderer::Impl {
       throw std::runtime_error("draw item model matrix is singular or not finite");
     }
     const Eigen::Matrix3f normal_from_model = linear.inverse().transpose();
-    gl.UniformMatrix4fv(u_world_from_model, 1, GL_FALSE, world_from_model.data());
-    gl.UniformMatrix3fv(u_normal_world_from_model, 1, GL_FALSE, normal_from_model.data());
-    gl.Uniform1f(u_opacity, std::clamp(item.opacity, 0.0f, 1.0f));
+    gl.UniformMatrix4fv(p.u_world_from_model, 1, GL_FALSE, world_from_model.data());
+    gl.UniformMatrix3fv(p.u_normal_world_from_model, 1, GL_FALSE, normal_from_model.data());
+    gl.Uniform1f(p.u_opacity, std::clamp(item.opacity, 0.0f, 1.0f));
+    const std::array<float, 4>& c = item.material.base_color;
+    gl.Uniform4f(p.u_base_color, c[0], c[1], c[2], c[3]);
+    const float specular = item.material.specular >= 0.0f ? item.material.specular : light.specular;
+    const float shininess =
+        item.material.shininess > 0.0f ? item.material.shininess : light.shininess;
+    gl.Uniform1f(p.u_specular, specular);
+    gl.Uniform1f(p.u_shininess, std::max(shininess, 1e-3f));
+    gl.Uniform1f(p.u_alpha_cutoff, item.alpha_cutoff);
   }
 
   void DrawElements(const Draw& draw) {
@@ -508,6 +561,7 @@ struct Renderer::Impl {
 
     std::vector<Draw> opaque;
     std::vector<Draw> translucent;
+    std::vector<Draw> overlays;
     for (const DrawItem& item : scene.items) {
       if (item.mesh == nullptr) throw std::runtime_error("draw item has no mesh");
       const MeshBuffers& buffers = Upload(*item.mesh);
@@ -516,7 +570,11 @@ struct Renderer::Impl {
           (ToEigen(item.model) * buffers.center_in_model.homogeneous()).head<3>();
       const float view_depth = -(camera_from_world * center_in_world.homogeneous()).z();
       const Draw draw{&item, &buffers, view_depth};
-      if (item.opacity < 1.0f || buffers.has_translucent_vertex) {
+      if (item.blend == BlendMode::kOverlay) {
+        overlays.push_back(draw);
+      } else if (item.alpha_cutoff <= 0.0f &&
+                 (item.opacity < 1.0f || item.material.base_color[3] < 1.0f ||
+                  buffers.has_translucent_vertex)) {
         translucent.push_back(draw);
       } else {
         opaque.push_back(draw);
@@ -538,25 +596,20 @@ struct Renderer::Impl {
     gl.ClearDepth(1.0);
     gl.Clear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
 
-    gl.UseProgram(program);
-    gl.UniformMatrix4fv(u_clip_from_world, 1, GL_FALSE, clip_from_world.data());
-    gl.Uniform3fv(u_eye_world, 1, scene.camera.eye.data());
-    gl.Uniform3fv(u_to_light_world, 1, to_light.data());
-    gl.Uniform1f(u_ambient, scene.light.ambient);
-    gl.Uniform1f(u_diffuse, scene.light.diffuse);
-    gl.Uniform1f(u_specular, scene.light.specular);
-    gl.Uniform1f(u_shininess, std::max(scene.light.shininess, 1e-3f));
+    SetSceneUniforms(masked, scene, clip_from_world, to_light);
+    SetSceneUniforms(shaded, scene, clip_from_world, to_light);
+    program_in_use = &shaded;
 
     gl.Disable(GL_BLEND);
     gl.DepthFunc(GL_LESS);
     for (const Draw& draw : opaque) {
-      SetItemUniforms(*draw.item);
+      SetItemUniforms(*draw.item, scene.light);
       DrawElements(draw);
     }
 
     gl.BlendFuncSeparate(GL_SRC_ALPHA, GL_ONE_MINUS_SRC_ALPHA, GL_ONE, GL_ONE_MINUS_SRC_ALPHA);
     for (const Draw& draw : translucent) {
-      SetItemUniforms(*draw.item);
+      SetItemUniforms(*draw.item, scene.light);
       // Depth only: the item's nearest surface.
       gl.Disable(GL_BLEND);
       gl.ColorMask(GL_FALSE, GL_FALSE, GL_FALSE, GL_FALSE);
@@ -568,6 +621,15 @@ struct Renderer::Impl {
       gl.ColorMask(GL_TRUE, GL_TRUE, GL_TRUE, GL_TRUE);
       gl.DepthMask(GL_FALSE);
       gl.DepthFunc(GL_LEQUAL);
+      DrawElements(draw);
+    }
+    // Overlays: in item order, blended, depth-tested against everything above, writing none.
+    gl.Enable(GL_BLEND);
+    gl.ColorMask(GL_TRUE, GL_TRUE, GL_TRUE, GL_TRUE);
+    gl.DepthMask(GL_FALSE);
+    gl.DepthFunc(GL_LESS);
+    for (const Draw& draw : overlays) {
+      SetItemUniforms(*draw.item, scene.light);
       DrawElements(draw);
     }
     gl.Disable(GL_BLEND);
@@ -687,6 +749,20 @@ Point2 ProjectToImage(const Camera& camera, int width, int height, const Vec3& p
   // NDC -1..1 spans the image's outer pixel edges; pixel centres sit at half-integers in
   // OpenGL's window coordinates and at integers in ours.
   return {0.5 * (x_ndc + 1.0) * width - 0.5, 0.5 * (1.0 - y_ndc) * height - 0.5};
+}
+
+Material MaterialFromPbr(const std::array<float, 4>& base_color_linear, float roughness,
+                         float metallic) {
+  const float r = std::clamp(roughness, 0.05f, 1.0f);
+  Material material;
+  material.base_color = base_color_linear;
+  material.shininess = std::min(2.0f / (r * r * r * r) - 2.0f, 256.0f);
+  material.shininess = std::max(material.shininess, 2.0f);
+  // Energy roughly conserved: a tight highlight is a strong one. Faces are dielectrics (F0 about
+  // 0.04); metals reflect their own colour much more.
+  const float dielectric = 0.04f + 0.3f * (1.0f - r) * (1.0f - r);
+  material.specular = dielectric + std::clamp(metallic, 0.0f, 1.0f) * (0.6f - dielectric);
+  return material;
 }
 
 float SrgbFromLinear(float linear) {

@@ -92,6 +92,28 @@ struct Light {
   float shininess = 24.0f;  // Blinn-Phong exponent, > 0
 };
 
+// What an item's surface is made of, on top of its vertex colours.
+struct Material {
+  // Linear RGBA multiplying every vertex colour (glTF's baseColorFactor). An alpha below 1 makes
+  // the item translucent, as a vertex alpha does.
+  std::array<float, 4> base_color = {1, 1, 1, 1};
+  // Blinn-Phong highlight strength and exponent for this item; negative (or, for the exponent,
+  // zero) means the scene Light's. MaterialFromPbr maps glTF roughness and metallic to both.
+  float specular = -1.0f;
+  float shininess = -1.0f;
+};
+
+// How a translucent item is blended.
+enum class BlendMode {
+  // Opaque if every alpha is 1, else a translucent item: sorted back to front by item and
+  // drawn with only its nearest surface visible (see Renderer::Render).
+  kAuto,
+  // A thin decal or film over the opaque items (glTF alphaMode BLEND: eyelashes, tear films):
+  // drawn after every other item, in item order, each triangle blended where it passes the
+  // depth test, writing no depth.
+  kOverlay,
+};
+
 // One mesh placed in the scene. The mesh must outlive the Render() call; its address is the
 // key of the GPU buffers kept for it (see Renderer).
 struct DrawItem {
@@ -103,7 +125,18 @@ struct DrawItem {
   // the larger part of a frame on llvmpipe. Open surfaces (lips, eyelids, a face mask) need it
   // off: their back faces are lit with the flipped normal.
   bool cull_back_faces = false;
+  Material material;
+  BlendMode blend = BlendMode::kAuto;
+  // glTF alphaMode MASK: fragments whose alpha (vertex x base colour x opacity) is below it are
+  // discarded, the others drawn opaque. 0 = no masking. Masked items are drawn with the opaque.
+  float alpha_cutoff = 0.0f;
 };
+
+// A glTF metallic-roughness surface's highlight in this renderer's Blinn-Phong terms: rough
+// surfaces get a weak, broad highlight, smooth ones a strong, tight one (the usual
+// shininess = 2 / roughness^4 - 2 mapping, capped), metals a brighter one.
+Material MaterialFromPbr(const std::array<float, 4>& base_color_linear, float roughness,
+                         float metallic);
 
 struct Scene {
   std::vector<DrawItem> items;
@@ -145,7 +178,9 @@ class Renderer {
   // over) that only keeps fragments at that depth. Without the depth pass a translucent skin
   // would show its own back faces and inner folds (the inside of the cheeks, the back of the
   // head) through itself; with it, only its nearest surface is blended over the opaque items
-  // behind it, e.g. the tongue. Triangles of one translucent item are not sorted.
+  // behind it, e.g. the tongue. Triangles of one translucent item are not sorted. Items with
+  // BlendMode::kOverlay come last, in item order, in one blended pass without depth writes.
+  // Items with an alpha_cutoff are drawn with the opaque ones by a second shader that discards.
   Image Render(const Scene& scene);
 
   // "egl" or "osmesa": the backend that `auto` (or the caller) chose.

@@ -298,6 +298,83 @@ TEST(Renderer, VertexAlphaMakesAnItemTranslucentLikeOpacity) {
   EXPECT_TRUE(SameImage(by_vertex, by_opacity));
 }
 
+TEST(Renderer, MaterialBaseColourMultipliesTheVertexColour) {
+  Scene scene = FlatScene();
+  static const Mesh white = MakeSphere(24, 32, {1.0f, 1.0f, 1.0f, 1.0f});
+  DrawItem item{&white, kIdentity};
+  item.material.base_color = {0.5f, 0.2f, 0.1f, 1.0f};
+  scene.items = {item};
+  const Bgr centre = PixelAt(Shared().Render(scene), kWidth / 2, kHeight / 2);
+  EXPECT_LE(MaxDifference(centre, Encoded({0.5f, 0.2f, 0.1f})), 2);
+  // A base-colour alpha below 1 makes the item translucent, like opacity.
+  item.material.base_color = {1.0f, 1.0f, 1.0f, 0.5f};
+  scene.items = {item};
+  const Image by_material = Shared().Render(scene);
+  item.material.base_color = {1.0f, 1.0f, 1.0f, 1.0f};
+  item.opacity = 0.5f;
+  scene.items = {item};
+  EXPECT_TRUE(SameImage(by_material, Shared().Render(scene)));
+}
+
+TEST(Renderer, MaterialSpecularOverridesTheLights) {
+  Scene scene = BasicScene();
+  DrawItem item{&RedSphere(), kIdentity};
+  scene.items = {item};
+  const Bgr matte = PixelAt(Shared().Render(scene), kWidth / 2, kHeight / 2);
+  item.material = MaterialFromPbr({1, 1, 1, 1}, 0.2f, 0.0f);
+  EXPECT_GT(item.material.shininess, 50.0f);
+  EXPECT_GT(item.material.specular, 0.0f);
+  scene.items = {item};
+  const Bgr shiny = PixelAt(Shared().Render(scene), kWidth / 2, kHeight / 2);
+  EXPECT_GT(shiny.g, matte.g + 10);  // a white highlight on red
+  const Material rough = MaterialFromPbr({1, 1, 1, 1}, 0.9f, 0.0f);
+  EXPECT_LT(rough.shininess, item.material.shininess);
+  EXPECT_LT(rough.specular, item.material.specular);
+}
+
+TEST(Renderer, OverlaysBlendInItemOrderWithoutWritingDepth) {
+  Scene scene = FlatScene();
+  const DrawItem back{&RedSphere(), ScaleTranslate(1.5f, {0, 0, -2})};
+  // Culled: an overlay blends every surface it has, the sphere's back half too.
+  DrawItem green{&GreenSphere(), ScaleTranslate(1.0f, {0, 0, 0}), 0.5f, true};
+  green.blend = BlendMode::kOverlay;
+  DrawItem blue{&BlueSphere(), ScaleTranslate(1.0f, {0, 0, 1}), 0.5f, true};
+  blue.blend = BlendMode::kOverlay;
+  // The nearer blue overlay first, then the farther green one: with no depth written by the
+  // blue one, the green one still blends over it (a translucent item would be hidden).
+  scene.items = {blue, green, back};
+  const Bgr p = PixelAt(Shared().Render(scene), kWidth / 2, kHeight / 2);
+  const Vec3 red{0.8f, 0.1f, 0.1f};
+  const auto over = [](const Bgr& under, const Bgr& top) {
+    return Bgr{(under.b + top.b) / 2, (under.g + top.g) / 2, (under.r + top.r) / 2};
+  };
+  const Bgr expected =
+      over(over(Encoded(red), Encoded({0.1f, 0.1f, 0.8f})), Encoded({0.1f, 0.8f, 0.1f}));
+  EXPECT_LE(MaxDifference(p, expected), 3);
+  // Behind an opaque item an overlay is hidden.
+  DrawItem hidden = green;
+  hidden.model = ScaleTranslate(1.0f, {0, 0, -4});
+  scene.items = {hidden, back};
+  EXPECT_LE(MaxDifference(PixelAt(Shared().Render(scene), kWidth / 2, kHeight / 2), Encoded(red)),
+            2);
+}
+
+TEST(Renderer, AlphaMaskDiscardsBelowTheCutoffAndDrawsTheRestOpaque) {
+  Scene scene = FlatScene();
+  Mesh mesh = MakeSphere(24, 32, {0.1f, 0.8f, 0.1f, 1.0f});
+  for (Vertex& v : mesh.vertices) v.color[3] = v.position[1] > 0.0f ? 0.9f : 0.1f;
+  const DrawItem back{&RedSphere(), ScaleTranslate(1.5f, {0, 0, -2})};
+  DrawItem masked{&mesh, ScaleTranslate(1.0f, {0, 0, 1})};
+  masked.alpha_cutoff = 0.5f;
+  scene.items = {masked, back};
+  const Image image = Shared().Render(scene);
+  // Upper half (image rows above the centre): opaque green; lower half: the red sphere.
+  EXPECT_LE(
+      MaxDifference(PixelAt(image, kWidth / 2, kHeight / 2 - 20), Encoded({0.1f, 0.8f, 0.1f})), 2);
+  EXPECT_LE(
+      MaxDifference(PixelAt(image, kWidth / 2, kHeight / 2 + 20), Encoded({0.8f, 0.1f, 0.1f})), 2);
+}
+
 TEST(Renderer, TranslucentItemShowsOnlyItsNearestSurface) {
   // A translucent sphere over the background: its back half must not add a second layer.
   Scene scene = BasicScene();
