@@ -1,5 +1,5 @@
-avp_library(avatar SOURCES head.cpp controls.cpp
-            DEPS avpuppet::core avpuppet::render avpuppet::articulatory
+avp_library(avatar SOURCES head.cpp controls.cpp gltf_avatar.cpp
+            DEPS avpuppet::core avpuppet::render avpuppet::articulatory avpuppet::gltf
             PRIVATE_DEPS nlohmann_json::nlohmann_json)
 avp_test(avatar/head_test SOURCES head_test.cpp DEPS avpuppet::avatar)
 avp_test(avatar/controls_test SOURCES controls_test.cpp DEPS avpuppet::avatar)

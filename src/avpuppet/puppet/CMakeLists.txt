@@ -1,6 +1,8 @@
-avp_library(puppet SOURCES avatar_scene.cpp render_job.cpp puppet_bench.cpp
+avp_library(puppet SOURCES avatar_scene.cpp gltf_scene.cpp render_job.cpp puppet_bench.cpp
             DEPS avpuppet::core avpuppet::avatar avpuppet::render avpuppet::articulatory
                  avpuppet::video
             PRIVATE_DEPS avpuppet::pipeline)
 avp_test(puppet/avatar_render_test SOURCES avatar_render_test.cpp DEPS avpuppet::puppet)
 avp_test(puppet/puppet_data_test SOURCES puppet_data_test.cpp DEPS avpuppet::puppet LABELS data)
+avp_test(puppet/gltf_render_data_test SOURCES gltf_render_data_test.cpp
+         DEPS avpuppet::puppet avpuppet::tracking avpuppet::video LABELS data)

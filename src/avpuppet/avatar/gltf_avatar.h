@@ -1,0 +1,119 @@
+// A glTF 2.0 / GLB / VRM avatar (gltf/avatar_asset.h) driven by the avatar-independent FaceState
+// (core/face_state.h), posed into meshes the renderer draws.
+//
+// Expression: each of the 52 ARKit blendshapes drives the asset's morph targets of that name,
+// matched case-insensitively in ARKit's spelling ("eyeBlinkLeft") or ICT's ("eyeBlink_L"); a
+// name with no side ("browInnerUp", "cheekPuff") drives both of the split targets when only those
+// exist. A VRM without ARKit targets falls back to its expression presets (jawOpen -> aa,
+// mouthFunnel / mouthPucker -> ou, eyeBlinkLeft -> blinkLeft or blink, mouthSmile* -> happy,
+// ...). missing_warning() names what the avatar cannot show.
+//
+// Gaze rotates the eyeballs of assets that have them (ICT's `eyeballs` extras) about their
+// centres, and drives the eyeLook* targets (lids) as well; without eyeballs, the eyeLook* targets
+// alone. Head motion is not in the meshes: HeadModelMatrix gives the item transform (rotation
+// about the neck pivot, translation converted from millimetres to the asset's units).
+//
+// Frames: the meshes are in the asset's world frame (glTF: metres, +Y up, facing +Z, the
+// subject's left at +X), node transforms applied. Not thread safe; one per thread.
+#pragma once
+
+#include <array>
+#include <filesystem>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "avpuppet/core/face_state.h"
+#include "avpuppet/gltf/avatar_asset.h"
+#include "avpuppet/gltf/morph.h"
+#include "avpuppet/render/renderer.h"
+
+namespace avp::avatar {
+
+struct GltfAvatarOptions {
+  // Draw primitives marked extras.optional (ICT's cornea, tear films, eye blend and occlusion).
+  bool draw_optional = true;
+  // Gaze angle (radians) at which an eyeLook* target reaches weight 1.
+  double eye_look_full_rad = 0.52;  // 30 degrees
+};
+
+// One primitive as the renderer draws it.
+struct GltfPart {
+  int primitive = -1;  // index into AvatarAsset::primitives
+  render::Mesh mesh;   // posed, in the asset's world frame
+  render::Material material;
+  render::BlendMode blend = render::BlendMode::kAuto;
+  float alpha_cutoff = 0.0f;  // glTF MASK
+  bool cull_back_faces = false;
+  bool skin = false;  // drawn translucent in the x-ray view
+};
+
+// The axis-aligned box of points, asset units.
+struct Box {
+  gltf::Vec3 min, max;
+};
+
+class GltfAvatar {
+ public:
+  // Loads the file (gltf::LoadAvatarAsset). Throws std::runtime_error naming the file.
+  static std::unique_ptr<GltfAvatar> Load(const std::filesystem::path& path,
+                                          const GltfAvatarOptions& options = {});
+  GltfAvatar(gltf::AvatarAsset asset, const GltfAvatarOptions& options = {});
+  GltfAvatar(const GltfAvatar&) = delete;
+  GltfAvatar& operator=(const GltfAvatar&) = delete;
+
+  // Morphs and poses every drawn part for `state` (head motion aside). Valid until next call.
+  const std::vector<GltfPart>& Pose(const FaceState& state);
+  const std::vector<GltfPart>& parts() const { return parts_; }
+
+  // world_from_model of every part for `motion`, with the built-in head's sign conventions
+  // (avatar::HeadModelMatrix): rotation about neck_pivot(), translation in mm scaled to the
+  // asset's units.
+  render::Mat4 HeadModelMatrix(const HeadMotion& motion) const;
+
+  // The rotation pivot, asset world frame: the VRM head bone; else, for a face with landmarks,
+  // a point near the top of the neck (occipital condyles), in the midsagittal plane, 10 % of the
+  // nose-to-chin height below the nose tip, 1.25 inter-pupil distances behind the eyes (ICT:
+  // about 2.8 cm below and on the plane of the ear canals); else the box's centre at 30 % of
+  // its height from the bottom.
+  const gltf::Vec3& neck_pivot() const { return neck_pivot_; }
+  // Asset units per millimetre: 0.001 (glTF is in metres).
+  double units_per_mm() const { return 0.001; }
+  // The rest (neutral) box of every drawn part; and of the face (landmarks, or everything).
+  const Box& rest_bounds() const { return rest_bounds_; }
+  // Landmark `id` (0..67, iBUG) as last posed, asset world frame; nullopt without landmarks.
+  std::optional<gltf::Vec3> Landmark(int id) const;
+  // The same in the neutral pose (what framing uses, so that expressions do not move the camera).
+  std::optional<gltf::Vec3> RestLandmark(int id) const;
+  bool has_landmarks() const { return !asset_.landmarks68.empty(); }
+  // Target weights of the last Pose (one per AvatarAsset::targets).
+  const std::vector<float>& weights() const { return weights_; }
+  // "<file>: no targets for N of 52 ARKit blendshapes: a, b, ..." or empty.
+  const std::string& missing_warning() const { return missing_warning_; }
+  const gltf::AvatarAsset& asset() const { return asset_; }
+
+ private:
+  struct Drive {  // one asset target (or expression bind) a blendshape drives
+    int target = -1;
+    float weight = 1.0f;
+  };
+  void MapBlendshapes();
+  void ComputePivot();
+  void WriteVertices(std::size_t part_index, const std::array<float, 9>* eye_rotation,
+                     const gltf::Vec3& eye_centre);
+
+  gltf::AvatarAsset asset_;
+  GltfAvatarOptions options_;
+  gltf::Morpher morpher_;
+  std::array<std::vector<Drive>, kBlendshapeCount> drives_;
+  std::vector<float> weights_;
+  std::vector<GltfPart> parts_;
+  std::vector<int> eye_of_primitive_;  // -1 none, 0 left, 1 right
+  gltf::Vec3 neck_pivot_;
+  Box rest_bounds_;
+  std::vector<gltf::Vec3> rest_landmarks_;  // by id; empty without landmarks
+  std::string missing_warning_;
+};
+
+}  // namespace avp::avatar

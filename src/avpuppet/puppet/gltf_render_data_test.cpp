@@ -1,0 +1,314 @@
+// The ICT head (../shared/data/avatars/ict-face) driven by face states and rendered as the
+// puppet renders it: the expressions, blink, gaze and head turn show in the pictures, and our own
+// tracker finds the rendered face. Set AVP_RENDER_DIR to keep the PNGs.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <memory>
+
+#include "avpuppet/avatar/gltf_avatar.h"
+#include "avpuppet/core/data_dir.h"
+#include "avpuppet/puppet/gltf_scene.h"
+#include "avpuppet/render/renderer.h"
+#include "avpuppet/tracking/track_video.h"
+#include "avpuppet/video/image_io.h"
+
+namespace avp::puppet {
+namespace {
+
+namespace fs = std::filesystem;
+constexpr int kWidth = 720;
+constexpr int kHeight = 576;
+constexpr double kPi = 3.14159265358979323846;
+
+fs::path IctGlb() {
+  const auto data = avp::FindDataDir();
+  const fs::path glb = data ? *data / "avatars" / "ict-face" / "ict-face.glb" : fs::path();
+  return fs::exists(glb) ? glb : fs::path();
+}
+
+#define AVP_REQUIRE_ICT()                                                                   \
+  if (IctGlb().empty()) {                                                                   \
+    if (std::getenv("AVP_REQUIRE_DATA") != nullptr) FAIL() << "ict-face.glb not found";     \
+    GTEST_SKIP() << "ict-face.glb not found (set AVP_DATA_DIR or place the shared data at " \
+                    "../shared/data beside the source tree)";                               \
+  }
+
+avatar::GltfAvatar& Ict() {
+  static const std::unique_ptr<avatar::GltfAvatar> avatar = avatar::GltfAvatar::Load(IctGlb());
+  return *avatar;
+}
+
+render::Renderer& Renderer() {
+  static const std::unique_ptr<render::Renderer> renderer = [] {
+    render::KeepFreedMemoryInTheHeap();
+    render::RendererOptions o;
+    o.width = kWidth;
+    o.height = kHeight;
+    return render::Renderer::Create(o);
+  }();
+  return *renderer;
+}
+
+FaceState With(std::initializer_list<std::pair<Blendshape, double>> weights) {
+  FaceState s;
+  for (const auto& [b, w] : weights) s.blendshapes[static_cast<std::size_t>(b)] = w;
+  return s;
+}
+
+struct Rendered {
+  Image image;
+  render::Scene scene;
+  std::array<gltf::Vec3, 68> landmarks;  // as posed for this render, asset frame
+  Point2 Project(const gltf::Vec3& p_in_asset) const {
+    const render::Mat4& m = scene.items.front().model;
+    const render::Vec3 w = {
+        m[0] * p_in_asset.x + m[4] * p_in_asset.y + m[8] * p_in_asset.z + m[12],
+        m[1] * p_in_asset.x + m[5] * p_in_asset.y + m[9] * p_in_asset.z + m[13],
+        m[2] * p_in_asset.x + m[6] * p_in_asset.y + m[10] * p_in_asset.z + m[14]};
+    return render::ProjectToImage(scene.camera, kWidth, kHeight, w);
+  }
+  Point2 Landmark(int id) const { return Project(landmarks[static_cast<std::size_t>(id)]); }
+};
+
+Rendered Render(const FaceState& state, const std::string& name, View view = View::kFront) {
+  Ict().Pose(state);
+  SceneOptions options;
+  options.view = view;
+  Rendered r;
+  r.scene = GltfAvatarScene(Ict(), state.head, options, kWidth, kHeight);
+  r.image = Renderer().Render(r.scene);
+  for (int id = 0; id < 68; ++id) r.landmarks[static_cast<std::size_t>(id)] = *Ict().Landmark(id);
+  if (const char* dir = std::getenv("AVP_RENDER_DIR")) {
+    video::SaveImage(fs::path(dir) / ("ict-" + name + ".png"), r.image);
+  }
+  return r;
+}
+
+// Pixels of a box around `centre` (half sizes in pixels) for which `test(b, g, r)` holds.
+template <typename Test>
+int CountPixels(const Image& image, Point2 centre, int half_w, int half_h, Test test) {
+  int n = 0;
+  for (int y = static_cast<int>(centre.y) - half_h; y <= static_cast<int>(centre.y) + half_h; ++y) {
+    for (int x = static_cast<int>(centre.x) - half_w; x <= static_cast<int>(centre.x) + half_w;
+         ++x) {
+      if (x < 0 || y < 0 || x >= image.width() || y >= image.height()) continue;
+      const std::uint8_t* p = image.row(y) + 3 * x;
+      if (test(p[0], p[1], p[2])) ++n;
+    }
+  }
+  return n;
+}
+
+// Inside the mouth (its lining, seen through open lips) or the iris: dark; skin is light.
+bool Dark(int b, int g, int r) { return r < 110 && g < 80 && b < 80; }
+
+// The lips are the skin material, lit or shaded: green about 0.77 of red. The mouth's lining
+// (0.25), the tongue (0.55) and the teeth (0.97) are not; nor is anything nearly black.
+bool NotSkinHue(int b, int g, int r) {
+  (void)b;
+  const double ratio = static_cast<double>(g) / std::max(r, 1);
+  return r < 60 || ratio < 0.68 || ratio > 0.88;
+}
+
+// Mean BGR of a small box.
+std::array<double, 3> MeanColour(const Image& image, Point2 centre, int half) {
+  std::array<double, 3> sum{};
+  int n = 0;
+  for (int y = static_cast<int>(centre.y) - half; y <= static_cast<int>(centre.y) + half; ++y)
+    for (int x = static_cast<int>(centre.x) - half; x <= static_cast<int>(centre.x) + half; ++x) {
+      const std::uint8_t* p = image.row(y) + 3 * x;
+      for (int c = 0; c < 3; ++c) sum[static_cast<std::size_t>(c)] += p[c];
+      ++n;
+    }
+  for (double& v : sum) v /= n;
+  return sum;
+}
+
+// Within `tolerance` of `skin` in every channel.
+auto LikeSkin(const std::array<double, 3>& skin, double tolerance) {
+  return [skin, tolerance](int b, int g, int r) {
+    return std::abs(b - skin[0]) < tolerance && std::abs(g - skin[1]) < tolerance &&
+           std::abs(r - skin[2]) < tolerance;
+  };
+}
+
+Point2 Mid(Point2 a, Point2 b) { return {(a.x + b.x) / 2, (a.y + b.y) / 2}; }
+
+TEST(IctRender, AllArkitBlendshapesButTongueOutHaveTargets) {
+  AVP_REQUIRE_ICT();
+  EXPECT_EQ(Ict().missing_warning(),
+            "ict-face.glb: no targets for 1 of 52 ARKit blendshapes: tongueOut");
+  // browInnerUp drives both of ICT's split targets.
+  Ict().Pose(With({{Blendshape::kBrowInnerUp, 1.0}}));
+  EXPECT_EQ(Ict().weights()[static_cast<std::size_t>(Ict().asset().FindTarget("browInnerUp_L"))],
+            1.0f);
+  EXPECT_EQ(Ict().weights()[static_cast<std::size_t>(Ict().asset().FindTarget("browInnerUp_R"))],
+            1.0f);
+}
+
+TEST(IctRender, LipsOpenWithTheJawAndMeetWithMouthClose) {
+  AVP_REQUIRE_ICT();
+  const Rendered neutral = Render({}, "neutral");
+  const Rendered open = Render(With({{Blendshape::kJawOpen, 1.0}}), "jawOpen");
+  const Rendered closed =
+      Render(With({{Blendshape::kJawOpen, 0.3}, {Blendshape::kMouthClose, 0.3}}),
+             "jawOpen0.3_mouthClose0.3");
+  // Pixels between the inner lip middles unlike the lips (the skin material): the mouth's
+  // lining, the tongue or the teeth.
+  const auto dark_in_mouth = [](const Rendered& r) {
+    const Point2 centre = Mid(r.Landmark(62), r.Landmark(66));
+    const int half_w = static_cast<int>(0.35 * std::abs(r.Landmark(64).x - r.Landmark(60).x));
+    return CountPixels(r.image, centre, half_w, 3, NotSkinHue);
+  };
+  const int n_open = dark_in_mouth(open);
+  const int n_closed = dark_in_mouth(closed);
+  const int n_neutral = dark_in_mouth(neutral);
+  std::printf(
+      "pixels of the mouth inside between the lips: neutral %d, jawOpen 1: %d, jawOpen = "
+      "mouthClose = 0.3: %d\n",
+      n_neutral, n_open, n_closed);
+  EXPECT_GT(n_open, 100);
+  EXPECT_LE(n_closed, 2);
+  // The jaw drops the chin.
+  EXPECT_GT(open.Landmark(8).y - neutral.Landmark(8).y, 20.0);
+}
+
+TEST(IctRender, BlinkCoversTheEyesWithSkin) {
+  AVP_REQUIRE_ICT();
+  const Rendered open = Render({}, "neutral");
+  const Rendered shut = Render(
+      With({{Blendshape::kEyeBlinkLeft, 1.0}, {Blendshape::kEyeBlinkRight, 1.0}}), "eyeBlink");
+  for (const auto& [first, name] : {std::pair{36, "right"}, std::pair{42, "left"}}) {
+    const auto centre = [&](const Rendered& r) {
+      return Mid(Mid(r.Landmark(first + 1), r.Landmark(first + 2)),
+                 Mid(r.Landmark(first + 4), r.Landmark(first + 5)));
+    };
+    // Where the open eye's iris is (the lid line of the closed one is lower, with the lashes).
+    const Point2 eye = centre(open);
+    const double iod = std::abs(open.Landmark(45).x - open.Landmark(36).x);
+    const auto skin = MeanColour(open.image, {eye.x, eye.y - 0.25 * iod}, 2);  // the lid above
+    const auto like_skin = LikeSkin(skin, 40);
+    const int open_skin = CountPixels(open.image, eye, 5, 3, like_skin);
+    const int shut_skin = CountPixels(shut.image, eye, 5, 3, like_skin);
+    std::printf("%s eye: skin-coloured pixels of 77 at the iris, open %d, blinked %d\n", name,
+                open_skin, shut_skin);
+    EXPECT_LT(open_skin, 10) << name;
+    EXPECT_GT(shut_skin, 70) << name;
+  }
+}
+
+TEST(IctRender, GazeMovesTheIrises) {
+  AVP_REQUIRE_ICT();
+  FaceState state;
+  state.left_eye.yaw = state.right_eye.yaw = 0.35;  // towards the subject's left: image right
+  const Rendered ahead = Render({}, "neutral");
+  const Rendered aside = Render(state, "gaze_left");
+  const auto iris_x = [](const Rendered& r, int first) {
+    const Point2 c = Mid(r.Landmark(first), r.Landmark(first + 3));
+    double sum = 0;
+    int n = 0;
+    for (int y = static_cast<int>(c.y) - 6; y <= static_cast<int>(c.y) + 6; ++y)
+      for (int x = static_cast<int>(c.x) - 18; x <= static_cast<int>(c.x) + 18; ++x) {
+        const std::uint8_t* p = r.image.row(y) + 3 * x;
+        if (Dark(p[0], p[1], p[2])) {
+          sum += x;
+          ++n;
+        }
+      }
+    return n > 0 ? sum / n : 0.0;
+  };
+  for (int first : {36, 42}) {
+    const double moved = iris_x(aside, first) - iris_x(ahead, first);
+    std::printf("eye %d: iris moved %.1f px\n", first, moved);
+    EXPECT_GT(moved, 3.0);
+  }
+}
+
+TEST(IctRender, HeadYawTurnsTheFaceByThatAngle) {
+  AVP_REQUIRE_ICT();
+  FaceState turned;
+  turned.head.ry = 15.0 * kPi / 180.0;
+  const Rendered ahead = Render({}, "neutral");
+  const Rendered turn = Render(turned, "yaw15");
+  // The nose tip's image shift over its distance from the pivot's vertical axis (both in pixels
+  // at the nose's depth) is the sine of the turn.
+  const gltf::Vec3 nose = *Ict().Landmark(30);
+  const gltf::Vec3 pivot = Ict().neck_pivot();
+  const double radius_m = std::hypot(nose.x - pivot.x, nose.z - pivot.z);
+  const Point2 a = ahead.Landmark(30);
+  const Point2 b = turn.Landmark(30);
+  const gltf::Vec3 nose_right{nose.x + 0.01f, nose.y, nose.z};
+  const double px_per_m = (ahead.Project(nose_right).x - a.x) / 0.01;
+  const double angle_deg = std::asin((b.x - a.x) / px_per_m / radius_m) * 180.0 / kPi;
+  std::printf("head yaw 15 deg: the nose tip moved %.1f px, a turn of %.1f deg\n", b.x - a.x,
+              angle_deg);
+  EXPECT_NEAR(std::abs(angle_deg), 15.0, 2.0);
+  // Same sense as the built-in head: HeadModelMatrix's rotation.
+  const render::Mat4 m = Ict().HeadModelMatrix(turned.head);
+  const render::Mat4 builtin = avatar::HeadModelMatrix(turned.head);
+  for (int i : {0, 2, 8, 10})
+    EXPECT_NEAR(m[static_cast<std::size_t>(i)], builtin[static_cast<std::size_t>(i)], 1e-6);
+}
+
+TEST(IctRender, SideViewsFrameTheHeadAndXrayShowsTheMouthInside) {
+  AVP_REQUIRE_ICT();
+  const FaceState state = With({{Blendshape::kJawOpen, 0.4}});
+  const Rendered side = Render(state, "side", View::kSide);
+  const Rendered xray = Render(state, "xray", View::kSideTranslucent);
+  // Seen from the avatar's right, as the built-in head: the face to the right of the picture.
+  const Point2 nose = side.Landmark(30);
+  EXPECT_GT(nose.x, 0.5 * kWidth);
+  EXPECT_LT(nose.x, 0.9 * kWidth);
+  EXPECT_GT(nose.y, 0.3 * kHeight);
+  EXPECT_LT(nose.y, 0.7 * kHeight);
+  // Behind the lips, the teeth and tongue show through the x-ray's skin, not the side's.
+  const Point2 mouth = Mid(side.Landmark(62), side.Landmark(66));
+  const Point2 inside{mouth.x - 0.1 * kWidth, mouth.y};
+  const int n_side = CountPixels(side.image, inside, 20, 12, NotSkinHue);
+  const int n_xray = CountPixels(xray.image, inside, 20, 12, NotSkinHue);
+  std::printf("behind the lips, pixels unlike skin: side %d, x-ray %d of 1025\n", n_side, n_xray);
+  EXPECT_GT(n_xray, n_side + 200);
+}
+
+TEST(IctRender, OurTrackerFindsTheRenderedFaceAndItsLips) {
+  AVP_REQUIRE_ICT();
+  auto tracker = tracking::CreateFaceTracker({});
+  const auto track = [&](const Rendered& r) {
+    tracker->Reset();
+    Frame frame;
+    frame.image = r.image;
+    return tracker->Track(frame);
+  };
+  const auto gap = [](const TrackRecord& t) {
+    return std::hypot(t.landmarks[66].x - t.landmarks[62].x, t.landmarks[66].y - t.landmarks[62].y);
+  };
+  const Rendered neutral = Render({}, "neutral");
+  const Rendered open = Render(With({{Blendshape::kJawOpen, 1.0}}), "jawOpen");
+  const Rendered closed =
+      Render(With({{Blendshape::kJawOpen, 0.3}, {Blendshape::kMouthClose, 0.3}}),
+             "jawOpen0.3_mouthClose0.3");
+  const TrackRecord t_neutral = track(neutral);
+  const TrackRecord t_open = track(open);
+  const TrackRecord t_closed = track(closed);
+  ASSERT_TRUE(t_neutral.success);
+  ASSERT_TRUE(t_open.success);
+  ASSERT_TRUE(t_closed.success);
+  // The tracked nose tip lies near the rendered one.
+  const Point2 nose = neutral.Landmark(30);
+  const double iod = std::hypot(neutral.Landmark(45).x - neutral.Landmark(36).x,
+                                neutral.Landmark(45).y - neutral.Landmark(36).y);
+  const double nose_error =
+      std::hypot(t_neutral.landmarks[30].x - nose.x, t_neutral.landmarks[30].y - nose.y);
+  std::printf(
+      "tracked: nose tip %.1f px from the mesh's (%.2f IOD); lip gap 62-66 neutral %.1f, "
+      "jawOpen %.1f, jawOpen = mouthClose = 0.3 %.1f px\n",
+      nose_error, nose_error / iod, gap(t_neutral), gap(t_open), gap(t_closed));
+  EXPECT_LT(nose_error, 0.15 * iod);
+  EXPECT_GT(gap(t_open), gap(t_closed) + 10.0);
+}
+
+}  // namespace
+}  // namespace avp::puppet
