@@ -1,0 +1,209 @@
+// GltfAvatar on tiny GLB / VRM files written by the tests: which targets each ARKit blendshape
+// drives, the VRM preset fallback and its warning, head motion about the pivot, the parts'
+// materials.
+#include "avpuppet/avatar/gltf_avatar.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "avpuppet/avatar/head.h"
+#include "avpuppet/core/testing/temp_dir.h"
+#include "avpuppet/gltf/testing/glb_builder.h"
+
+namespace avp::avatar {
+namespace {
+
+using gltf::testing::GlbBuilder;
+
+std::unique_ptr<GltfAvatar> LoadGlb(GlbBuilder b, const char* name) {
+  avp::testing::TempDir dir;
+  b.WriteGlb(dir / name);
+  return GltfAvatar::Load(dir / name);
+}
+
+// The unit quad with one target per name, target i moving vertex 2 by (0, 0, i + 1).
+GlbBuilder QuadWithNamedTargets(const std::vector<std::string>& names) {
+  GlbBuilder b = gltf::testing::Quad();
+  auto& mesh = b.json["meshes"][0];
+  mesh["primitives"][0]["targets"] = nlohmann::json::array();
+  for (std::size_t i = 0; i < names.size(); ++i) {
+    const int delta =
+        b.AddFloats({0, 0, 0, 0, 0, 0, 0, 0, static_cast<float>(i + 1), 0, 0, 0}, "VEC3");
+    mesh["primitives"][0]["targets"].push_back({{"POSITION", delta}});
+  }
+  mesh["extras"] = {{"targetNames", names}};
+  return b;
+}
+
+FaceState With(std::initializer_list<std::pair<Blendshape, double>> weights) {
+  FaceState s;
+  for (const auto& [b, w] : weights) s.blendshapes[static_cast<std::size_t>(b)] = w;
+  return s;
+}
+
+float WeightOf(const GltfAvatar& avatar, const char* target) {
+  const int t = avatar.asset().FindTarget(target);
+  EXPECT_GE(t, 0) << target;
+  return t < 0 ? -1.0f : avatar.weights()[static_cast<std::size_t>(t)];
+}
+
+TEST(GltfAvatar, ArkitNamesDriveTargetsInArkitOrIctSpellingCaseInsensitively) {
+  auto avatar =
+      LoadGlb(QuadWithNamedTargets({"jawOpen", "EYEBLINKLEFT", "eyeBlink_R", "browInnerUp_L",
+                                    "browInnerUp_R", "cheekPuffLeft", "cheekPuffRight"}),
+              "arkit.glb");
+  avatar->Pose(With({{Blendshape::kJawOpen, 0.25},
+                     {Blendshape::kEyeBlinkLeft, 0.5},
+                     {Blendshape::kEyeBlinkRight, 0.75},
+                     {Blendshape::kBrowInnerUp, 1.0},
+                     {Blendshape::kCheekPuff, 0.5}}));
+  EXPECT_FLOAT_EQ(WeightOf(*avatar, "jawOpen"), 0.25f);
+  EXPECT_FLOAT_EQ(WeightOf(*avatar, "EYEBLINKLEFT"), 0.5f);
+  EXPECT_FLOAT_EQ(WeightOf(*avatar, "eyeBlink_R"), 0.75f);
+  EXPECT_FLOAT_EQ(WeightOf(*avatar, "browInnerUp_L"), 1.0f);
+  EXPECT_FLOAT_EQ(WeightOf(*avatar, "browInnerUp_R"), 1.0f);
+  EXPECT_FLOAT_EQ(WeightOf(*avatar, "cheekPuffLeft"), 0.5f);
+  EXPECT_FLOAT_EQ(WeightOf(*avatar, "cheekPuffRight"), 0.5f);
+  // The morph reaches the mesh: vertex 2 moves by sum(weight_i * (i + 1)) in z.
+  ASSERT_EQ(avatar->parts().size(), 1u);
+  const float z = avatar->parts()[0].mesh.vertices[2].position[2];
+  EXPECT_NEAR(z, 0.25f * 1 + 0.5f * 2 + 0.75f * 3 + 1.0f * 4 + 1.0f * 5 + 0.5f * 6 + 0.5f * 7,
+              1e-5f);
+  // 52 less jawOpen, both blinks, browInnerUp and cheekPuff.
+  EXPECT_EQ(avatar->missing_warning().rfind("arkit.glb: no targets for 47 of 52 ARKit "
+                                            "blendshapes: browDownLeft, browDownRight, "
+                                            "browOuterUpLeft",
+                                            0),
+            0u)
+      << avatar->missing_warning();
+  // Back to neutral: nothing left over.
+  avatar->Pose({});
+  EXPECT_NEAR(avatar->parts()[0].mesh.vertices[2].position[2], 0.0f, 1e-6f);
+}
+
+TEST(GltfAvatar, GazeDrivesEyeLookTargetsWithoutEyeballs) {
+  auto avatar = LoadGlb(QuadWithNamedTargets({"eyeLookOutLeft", "eyeLookInLeft", "eyeLookInRight",
+                                              "eyeLookUpLeft", "eyeLookDownRight"}),
+                        "eyes.glb");
+  FaceState s;
+  s.left_eye.yaw = s.right_eye.yaw = 0.26;  // towards the subject's left, half of 30 degrees
+  s.left_eye.pitch = 0.52;
+  s.right_eye.pitch = -0.52;
+  avatar->Pose(s);
+  EXPECT_NEAR(WeightOf(*avatar, "eyeLookOutLeft"), 0.5f, 1e-3f);
+  EXPECT_FLOAT_EQ(WeightOf(*avatar, "eyeLookInLeft"), 0.0f);
+  EXPECT_NEAR(WeightOf(*avatar, "eyeLookInRight"), 0.5f, 1e-3f);
+  EXPECT_NEAR(WeightOf(*avatar, "eyeLookUpLeft"), 1.0f, 1e-3f);
+  EXPECT_NEAR(WeightOf(*avatar, "eyeLookDownRight"), 1.0f, 1e-3f);
+}
+
+// The quad as a humanoid: hips at y = 1, head bone at y = 1.5, targets bound by expressions.
+GlbBuilder HumanoidQuad() {
+  GlbBuilder b = gltf::testing::QuadWithTargets();
+  auto& mesh = b.json["meshes"][0];
+  mesh.erase("extras");
+  mesh.erase("weights");
+  b.json["nodes"] = {{{"name", "face"}, {"mesh", 0}},
+                     {{"name", "hips"}, {"translation", {0, 1, 0}}, {"children", {2}}},
+                     {{"name", "head"}, {"translation", {0, 0.5, 0}}}};
+  b.json["scenes"] = {{{"nodes", {0, 1}}}};
+  return b;
+}
+
+TEST(GltfAvatar, Vrm1PresetsStandInForMissingArkitTargets) {
+  GlbBuilder b = HumanoidQuad();
+  b.json["extensionsUsed"] = {"VRMC_vrm"};
+  b.json["extensions"]["VRMC_vrm"] = {
+      {"specVersion", "1.0"},
+      {"humanoid", {{"humanBones", {{"hips", {{"node", 1}}}, {"head", {{"node", 2}}}}}}},
+      {"expressions",
+       {{"preset",
+         {{"aa", {{"morphTargetBinds", {{{"node", 0}, {"index", 0}, {"weight", 1.0}}}}}},
+          {"ou", {{"morphTargetBinds", {{{"node", 0}, {"index", 1}, {"weight", 1.0}}}}}},
+          {"blink", {{"morphTargetBinds", {{{"node", 0}, {"index", 2}, {"weight", 1.0}}}}}}}}}}};
+  auto avatar = LoadGlb(b, "avatar.vrm");
+  avatar->Pose(With({{Blendshape::kJawOpen, 0.8},
+                     {Blendshape::kMouthPucker, 0.5},
+                     {Blendshape::kEyeBlinkLeft, 1.0},
+                     {Blendshape::kEyeBlinkRight, 1.0}}));
+  ASSERT_EQ(avatar->weights().size(), 3u);
+  EXPECT_FLOAT_EQ(avatar->weights()[0], 0.8f);  // aa
+  EXPECT_FLOAT_EQ(avatar->weights()[1], 0.5f);  // ou
+  EXPECT_FLOAT_EQ(avatar->weights()[2], 1.0f);  // blink: half from each eye
+  EXPECT_NE(avatar->missing_warning().find("avatar.vrm: no targets for"), std::string::npos);
+  EXPECT_EQ(avatar->missing_warning().find("jawOpen"), std::string::npos);
+  EXPECT_EQ(avatar->missing_warning().find("eyeBlinkLeft"), std::string::npos);
+  EXPECT_NE(avatar->missing_warning().find("mouthClose"), std::string::npos);
+  // The head bone is the pivot.
+  EXPECT_NEAR(avatar->neck_pivot().y, 1.5f, 1e-6f);
+}
+
+TEST(GltfAvatar, Vrm0BlinkLeftAndHeadMotionAboutThePivot) {
+  GlbBuilder b = HumanoidQuad();
+  b.json["extensionsUsed"] = {"VRM"};
+  b.json["extensions"]["VRM"] = {
+      {"humanoid",
+       {{"humanBones", {{{"bone", "hips"}, {"node", 1}}, {{"bone", "head"}, {"node", 2}}}}}},
+      {"blendShapeMaster",
+       {{"blendShapeGroups",
+         {{{"name", "Blink_L"},
+           {"presetName", "blink_l"},
+           {"binds", {{{"mesh", 0}, {"index", 1}, {"weight", 100}}}}}}}}}};
+  auto avatar = LoadGlb(b, "avatar0.vrm");
+  avatar->Pose(With({{Blendshape::kEyeBlinkLeft, 0.6}}));
+  EXPECT_FLOAT_EQ(avatar->weights()[1], 0.6f);
+
+  // The pivot stays put under rotation; translation is in mm, the asset in metres; the rotation
+  // is the built-in head's.
+  HeadMotion motion;
+  motion.ry = 0.3;
+  motion.rx = -0.2;
+  motion.tx = 10.0;
+  motion.ty = 20.0;
+  const render::Mat4 m = avatar->HeadModelMatrix(motion);
+  const gltf::Vec3 c = avatar->neck_pivot();
+  const float moved[3] = {m[0] * c.x + m[4] * c.y + m[8] * c.z + m[12],
+                          m[1] * c.x + m[5] * c.y + m[9] * c.z + m[13],
+                          m[2] * c.x + m[6] * c.y + m[10] * c.z + m[14]};
+  EXPECT_NEAR(moved[0], c.x + 0.010f, 1e-6f);
+  EXPECT_NEAR(moved[1], c.y - 0.020f, 1e-6f);  // OpenFace's y is down
+  EXPECT_NEAR(moved[2], c.z, 1e-6f);
+  const render::Mat4 builtin = avatar::HeadModelMatrix(motion);
+  for (int col = 0; col < 3; ++col)
+    for (int row = 0; row < 3; ++row) {
+      const auto i = static_cast<std::size_t>(col * 4 + row);
+      EXPECT_NEAR(m[i], builtin[i], 1e-6f);
+    }
+}
+
+TEST(GltfAvatar, PartsCarryMaterialBlendMaskAndCulling) {
+  GlbBuilder b = gltf::testing::Quad();
+  b.json["materials"] = {{{"name", "film"},
+                          {"pbrMetallicRoughness",
+                           {{"baseColorFactor", {0.5, 0.25, 1.0, 0.4}},
+                            {"roughnessFactor", 0.2},
+                            {"metallicFactor", 0.0}}},
+                          {"alphaMode", "BLEND"},
+                          {"doubleSided", true}}};
+  b.json["meshes"][0]["primitives"][0]["material"] = 0;
+  auto avatar = LoadGlb(b, "film.glb");
+  ASSERT_EQ(avatar->parts().size(), 1u);
+  const GltfPart& part = avatar->parts()[0];
+  EXPECT_EQ(part.blend, render::BlendMode::kOverlay);
+  EXPECT_FALSE(part.cull_back_faces);
+  EXPECT_FLOAT_EQ(part.material.base_color[0], 0.5f);
+  EXPECT_FLOAT_EQ(part.material.base_color[3], 0.4f);
+  EXPECT_GT(part.material.shininess, 50.0f);
+
+  b.json["materials"][0]["alphaMode"] = "MASK";
+  b.json["materials"][0]["alphaCutoff"] = 0.3;
+  b.json["materials"][0]["doubleSided"] = false;
+  auto masked = LoadGlb(b, "mask.glb");
+  EXPECT_EQ(masked->parts()[0].blend, render::BlendMode::kAuto);
+  EXPECT_FLOAT_EQ(masked->parts()[0].alpha_cutoff, 0.3f);
+  EXPECT_TRUE(masked->parts()[0].cull_back_faces);
+}
+
+}  // namespace
+}  // namespace avp::avatar
