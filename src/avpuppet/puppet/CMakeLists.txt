@@ -6,3 +6,10 @@ avp_test(puppet/avatar_render_test SOURCES avatar_render_test.cpp DEPS avpuppet:
 avp_test(puppet/puppet_data_test SOURCES puppet_data_test.cpp DEPS avpuppet::puppet LABELS data)
 avp_test(puppet/gltf_render_data_test SOURCES gltf_render_data_test.cpp
          DEPS avpuppet::puppet avpuppet::tracking avpuppet::video LABELS data)
+
+# Milliseconds per frame of a glTF avatar (the ICT head) beside the built-in head: not a test.
+add_executable(gltf_render_bench gltf_render_bench.cpp)
+target_link_libraries(gltf_render_bench PRIVATE avpuppet::puppet)
+if(AVP_SANITIZE)
+  set_target_properties(gltf_render_bench PROPERTIES EXCLUDE_FROM_ALL TRUE)
+endif()
