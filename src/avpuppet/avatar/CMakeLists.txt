@@ -1,5 +1,6 @@
-avp_library(avatar SOURCES head.cpp controls.cpp
-            DEPS avpuppet::core avpuppet::render avpuppet::articulatory
-            PRIVATE_DEPS nlohmann_json::nlohmann_json)
+avp_library(avatar SOURCES head.cpp controls.cpp face_mapping.cpp
+            DEPS avpuppet::core avpuppet::render avpuppet::articulatory avpuppet::appearance
+            PRIVATE_DEPS nlohmann_json::nlohmann_json Eigen3::Eigen)
 avp_test(avatar/head_test SOURCES head_test.cpp DEPS avpuppet::avatar)
 avp_test(avatar/controls_test SOURCES controls_test.cpp DEPS avpuppet::avatar)
+avp_test(avatar/face_mapping_test SOURCES face_mapping_test.cpp DEPS avpuppet::avatar)

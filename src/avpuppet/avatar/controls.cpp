@@ -98,7 +98,7 @@ AvatarMapping LoadMapping(const std::filesystem::path& path) {
   };
   for (auto it = j.begin(); it != j.end(); ++it) {
     const std::string& key = it.key();
-    if (key == "format" || key == "version") continue;
+    if (key == "format" || key == "version" || key == "face_state") continue;
     if (key == "head_rotation") {
       mapping.head_rotation = number(*it, key);
     } else if (key == "head_translation") {
@@ -194,7 +194,7 @@ void Manipulate(std::vector<ParamsRecord>& track, const Manipulations& m) {
 namespace {
 
 AvatarControls MapRecord(const ParamsRecord& r, const articulatory::Parameters& p,
-                         const AvatarMapping& m, double mean_x, double mean_y, double mean_z,
+                         const AvatarMapping& m, const articulatory::HeadPose& reference,
                          const AvatarControls& previous) {
   AvatarControls c;
   c.jaw_deg = m.jaw1.Apply(p[articulatory::kJaw1]);
@@ -215,34 +215,25 @@ AvatarControls MapRecord(const ParamsRecord& r, const articulatory::Parameters& 
   for (const auto& [member, name] : TongueShape::kChannels)
     held.*member = measured(shape.*member, last.*member);
   c.tongue = Tongue::Of(0.0, held);
-  c.head.rx = m.head_rotation * r.pose.rx_rad;
-  c.head.ry = m.head_rotation * r.pose.ry_rad;
-  c.head.rz = m.head_rotation * r.pose.rz_rad;
-  c.head.tx = m.head_translation * (r.pose.tx_mm - mean_x);
-  c.head.ty = m.head_translation * (r.pose.ty_mm - mean_y);
-  c.head.tz = m.head_translation * (r.pose.tz_mm - mean_z);
+  c.head = HeadMotionAbout(r.pose, reference, m.head_rotation, m.head_translation);
   return c;
 }
 
 }  // namespace
 
-ControlStream::ControlStream(const AvatarMapping& mapping, const Manipulations& manipulations)
-    : mapping_(mapping), manipulations_(manipulations), history_(kParameterCount) {}
+ParameterManipulator::ParameterManipulator(const Manipulations& manipulations)
+    : manipulations_(manipulations), history_(kParameterCount) {}
 
-AvatarControls ControlStream::Next(const ParamsRecord& r) {
-  if (!r.success) return last_;
-  if (!have_reference_) {
-    reference_ = r.pose;
-    have_reference_ = true;
-  }
-  articulatory::Parameters p = r.parameters;
+articulatory::Parameters ParameterManipulator::Next(double timestamp_s,
+                                                    const articulatory::Parameters& parameters) {
+  articulatory::Parameters p = parameters;
   for (int k = 0; k < kParameterCount; ++k) {
     const std::string name(kParameterNames[k]);
     if (const auto it = manipulations_.delay_ms.find(name);
         it != manipulations_.delay_ms.end() && it->second > 0) {
       auto& h = history_[static_cast<std::size_t>(k)];
-      h.emplace_back(r.timestamp_s, p[k]);
-      const double t = r.timestamp_s - it->second / 1000.0;
+      h.emplace_back(timestamp_s, p[k]);
+      const double t = timestamp_s - it->second / 1000.0;
       // The last value at or before t; keep one entry at or before t for the next frames.
       std::size_t j = 0;
       while (j + 1 < h.size() && h[j + 1].first <= t + 1e-9) ++j;
@@ -255,34 +246,60 @@ AvatarControls ControlStream::Next(const ParamsRecord& r) {
         manipulations_.freeze.end())
       p[k] = 0.0;
   }
-  last_ = MapRecord(r, p, mapping_, reference_.tx_mm, reference_.ty_mm, reference_.tz_mm, last_);
+  return p;
+}
+
+articulatory::HeadPose MeanHeadPosition(const std::vector<ParamsRecord>& track) {
+  articulatory::HeadPose mean;
+  mean.tx_mm = mean.ty_mm = mean.tz_mm = 0.0;
+  int faces = 0;
+  for (const ParamsRecord& r : track)
+    if (r.success) {
+      mean.tx_mm += r.pose.tx_mm;
+      mean.ty_mm += r.pose.ty_mm;
+      mean.tz_mm += r.pose.tz_mm;
+      ++faces;
+    }
+  if (faces > 0) mean.tx_mm /= faces, mean.ty_mm /= faces, mean.tz_mm /= faces;
+  return mean;
+}
+
+HeadMotion HeadMotionAbout(const articulatory::HeadPose& pose,
+                           const articulatory::HeadPose& reference, double rotation_gain,
+                           double translation_gain) {
+  HeadMotion head;
+  head.rx = rotation_gain * pose.rx_rad;
+  head.ry = rotation_gain * pose.ry_rad;
+  head.rz = rotation_gain * pose.rz_rad;
+  head.tx = translation_gain * (pose.tx_mm - reference.tx_mm);
+  head.ty = translation_gain * (pose.ty_mm - reference.ty_mm);
+  head.tz = translation_gain * (pose.tz_mm - reference.tz_mm);
+  return head;
+}
+
+ControlStream::ControlStream(const AvatarMapping& mapping, const Manipulations& manipulations)
+    : mapping_(mapping), manipulator_(manipulations) {}
+
+AvatarControls ControlStream::Next(const ParamsRecord& r) {
+  if (!r.success) return last_;
+  if (!have_reference_) {
+    reference_ = r.pose;
+    have_reference_ = true;
+  }
+  const articulatory::Parameters p = manipulator_.Next(r.timestamp_s, r.parameters);
+  last_ = MapRecord(r, p, mapping_, reference_, last_);
   return last_;
 }
 
 std::vector<AvatarControls> ControlsForTrack(const std::vector<ParamsRecord>& track,
                                              const AvatarMapping& mapping) {
-  // The head's mean position (mm, camera frame): the avatar moves about its own centre as the
-  // speaker moves about theirs.
-  double mean_x = 0, mean_y = 0, mean_z = 0;
-  int faces = 0;
-  for (const ParamsRecord& r : track)
-    if (r.success) {
-      mean_x += r.pose.tx_mm;
-      mean_y += r.pose.ty_mm;
-      mean_z += r.pose.tz_mm;
-      ++faces;
-    }
-  if (faces > 0) mean_x /= faces, mean_y /= faces, mean_z /= faces;
-
+  // The avatar moves about its own centre as the speaker moves about theirs.
+  const articulatory::HeadPose mean = MeanHeadPosition(track);
   std::vector<AvatarControls> controls;
   controls.reserve(track.size());
   AvatarControls last;
-  AvatarMapping m = mapping;
   for (const ParamsRecord& r : track) {
-    if (r.success) {
-      const AvatarControls c = MapRecord(r, r.parameters, m, mean_x, mean_y, mean_z, last);
-      last = c;
-    }
+    if (r.success) last = MapRecord(r, r.parameters, mapping, mean, last);
     controls.push_back(last);
   }
   return controls;

@@ -46,8 +46,9 @@ articulatory::Parameters ClosedRestParameters(const AvatarMapping& mapping);
 
 // The mapping file: {"format": "avpuppet-avatar-mapping", "version": 1,
 //   "jaw1": {"gain": .., "offset": .., "min": .., "max": ..}, ..., "head_rotation": ..,
-//   "head_translation": ..}. Absent fields keep their defaults. Throws std::runtime_error
-// naming the file and field on bad input.
+//   "head_translation": .., "face_state": {...}}. Absent fields keep their defaults; the
+// "face_state" section (the FaceState mapping, face_mapping.h: LoadFaceMapping) is skipped here.
+// Throws std::runtime_error naming the file and field on bad input.
 AvatarMapping LoadMapping(const std::filesystem::path& path);
 std::string MappingToJson(const AvatarMapping& mapping);
 
@@ -70,6 +71,25 @@ void AddFreeze(Manipulations& m, const std::string& parameter);
 // parameters; a delayed parameter at a time before the track starts takes the first value.
 void Manipulate(std::vector<articulatory::ParamsRecord>& track, const Manipulations& m);
 
+// The same manipulations one frame at a time (frames in order, faces only): a delay looks back
+// into the frames already seen.
+class ParameterManipulator {
+ public:
+  explicit ParameterManipulator(const Manipulations& manipulations);
+  articulatory::Parameters Next(double timestamp_s, const articulatory::Parameters& parameters);
+
+ private:
+  Manipulations manipulations_;
+  std::vector<std::vector<std::pair<double, double>>> history_;  // per parameter: (t, value)
+};
+
+// The head's mean position over a track's faces (pose_T*, mm); zeros without a face.
+articulatory::HeadPose MeanHeadPosition(const std::vector<articulatory::ParamsRecord>& track);
+// Head motion of `pose` about `reference`'s position (rotations are absolute, as measured).
+HeadMotion HeadMotionAbout(const articulatory::HeadPose& pose,
+                           const articulatory::HeadPose& reference, double rotation_gain,
+                           double translation_gain);
+
 // Per-frame controls for a whole track. Frames without a face hold the last face's controls (the
 // avatar does not vanish); before the first face, the rest pose. Head translation is relative
 // to the track's mean head position.
@@ -86,8 +106,7 @@ class ControlStream {
 
  private:
   AvatarMapping mapping_;
-  Manipulations manipulations_;
-  std::vector<std::vector<std::pair<double, double>>> history_;  // per parameter: (t, value)
+  ParameterManipulator manipulator_;
   bool have_reference_ = false;
   articulatory::HeadPose reference_;
   AvatarControls last_;

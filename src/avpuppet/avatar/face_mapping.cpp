@@ -1,0 +1,437 @@
+#include "avpuppet/avatar/face_mapping.h"
+
+#include <Eigen/Dense>
+#include <nlohmann/json.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <fstream>
+#include <sstream>
+#include <stdexcept>
+
+#include "avpuppet/appearance/eyelids.h"
+#include "avpuppet/core/statistics.h"
+
+namespace avp::avatar {
+namespace {
+
+using articulatory::kParameterCount;
+using articulatory::ParamsRecord;
+using B = Blendshape;
+using nlohmann::json;
+
+double Unit(double v) { return std::clamp(v, 0.0, 1.0); }
+double Weight(const ChannelMap& c, double v) { return Unit(c.Apply(v)); }
+
+// Head-frame inner-lip opening of a record's observed landmarks.
+double ObservedAperture(const ParamsRecord& r) {
+  return articulatory::InnerLipOpening(articulatory::ToHeadFrame(r.landmarks, r.head_to_image));
+}
+
+double EyeOpeningOf(const ParamsRecord& r, appearance::Region eye) {
+  return appearance::EyeOpening(r.landmarks, eye);
+}
+
+constexpr appearance::Region kEyes[] = {appearance::Region::kEyeLeft,
+                                        appearance::Region::kEyeRight};
+
+// The median of the peaks of the runs above `detect`; nullopt without a run.
+std::optional<double> MedianBlinkPeak(const std::vector<double>& closure, double detect) {
+  std::vector<double> peaks;
+  double peak = -1.0;
+  for (double c : closure) {
+    if (c > detect) {
+      peak = std::max(peak, c);
+    } else if (peak >= 0) {
+      peaks.push_back(peak);
+      peak = -1.0;
+    }
+  }
+  if (peak >= 0) peaks.push_back(peak);
+  if (peaks.empty()) return std::nullopt;
+  return Median(peaks);
+}
+
+}  // namespace
+
+double LipAperture::Of(const articulatory::Parameters& p) const {
+  double a = at_mean;
+  for (int k = 0; k < kParameterCount; ++k) a += gradient[k] * p[k];
+  return a;
+}
+
+double LipAperture::OfRecord(const ParamsRecord& r, const articulatory::Parameters& p) const {
+  if (!r.has_landmarks) return Of(p);
+  return ObservedAperture(r) + Of(p) - Of(r.parameters);
+}
+
+double LipAperture::Spread() const {
+  double s = 0;
+  for (double g : gradient) s += g * g;
+  return std::sqrt(s);
+}
+
+LipAperture LipAperture::FromModel(const articulatory::ArticulatoryModel& model) {
+  return {model.MeanInnerLipOpening(), model.InnerLipOpeningGradient()};
+}
+
+std::optional<LipAperture> LipAperture::FromTrack(const std::vector<ParamsRecord>& track) {
+  constexpr int n = kParameterCount + 1;
+  Eigen::Matrix<double, n, n> ata = Eigen::Matrix<double, n, n>::Zero();
+  Eigen::Matrix<double, n, 1> atb = Eigen::Matrix<double, n, 1>::Zero();
+  int rows = 0;
+  for (const ParamsRecord& r : track) {
+    if (!r.success || !r.has_landmarks) continue;
+    Eigen::Matrix<double, n, 1> x;
+    x[0] = 1.0;
+    for (int k = 0; k < kParameterCount; ++k) x[k + 1] = r.parameters[k];
+    ata += x * x.transpose();
+    atb += x * ObservedAperture(r);
+    ++rows;
+  }
+  if (rows < 20) return std::nullopt;
+  ata.diagonal().array() += 1e-6;
+  const Eigen::Matrix<double, n, 1> c = ata.ldlt().solve(atb);
+  LipAperture a;
+  a.at_mean = c[0];
+  for (int k = 0; k < kParameterCount; ++k) a.gradient[k] = c[k + 1];
+  return a;
+}
+
+LipAperture LipAperture::Generic() {
+  LipAperture a;
+  a.at_mean = 1.64;  // the prior's closed level (0) 1.64 SD below the mean
+  a.gradient[articulatory::kJaw1] = 0.7;
+  a.gradient[articulatory::kLips2] = -0.7;
+  return a;
+}
+
+ChannelMap* FaceMapping::Find(const std::string& name) {
+  if (name == "jaw_open") return &jaw_open;
+  if (name == "pucker") return &pucker;
+  if (name == "funnel") return &funnel;
+  if (name == "stretch") return &stretch;
+  if (name == "upper_up") return &upper_up;
+  if (name == "roll_upper") return &roll_upper;
+  if (name == "lower_down") return &lower_down;
+  if (name == "roll_lower") return &roll_lower;
+  if (name == "brow_inner_up") return &brow_inner_up;
+  if (name == "brow_outer_up") return &brow_outer_up;
+  if (name == "brow_down") return &brow_down;
+  return nullptr;
+}
+
+namespace {
+constexpr const char* kChannelNames[] = {
+    "jaw_open",   "pucker",     "funnel",        "stretch",       "upper_up", "roll_upper",
+    "lower_down", "roll_lower", "brow_inner_up", "brow_outer_up", "brow_down"};
+}  // namespace
+
+std::string FaceMapping::Check() const {
+  if (!(closed_quantile >= 0 && closed_quantile < open_quantile && open_quantile <= 1))
+    return "face_state: need 0 <= closed_quantile < open_quantile <= 1";
+  if (!(dead_zone >= 0 && dead_zone < 1)) return "face_state: dead_zone must be in [0, 1)";
+  if (min_calibration_frames < 1 || recalibrate_every < 1)
+    return "face_state: min_calibration_frames and recalibrate_every must be at least 1";
+  if (!(blink_open >= 0 && blink_open < blink_full_min && blink_full_min <= blink_full &&
+        blink_full <= blink_full_max && blink_full_max <= 1))
+    return "face_state: need 0 <= blink_open < blink_full_min <= blink_full <= blink_full_max "
+           "<= 1";
+  return {};
+}
+
+RestCalibration PriorRest(const LipAperture& aperture, const FaceMapping& mapping) {
+  RestCalibration rest;
+  rest.aperture = aperture;
+  rest.closed_aperture = 0.0;  // the inner lip points touch
+  rest.open_aperture = std::max(aperture.at_mean + 1.64 * aperture.Spread(), 1e-3);
+  rest.closed_jaw1 = -1.64;
+  rest.blink_full = {mapping.blink_full, mapping.blink_full};
+  return rest;
+}
+
+RestCalibration CalibrateRest(const std::vector<ParamsRecord>& track, const LipAperture& aperture,
+                              const FaceMapping& mapping,
+                              const std::vector<articulatory::Parameters>& parameters) {
+  RestCalibration rest = PriorRest(aperture, mapping);
+  std::vector<double> apertures, jaw;
+  std::vector<double> ear[2];
+  for (std::size_t i = 0; i < track.size(); ++i) {
+    const ParamsRecord& r = track[i];
+    if (!r.success) continue;
+    const articulatory::Parameters& p = parameters.empty() ? r.parameters : parameters[i];
+    apertures.push_back(aperture.OfRecord(r, p));
+    jaw.push_back(p[articulatory::kJaw1]);
+    if (r.has_landmarks)
+      for (int e = 0; e < 2; ++e) ear[e].push_back(EyeOpeningOf(r, kEyes[e]));
+  }
+  if (apertures.empty()) return rest;
+  rest.closed_aperture = Percentile(apertures, 100 * mapping.closed_quantile);
+  rest.open_aperture =
+      std::max(Percentile(apertures, 100 * mapping.open_quantile), rest.closed_aperture + 1e-6);
+  rest.closed_jaw1 = Percentile(jaw, 100 * mapping.closed_quantile);
+  for (int e = 0; e < 2; ++e) {
+    if (ear[e].empty()) continue;
+    const double open = Median(ear[e]);
+    rest.open_ear.*appearance::EyelidOf(kEyes[e]) = open;
+    std::vector<double> closure;
+    for (double o : ear[e]) closure.push_back(appearance::LandmarkClosure(o, open));
+    const double full = MedianBlinkPeak(closure, mapping.blink_detect).value_or(mapping.blink_full);
+    rest.blink_full.*appearance::EyelidOf(kEyes[e]) =
+        std::clamp(full, mapping.blink_full_min, mapping.blink_full_max);
+  }
+  rest.from_track = true;
+  return rest;
+}
+
+FaceState MapFaceState(const ParamsRecord& r, const articulatory::Parameters& p,
+                       const FaceMapping& m, const RestCalibration& rest, const HeadMotion& head,
+                       const FaceState& previous) {
+  FaceState s;
+  const double jaw_open = Weight(m.jaw_open, p[articulatory::kJaw1] - rest.closed_jaw1);
+  const double range = rest.open_aperture - rest.closed_aperture;
+  const double relative = (rest.aperture.OfRecord(r, p) - rest.closed_aperture) / range;
+  const double apart = Unit((relative - m.dead_zone) / (1.0 - m.dead_zone));
+  s[B::kJawOpen] = jaw_open;
+  s[B::kMouthClose] = jaw_open * (1.0 - apart);
+
+  const double lips1 = p[articulatory::kLips1], lips2 = p[articulatory::kLips2];
+  const double lips3 = p[articulatory::kLips3], eyebrow = p[articulatory::kEyebrow];
+  s[B::kMouthPucker] = Weight(m.pucker, lips1);
+  s[B::kMouthFunnel] = Weight(m.funnel, lips1);
+  s[B::kMouthStretchLeft] = s[B::kMouthStretchRight] = Weight(m.stretch, lips1);
+  // Lips that meet cannot show the upper teeth: the raise goes with the opening.
+  s[B::kMouthUpperUpLeft] = s[B::kMouthUpperUpRight] = apart * Weight(m.upper_up, lips3);
+  s[B::kMouthRollUpper] = Weight(m.roll_upper, lips3);
+  s[B::kMouthLowerDownLeft] = s[B::kMouthLowerDownRight] = apart * Weight(m.lower_down, lips2);
+  s[B::kMouthRollLower] = (1.0 - apart) * Weight(m.roll_lower, lips2);
+  s[B::kBrowInnerUp] = Weight(m.brow_inner_up, eyebrow);
+  s[B::kBrowOuterUpLeft] = s[B::kBrowOuterUpRight] = Weight(m.brow_outer_up, eyebrow);
+  s[B::kBrowDownLeft] = s[B::kBrowDownRight] = Weight(m.brow_down, eyebrow);
+
+  const B blink_of[2] = {B::kEyeBlinkLeft, B::kEyeBlinkRight};
+  for (int e = 0; e < 2; ++e) {
+    const auto member = appearance::EyelidOf(kEyes[e]);
+    double blink = r.eyelid.*member;
+    if (m.eyelids == EyelidSource::kLandmarks && r.has_landmarks) {
+      const double c =
+          appearance::LandmarkClosure(EyeOpeningOf(r, kEyes[e]), rest.open_ear.*member);
+      blink = (c - m.blink_open) / (rest.blink_full.*member - m.blink_open);
+    }
+    s[blink_of[e]] = std::isfinite(blink) ? Unit(blink) : previous[blink_of[e]];
+  }
+
+  // The tongue as measured (held where the frame did not give it); JH follows the jaw.
+  const TongueShape shape = r.tongue.Shape(), last = previous.tongue.Shape();
+  TongueShape held;
+  for (const auto& [member, name] : TongueShape::kChannels)
+    held.*member = std::isfinite(shape.*member) ? shape.*member : last.*member;
+  s.tongue = Tongue::Of(p[articulatory::kJaw1], held);
+  s.head = head;
+  return s;
+}
+
+std::vector<FaceState> FaceStatesForTrack(const std::vector<ParamsRecord>& track,
+                                          const FaceMapping& mapping,
+                                          const Manipulations& manipulations,
+                                          std::optional<LipAperture> aperture) {
+  if (const std::string error = mapping.Check(); !error.empty()) throw std::invalid_argument(error);
+  if (!aperture) aperture = LipAperture::FromTrack(track);
+  std::vector<ParamsRecord> manipulated = track;
+  Manipulate(manipulated, manipulations);
+  std::vector<articulatory::Parameters> parameters;
+  parameters.reserve(track.size());
+  for (const ParamsRecord& r : manipulated) parameters.push_back(r.parameters);
+  const RestCalibration rest =
+      CalibrateRest(track, aperture.value_or(LipAperture::Generic()), mapping, parameters);
+  const articulatory::HeadPose mean = MeanHeadPosition(track);
+  std::vector<FaceState> states;
+  states.reserve(track.size());
+  FaceState last;
+  for (std::size_t i = 0; i < track.size(); ++i) {
+    const ParamsRecord& r = track[i];
+    if (r.success)
+      last = MapFaceState(
+          r, parameters[i], mapping, rest,
+          HeadMotionAbout(r.pose, mean, mapping.head_rotation, mapping.head_translation), last);
+    states.push_back(last);
+  }
+  return states;
+}
+
+FaceStateStream::FaceStateStream(const FaceMapping& mapping, const Manipulations& manipulations,
+                                 const LipAperture& aperture)
+    : mapping_(mapping), manipulator_(manipulations), rest_(PriorRest(aperture, mapping)) {
+  if (const std::string error = mapping.Check(); !error.empty()) throw std::invalid_argument(error);
+}
+
+FaceState FaceStateStream::Next(const ParamsRecord& record) {
+  if (!record.success) return last_;
+  if (!have_reference_) {
+    reference_ = record.pose;
+    have_reference_ = true;
+  }
+  const ParamsRecord& r = record;
+  const articulatory::Parameters p = manipulator_.Next(r.timestamp_s, r.parameters);
+  seen_.push_back(r);
+  seen_parameters_.push_back(p);
+  const int n = static_cast<int>(seen_.size());
+  if (n >= mapping_.min_calibration_frames &&
+      (n - mapping_.min_calibration_frames) % mapping_.recalibrate_every == 0)
+    rest_ = CalibrateRest(seen_, rest_.aperture, mapping_, seen_parameters_);
+  else if (!rest_.from_track && r.has_landmarks) {
+    // Until the track calibrates, the open eye is the median of the frames so far.
+    for (int e = 0; e < 2; ++e) {
+      std::vector<double> ear;
+      for (const ParamsRecord& s : seen_)
+        if (s.has_landmarks) ear.push_back(EyeOpeningOf(s, kEyes[e]));
+      rest_.open_ear.*appearance::EyelidOf(kEyes[e]) = Median(ear);
+    }
+  }
+  last_ = MapFaceState(
+      r, p, mapping_, rest_,
+      HeadMotionAbout(r.pose, reference_, mapping_.head_rotation, mapping_.head_translation),
+      last_);
+  return last_;
+}
+
+FaceMapping ParseFaceMapping(const std::string& json_text, const std::string& what) {
+  json j;
+  try {
+    j = json::parse(json_text);
+  } catch (const json::parse_error& e) {
+    throw std::runtime_error(what + ": not valid JSON (" + e.what() + ")");
+  }
+  FaceMapping m;
+  if (!j.is_object() || !j.contains("face_state")) return m;
+  const json& f = j["face_state"];
+  if (!f.is_object()) throw std::runtime_error(what + ": face_state must be an object");
+  const auto number = [&](const json& v, const std::string& field) {
+    if (!v.is_number() || !std::isfinite(v.get<double>()))
+      throw std::runtime_error(what + ": face_state." + field + " must be a finite number");
+    return v.get<double>();
+  };
+  const auto integer = [&](const json& v, const std::string& field) {
+    if (!v.is_number_integer())
+      throw std::runtime_error(what + ": face_state." + field + " must be an integer");
+    return v.get<int>();
+  };
+  for (auto it = f.begin(); it != f.end(); ++it) {
+    const std::string& key = it.key();
+    if (key == "version") {
+      if (integer(*it, key) > FaceMapping::kFormatVersion)
+        throw std::runtime_error(what + ": face_state.version " + it->dump() +
+                                 " is newer than this program reads (" +
+                                 std::to_string(FaceMapping::kFormatVersion) + ")");
+    } else if (ChannelMap* c = m.Find(key)) {
+      if (!it->is_object())
+        throw std::runtime_error(what + ": face_state." + key + " must be an object");
+      for (auto g = it->begin(); g != it->end(); ++g) {
+        const std::string field = key + "." + g.key();
+        if (g.key() == "gain")
+          c->gain = number(*g, field);
+        else if (g.key() == "offset")
+          c->offset = number(*g, field);
+        else if (g.key() == "min")
+          c->min = number(*g, field);
+        else if (g.key() == "max")
+          c->max = number(*g, field);
+        else
+          throw std::runtime_error(what + ": unknown field face_state." + field);
+      }
+      if (c->min > c->max)
+        throw std::runtime_error(what + ": face_state." + key + ".min is above its max");
+    } else if (key == "eyelids") {
+      const std::string v = it->is_string() ? it->get<std::string>() : "";
+      if (v == "landmarks")
+        m.eyelids = EyelidSource::kLandmarks;
+      else if (v == "record")
+        m.eyelids = EyelidSource::kRecord;
+      else
+        throw std::runtime_error(what + ": face_state.eyelids must be \"landmarks\" or \"record\"");
+    } else if (key == "min_calibration_frames") {
+      m.min_calibration_frames = integer(*it, key);
+    } else if (key == "recalibrate_every") {
+      m.recalibrate_every = integer(*it, key);
+    } else {
+      double* field = key == "head_rotation"      ? &m.head_rotation
+                      : key == "head_translation" ? &m.head_translation
+                      : key == "closed_quantile"  ? &m.closed_quantile
+                      : key == "open_quantile"    ? &m.open_quantile
+                      : key == "dead_zone"        ? &m.dead_zone
+                      : key == "blink_open"       ? &m.blink_open
+                      : key == "blink_detect"     ? &m.blink_detect
+                      : key == "blink_full"       ? &m.blink_full
+                      : key == "blink_full_min"   ? &m.blink_full_min
+                      : key == "blink_full_max"   ? &m.blink_full_max
+                                                  : nullptr;
+      if (!field) throw std::runtime_error(what + ": unknown field face_state." + key);
+      *field = number(*it, key);
+    }
+  }
+  if (const std::string error = m.Check(); !error.empty())
+    throw std::runtime_error(what + ": " + error);
+  return m;
+}
+
+FaceMapping LoadFaceMapping(const std::filesystem::path& path) {
+  std::ifstream in(path);
+  if (!in) throw std::runtime_error("cannot read mapping " + path.string());
+  std::ostringstream text;
+  text << in.rdbuf();
+  return ParseFaceMapping(text.str(), path.string());
+}
+
+std::string FaceMappingToJson(const FaceMapping& mapping) {
+  json f;
+  f["version"] = FaceMapping::kFormatVersion;
+  FaceMapping copy = mapping;
+  for (const char* name : kChannelNames) {
+    const ChannelMap& c = *copy.Find(name);
+    f[name] = {{"gain", c.gain}, {"offset", c.offset}, {"min", c.min}, {"max", c.max}};
+  }
+  f["head_rotation"] = mapping.head_rotation;
+  f["head_translation"] = mapping.head_translation;
+  f["closed_quantile"] = mapping.closed_quantile;
+  f["open_quantile"] = mapping.open_quantile;
+  f["dead_zone"] = mapping.dead_zone;
+  f["min_calibration_frames"] = mapping.min_calibration_frames;
+  f["recalibrate_every"] = mapping.recalibrate_every;
+  f["eyelids"] = mapping.eyelids == EyelidSource::kLandmarks ? "landmarks" : "record";
+  f["blink_open"] = mapping.blink_open;
+  f["blink_detect"] = mapping.blink_detect;
+  f["blink_full"] = mapping.blink_full;
+  f["blink_full_min"] = mapping.blink_full_min;
+  f["blink_full_max"] = mapping.blink_full_max;
+  return f.dump(2);
+}
+
+std::string MappingFileJson(const AvatarMapping& controls, const FaceMapping& face) {
+  json j = json::parse(MappingToJson(controls));
+  j["face_state"] = json::parse(FaceMappingToJson(face));
+  return j.dump(2) + "\n";
+}
+
+AvatarControls BuiltinHeadControls(const FaceState& s, const BuiltinHeadScale& k) {
+  AvatarControls c;
+  const double jaw_open = s[B::kJawOpen];
+  // The lips meet when mouthClose reaches jawOpen; with the jaw shut they are closed already.
+  c.lip_closing = jaw_open > 1e-6 ? Unit(s[B::kMouthClose] / jaw_open) : 1.0;
+  const double jaw_deg = k.jaw_deg_at_full * jaw_open;
+  c.jaw_deg = jaw_deg - c.lip_closing * std::max(0.0, jaw_deg - k.closed_jaw_max_deg);
+  const double stretch = (s[B::kMouthStretchLeft] + s[B::kMouthStretchRight]) / 2;
+  c.lip_rounding = k.rounding_at_full * Unit(s[B::kMouthPucker] + s[B::kMouthFunnel]) -
+                   k.spread_at_full * stretch;
+  c.upper_lip_raise =
+      k.upper_lip_mm_at_full * (s[B::kMouthUpperUpLeft] + s[B::kMouthUpperUpRight]) / 2;
+  const double up =
+      (s[B::kBrowInnerUp] + (s[B::kBrowOuterUpLeft] + s[B::kBrowOuterUpRight]) / 2) / 2;
+  const double down = (s[B::kBrowDownLeft] + s[B::kBrowDownRight]) / 2;
+  c.brow_raise = k.brow_up_mm_at_full * up - k.brow_down_mm_at_full * down;
+  c.eyelid = {s[B::kEyeBlinkLeft], s[B::kEyeBlinkRight]};
+  c.tongue = Tongue::Of(0.0, s.tongue.Shape());  // the jaw rotation carries the tongue
+  c.head = s.head;
+  return c;
+}
+
+}  // namespace avp::avatar

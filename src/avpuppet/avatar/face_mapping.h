@@ -1,0 +1,188 @@
+// From a speaker's parameters (params.csv rows: jaw1, lips1-3, eyebrow in SD units of the
+// speaker's model, eyelids, tongue, head pose) to the avatar-independent FaceState (52 ARKit
+// weights, head motion, tongue) that every avatar is driven with. The manipulations
+// (controls.h: delay, freeze, scale) act on the parameters before this mapping, as for
+// AvatarControls.
+//
+// The closed-rest rule. A speaker's parameters are relative to their mean face in speech, so 0
+// is a half-open mouth; mapped with fixed offsets, a silence with shut lips shows teeth and a
+// /b p m/ closure stops short. Instead the lips are mapped through the inner-lip aperture, a
+// the tracked inner-lip opening moved by the manipulations through the model's gradient
+// (LipAperture::OfRecord), calibrated on the speaker's own frames:
+//   closed = the aperture's `closed_quantile` (5th percentile) over the track's faces,
+//   open   = its `open_quantile` (95th percentile),
+//   apart  = clamp(((a - closed) / (open - closed) - dead_zone) / (1 - dead_zone), 0, 1),
+//   jawOpen = clamp(jaw_open.gain * (jaw1 - jaw1 at its closed_quantile)),
+//   mouthClose = jawOpen * (1 - apart)   (ARKit: the lips meet when mouthClose == jawOpen).
+// So every frame whose aperture lies within `dead_zone` (a fifth) of the range above the speaker's
+// closed level shows lips that meet, whatever the jaw does. Streaming, the levels start from the
+// prior (closed = aperture 0, the inner lip points touching; open = the model mean + 1.64 of its
+// SD) and are re-estimated from the frames so far every `recalibrate_every` frames once
+// `min_calibration_frames` faces have been seen.
+// Eyelids, without an appearance model (EyelidSource::kLandmarks): per eye the landmark closure
+// c = 1 - EAR / median EAR (appearance/eyelids.h), and
+//   eyeBlink = clamp((c - blink_open) / (full - blink_open), 0, 1),
+// `full` = the median peak of the track's blinks (runs with c > blink_detect), within
+// [blink_full_min, blink_full_max], else blink_full (dlib's lid points stop about half way on a
+// shut eye, so a full blink reads c ~ 0.5, not 1).
+#pragma once
+
+#include <filesystem>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "avpuppet/articulatory/articulatory_model.h"
+#include "avpuppet/articulatory/params_table.h"
+#include "avpuppet/avatar/controls.h"
+#include "avpuppet/core/face_state.h"
+
+namespace avp::avatar {
+
+// The head-frame inner-lip opening (articulatory::InnerLipOpening: % of the outer eye corner
+// distance) as a linear function of the parameters: at_mean + gradient . p.
+struct LipAperture {
+  double at_mean = 0.0;
+  articulatory::Parameters gradient{};
+  double Of(const articulatory::Parameters& p) const;
+  // The frame's tracked opening moved by what the manipulations changed, Of(p) -
+  // Of(record.parameters), where the record has landmarks (`record` unmanipulated, `p` its
+  // manipulated parameters); Of(p) where it has none. Without manipulations it is the tracked
+  // opening itself: the model's gradient alone misses closures the tracker sees (its head
+  // rotation terms move the opening too, and a short clip's model is rough).
+  double OfRecord(const articulatory::ParamsRecord& record,
+                  const articulatory::Parameters& p) const;
+  // Its spread over frames whose parameters are independent with unit SD: |gradient|.
+  double Spread() const;
+
+  static LipAperture FromModel(const articulatory::ArticulatoryModel& model);
+  // Least squares of the observed inner-lip opening on the parameters over the track's faces with
+  // landmarks; nullopt with fewer than 20 such frames.
+  static std::optional<LipAperture> FromTrack(const std::vector<articulatory::ParamsRecord>& track);
+  // Without a model or landmarks: jaw1 opens, lips2 closes (the signs every model has).
+  static LipAperture Generic();
+};
+
+// Where the eyeBlink weights come from.
+enum class EyelidSource {
+  kLandmarks,  // the EAR rule above where the record has landmarks, else the record's eyelid
+  kRecord,     // the record's eyelid columns as they are (an appearance model measured them)
+};
+
+// Each weight is ChannelMap::Apply(parameter) clamped to 0..1 (min/max narrow it further).
+struct FaceMapping {
+  static constexpr int kFormatVersion = 1;
+  ChannelMap jaw_open{0.12, 0.0, 0.0, 1.0};       // on jaw1 above its closed level
+  ChannelMap pucker{0.25, 0.0, 0.0, 1.0};         // lips1 -> mouthPucker
+  ChannelMap funnel{0.15, 0.0, 0.0, 1.0};         // lips1 -> mouthFunnel
+  ChannelMap stretch{-0.20, 0.0, 0.0, 1.0};       // lips1 -> mouthStretchLeft/Right
+  ChannelMap upper_up{0.20, 0.0, 0.0, 1.0};       // lips3 -> mouthUpperUpLeft/Right, times apart
+  ChannelMap roll_upper{-0.10, 0.0, 0.0, 1.0};    // lips3 -> mouthRollUpper
+  ChannelMap lower_down{-0.15, 0.0, 0.0, 1.0};    // lips2 -> mouthLowerDownLeft/Right, times apart
+  ChannelMap roll_lower{0.0, 0.0, 0.0, 1.0};      // lips2 -> mouthRollLower, times (1 - apart)
+  ChannelMap brow_inner_up{0.25, 0.0, 0.0, 1.0};  // eyebrow -> browInnerUp
+  ChannelMap brow_outer_up{0.20, 0.0, 0.0, 1.0};  // eyebrow -> browOuterUpLeft/Right
+  ChannelMap brow_down{-0.25, 0.0, 0.0, 1.0};     // eyebrow -> browDownLeft/Right
+  double head_rotation = 1.0;                     // gain on pose_Rx, pose_Ry, pose_Rz
+  double head_translation = 1.0;                  // gain on the head's movement about its mean, mm
+
+  // The closed-rest rule (see the top of this file).
+  double closed_quantile = 0.05;
+  double open_quantile = 0.95;
+  double dead_zone = 0.20;  // fraction of the closed..open range that still shows closed lips
+  int min_calibration_frames = 50;
+  int recalibrate_every = 25;
+  // Blinks from the landmark closure c = 1 - EAR / median.
+  EyelidSource eyelids = EyelidSource::kLandmarks;
+  double blink_open = 0.10;  // c at or below: eyeBlink 0
+  double blink_detect = 0.25;
+  double blink_full = 0.50;  // c of a full blink when the track has none
+  double blink_full_min = 0.30, blink_full_max = 0.80;
+
+  ChannelMap* Find(const std::string& name);  // "jaw_open", "pucker", ... as in the JSON
+  std::string Check() const;                  // empty if valid, else a one-line reason
+};
+
+// The speaker levels the rule calibrates (see the top of this file).
+struct RestCalibration {
+  LipAperture aperture;
+  double closed_aperture = 0.0, open_aperture = 1.0;
+  double closed_jaw1 = 0.0;
+  Eyelids open_ear{0.3, 0.3};  // median eye opening (EyeOpening), per eye
+  Eyelids blink_full{0.5, 0.5};
+  bool from_track = false;  // false: still the prior
+};
+
+// Batch calibration on the track's faces (frames in order): `track` as measured, `parameters`
+// its manipulated parameters, one per frame (empty: the track's own).
+RestCalibration CalibrateRest(const std::vector<articulatory::ParamsRecord>& track,
+                              const LipAperture& aperture, const FaceMapping& mapping,
+                              const std::vector<articulatory::Parameters>& parameters = {});
+// Before any frame: closed = 0, open = at_mean + 1.64 Spread(), closed jaw1 = -1.64.
+RestCalibration PriorRest(const LipAperture& aperture, const FaceMapping& mapping);
+
+// One frame: `record` as measured, `parameters` its manipulated parameters. `previous` supplies
+// what the frame did not measure (NaN eyelid or tongue cells). `head` is the head motion
+// (HeadMotionAbout).
+FaceState MapFaceState(const articulatory::ParamsRecord& record,
+                       const articulatory::Parameters& parameters, const FaceMapping& mapping,
+                       const RestCalibration& rest, const HeadMotion& head,
+                       const FaceState& previous);
+
+// Per-frame face states for a whole track as measured (as ControlsForTrack: frames without a
+// face hold the last face's state, the neutral state before the first; head motion about the
+// track's mean), with the manipulations applied here (Manipulate) before the mapping.
+// `aperture` unset: LipAperture::FromTrack, else Generic.
+std::vector<FaceState> FaceStatesForTrack(const std::vector<articulatory::ParamsRecord>& track,
+                                          const FaceMapping& mapping,
+                                          const Manipulations& manipulations = {},
+                                          std::optional<LipAperture> aperture = std::nullopt);
+
+// One frame at a time (as ControlStream: delays look back, head motion about the first face),
+// calibrating as frames arrive, from the prior.
+class FaceStateStream {
+ public:
+  FaceStateStream(const FaceMapping& mapping, const Manipulations& manipulations,
+                  const LipAperture& aperture);
+  FaceState Next(const articulatory::ParamsRecord& record);
+  const RestCalibration& rest() const { return rest_; }
+
+ private:
+  FaceMapping mapping_;
+  ParameterManipulator manipulator_;
+  RestCalibration rest_;
+  std::vector<articulatory::ParamsRecord> seen_;           // faces so far, as measured
+  std::vector<articulatory::Parameters> seen_parameters_;  // and manipulated
+  bool have_reference_ = false;
+  articulatory::HeadPose reference_;
+  FaceState last_;
+};
+
+// The "face_state" section of a mapping file (controls.h's LoadMapping reads the rest):
+//   "face_state": {"version": 1, "jaw_open": {"gain": .., "offset": .., "min": .., "max": ..},
+//     ..., "head_rotation": .., "dead_zone": .., "eyelids": "landmarks" | "record", ...}
+// A file without the section gives the defaults. Throws std::runtime_error naming the file and
+// field on bad input.
+FaceMapping LoadFaceMapping(const std::filesystem::path& path);
+FaceMapping ParseFaceMapping(const std::string& json_text, const std::string& what);
+std::string FaceMappingToJson(const FaceMapping& mapping);  // the section's object
+// A whole mapping file: MappingToJson(controls) with the "face_state" section.
+std::string MappingFileJson(const AvatarMapping& controls, const FaceMapping& face);
+
+// The built-in head from a face state: jawOpen -> jaw_deg, mouthClose against jawOpen ->
+// lip_closing, pucker/funnel - stretch -> lip_rounding, mouthUpperUp -> upper_lip_raise, brows
+// -> brow_raise, eyeBlink -> eyelids (the subject's own eyes, as the avatar's), tongue and head.
+struct BuiltinHeadScale {
+  double jaw_deg_at_full = 28.0;  // jawOpen 1
+  // The built-in head's lower lip meets the upper one (gap under 1.5 mm) only up to about 13
+  // degrees of jaw: lips that meet hold the jaw at most here (in proportion to lip_closing).
+  double closed_jaw_max_deg = 10.0;
+  double rounding_at_full = 1.2;      // mouthPucker + mouthFunnel at 1
+  double spread_at_full = 1.0;        // mouthStretch 1 -> lip_rounding -1
+  double upper_lip_mm_at_full = 5.0;  // mouthUpperUp 1
+  double brow_up_mm_at_full = 8.0;    // (browInnerUp + browOuterUp) / 2 at 1
+  double brow_down_mm_at_full = 4.0;  // browDown 1
+};
+AvatarControls BuiltinHeadControls(const FaceState& state, const BuiltinHeadScale& scale = {});
+
+}  // namespace avp::avatar

@@ -1,0 +1,254 @@
+#include "avpuppet/avatar/face_mapping.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <fstream>
+
+#include "avpuppet/core/testing/error_of.h"
+#include "avpuppet/core/testing/temp_dir.h"
+
+namespace avp::avatar {
+namespace {
+
+using articulatory::ParamsRecord;
+using B = Blendshape;
+
+// Opening = 3 + jaw1 - lips2 (head-frame %).
+LipAperture TestAperture() {
+  LipAperture a;
+  a.at_mean = 3.0;
+  a.gradient[articulatory::kJaw1] = 1.0;
+  a.gradient[articulatory::kLips2] = -1.0;
+  return a;
+}
+
+std::vector<ParamsRecord> Track(int frames) {
+  std::vector<ParamsRecord> track(static_cast<std::size_t>(frames));
+  for (int i = 0; i < frames; ++i) {
+    ParamsRecord& r = track[static_cast<std::size_t>(i)];
+    r.frame = i;
+    r.timestamp_s = i / 25.0;
+    r.success = true;
+    r.pose.tz_mm = 600.0 + i;
+    r.parameters = {1.5 * std::sin(i * 0.3), 0.5 * std::cos(i * 0.2), 0.8 * std::sin(i * 0.11), 0.3,
+                    0.5 * std::sin(i * 0.05)};
+  }
+  return track;
+}
+
+bool LipsMeet(const FaceState& s) { return s[B::kMouthClose] >= s[B::kJawOpen] - 1e-9; }
+
+TEST(FaceMapping, TheSpeakersClosedLevelGivesLipsThatMeet) {
+  const std::vector<ParamsRecord> track = Track(200);
+  const LipAperture aperture = TestAperture();
+  const FaceMapping mapping;
+  const RestCalibration rest = CalibrateRest(track, aperture, mapping);
+  const std::vector<FaceState> states = FaceStatesForTrack(track, mapping, {}, aperture);
+  int closed = 0, low = 0;
+  for (std::size_t i = 0; i < track.size(); ++i) {
+    const double a = aperture.Of(track[i].parameters);
+    const double relative =
+        (a - rest.closed_aperture) / (rest.open_aperture - rest.closed_aperture);
+    if (relative <= mapping.dead_zone) {
+      ++low;
+      closed += LipsMeet(states[i]);
+    } else if (states[i][B::kJawOpen] > 0) {
+      EXPECT_LT(states[i][B::kMouthClose], states[i][B::kJawOpen]) << i;
+    }
+    EXPECT_GE(states[i][B::kJawOpen], 0.0);
+    EXPECT_LE(states[i][B::kMouthClose], states[i][B::kJawOpen] + 1e-12);
+  }
+  EXPECT_GE(low, 10);  // at least the 5 % below the closed level, and the dead zone
+  EXPECT_EQ(closed, low);
+  // Wide open: the lips apart, mouthClose 0.
+  std::size_t widest = 0;
+  for (std::size_t i = 0; i < track.size(); ++i)
+    if (aperture.Of(track[i].parameters) > aperture.Of(track[widest].parameters)) widest = i;
+  EXPECT_DOUBLE_EQ(states[widest][B::kMouthClose], 0.0);
+  EXPECT_GT(states[widest][B::kJawOpen], 0.1);
+}
+
+TEST(FaceMapping, ParametersGoToTheirBlendshapes) {
+  std::vector<ParamsRecord> track = Track(60);
+  ParamsRecord& r = track[10];
+  r.parameters = {2.0, 2.0, -1.0, 2.0, 2.0};  // open, rounded, upper lip raised, brows up
+  ParamsRecord& q = track[20];
+  q.parameters = {0.0, -2.0, 0.0, -2.0, -2.0};
+  const std::vector<FaceState> s = FaceStatesForTrack(track, {}, {}, TestAperture());
+  EXPECT_GT(s[10][B::kMouthPucker], 0.3);
+  EXPECT_GT(s[10][B::kMouthFunnel], 0.1);
+  EXPECT_EQ(s[10][B::kMouthStretchLeft], 0.0);
+  EXPECT_GT(s[10][B::kMouthUpperUpLeft], 0.3);
+  EXPECT_EQ(s[10][B::kMouthUpperUpLeft], s[10][B::kMouthUpperUpRight]);
+  EXPECT_GT(s[10][B::kBrowInnerUp], 0.3);
+  EXPECT_GT(s[10][B::kBrowOuterUpRight], 0.3);
+  EXPECT_EQ(s[10][B::kBrowDownLeft], 0.0);
+  EXPECT_GT(s[20][B::kMouthStretchRight], 0.3);
+  EXPECT_EQ(s[20][B::kMouthPucker], 0.0);
+  EXPECT_GT(s[20][B::kMouthRollUpper], 0.1);
+  EXPECT_GT(s[20][B::kBrowDownRight], 0.3);
+  EXPECT_EQ(s[20][B::kBrowInnerUp], 0.0);
+  for (const FaceState& f : s)
+    for (double w : f.blendshapes) EXPECT_TRUE(w >= 0.0 && w <= 1.0);
+}
+
+TEST(FaceMapping, TongueEyelidsAndHeadGoAcross) {
+  std::vector<ParamsRecord> track = Track(3);
+  track[0].eyelid = {0.2, 0.7};
+  track[0].tongue = {0.5, 1.0, -1.0, 0.5, -0.5};
+  track[1].success = false;
+  track[2].eyelid = {ParamsRecord::kUnknown, 0.1};
+  track[2].pose.ry_rad = 0.2;
+  const std::vector<FaceState> s = FaceStatesForTrack(track, {}, {}, TestAperture());
+  EXPECT_DOUBLE_EQ(s[0][B::kEyeBlinkLeft], 0.2);  // no landmarks: the record's eyelids
+  EXPECT_DOUBLE_EQ(s[0][B::kEyeBlinkRight], 0.7);
+  EXPECT_DOUBLE_EQ(s[0].tongue.tb, 1.0);
+  EXPECT_DOUBLE_EQ(s[0].tongue.jh, track[0].parameters[articulatory::kJaw1]);
+  EXPECT_EQ(s[1], s[0]);                          // a frame without a face holds the last state
+  EXPECT_DOUBLE_EQ(s[2][B::kEyeBlinkLeft], 0.2);  // held
+  EXPECT_DOUBLE_EQ(s[2].tongue.td, -1.0);         // held
+  EXPECT_DOUBLE_EQ(s[2].head.ry, 0.2);
+  EXPECT_NEAR(s[2].head.tz, 2.0 - 1.0, 1e-9);  // about the mean of 600 and 602
+}
+
+// Eye landmarks with the given opening (EyeOpening: lid distance / width).
+Shape68 Eyes(double opening) {
+  Shape68 s;
+  for (int first : {landmark::kRightEyeFirst, landmark::kLeftEyeFirst}) {
+    const double x0 = first == landmark::kRightEyeFirst ? 100 : 200;
+    s[first] = {x0, 100};
+    s[first + 3] = {x0 + 30, 100};
+    s[first + 1] = {x0 + 10, 100 - 15 * opening};
+    s[first + 2] = {x0 + 20, 100 - 15 * opening};
+    s[first + 4] = {x0 + 20, 100 + 15 * opening};
+    s[first + 5] = {x0 + 10, 100 + 15 * opening};
+  }
+  // Lips and the rest where ToHeadFrame can take them.
+  for (int i = 48; i < 68; ++i) s[i] = {150, 200};
+  return s;
+}
+
+TEST(FaceMapping, AFullLandmarkBlinkReachesOne) {
+  // Open eyes at opening 0.3; blinks whose landmarks stop half way (0.15: closure 0.5).
+  std::vector<ParamsRecord> track = Track(100);
+  for (std::size_t i = 0; i < track.size(); ++i) {
+    ParamsRecord& r = track[i];
+    r.has_landmarks = true;
+    r.head_to_image = {1.0, 0.0, 0.0, 0.0};
+    const bool blink = (i >= 30 && i < 33) || (i >= 70 && i < 73);
+    const bool peak = i == 31 || i == 71;
+    r.landmarks = Eyes(peak ? 0.15 : blink ? 0.2 : 0.3);
+    r.eyelid = {0.5, 0.5};  // the landmark estimate would have said half
+  }
+  const std::vector<FaceState> s = FaceStatesForTrack(track, {}, {}, TestAperture());
+  EXPECT_NEAR(s[31][B::kEyeBlinkLeft], 1.0, 1e-9);
+  EXPECT_NEAR(s[71][B::kEyeBlinkRight], 1.0, 1e-9);
+  EXPECT_GT(s[30][B::kEyeBlinkLeft], 0.5);
+  EXPECT_EQ(s[50][B::kEyeBlinkLeft], 0.0);
+  // With an appearance model the record's eyelids win.
+  FaceMapping from_record;
+  from_record.eyelids = EyelidSource::kRecord;
+  EXPECT_DOUBLE_EQ(FaceStatesForTrack(track, from_record, {}, TestAperture())[31][B::kEyeBlinkLeft],
+                   0.5);
+}
+
+TEST(FaceStateStream, StartsFromThePriorAndCalibratesAsFramesArrive) {
+  std::vector<ParamsRecord> track = Track(120);
+  track[40].success = false;
+  Manipulations m;
+  AddDelay(m, "jaw1=80ms");
+  AddFreeze(m, "lips1");
+  std::vector<ParamsRecord> manipulated = track;
+  Manipulate(manipulated, m);
+  FaceMapping mapping;
+  mapping.min_calibration_frames = 50;
+  mapping.recalibrate_every = 1000;
+  FaceStateStream stream(mapping, m, TestAperture());
+  EXPECT_FALSE(stream.rest().from_track);
+  EXPECT_DOUBLE_EQ(stream.rest().closed_aperture, 0.0);
+  std::vector<FaceState> streamed;
+  for (const ParamsRecord& r : track) streamed.push_back(stream.Next(r));
+  EXPECT_TRUE(stream.rest().from_track);
+  // After calibration the stream maps as the batch does with the same levels.
+  std::vector<ParamsRecord> first(track.begin(), track.begin() + 51);
+  first.erase(first.begin() + 40);
+  std::vector<articulatory::Parameters> first_parameters;
+  for (std::size_t i = 0; i < 51; ++i)
+    if (i != 40) first_parameters.push_back(manipulated[i].parameters);
+  const RestCalibration rest = CalibrateRest(first, TestAperture(), mapping, first_parameters);
+  EXPECT_DOUBLE_EQ(stream.rest().closed_aperture, rest.closed_aperture);
+  for (std::size_t i = 60; i < track.size(); ++i) {
+    const FaceState expected =
+        MapFaceState(track[i], manipulated[i].parameters, mapping, rest, {}, {});
+    EXPECT_DOUBLE_EQ(streamed[i][B::kJawOpen], expected[B::kJawOpen]) << i;
+    EXPECT_DOUBLE_EQ(streamed[i][B::kMouthClose], expected[B::kMouthClose]) << i;
+    EXPECT_DOUBLE_EQ(streamed[i][B::kMouthPucker], 0.0) << i;  // frozen lips1
+  }
+  EXPECT_EQ(streamed[40], streamed[39]);
+}
+
+TEST(FaceMapping, FileSectionRoundTripOldFilesAndErrors) {
+  testing::TempDir dir;
+  // An old mapping file (no face_state) still loads both ways, with the defaults.
+  std::ofstream(dir / "old.json") << MappingToJson({});
+  EXPECT_DOUBLE_EQ(LoadFaceMapping(dir / "old.json").dead_zone, FaceMapping{}.dead_zone);
+  FaceMapping mapping;
+  mapping.jaw_open.gain = 0.2;
+  mapping.dead_zone = 0.2;
+  mapping.eyelids = EyelidSource::kRecord;
+  AvatarMapping controls;
+  controls.jaw1.gain = 3.0;
+  std::ofstream(dir / "m.json") << MappingFileJson(controls, mapping);
+  const FaceMapping back = LoadFaceMapping(dir / "m.json");
+  EXPECT_DOUBLE_EQ(back.jaw_open.gain, 0.2);
+  EXPECT_DOUBLE_EQ(back.dead_zone, 0.2);
+  EXPECT_EQ(back.eyelids, EyelidSource::kRecord);
+  EXPECT_DOUBLE_EQ(LoadMapping(dir / "m.json").jaw1.gain, 3.0);
+  std::ofstream(dir / "bad.json")
+      << R"({"format": "avpuppet-avatar-mapping", "face_state": {"jaw_open": {"gian": 2}}})";
+  EXPECT_NE(testing::ErrorOf([&] {
+              LoadFaceMapping(dir / "bad.json");
+            }).find("unknown field face_state.jaw_open.gian"),
+            std::string::npos);
+  std::ofstream(dir / "zone.json")
+      << R"({"format": "avpuppet-avatar-mapping", "face_state": {"dead_zone": 1.5}})";
+  EXPECT_NE(testing::ErrorOf([&] { LoadFaceMapping(dir / "zone.json"); }).find("dead_zone"),
+            std::string::npos);
+}
+
+TEST(BuiltinHeadControls, ClosedLipsOpenJawAndTheRest) {
+  FaceState s;
+  s[B::kJawOpen] = 0.5;
+  s[B::kMouthClose] = 0.5;
+  AvatarControls c = BuiltinHeadControls(s);
+  EXPECT_DOUBLE_EQ(c.jaw_deg, 10.0);  // the most at which the built-in head's lips meet
+  EXPECT_DOUBLE_EQ(c.lip_closing, 1.0);
+  s[B::kMouthClose] = 0.0;
+  s[B::kMouthPucker] = 0.5;
+  s[B::kMouthUpperUpLeft] = s[B::kMouthUpperUpRight] = 0.4;
+  s[B::kBrowDownLeft] = s[B::kBrowDownRight] = 0.5;
+  s[B::kEyeBlinkLeft] = 1.0;
+  s.tongue = {0.3, 1.0, 0.0, 0.0, 0.0};
+  s.head.ry = 0.1;
+  c = BuiltinHeadControls(s);
+  EXPECT_DOUBLE_EQ(c.jaw_deg, 14.0);
+  EXPECT_DOUBLE_EQ(c.lip_closing, 0.0);
+  EXPECT_GT(c.lip_rounding, 0.5);
+  EXPECT_DOUBLE_EQ(c.upper_lip_raise, 2.0);
+  EXPECT_LT(c.brow_raise, 0.0);
+  EXPECT_DOUBLE_EQ(c.eyelid.left, 1.0);
+  EXPECT_DOUBLE_EQ(c.tongue.tb, 1.0);
+  EXPECT_DOUBLE_EQ(c.head.ry, 0.1);
+  // The built-in head's lips meet for a closed face state (as near as its own test asks).
+  Head head;
+  FaceState closed;
+  closed[B::kJawOpen] = closed[B::kMouthClose] = 0.8;  // a wide jaw: held where the lips can meet
+  EXPECT_LT(head.Measure(BuiltinHeadControls(closed)).lip_gap_mm, 1.5);
+  FaceState open;
+  open[B::kJawOpen] = 0.3;
+  EXPECT_GT(head.Measure(BuiltinHeadControls(open)).lip_gap_mm, 3.0);
+}
+
+}  // namespace
+}  // namespace avp::avatar
