@@ -4,3 +4,5 @@ avp_library(avatar SOURCES head.cpp controls.cpp face_mapping.cpp
 avp_test(avatar/head_test SOURCES head_test.cpp DEPS avpuppet::avatar)
 avp_test(avatar/controls_test SOURCES controls_test.cpp DEPS avpuppet::avatar)
 avp_test(avatar/face_mapping_test SOURCES face_mapping_test.cpp DEPS avpuppet::avatar)
+avp_test(avatar/closed_rest_data_test SOURCES closed_rest_data_test.cpp
+         DEPS avpuppet::avatar avpuppet::pipeline avpuppet::eval avpuppet::io LABELS data COST 60)
