@@ -45,7 +45,10 @@ int LandmarkSets(LandmarkColumns landmarks) {
   return 0;
 }
 
-std::string Header(LandmarkColumns landmarks) {
+constexpr const char* kGazeColumns[] = {"gaze_l_yaw", "gaze_l_pitch", "gaze_r_yaw", "gaze_r_pitch"};
+constexpr int kFaceStateColumnCount = kBlendshapeCount + 4;
+
+std::string Header(LandmarkColumns landmarks, bool face_state) {
   std::string h = "frame,timestamp,confidence,success";
   for (int i = 0; i < kPoseColumnCount; ++i) (h += ',') += kPoseColumns[i];
   for (std::string_view name : kParameterNames) (h += ',') += name;
@@ -56,6 +59,10 @@ std::string Header(LandmarkColumns landmarks) {
   for (int set = 0; set < LandmarkSets(landmarks); ++set)
     for (const char* axis : prefixes[set])
       for (int i = 0; i < kLandmarkCount; ++i) (h += ',') += axis + std::to_string(i);
+  if (face_state) {
+    for (std::string_view name : kBlendshapeNames) (h += ',') += name;
+    for (const char* name : kGazeColumns) (h += ',') += name;
+  }
   return h + "\n";
 }
 
@@ -92,12 +99,13 @@ class OptionalColumns {
 
 }  // namespace
 
-ParamsCsvWriter::ParamsCsvWriter(std::filesystem::path path, LandmarkColumns landmarks)
-    : file_(std::move(path)), landmarks_(landmarks) {
-  file_.Write(Header(landmarks_));
+ParamsCsvWriter::ParamsCsvWriter(std::filesystem::path path, LandmarkColumns landmarks,
+                                 bool face_state)
+    : file_(std::move(path)), landmarks_(landmarks), face_state_(face_state) {
+  file_.Write(Header(landmarks_, face_state_));
 }
 
-void ParamsCsvWriter::Write(const ParamsRecord& r) {
+void ParamsCsvWriter::Write(const ParamsRecord& r, const FaceState* state) {
   std::string& row = row_;
   row.clear();
   row += std::to_string(r.frame);
@@ -107,7 +115,8 @@ void ParamsCsvWriter::Write(const ParamsRecord& r) {
   AppendNumber(row, r.confidence, 4);
   row += r.success ? ",1" : ",0";
   const int cells = kPoseColumnCount + kParameterCount + kAppearanceColumnCount + 1 +
-                    LandmarkSets(landmarks_) * 2 * kLandmarkCount;
+                    LandmarkSets(landmarks_) * 2 * kLandmarkCount +
+                    (face_state_ ? kFaceStateColumnCount : 0);
   if (!r.success) {
     row.append(static_cast<std::size_t>(cells), ',');
   } else {
@@ -148,6 +157,19 @@ void ParamsCsvWriter::Write(const ParamsRecord& r) {
         AppendShape(row, r.landmarks);
         AppendShape(row, r.reconstruction);
         break;
+    }
+    if (face_state_) {
+      if (!state)
+        throw std::invalid_argument("ParamsCsvWriter: a face state is needed for its columns");
+      for (double w : state->blendshapes) {
+        row += ',';
+        AppendNumber(row, w, 4);
+      }
+      for (double v : {state->left_eye.yaw, state->left_eye.pitch, state->right_eye.yaw,
+                       state->right_eye.pitch}) {
+        row += ',';
+        AppendNumber(row, v, 5);
+      }
     }
   }
   row += '\n';

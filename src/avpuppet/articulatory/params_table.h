@@ -27,6 +27,7 @@
 #include "avpuppet/articulatory/head_pose.h"
 #include "avpuppet/core/atomic_file.h"
 #include "avpuppet/core/face_controls.h"
+#include "avpuppet/core/face_state.h"
 #include "avpuppet/core/types.h"
 
 namespace avp::articulatory {
@@ -58,20 +59,27 @@ enum class LandmarkColumns {
 };
 
 // Streams rows to `path` through a temporary file; the table appears only on Commit().
+// With `face_state`, the face state the avatars are driven with follows the columns above: the
+// 52 ARKit blendshapes by their names (kBlendshapeNames, 0..1) and the gaze (gaze_l_yaw,
+// gaze_l_pitch, gaze_r_yaw, gaze_r_pitch, radians); its head motion and tongue are the table's
+// pose and tongue columns already. Without it the layout is the one above, unchanged.
 class ParamsCsvWriter {
  public:
-  ParamsCsvWriter(std::filesystem::path path, LandmarkColumns landmarks);
-  void Write(const ParamsRecord& record);
+  ParamsCsvWriter(std::filesystem::path path, LandmarkColumns landmarks, bool face_state = false);
+  // Requires: `state` when the writer has face-state columns and the record has a face.
+  void Write(const ParamsRecord& record, const FaceState* state = nullptr);
   void Commit();
 
  private:
   AtomicFileWriter file_;
   LandmarkColumns landmarks_;
+  bool face_state_;
   std::string row_;
 };
 
 // Reads a params table. The columns frame, timestamp, success, the pose and head columns and
-// the five parameters are required; eyelid, tongue and landmark columns are read when present
+// the five parameters are required; eyelid, tongue and landmark columns are read when present,
+// face-state columns (ARKit names, gaze) are ignored
 // (empty eyelid and tongue cells: NaN). Throws
 // std::runtime_error naming the file and line for a missing column, a wrong cell count, a
 // non-numeric or non-finite value, or frames that do not increase.

@@ -122,6 +122,50 @@ TEST(ParamsTable, ParametersOnlyTableHasNoLandmarkColumns) {
   EXPECT_FALSE(ReadParamsCsv(dir / "p.csv")[0].has_landmarks);
 }
 
+TEST(ParamsTable, FaceStateColumnsFollowAndTheRestIsUnchanged) {
+  const Fixture f = Make();
+  TempDir dir;
+  ParamsCsvWriter plain(dir / "plain.csv", LandmarkColumns::kObserved);
+  ParamsCsvWriter with(dir / "face.csv", LandmarkColumns::kObserved, /*face_state=*/true);
+  FaceState state;
+  state[Blendshape::kJawOpen] = 0.25;
+  state[Blendshape::kMouthClose] = 0.125;
+  state.right_eye.pitch = 0.5;
+  for (const TrackRecord& r : f.track) {
+    const ParamsRecord record = ComputeParams(f.model, r, {}, {});
+    plain.Write(record);
+    with.Write(record, &state);
+  }
+  EXPECT_THROW(with.Write(ComputeParams(f.model, f.track[0], {}, {})), std::invalid_argument);
+  plain.Commit();
+  with.Commit();
+  std::ifstream a(dir / "plain.csv"), b(dir / "face.csv");
+  std::string la, lb;
+  int rows = 0;
+  while (std::getline(a, la) && std::getline(b, lb)) {
+    // Each row is the plain row followed by the face state's cells (empty without a face).
+    ASSERT_EQ(lb.substr(0, la.size()), la) << rows;
+    const std::string extra = lb.substr(la.size());
+    if (rows == 0) {
+      EXPECT_EQ(extra.substr(0, 25), ",browDownLeft,browDownRig");
+      EXPECT_NE(extra.find(",jawOpen,"), std::string::npos);
+      EXPECT_EQ(extra.substr(extra.size() - 58),
+                ",tongueOut,gaze_l_yaw,gaze_l_pitch,gaze_r_yaw,gaze_r_pitch");
+    }
+    EXPECT_EQ(std::count(extra.begin(), extra.end(), ','), kBlendshapeCount + 4) << rows;
+    if (rows > 0 && f.track[std::size_t(rows - 1)].success) {
+      EXPECT_NE(extra.find(",0.2500,"), std::string::npos);
+      EXPECT_EQ(extra.substr(extra.size() - 16), ",0.00000,0.50000") << extra;
+    }
+    ++rows;
+  }
+  EXPECT_EQ(rows, int(f.track.size()) + 1);
+  // The reader takes the table as it takes one without them.
+  const std::vector<ParamsRecord> back = ReadParamsCsv(dir / "face.csv");
+  ASSERT_EQ(back.size(), f.track.size());
+  EXPECT_EQ(back[1].parameters, ReadParamsCsv(dir / "plain.csv")[1].parameters);
+}
+
 TEST(ParamsTable, BadTablesNameTheLine) {
   TempDir dir;
   const std::string header =

@@ -12,6 +12,7 @@
 #include "avpuppet/articulatory/calibration.h"
 #include "avpuppet/articulatory/model_file.h"
 #include "avpuppet/articulatory/params_table.h"
+#include "avpuppet/avatar/face_mapping.h"
 #include "avpuppet/cli/articulatory_commands.h"
 #include "avpuppet/cli/commands.h"
 #include "avpuppet/cli/interrupt.h"
@@ -197,7 +198,10 @@ int RunParams(const ParamsFlags& f) {
     throw std::invalid_argument("--appearance reads the pixels: give the video, not " + f.input);
   CreateParent(f.output);
   // Created now, so an unwritable output fails before any work; it appears only on Commit().
-  articulatory::ParamsCsvWriter writer(f.output, columns);
+  avatar::FaceMapping face_mapping;
+  if (!f.mapping.empty()) face_mapping = avatar::LoadFaceMapping(f.mapping);
+  if (looks) face_mapping.eyelids = avatar::EyelidSource::kRecord;  // the map measured them
+  articulatory::ParamsCsvWriter writer(f.output, columns, f.face_state);
   if (!f.quiet)
     std::fprintf(stderr, "params: %s\n",
                  articulatory::AppearanceSources(looks ? &*looks : nullptr).c_str());
@@ -211,9 +215,11 @@ int RunParams(const ParamsFlags& f) {
     const int total = stream.Info().frame_count.value_or(-1);
     Progress progress("params " + f.input, f.quiet);
     const Interrupt interrupt;
+    avatar::FaceStateStream faces(face_mapping, {}, avatar::LipAperture::FromModel(*model));
     const pipeline::StreamSummary summary =
         stream.Run([&](const Frame& frame, const articulatory::ParamsRecord& record) {
-          writer.Write(record);
+          const FaceState state = f.face_state ? faces.Next(record) : FaceState{};
+          writer.Write(record, &state);
           progress.Update(frame.index + 1, total);
           return !interrupt.interrupted();
         });
@@ -235,7 +241,12 @@ int RunParams(const ParamsFlags& f) {
                      articulatory::FormatVarianceReport(params.model).c_str());
       if (!f.save_model.empty()) articulatory::SaveModel(f.save_model, params.model);
     }
-    for (const articulatory::ParamsRecord& record : params.track) writer.Write(record);
+    std::vector<FaceState> states;
+    if (f.face_state)
+      states = avatar::FaceStatesForTrack(params.track, face_mapping, {},
+                                          avatar::LipAperture::FromModel(params.model));
+    for (std::size_t i = 0; i < params.track.size(); ++i)
+      writer.Write(params.track[i], f.face_state ? &states[i] : nullptr);
     frames = static_cast<long long>(params.track.size());
     found = params.faces;
     appearance_notice = params.appearance_notice;
@@ -302,6 +313,14 @@ Command RegisterParams(CLI::App& app) {
                 "WIDTHxHEIGHT of the video a landmark CSV came from (for pose_T* in mm)");
   c->add_option("--fps", flags->fps, "Resample a video to this frame rate; 0 keeps the source's")
       ->check(CLI::NonNegativeNumber);
+  c->add_flag("--face-state", flags->face_state,
+              "Add the face state the avatars are driven with after the other columns: the 52 "
+              "ARKit blendshapes by name (jawOpen, mouthClose, ..., 0..1; the speaker's closed "
+              "rest gives mouthClose = jawOpen) and gaze_l_yaw, gaze_l_pitch, gaze_r_yaw, "
+              "gaze_r_pitch (radians)");
+  c->add_option("--mapping", flags->mapping,
+                "Avatar mapping JSON whose face_state section maps the parameters to the face "
+                "state (with --face-state)");
   c->add_flag("-q,--quiet", flags->quiet, "No progress or summary on stderr");
   flags->tracking.Add(*c);
   return [flags] { return RunParams(*flags); };

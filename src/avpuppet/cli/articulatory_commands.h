@@ -23,6 +23,8 @@ struct ParamsFlags {
   double prior = 0.0;                  // weight of a N(0,1) prior on the parameters; 0: none
   double fps = 0.0;                    // resample a video to this frame rate; 0 keeps the source's
   bool quiet = false;                  // no progress or summary on stderr
+  bool face_state = false;             // add the face state's columns (ARKit names, gaze)
+  std::string mapping;                 // mapping file whose face_state section maps them
   TrackingFlags tracking;              // the face tracker for a video
 };
 
