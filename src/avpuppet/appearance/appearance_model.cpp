@@ -217,8 +217,8 @@ AppearanceModel LoadAppearanceModel(const std::filesystem::path& path) {
   return model;
 }
 
-AppearanceReading EstimateAppearance(const AppearanceModel& model, const Image& image, const Shape68& shape,
-                             std::string* failures) {
+AppearanceReading EstimateAppearance(const AppearanceModel& model, const Image& image,
+                                     const Shape68& shape, std::string* failures) {
   const FaceFeatures f = ExtractFeatures(image, shape, model.features);
   AppearanceReading state;
   state.eyes_measured = model.eyelid.has_value();

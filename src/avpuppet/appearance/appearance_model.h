@@ -57,8 +57,8 @@ AppearanceModel LoadAppearanceModel(const std::filesystem::path& path);
 
 // One frame. Predictions are clamped to the parameters' ranges (eyelid 0..1, tongue +-3).
 // `failures`, if given, receives why a region gave nothing ("eye_l: leaves the image").
-AppearanceReading EstimateAppearance(const AppearanceModel& model, const Image& image, const Shape68& shape,
-                             std::string* failures = nullptr);
+AppearanceReading EstimateAppearance(const AppearanceModel& model, const Image& image,
+                                     const Shape68& shape, std::string* failures = nullptr);
 
 // EstimateAppearance over a video, frame by frame, keeping count of the frames it could not
 // read, for the job's summary.
