@@ -1,7 +1,11 @@
-avp_library(avatar SOURCES head.cpp controls.cpp gltf_avatar.cpp
-            DEPS avpuppet::core avpuppet::render avpuppet::articulatory avpuppet::gltf
-            PRIVATE_DEPS nlohmann_json::nlohmann_json)
+avp_library(avatar SOURCES head.cpp controls.cpp face_mapping.cpp gltf_avatar.cpp
+            DEPS avpuppet::core avpuppet::render avpuppet::articulatory avpuppet::appearance
+                 avpuppet::gltf
+            PRIVATE_DEPS nlohmann_json::nlohmann_json Eigen3::Eigen)
 avp_test(avatar/head_test SOURCES head_test.cpp DEPS avpuppet::avatar)
 avp_test(avatar/controls_test SOURCES controls_test.cpp DEPS avpuppet::avatar)
 avp_test(avatar/gltf_avatar_test SOURCES gltf_avatar_test.cpp DEPS avpuppet::avatar
          nlohmann_json::nlohmann_json)
+avp_test(avatar/face_mapping_test SOURCES face_mapping_test.cpp DEPS avpuppet::avatar)
+avp_test(avatar/closed_rest_data_test SOURCES closed_rest_data_test.cpp
+         DEPS avpuppet::avatar avpuppet::pipeline avpuppet::eval avpuppet::io LABELS data COST 60)
