@@ -11,6 +11,17 @@ View ParseView(const std::string& name) {
   throw std::invalid_argument("unknown view '" + name + "' (front, side, xray)");
 }
 
+render::Light ViewLight(View view) {
+  render::Light light;
+  light.direction =
+      view == View::kFront ? render::Vec3{-0.35f, 0.45f, 1.0f} : render::Vec3{-1.0f, 0.5f, 0.6f};
+  light.ambient = 0.32f;
+  light.diffuse = 0.72f;
+  light.specular = 0.10f;
+  light.shininess = 20.0f;
+  return light;
+}
+
 render::Scene AvatarScene(const avatar::HeadMeshes& meshes, const HeadMotion& motion,
                           const SceneOptions& options, int width, int height) {
   render::Scene scene;
@@ -39,18 +50,13 @@ render::Scene AvatarScene(const avatar::HeadMeshes& meshes, const HeadMotion& mo
   if (options.view == View::kFront) {
     scene.camera.eye = {0.0f, 0.0f, 640.0f};
     scene.camera.target = {0.0f, -4.0f, 0.0f};
-    scene.light.direction = {-0.35f, 0.45f, 1.0f};
   } else {
     // From the avatar's right, so the face looks to the left of the picture, as in the
     // paper's figure.
     scene.camera.eye = {-640.0f, 0.0f, 30.0f};
     scene.camera.target = {0.0f, -4.0f, 30.0f};
-    scene.light.direction = {-1.0f, 0.5f, 0.6f};
   }
-  scene.light.ambient = 0.32f;
-  scene.light.diffuse = 0.72f;
-  scene.light.specular = 0.10f;
-  scene.light.shininess = 20.0f;
+  scene.light = ViewLight(options.view);
   return scene;
 }
 

@@ -18,6 +18,10 @@ struct SceneOptions {
   render::Vec3 background = {0.05f, 0.06f, 0.08f};  // linear RGB
 };
 
+// The light every avatar is lit with in `view`: from the upper left in front, from behind the
+// camera's shoulder in the side views.
+render::Light ViewLight(View view);
+
 // A scene drawing `meshes` (which must outlive it) moved by `motion`.
 render::Scene AvatarScene(const avatar::HeadMeshes& meshes, const HeadMotion& motion,
                           const SceneOptions& options, int width, int height);

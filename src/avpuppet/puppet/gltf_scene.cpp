@@ -47,16 +47,11 @@ render::Scene GltfAvatarScene(const avatar::GltfAvatar& avatar, const HeadMotion
   if (options.view == View::kFront) {
     scene.camera.eye = {centre_x, centre_y, centre_z + distance};
     scene.camera.target = {centre_x, centre_y, centre_z};
-    scene.light.direction = {-0.35f, 0.45f, 1.0f};
   } else {
     scene.camera.eye = {centre_x - distance, centre_y, centre_z};
     scene.camera.target = {centre_x, centre_y, centre_z};
-    scene.light.direction = {-1.0f, 0.5f, 0.6f};
   }
-  scene.light.ambient = 0.32f;
-  scene.light.diffuse = 0.72f;
-  scene.light.specular = 0.10f;
-  scene.light.shininess = 20.0f;
+  scene.light = ViewLight(options.view);
   return scene;
 }
 
