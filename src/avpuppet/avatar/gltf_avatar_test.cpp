@@ -98,21 +98,8 @@ TEST(GltfAvatar, GazeDrivesEyeLookTargetsWithoutEyeballs) {
   EXPECT_NEAR(WeightOf(*avatar, "eyeLookDownRight"), 1.0f, 1e-3f);
 }
 
-// The quad as a humanoid: hips at y = 1, head bone at y = 1.5, targets bound by expressions.
-GlbBuilder HumanoidQuad() {
-  GlbBuilder b = gltf::testing::QuadWithTargets();
-  auto& mesh = b.json["meshes"][0];
-  mesh.erase("extras");
-  mesh.erase("weights");
-  b.json["nodes"] = {{{"name", "face"}, {"mesh", 0}},
-                     {{"name", "hips"}, {"translation", {0, 1, 0}}, {"children", {2}}},
-                     {{"name", "head"}, {"translation", {0, 0.5, 0}}}};
-  b.json["scenes"] = {{{"nodes", {0, 1}}}};
-  return b;
-}
-
 TEST(GltfAvatar, Vrm1PresetsStandInForMissingArkitTargets) {
-  GlbBuilder b = HumanoidQuad();
+  GlbBuilder b = gltf::testing::HumanoidQuad();
   b.json["extensionsUsed"] = {"VRMC_vrm"};
   b.json["extensions"]["VRMC_vrm"] = {
       {"specVersion", "1.0"},
@@ -140,7 +127,7 @@ TEST(GltfAvatar, Vrm1PresetsStandInForMissingArkitTargets) {
 }
 
 TEST(GltfAvatar, Vrm0BlinkLeftAndHeadMotionAboutThePivot) {
-  GlbBuilder b = HumanoidQuad();
+  GlbBuilder b = gltf::testing::HumanoidQuad();
   b.json["extensionsUsed"] = {"VRM"};
   b.json["extensions"]["VRM"] = {
       {"humanoid",

@@ -243,18 +243,10 @@ TEST(GltfLoader, GltfWithExternalBufferAndImagesByFileAndDataUri) {
   EXPECT_EQ(asset.VertexCount(), 4u);
 }
 
-// The quad with two targets and no names, under nodes: 0 the mesh, 1 hips at (0,1,0) with its
-// child 2, the head, 0.5 above.
+// The shared humanoid quad with two targets (its third dropped) and no names.
 GlbBuilder HumanoidQuad() {
-  GlbBuilder b = QuadWithTargets();
-  auto& mesh = b.json["meshes"][0];
-  mesh.erase("extras");
-  mesh.erase("weights");
-  mesh["primitives"][0]["targets"].erase(2);
-  b.json["nodes"] = {{{"name", "face"}, {"mesh", 0}},
-                     {{"name", "hips"}, {"translation", {0, 1, 0}}, {"children", {2}}},
-                     {{"name", "head"}, {"translation", {0, 0.5, 0}}}};
-  b.json["scenes"] = {{{"nodes", {0, 1}}}};
+  GlbBuilder b = testing::HumanoidQuad();
+  b.json["meshes"][0]["primitives"][0]["targets"].erase(2);
   return b;
 }
 

@@ -162,4 +162,18 @@ inline GlbBuilder QuadWithTargets() {
   return b;
 }
 
+// The quad as a humanoid for VRM files: node 0 the face, hips at y = 1 (node 1), its child the
+// head bone at y = 1.5 (node 2); no target names or weights, so VRM bindings name the targets.
+inline GlbBuilder HumanoidQuad() {
+  GlbBuilder b = QuadWithTargets();
+  auto& mesh = b.json["meshes"][0];
+  mesh.erase("extras");
+  mesh.erase("weights");
+  b.json["nodes"] = {{{"name", "face"}, {"mesh", 0}},
+                     {{"name", "hips"}, {"translation", {0, 1, 0}}, {"children", {2}}},
+                     {{"name", "head"}, {"translation", {0, 0.5, 0}}}};
+  b.json["scenes"] = {{{"nodes", {0, 1}}}};
+  return b;
+}
+
 }  // namespace avp::gltf::testing
