@@ -8,6 +8,8 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "avpuppet/avatar/channel_map_json.h"
+
 namespace avp::avatar {
 namespace {
 
@@ -23,6 +25,31 @@ int ParameterIndex(const std::string& name, const std::string& flag) {
     if (kParameterNames[k] == name) return k;
   throw std::invalid_argument(flag + ": unknown parameter '" + name +
                               "' (jaw1, lips1, lips2, lips3, eyebrow)");
+}
+
+}  // namespace
+
+void internal::ReadChannelMap(const json& object, const std::string& what, const std::string& field,
+                              ChannelMap& channel) {
+  if (!object.is_object()) throw std::runtime_error(what + ": " + field + " must be an object");
+  for (auto f = object.begin(); f != object.end(); ++f) {
+    const std::string name = field + "." + f.key();
+    double* value = f.key() == "gain"     ? &channel.gain
+                    : f.key() == "offset" ? &channel.offset
+                    : f.key() == "min"    ? &channel.min
+                    : f.key() == "max"    ? &channel.max
+                                          : nullptr;
+    if (!value) throw std::runtime_error(what + ": unknown field " + name);
+    if (!f->is_number() || !std::isfinite(f->get<double>()))
+      throw std::runtime_error(what + ": " + name + " must be a finite number");
+    *value = f->get<double>();
+  }
+  if (channel.min > channel.max)
+    throw std::runtime_error(what + ": " + field + ".min is above its max");
+}
+
+json internal::ChannelMapJson(const ChannelMap& c) {
+  return {{"gain", c.gain}, {"offset", c.offset}, {"min", c.min}, {"max", c.max}};
 }
 
 std::pair<std::string, double> SplitAssignment(const std::string& text, const std::string& flag,
@@ -46,8 +73,6 @@ std::pair<std::string, double> SplitAssignment(const std::string& text, const st
                                 "' is not a number");
   return {text.substr(0, eq), number};
 }
-
-}  // namespace
 
 double ChannelMap::Apply(double value) const { return std::clamp(offset + gain * value, min, max); }
 
@@ -104,23 +129,7 @@ AvatarMapping LoadMapping(const std::filesystem::path& path) {
     } else if (key == "head_translation") {
       mapping.head_translation = number(*it, key);
     } else if (ChannelMap* channel = mapping.Find(key)) {
-      if (!it->is_object())
-        throw std::runtime_error(path.string() + ": " + key + " must be an object");
-      for (auto f = it->begin(); f != it->end(); ++f) {
-        const std::string field = key + "." + f.key();
-        if (f.key() == "gain")
-          channel->gain = number(*f, field);
-        else if (f.key() == "offset")
-          channel->offset = number(*f, field);
-        else if (f.key() == "min")
-          channel->min = number(*f, field);
-        else if (f.key() == "max")
-          channel->max = number(*f, field);
-        else
-          throw std::runtime_error(path.string() + ": unknown field " + field);
-      }
-      if (channel->min > channel->max)
-        throw std::runtime_error(path.string() + ": " + key + ".min is above its max");
+      internal::ReadChannelMap(*it, path.string(), key, *channel);
     } else {
       throw std::runtime_error(path.string() + ": unknown field " + key);
     }
@@ -135,7 +144,7 @@ std::string MappingToJson(const AvatarMapping& mapping) {
   AvatarMapping copy = mapping;
   for (std::string_view name : kParameterNames) {
     const ChannelMap& c = *copy.Find(std::string(name));
-    j[std::string(name)] = {{"gain", c.gain}, {"offset", c.offset}, {"min", c.min}, {"max", c.max}};
+    j[std::string(name)] = internal::ChannelMapJson(c);
   }
   j["head_rotation"] = mapping.head_rotation;
   j["head_translation"] = mapping.head_translation;

@@ -9,6 +9,8 @@
 #include <filesystem>
 #include <map>
 #include <string>
+#include <string_view>
+#include <utility>
 #include <vector>
 
 #include "avpuppet/articulatory/params_table.h"
@@ -51,6 +53,11 @@ articulatory::Parameters ClosedRestParameters(const AvatarMapping& mapping);
 // Throws std::runtime_error naming the file and field on bad input.
 AvatarMapping LoadMapping(const std::filesystem::path& path);
 std::string MappingToJson(const AvatarMapping& mapping);
+
+// "NAME=VALUE" (VALUE optionally followed by `unit`, "80ms") -> {NAME, VALUE}. Throws
+// std::invalid_argument naming `flag` when there is no '=' or VALUE is not a finite number.
+std::pair<std::string, double> SplitAssignment(const std::string& text, const std::string& flag,
+                                               std::string_view unit);
 
 // "jaw1=1.2" -> gain of jaw1. Throws std::invalid_argument naming the flag.
 void ApplyGainOverride(AvatarMapping& mapping, const std::string& assignment);

@@ -10,6 +10,7 @@
 #include <stdexcept>
 
 #include "avpuppet/appearance/eyelids.h"
+#include "avpuppet/avatar/channel_map_json.h"
 #include "avpuppet/core/statistics.h"
 
 namespace avp::avatar {
@@ -126,6 +127,21 @@ constexpr const char* kChannelNames[] = {
     "jaw_open",   "pucker",     "funnel",        "stretch",       "upper_up", "roll_upper",
     "lower_down", "roll_lower", "brow_inner_up", "brow_outer_up", "brow_down"};
 }  // namespace
+
+void ApplyGainOverride(FaceMapping& mapping, const std::string& assignment) {
+  const auto [name, value] = SplitAssignment(assignment, "--gain", "");
+  if (ChannelMap* channel = mapping.Find(name)) {
+    channel->gain = value;
+    return;
+  }
+  std::string names;
+  for (const char* n : kChannelNames) names += std::string(names.empty() ? "" : ", ") + n;
+  std::string hint;
+  for (const std::string_view p : articulatory::kParameterNames)
+    if (p == name) hint = "; to scale a parameter's movement use --scale " + assignment;
+  throw std::invalid_argument("--gain " + assignment + ": unknown face-state channel '" + name +
+                              "' (" + names + ")" + hint);
+}
 
 std::string FaceMapping::Check() const {
   if (!(closed_quantile >= 0 && closed_quantile < open_quantile && open_quantile <= 1))
@@ -259,6 +275,18 @@ std::vector<FaceState> FaceStatesForTrack(const std::vector<ParamsRecord>& track
   return states;
 }
 
+FaceState RestFaceState(const FaceState& frame) {
+  FaceState rest;
+  rest.head = frame.head;
+  rest.left_eye = frame.left_eye;
+  rest.right_eye = frame.right_eye;
+  for (int b = 0; b < kBlendshapeCount; ++b)
+    if (kBlendshapeNames[static_cast<std::size_t>(b)].substr(0, 3) == "eye")
+      rest.blendshapes[static_cast<std::size_t>(b)] =
+          frame.blendshapes[static_cast<std::size_t>(b)];
+  return rest;
+}
+
 FaceStateStream::FaceStateStream(const FaceMapping& mapping, const Manipulations& manipulations,
                                  const LipAperture& aperture)
     : mapping_(mapping), manipulator_(manipulations), rest_(PriorRest(aperture, mapping)) {
@@ -324,23 +352,7 @@ FaceMapping ParseFaceMapping(const std::string& json_text, const std::string& wh
                                  " is newer than this program reads (" +
                                  std::to_string(FaceMapping::kFormatVersion) + ")");
     } else if (ChannelMap* c = m.Find(key)) {
-      if (!it->is_object())
-        throw std::runtime_error(what + ": face_state." + key + " must be an object");
-      for (auto g = it->begin(); g != it->end(); ++g) {
-        const std::string field = key + "." + g.key();
-        if (g.key() == "gain")
-          c->gain = number(*g, field);
-        else if (g.key() == "offset")
-          c->offset = number(*g, field);
-        else if (g.key() == "min")
-          c->min = number(*g, field);
-        else if (g.key() == "max")
-          c->max = number(*g, field);
-        else
-          throw std::runtime_error(what + ": unknown field face_state." + field);
-      }
-      if (c->min > c->max)
-        throw std::runtime_error(what + ": face_state." + key + ".min is above its max");
+      internal::ReadChannelMap(*it, what, "face_state." + key, *c);
     } else if (key == "eyelids") {
       const std::string v = it->is_string() ? it->get<std::string>() : "";
       if (v == "landmarks")
@@ -388,7 +400,7 @@ std::string FaceMappingToJson(const FaceMapping& mapping) {
   FaceMapping copy = mapping;
   for (const char* name : kChannelNames) {
     const ChannelMap& c = *copy.Find(name);
-    f[name] = {{"gain", c.gain}, {"offset", c.offset}, {"min", c.min}, {"max", c.max}};
+    f[name] = internal::ChannelMapJson(c);
   }
   f["head_rotation"] = mapping.head_rotation;
   f["head_translation"] = mapping.head_translation;

@@ -27,6 +27,7 @@
 // shut eye, so a full blink reads c ~ 0.5, not 1).
 #pragma once
 
+#include <array>
 #include <filesystem>
 #include <optional>
 #include <string>
@@ -38,6 +39,28 @@
 #include "avpuppet/core/face_state.h"
 
 namespace avp::avatar {
+
+// The blendshapes MapFaceState sets (the others stay 0): what an avatar must have targets for to
+// show the speaker.
+inline constexpr std::array<Blendshape, 19> kMappedBlendshapes = {Blendshape::kJawOpen,
+                                                                  Blendshape::kMouthClose,
+                                                                  Blendshape::kMouthFunnel,
+                                                                  Blendshape::kMouthPucker,
+                                                                  Blendshape::kMouthStretchLeft,
+                                                                  Blendshape::kMouthStretchRight,
+                                                                  Blendshape::kMouthUpperUpLeft,
+                                                                  Blendshape::kMouthUpperUpRight,
+                                                                  Blendshape::kMouthLowerDownLeft,
+                                                                  Blendshape::kMouthLowerDownRight,
+                                                                  Blendshape::kMouthRollUpper,
+                                                                  Blendshape::kMouthRollLower,
+                                                                  Blendshape::kBrowInnerUp,
+                                                                  Blendshape::kBrowOuterUpLeft,
+                                                                  Blendshape::kBrowOuterUpRight,
+                                                                  Blendshape::kBrowDownLeft,
+                                                                  Blendshape::kBrowDownRight,
+                                                                  Blendshape::kEyeBlinkLeft,
+                                                                  Blendshape::kEyeBlinkRight};
 
 // The head-frame inner-lip opening (articulatory::InnerLipOpening: % of the outer eye corner
 // distance) as a linear function of the parameters: at_mean + gradient . p.
@@ -103,6 +126,10 @@ struct FaceMapping {
   std::string Check() const;                  // empty if valid, else a one-line reason
 };
 
+// "jaw_open=0.15" -> the gain of that channel (FaceMapping::Find's names). Throws
+// std::invalid_argument naming the flag and the valid names.
+void ApplyGainOverride(FaceMapping& mapping, const std::string& assignment);
+
 // The speaker levels the rule calibrates (see the top of this file).
 struct RestCalibration {
   LipAperture aperture;
@@ -137,6 +164,11 @@ std::vector<FaceState> FaceStatesForTrack(const std::vector<articulatory::Params
                                           const FaceMapping& mapping,
                                           const Manipulations& manipulations = {},
                                           std::optional<LipAperture> aperture = std::nullopt);
+
+// A still rest image of `frame` (the stimuli's AAO: "resting position, closed mouth"): its head
+// motion, gaze and eye blendshapes (eyeBlink, eyeLook, eyeSquint, eyeWide), every other
+// blendshape 0 (jaw shut, lips together, brows and cheeks neutral), the tongue at rest.
+FaceState RestFaceState(const FaceState& frame);
 
 // One frame at a time (as ControlStream: delays look back, head motion about the first face),
 // calibrating as frames arrive, from the prior.

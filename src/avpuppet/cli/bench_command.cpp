@@ -17,6 +17,7 @@ namespace {
 struct BenchFlags {
   std::vector<std::string> clips;
   int repeats = 3;
+  std::string avatar;  // bench puppet: beside the built-in head
   TrackingFlags tracking;
 };
 
@@ -81,21 +82,35 @@ int RunBenchParams(const BenchFlags& f) {
 }
 
 int RunBenchPuppet(const BenchFlags& f) {
-  std::printf("%-24s %6s %9s %9s %8s %9s %9s %10s  %s\n", "clip", "frames", "size", "decode/s",
-              "track/s", "render/s", "job/s", "puppet/s", "renderer");
+  // The built-in head and the default (or given) glTF avatar, on the same track.
+  std::vector<puppet::AvatarChoice> avatars = {puppet::AvatarChoice{}};
+  puppet::AvatarChoice other = puppet::ChooseAvatar(f.avatar);
+  if (!other.notice.empty()) std::fprintf(stderr, "avpuppet: notice: %s\n", other.notice.c_str());
+  if (!other.builtin()) avatars.push_back(std::move(other));
+  std::printf("%-24s %6s %9s %9s %8s  %-16s %9s %9s %10s %8s\n", "clip", "frames", "size",
+              "decode/s", "track/s", "avatar", "render/s", "job/s", "puppet/s", "x real");
   const auto scratch = std::filesystem::temp_directory_path();
+  std::string backend;
   for (const std::string& clip : f.clips) {
-    const puppet::PuppetBench b =
-        puppet::BenchPuppet(clip, f.tracking.ToOptions(), puppet::RenderJobOptions{}, scratch);
+    const puppet::PuppetBench b = puppet::BenchPuppet(clip, f.tracking.ToOptions(),
+                                                      puppet::RenderJobOptions{}, avatars, scratch);
     const std::string size = std::to_string(b.width) + "x" + std::to_string(b.height);
-    std::printf("%-24s %6d %9s %9.0f %8.0f %9.1f %9.1f %10.1f  %s\n",
-                std::filesystem::path(clip).filename().string().c_str(), b.frames, size.c_str(),
-                b.decode_fps, b.track_fps, b.render_fps, b.job_fps, b.puppet_fps,
-                b.backend.c_str());
+    for (std::size_t i = 0; i < b.avatars.size(); ++i) {
+      const puppet::AvatarBench& a = b.avatars[i];
+      if (i == 0)
+        std::printf("%-24s %6d %9s %9.0f %8.0f", std::filesystem::path(clip).filename().c_str(),
+                    b.frames, size.c_str(), b.decode_fps, b.track_fps);
+      else
+        std::printf("%-24s %6s %9s %9s %8s", "", "", "", "", "");
+      std::printf("  %-16s %9.1f %9.1f %10.1f %8.2f\n", a.avatar.c_str(), a.render_fps, a.job_fps,
+                  a.puppet_fps, a.puppet_fps / b.fps);
+    }
+    backend = b.backend;
   }
   std::printf(
-      "(avatar 720x576; puppet/s = frames / (track + render job); real time is the clip's "
-      "frame rate)\n");
+      "(avatar 720x576, %s; puppet/s = frames / (track + render job); x real = puppet/s over the "
+      "clip's frame rate)\n",
+      backend.c_str());
   return 0;
 }
 
@@ -124,6 +139,8 @@ Command RegisterBench(CLI::App& app) {
   CLI::App* pp = bench->add_subcommand(
       "puppet", "The whole puppet job against decode-only, tracking and render-only, one process");
   pp->add_option("clips", f->clips, "Video clips")->required()->check(CLI::ExistingFile);
+  pp->add_option("--avatar", f->avatar,
+                 "glTF / VRM avatar to run beside the built-in head (default: the ICT face)");
   f->tracking.Add(*pp);
   return [f, p, pp] {
     if (pp->parsed()) return RunBenchPuppet(*f);

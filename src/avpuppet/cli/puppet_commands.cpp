@@ -28,6 +28,7 @@ struct AvatarFlags {
   std::string view = "front";
   std::string size = "720x576";
   std::string background;
+  std::string avatar;
   std::string mapping;
   std::vector<std::string> gains, delays, scales, freezes;
   std::string backend = "auto";
@@ -40,9 +41,13 @@ struct AvatarFlags {
         ->capture_default_str();
     c.add_option("--size", size, "Avatar image size WIDTHxHEIGHT")->capture_default_str();
     c.add_option("--background", background, "Background colour R,G,B in 0..255");
+    c.add_option("--avatar", avatar,
+                 "builtin, ict, or a glTF / GLB / VRM file (default: the ICT face of the data "
+                 "folder, else the built-in head)");
     c.add_option("--mapping", mapping,
-                 "Avatar mapping JSON: gain, offset, min, max per parameter (see README)");
-    c.add_option("--gain", gains, "Override a mapping gain, e.g. --gain jaw1=1.2");
+                 "Mapping JSON whose face_state section maps the parameters to the face state "
+                 "(see README)");
+    c.add_option("--gain", gains, "Override a face-state gain, e.g. --gain jaw_open=0.15");
     c.add_option("--delay", delays, "Delay a parameter, e.g. --delay jaw1=80ms");
     c.add_option("--scale", scales, "Scale a parameter about its mean, e.g. --scale lips2=0.5");
     c.add_option("--freeze", freezes,
@@ -71,7 +76,7 @@ struct AvatarFlags {
       o.scene.background = {render::LinearFromSrgb(r / 255.0f), render::LinearFromSrgb(g / 255.0f),
                             render::LinearFromSrgb(b / 255.0f)};
     }
-    if (!mapping.empty()) o.mapping = avatar::LoadMapping(mapping);
+    if (!mapping.empty()) o.mapping = avatar::LoadFaceMapping(mapping);
     for (const std::string& g : gains) avatar::ApplyGainOverride(o.mapping, g);
     for (const std::string& d : delays) avatar::AddDelay(o.manipulations, d);
     for (const std::string& s : scales) avatar::AddScale(o.manipulations, s);
@@ -79,9 +84,17 @@ struct AvatarFlags {
     o.backend = backend;
     o.side_by_side = side_by_side;
     o.fps = fps;
+    // Last: loading an avatar takes a moment, the checks above none. Its notice is printed with
+    // the job's (AvatarNotice), so that an error stays the only line.
+    o.avatar = puppet::ChooseAvatar(avatar);
     return o;
   }
 };
+
+void AvatarNotice(const puppet::RenderJobOptions& options) {
+  if (!options.avatar.notice.empty())
+    std::fprintf(stderr, "avpuppet: notice: %s\n", options.avatar.notice.c_str());
+}
 
 int RunRenderJob(std::vector<articulatory::ParamsRecord> track, const std::string& output,
                  puppet::RenderJobOptions options, bool quiet, const std::string& label) {
@@ -89,16 +102,18 @@ int RunRenderJob(std::vector<articulatory::ParamsRecord> track, const std::strin
   options.progress = [&](int done, int total) { progress.Update(done, total); };
   const Interrupt interrupt;
   options.cancelled = [&interrupt] { return interrupt.interrupted(); };
-  const puppet::RenderJobResult r = puppet::RenderAvatarVideo(std::move(track), output, options);
+  const puppet::RenderJobResult r = puppet::RenderAvatarVideo(track, output, options);
   progress.Finish();
+  AvatarNotice(options);
   if (!r.audio_notice.empty())
     std::fprintf(stderr, "avpuppet: notice: %s\n", r.audio_notice.c_str());
   if (!quiet)
     std::fprintf(stderr,
-                 "wrote %s: %d frames at %.2f fps%s; %.1f s (%.0f frames/s; render %.0f, encode "
-                 "%.0f frames/s); %s\n",
-                 output.c_str(), r.frames, r.fps, r.audio ? " with audio" : ", silent", r.seconds,
-                 r.frames / r.seconds, r.frames / std::max(r.render_seconds, 1e-9),
+                 "wrote %s: %s, %d frames at %.2f fps%s; %.1f s (%.0f frames/s; render %.0f, "
+                 "encode %.0f frames/s); %s\n",
+                 output.c_str(), options.avatar.name.c_str(), r.frames, r.fps,
+                 r.audio ? " with audio" : ", silent", r.seconds, r.frames / r.seconds,
+                 r.frames / std::max(r.render_seconds, 1e-9),
                  r.frames / std::max(r.encode_seconds, 1e-9), r.backend.c_str());
   return 0;
 }
@@ -143,6 +158,9 @@ int RunPuppet(const PuppetFlags& f) {
   if (!f.model.empty()) model = articulatory::LoadModel(f.model);
   std::optional<appearance::AppearanceModel> looks;
   if (!f.appearance.empty()) looks = appearance::LoadAppearanceModel(f.appearance);
+  // The appearance model measures the eyelids; the model's own lip aperture calibrates a stream.
+  if (looks) options.mapping.eyelids = avatar::EyelidSource::kRecord;
+  if (model) options.aperture = avatar::LipAperture::FromModel(*model);
   pipeline::ParamsOptions params_options;
   params_options.resample_fps = f.avatar.fps;
   params_options.model = model ? &*model : nullptr;
@@ -181,13 +199,15 @@ int RunPuppet(const PuppetFlags& f) {
     const puppet::RenderJobResult r =
         puppet::RenderAvatarStream(produce, info.output_fps, f.output, options);
     progress.Finish();
+    AvatarNotice(options);
     if (!r.audio_notice.empty())
       std::fprintf(stderr, "avpuppet: notice: %s\n", r.audio_notice.c_str());
     appearance_notice(notice);
     if (!f.avatar.quiet)
-      std::fprintf(stderr, "wrote %s: %d frames at %.2f fps%s, streamed; %.1f s (%.0f frames/s)\n",
-                   f.output.c_str(), r.frames, r.fps, r.audio ? " with audio" : ", silent",
-                   r.seconds, r.frames / r.seconds);
+      std::fprintf(stderr,
+                   "wrote %s: %s, %d frames at %.2f fps%s, streamed; %.1f s (%.0f frames/s)\n",
+                   f.output.c_str(), options.avatar.name.c_str(), r.frames, r.fps,
+                   r.audio ? " with audio" : ", silent", r.seconds, r.frames / r.seconds);
     return 0;
   }
 

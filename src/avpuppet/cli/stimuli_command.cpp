@@ -30,6 +30,7 @@ struct StimuliFlags {
   std::string appearance;
   std::string size = "720x576";
   std::string view = "front";
+  std::string avatar;
   std::string backend = "auto";
   bool quiet = false;
   TrackingFlags tracking;
@@ -55,6 +56,7 @@ int RunStimuli(const StimuliFlags& f) {
   o.avatar.height = h;
   o.avatar.scene.view = puppet::ParseView(f.view);
   o.avatar.backend = f.backend;
+  o.avatar.avatar = puppet::ChooseAvatar(f.avatar);
   std::optional<articulatory::ArticulatoryModel> model;
   if (!f.model.empty()) model = articulatory::LoadModel(f.model);
   std::optional<appearance::AppearanceModel> looks;
@@ -65,6 +67,9 @@ int RunStimuli(const StimuliFlags& f) {
   if (!f.quiet) o.log = [](const std::string& m) { std::fprintf(stderr, "%s\n", m.c_str()); };
 
   const stimuli::StimuliResult r = stimuli::MakeStimuli(f.list, f.output, o);
+  // After the job, so that an error stays the only line.
+  if (!o.avatar.avatar.notice.empty())
+    std::fprintf(stderr, "avpuppet: notice: %s\n", o.avatar.avatar.notice.c_str());
   double min_speech = 1e9, max_speech = 0.0;
   for (const stimuli::ItemResult& item : r.items) {
     const double speech = item.segmentation.offset_s - item.segmentation.onset_s;
@@ -121,6 +126,9 @@ Command RegisterStimuli(CLI::App& app) {
                 "Appearance model from 'avpuppet train-appearance' (eyelids, tongue)");
   c->add_option("--avatar-size", f->size, "Avatar video size WIDTHxHEIGHT")->capture_default_str();
   c->add_option("--view", f->view, "Avatar view: front, side, or xray")->capture_default_str();
+  c->add_option("--avatar", f->avatar,
+                "builtin, ict, or a glTF / GLB / VRM file (default: the ICT face of the data "
+                "folder, else the built-in head)");
   c->add_option("--backend", f->backend, "Renderer: auto (EGL, then OSMesa), egl, osmesa")
       ->capture_default_str();
   c->add_flag("-q,--quiet", f->quiet, "No progress on stderr");

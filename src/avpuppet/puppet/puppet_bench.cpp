@@ -3,7 +3,7 @@
 #include <chrono>
 #include <system_error>
 
-#include "avpuppet/avatar/head.h"
+#include "avpuppet/avatar/face_mapping.h"
 #include "avpuppet/pipeline/params_pipeline.h"
 #include "avpuppet/render/renderer.h"
 #include "avpuppet/video/video_source.h"
@@ -12,6 +12,7 @@ namespace avp::puppet {
 
 PuppetBench BenchPuppet(const std::filesystem::path& clip,
                         const tracking::TrackingOptions& tracking, const RenderJobOptions& options,
+                        const std::vector<AvatarChoice>& avatars,
                         const std::filesystem::path& scratch) {
   using Clock = std::chrono::steady_clock;
   const auto since = [](Clock::time_point t) {
@@ -42,36 +43,44 @@ PuppetBench BenchPuppet(const std::filesystem::path& clip,
   bench.frames = static_cast<int>(track.size());
   bench.track_fps = bench.frames / track_seconds;
 
-  // Render only, on this thread.
-  {
-    render::RendererOptions ro;
-    ro.width = options.width;
-    ro.height = options.height;
-    ro.msaa = options.msaa;
-    ro.backend = options.backend;
-    auto renderer = render::Renderer::Create(ro);
-    bench.backend = renderer->backend() + " (" + renderer->gl_renderer() + ")";
-    const auto controls = avatar::ControlsForTrack(track, options.mapping);
-    avatar::Head head;
-    renderer->Render(AvatarScene(head.Pose(controls[0]), controls[0].head, options.scene,
-                                 options.width, options.height));  // warm-up
-    const auto t = Clock::now();
-    for (const avatar::AvatarControls& c : controls)
-      renderer->Render(
-          AvatarScene(head.Pose(c), c.head, options.scene, options.width, options.height));
-    bench.render_fps = bench.frames / since(t);
-  }
+  const double fps = bench.fps = TrackFps(track);
+  const std::vector<FaceState> states =
+      avatar::FaceStatesForTrack(track, options.mapping, options.manipulations, options.aperture);
+  for (const AvatarChoice& choice : avatars) {
+    AvatarBench row;
+    row.avatar = choice.name;
+    // Render only, on this thread.
+    {
+      render::RendererOptions ro;
+      ro.width = options.width;
+      ro.height = options.height;
+      ro.msaa = options.msaa;
+      ro.backend = options.backend;
+      auto renderer = render::Renderer::Create(ro);
+      bench.backend = renderer->backend() + " (" + renderer->gl_renderer() + ")";
+      const std::unique_ptr<AvatarRig> rig = AvatarRig::Create(choice);
+      renderer->Render(rig->Pose(states.front(), options.scene, options.width,
+                                 options.height));  // warm-up
+      const auto t = Clock::now();
+      for (const FaceState& state : states)
+        renderer->Render(rig->Pose(state, options.scene, options.width, options.height));
+      row.render_fps = bench.frames / since(t);
+    }
 
-  // The render job as puppet runs it: render thread, encode thread, audio mux.
-  RenderJobOptions job = options;
-  job.source = clip;
-  job.audio = clip;
-  const std::filesystem::path out = scratch / "bench-puppet.mp4";
-  const RenderJobResult result = RenderAvatarVideo(track, out, job);
-  bench.job_fps = bench.frames / result.seconds;
-  bench.puppet_fps = bench.frames / (track_seconds + result.seconds);
-  std::error_code ignored;
-  std::filesystem::remove(out, ignored);
+    // The render job as puppet runs it: render thread, encode thread, audio mux.
+    RenderJobOptions job = options;
+    job.avatar = choice;
+    job.fps = fps;
+    job.source = clip;
+    job.audio = clip;
+    const std::filesystem::path out = scratch / "bench-puppet.mp4";
+    const RenderJobResult result = RenderAvatarVideo(track, out, job);
+    row.job_fps = bench.frames / result.seconds;
+    row.puppet_fps = bench.frames / (track_seconds + result.seconds);
+    std::error_code ignored;
+    std::filesystem::remove(out, ignored);
+    bench.avatars.push_back(row);
+  }
   return bench;
 }
 

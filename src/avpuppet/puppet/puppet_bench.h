@@ -1,28 +1,38 @@
 // `avpuppet bench puppet`: frames per second of the whole job on a clip, next to decode-only,
-// tracking, render-only and encode figures measured in the same process.
+// tracking, render-only and encode figures measured in the same process, for each avatar (the
+// built-in head beside the ICT face, say) on the same track.
 #pragma once
 
 #include <filesystem>
 #include <string>
+#include <vector>
 
 #include "avpuppet/puppet/render_job.h"
 #include "avpuppet/tracking/track_video.h"
 
 namespace avp::puppet {
 
+struct AvatarBench {
+  std::string avatar;       // AvatarChoice::name
+  double render_fps = 0.0;  // pose + render only, one thread
+  double job_fps = 0.0;     // face states + render + encode + mux (RenderAvatarVideo)
+  double puppet_fps = 0.0;  // the whole job: frames / (track time + job time)
+};
+
 struct PuppetBench {
   int frames = 0;
-  int width = 0, height = 0;  // source
-  double decode_fps = 0.0;    // decode only
-  double track_fps = 0.0;     // decode + track + calibrate + fit
-  double render_fps = 0.0;    // pose + render only, one thread
-  double job_fps = 0.0;       // render + encode + mux (RenderAvatarVideo)
-  double puppet_fps = 0.0;    // the whole job: frames / (track time + job time)
+  int width = 0, height = 0;         // source
+  double fps = 0.0;                  // the clip's frame rate (its timestamps): real time
+  double decode_fps = 0.0;           // decode only
+  double track_fps = 0.0;            // decode + track + calibrate + fit
+  std::vector<AvatarBench> avatars;  // in the order asked
   std::string backend;
 };
 
+// `options.avatar` is replaced by each of `avatars` in turn.
 PuppetBench BenchPuppet(const std::filesystem::path& clip,
                         const tracking::TrackingOptions& tracking, const RenderJobOptions& options,
+                        const std::vector<AvatarChoice>& avatars,
                         const std::filesystem::path& scratch);
 
 }  // namespace avp::puppet

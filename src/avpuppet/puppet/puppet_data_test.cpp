@@ -4,6 +4,8 @@
 #include <cmath>
 
 #include "avpuppet/articulatory/calibration.h"
+#include "avpuppet/avatar/face_mapping.h"
+#include "avpuppet/avatar/head.h"
 #include "avpuppet/core/data_dir.h"
 #include "avpuppet/core/testing/temp_dir.h"
 #include "avpuppet/puppet/render_job.h"
@@ -28,30 +30,36 @@ TEST(Puppet, GridClipEndToEnd) {
   for (const TrackRecord& r : input.records)
     track.push_back(articulatory::ComputeParams(model, r, camera, {}));
 
-  // The avatar's mouth follows the speaker's jaw: lip gap of the posed mesh against jaw1.
-  const std::vector<avatar::AvatarControls> controls = avatar::ControlsForTrack(track, {});
+  // The built-in head's mouth follows the speaker's: lip gap of the posed mesh, driven as the
+  // job drives it (face states, BuiltinHeadControls), against the speaker's tracked inner-lip
+  // opening.
+  const std::vector<FaceState> states = avatar::FaceStatesForTrack(track, {});
   avatar::Head head;
-  std::vector<double> jaw, gap;
+  std::vector<double> opening, gap;
   for (std::size_t i = 0; i < track.size(); ++i) {
     if (!track[i].success) continue;
-    jaw.push_back(track[i].parameters[articulatory::kJaw1]);
-    gap.push_back(head.Measure(controls[i]).lip_gap_mm);
+    opening.push_back(articulatory::InnerLipOpening(
+        articulatory::ToHeadFrame(track[i].landmarks, track[i].head_to_image)));
+    gap.push_back(head.Measure(avatar::BuiltinHeadControls(states[i])).lip_gap_mm);
   }
   double mj = 0, mg = 0;
-  for (std::size_t i = 0; i < jaw.size(); ++i) mj += jaw[i] / jaw.size(), mg += gap[i] / gap.size();
+  for (std::size_t i = 0; i < opening.size(); ++i)
+    mj += opening[i] / opening.size(), mg += gap[i] / gap.size();
   double sjg = 0, sjj = 0, sgg = 0;
-  for (std::size_t i = 0; i < jaw.size(); ++i) {
-    sjg += (jaw[i] - mj) * (gap[i] - mg);
-    sjj += (jaw[i] - mj) * (jaw[i] - mj);
+  for (std::size_t i = 0; i < opening.size(); ++i) {
+    sjg += (opening[i] - mj) * (gap[i] - mg);
+    sjj += (opening[i] - mj) * (opening[i] - mj);
     sgg += (gap[i] - mg) * (gap[i] - mg);
   }
   const double correlation = sjg / std::sqrt(sjj * sgg);
-  std::printf("avatar lip gap vs jaw1: r = %.3f over %zu frames\n", correlation, jaw.size());
-  // Not 1: lips2 (closing) also acts on the gap, as it does on the speaker's.
+  std::printf(
+      "built-in head's lip gap vs the speaker's inner-lip opening: r = %.3f over %zu frames\n",
+      correlation, opening.size());
+  // Not 1: the closed-rest rule's dead zone shuts the lips over the lowest fifth of the range.
   EXPECT_GT(correlation, 0.8);
 
   testing::TempDir dir;
-  RenderJobOptions options;
+  RenderJobOptions options;  // the built-in head
   options.audio = clip;
   options.source = clip;
   options.side_by_side = true;

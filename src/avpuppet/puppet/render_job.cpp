@@ -14,7 +14,6 @@
 #include <system_error>
 #include <thread>
 
-#include "avpuppet/avatar/head.h"
 #include "avpuppet/core/statistics.h"
 #include "avpuppet/render/renderer.h"
 #include "avpuppet/video/ffmpeg_encoder.h"
@@ -123,14 +122,25 @@ double TrackFps(const std::vector<articulatory::ParamsRecord>& track) {
   return 1.0 / Median(std::move(steps));
 }
 
-RenderJobResult RenderAvatarVideo(std::vector<articulatory::ParamsRecord> track,
+RenderJobResult RenderAvatarVideo(const std::vector<articulatory::ParamsRecord>& track,
                                   const fs::path& output, const RenderJobOptions& options) {
-  const auto start = Clock::now();
   if (std::none_of(track.begin(), track.end(), [](const auto& r) { return r.success; }))
     throw std::runtime_error("no frame of the track has a face: nothing to animate");
+  RenderJobOptions job = options;
+  job.fps = options.fps > 0 ? options.fps : TrackFps(track);
+  return RenderFaceStates(
+      avatar::FaceStatesForTrack(track, options.mapping, options.manipulations, options.aperture),
+      track.front().timestamp_s, output, job);
+}
+
+RenderJobResult RenderFaceStates(const std::vector<FaceState>& states, double first_timestamp_s,
+                                 const fs::path& output, const RenderJobOptions& options) {
+  const auto start = Clock::now();
+  if (states.empty()) throw std::runtime_error("no frames to render");
+  if (!(options.fps > 0)) throw std::invalid_argument("RenderFaceStates needs options.fps");
   RenderJobResult result;
-  result.fps = options.fps > 0 ? options.fps : TrackFps(track);
-  result.frames = static_cast<int>(track.size());
+  result.fps = options.fps;
+  result.frames = static_cast<int>(states.size());
 
   // Everything that can fail before the work: the audio source, the speaker video, the
   // renderer, the output file.
@@ -149,8 +159,8 @@ RenderJobResult RenderAvatarVideo(std::vector<articulatory::ParamsRecord> track,
   }
   std::unique_ptr<render::Renderer> renderer = CreateRenderer(options, result);
   if (!output.parent_path().empty()) fs::create_directories(output.parent_path());
-  // One ffmpeg pass encodes the frames and muxes the sound; the track's first frame is at its
-  // first timestamp, so the audio starts there too.
+  // One ffmpeg pass encodes the frames and muxes the sound; the first frame is at
+  // first_timestamp_s, so the audio starts there too.
   video::EncoderOptions encoder_options;
   encoder_options.width = out_width;
   encoder_options.height = options.height;
@@ -158,13 +168,9 @@ RenderJobResult RenderAvatarVideo(std::vector<articulatory::ParamsRecord> track,
   if (audio) {
     encoder_options.audio = options.audio;
     encoder_options.audio_codec = audio->codec;
-    encoder_options.audio_start_s = std::max(0.0, track.front().timestamp_s);
+    encoder_options.audio_start_s = std::max(0.0, first_timestamp_s);
   }
   auto writer = std::make_unique<video::FfmpegEncoder>(output, encoder_options);
-
-  avatar::Manipulate(track, options.manipulations);
-  const std::vector<avatar::AvatarControls> controls =
-      avatar::ControlsForTrack(track, options.mapping);
 
   // render thread -> encode thread (this one).
   Channel<Image> frames(4);
@@ -172,14 +178,13 @@ RenderJobResult RenderAvatarVideo(std::vector<articulatory::ParamsRecord> track,
   double render_busy = 0.0;
   std::thread render_thread([&] {
     try {
-      avatar::Head head;
+      const std::unique_ptr<AvatarRig> rig = AvatarRig::Create(options.avatar);
       Frame source_frame;
-      for (std::size_t i = 0; i < controls.size(); ++i) {
+      for (const FaceState& state : states) {
         if (options.cancelled && options.cancelled()) break;
         const auto t0 = Clock::now();
-        const avatar::HeadMeshes& meshes = head.Pose(controls[i]);
-        Image image = renderer->Render(
-            AvatarScene(meshes, controls[i].head, options.scene, options.width, options.height));
+        Image image =
+            renderer->Render(rig->Pose(state, options.scene, options.width, options.height));
         render_busy += Since(t0);
         if (speaker) {
           // A source shorter than the track (it should not be) repeats its last frame.
@@ -258,14 +263,15 @@ RenderJobResult RenderAvatarStream(const ParamsProducer& produce, double fps,
   double render_busy = 0.0;
   std::thread render_thread([&] {
     try {
-      avatar::Head head;
-      avatar::ControlStream stream(options.mapping, options.manipulations);
+      const std::unique_ptr<AvatarRig> rig = AvatarRig::Create(options.avatar);
+      avatar::FaceStateStream stream(options.mapping, options.manipulations,
+                                     options.aperture.value_or(avatar::LipAperture::Generic()));
       while (std::optional<StreamItem> item = items.Pop()) {
         const auto t0 = Clock::now();
         faces += item->record.success;
-        const avatar::AvatarControls c = stream.Next(item->record);
-        Image image = renderer->Render(
-            AvatarScene(head.Pose(c), c.head, options.scene, options.width, options.height));
+        const FaceState state = stream.Next(item->record);
+        Image image =
+            renderer->Render(rig->Pose(state, options.scene, options.width, options.height));
         render_busy += Since(t0);
         if (options.side_by_side && !item->frame.empty()) image = SideBySide(item->frame, image);
         if (!frames.Push({std::move(image), item->record.timestamp_s})) break;

@@ -1,15 +1,19 @@
-// The avatar video: a parameter track -> posed head -> rendered frames -> H.264 MP4, with the
-// source's audio muxed in. Rendering and encoding run on their own threads, so with the
+// The avatar video: a parameter track -> face states (avatar/face_mapping.h: the closed-rest
+// rule) -> the posed avatar (built-in or glTF, avatar_rig.h) -> rendered frames -> H.264 MP4,
+// with the source's audio muxed in. Rendering and encoding run on their own threads, so with the
 // caller's producer (decode and tracking) the job keeps both cores busy.
 #pragma once
 
 #include <filesystem>
 #include <functional>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include "avpuppet/articulatory/params_table.h"
 #include "avpuppet/avatar/controls.h"
+#include "avpuppet/avatar/face_mapping.h"
+#include "avpuppet/puppet/avatar_rig.h"
 #include "avpuppet/puppet/avatar_scene.h"
 
 namespace avp::puppet {
@@ -20,9 +24,14 @@ struct RenderJobOptions {
   SceneOptions scene;
   std::string backend = "auto";  // renderer backend: auto, egl, osmesa
   int msaa = 4;
-  double fps = 0.0;  // 0: from the track's timestamps
-  avatar::AvatarMapping mapping;
+  double fps = 0.0;     // 0: from the track's timestamps
+  AvatarChoice avatar;  // default: the built-in head
+  avatar::FaceMapping mapping;
   avatar::Manipulations manipulations;
+  // The inner-lip aperture the closed-rest rule calibrates (avatar::LipAperture): unset, from
+  // the track itself (RenderAvatarVideo) or the generic one (RenderAvatarStream); the speaker
+  // model's (LipAperture::FromModel) where there is one.
+  std::optional<avatar::LipAperture> aperture;
   // The speaker's video: with side_by_side, each output frame is speaker | avatar (frame i of
   // the source beside row i of the track, so the track must come from this source).
   std::filesystem::path source;
@@ -46,15 +55,22 @@ struct RenderJobResult {
 
 // Throws std::runtime_error (one line) on an unwritable output, a renderer that cannot start,
 // a track without any face, or a failed mux; nothing is left under `output` then.
-RenderJobResult RenderAvatarVideo(std::vector<articulatory::ParamsRecord> track,
+RenderJobResult RenderAvatarVideo(const std::vector<articulatory::ParamsRecord>& track,
                                   const std::filesystem::path& output,
                                   const RenderJobOptions& options);
+
+// The same from face states made already (one per frame at options.fps, which must be set;
+// the sound starts at `first_timestamp_s` of options.audio). options.mapping, manipulations and
+// aperture are not used.
+RenderJobResult RenderFaceStates(const std::vector<FaceState>& states, double first_timestamp_s,
+                                 const std::filesystem::path& output,
+                                 const RenderJobOptions& options);
 
 // The streaming form, for a track still being made: `produce` runs on its own thread and calls
 // `emit` for each frame in order (with the decoded frame when options.side_by_side, to show the
 // speaker without decoding twice); emit returns false once the job is abandoned. Decode,
 // tracking, rendering and encoding then all run at once. Head translation is relative to the
-// first face (see avatar::ControlStream). `fps` is the input's frame rate.
+// first face (see avatar::FaceStateStream). `fps` is the input's frame rate.
 struct StreamItem {
   articulatory::ParamsRecord record;
   Image frame;  // empty unless side by side

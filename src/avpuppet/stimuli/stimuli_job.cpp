@@ -9,7 +9,7 @@
 #include <nlohmann/json.hpp>
 #include <stdexcept>
 
-#include "avpuppet/avatar/controls.h"
+#include "avpuppet/avatar/face_mapping.h"
 #include "avpuppet/core/atomic_file.h"
 #include "avpuppet/core/geometry.h"
 #include "avpuppet/pipeline/params_pipeline.h"
@@ -230,24 +230,18 @@ void MakeSilentVideos(const std::map<int, Image>& frames,
   render.audio.clear();
   render.source.clear();
   render.side_by_side = false;
+  if (options.appearance) render.mapping.eyelids = avatar::EyelidSource::kRecord;
+  // The face states of the whole recording (the closed-rest rule calibrated on all of it), cut.
+  const std::vector<FaceState> states =
+      avatar::FaceStatesForTrack(track, render.mapping, render.manipulations, render.aperture);
+  const std::vector<FaceState> moving(states.begin() + f0, states.begin() + f1);
   // The avatar at rest: the rest frame's head pose and eyes, the mouth closed as the paper's
-  // still images show it (the speaker's parameters at their closed frame still open the avatar's
-  // mouth a little: they are relative to the speaker's mean face in speech).
-  articulatory::ParamsRecord rest_pose = track[std::size_t(rest)];
-  rest_pose.parameters = avatar::ClosedRestParameters(render.mapping);
-  rest_pose.tongue = Tongue{};
-  std::vector<articulatory::ParamsRecord> avatar_cut, avatar_rest;
-  for (int i = 0; i < out.frame_count; ++i) {
-    articulatory::ParamsRecord moving = track[std::size_t(f0 + i)];
-    articulatory::ParamsRecord resting = rest_pose;
-    moving.frame = resting.frame = i;
-    moving.timestamp_s = resting.timestamp_s = i / fps;
-    avatar_cut.push_back(std::move(moving));
-    avatar_rest.push_back(std::move(resting));
-  }
-  Log(options, rec.item + ": rendering the avatar");
-  puppet::RenderAvatarVideo(std::move(avatar_cut), silent[1], render);
-  puppet::RenderAvatarVideo(std::move(avatar_rest), silent[3], render);
+  // still images show it.
+  const std::vector<FaceState> resting(std::size_t(out.frame_count),
+                                       avatar::RestFaceState(states[std::size_t(rest)]));
+  Log(options, rec.item + ": rendering the avatar (" + render.avatar.name + ")");
+  puppet::RenderFaceStates(moving, 0.0, silent[1], render);
+  puppet::RenderFaceStates(resting, 0.0, silent[3], render);
 }
 
 // The cut's sound and the noise of each condition, at the recording's level.

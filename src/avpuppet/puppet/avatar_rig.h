@@ -1,0 +1,52 @@
+// The avatar a job draws, behind one interface: the built-in head (avatar/head.h, through
+// BuiltinHeadControls) or a glTF / VRM avatar (avatar/gltf_avatar.h), both posed from a
+// FaceState and arranged in the same front / side / x-ray views.
+//
+// Which avatar: `--avatar builtin`, `--avatar ict` (the ICT face of the data folder), or a
+// glTF / GLB / VRM file; without the flag the ICT face where it is found ($AVP_DATA_DIR, else
+// ../shared/data), else the built-in head with a one-line notice.
+#pragma once
+
+#include <filesystem>
+#include <memory>
+#include <optional>
+#include <string>
+
+#include "avpuppet/avatar/face_mapping.h"
+#include "avpuppet/core/face_state.h"
+#include "avpuppet/gltf/avatar_asset.h"
+#include "avpuppet/puppet/avatar_scene.h"
+#include "avpuppet/render/renderer.h"
+
+namespace avp::puppet {
+
+// A loaded avatar, shared by every job (and thread) that draws it: null asset = built-in head.
+struct AvatarChoice {
+  std::shared_ptr<const gltf::AvatarAsset> asset;
+  std::string name = "built-in head";  // for messages: "built-in head", "ict-face.glb", ...
+  std::string notice;  // what the user should know (the default absent, targets missing)
+  bool builtin() const { return asset == nullptr; }
+};
+
+// The ICT face's file in the data folder, if it is there.
+std::optional<std::filesystem::path> DefaultAvatarFile();
+
+// `flag` as the --avatar option takes it: "" (the default), "builtin", "ict" or a file. Loads
+// the file. Throws std::runtime_error (one line, naming the file) for a file that is not a usable
+// avatar, and for "ict" where the data folder has none.
+AvatarChoice ChooseAvatar(const std::string& flag);
+
+// One avatar posed for one thread (not thread safe).
+class AvatarRig {
+ public:
+  virtual ~AvatarRig() = default;
+  // Poses the avatar for `state` and returns the scene that draws it in `options`' view; the
+  // scene points into the rig and is valid until the next call.
+  virtual render::Scene Pose(const FaceState& state, const SceneOptions& options, int width,
+                             int height) = 0;
+
+  static std::unique_ptr<AvatarRig> Create(const AvatarChoice& choice,
+                                           const avatar::BuiltinHeadScale& builtin_scale = {});
+};
+
+}  // namespace avp::puppet

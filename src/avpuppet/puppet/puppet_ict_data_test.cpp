@@ -1,0 +1,153 @@
+// The README's job with the default avatar: `puppet bbaf2n` renders the ICT face, and our own
+// tracker, run on the rendered video, finds the face in every frame with its landmarks on the
+// mesh's own landmark vertices; where the speaker's lips are shut (the leading silence, the /b/ of
+// "bin") the avatar's are too, and its mouth opens and closes with the speaker's.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+
+#include "avpuppet/avatar/gltf_avatar.h"
+#include "avpuppet/core/data_dir.h"
+#include "avpuppet/core/statistics.h"
+#include "avpuppet/core/testing/temp_dir.h"
+#include "avpuppet/io/grid_align.h"
+#include "avpuppet/pipeline/params_pipeline.h"
+#include "avpuppet/puppet/gltf_scene.h"
+#include "avpuppet/puppet/render_job.h"
+#include "avpuppet/render/renderer.h"
+
+namespace avp::puppet {
+namespace {
+
+namespace fs = std::filesystem;
+using articulatory::ParamsRecord;
+
+double Opening(const ParamsRecord& r) {
+  return articulatory::InnerLipOpening(articulatory::ToHeadFrame(r.landmarks, r.head_to_image));
+}
+
+double Correlation(const std::vector<double>& a, const std::vector<double>& b) {
+  double ma = 0, mb = 0;
+  for (std::size_t i = 0; i < a.size(); ++i) ma += a[i] / a.size(), mb += b[i] / b.size();
+  double sab = 0, saa = 0, sbb = 0;
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    sab += (a[i] - ma) * (b[i] - mb);
+    saa += (a[i] - ma) * (a[i] - ma);
+    sbb += (b[i] - mb) * (b[i] - mb);
+  }
+  return sab / std::sqrt(saa * sbb);
+}
+
+// closure_eval's per-face rule: closed below the 2nd percentile plus a quarter of the 2nd-98th
+// percentile range of that face's own opening.
+double ClosedLevel(const std::vector<double>& opening) {
+  const double low = Percentile(opening, 2);
+  return low + 0.25 * (Percentile(opening, 98) - low);
+}
+
+TEST(PuppetIct, GridClipRendersAFaceOurTrackerFindsWithLipsThatMeetWhereTheSpeakers) {
+  const auto data = FindDataDir();
+  const fs::path clip = data ? *data / "grid/s1/bbaf2n.mpg" : fs::path();
+  const std::optional<fs::path> ict = DefaultAvatarFile();
+  if (!data || !fs::exists(clip) || !ict) {
+    if (DataRequired()) FAIL() << "grid/s1/bbaf2n.mpg or avatars/ict-face/ict-face.glb not found";
+    GTEST_SKIP() << "shared data (grid/s1, avatars/ict-face) not found";
+  }
+  auto tracker = tracking::CreateFaceTracker({});
+  // As `avpuppet puppet CLIP` does: tracked and calibrated on itself, the default avatar.
+  const std::vector<ParamsRecord> speaker =
+      pipeline::ParamsForInput(clip.string(), {}, tracker.get()).track;
+  RenderJobOptions options;
+  options.avatar = ChooseAvatar("");
+  ASSERT_FALSE(options.avatar.builtin());
+  EXPECT_EQ(options.avatar.name, "ict-face.glb");
+  EXPECT_TRUE(options.avatar.notice.empty()) << options.avatar.notice;
+  options.audio = clip;
+  testing::TempDir dir;
+  const fs::path video = dir / "ict.mp4";
+  const RenderJobResult result = RenderAvatarVideo(speaker, video, options);
+  ASSERT_EQ(result.frames, 75);
+  EXPECT_TRUE(result.audio);
+
+  // The render, tracked.
+  tracker->Reset();
+  const std::vector<ParamsRecord> avatar =
+      pipeline::ParamsForInput(video.string(), {}, tracker.get()).track;
+  ASSERT_EQ(avatar.size(), speaker.size());
+  const long faces = std::count_if(avatar.begin(), avatar.end(), [](auto& r) { return r.success; });
+  EXPECT_EQ(faces, 75);
+
+  // The tracked points against the mesh's landmark vertices, projected as the job drew them.
+  const std::vector<FaceState> states =
+      avatar::FaceStatesForTrack(speaker, options.mapping, options.manipulations);
+  avatar::GltfAvatar mesh(*options.avatar.asset);
+  double worst = 0.0;
+  for (const std::size_t f : {0u, 15u, 26u, 40u, 60u}) {
+    ASSERT_TRUE(avatar[f].success);
+    mesh.Pose(states[f]);
+    const render::Scene scene =
+        GltfAvatarScene(mesh, states[f].head, {}, options.width, options.height);
+    const render::Mat4& m = scene.items.front().model;
+    const auto project = [&](int id) {
+      const gltf::Vec3 p = *mesh.Landmark(id);
+      return render::ProjectToImage(scene.camera, options.width, options.height,
+                                    {m[0] * p.x + m[4] * p.y + m[8] * p.z + m[12],
+                                     m[1] * p.x + m[5] * p.y + m[9] * p.z + m[13],
+                                     m[2] * p.x + m[6] * p.y + m[10] * p.z + m[14]});
+    };
+    const Point2 l = project(36), r = project(45);
+    const double iod = std::hypot(r.x - l.x, r.y - l.y);
+    double error = 0.0;
+    for (int id = 0; id < 68; ++id) {
+      const Point2 p = project(id);
+      error += std::hypot(avatar[f].landmarks[id].x - p.x, avatar[f].landmarks[id].y - p.y) / 68;
+    }
+    std::printf("frame %zu: tracked landmarks %.3f IOD from the mesh's (IOD %.0f px)\n", f,
+                error / iod, iod);
+    worst = std::max(worst, error / iod);
+  }
+  // 300-W's failure threshold is 0.08; the jaw line of a rendered head is where the two
+  // conventions (mesh vertices, annotators' contour) differ most.
+  EXPECT_LT(worst, 0.08);
+
+  // Lips: closed where the speaker's are, open with them.
+  std::vector<double> s_open, a_open;
+  for (std::size_t i = 0; i < speaker.size(); ++i)
+    if (speaker[i].success && avatar[i].success) {
+      s_open.push_back(Opening(speaker[i]));
+      a_open.push_back(Opening(avatar[i]));
+    }
+  const double s_closed = ClosedLevel(s_open), a_closed = ClosedLevel(a_open);
+  const std::vector<io::AlignedWord> words =
+      io::ReadGridAlign(fs::path(clip).replace_extension(".align"));
+  ASSERT_EQ(words.front().word, "sil");
+  ASSERT_EQ(words[1].word, "bin");
+  int silence = 0, silence_closed = 0;
+  for (std::size_t i = 0; i < std::size_t(words[0].end_s * 25); ++i)
+    if (Opening(speaker[i]) < s_closed) {
+      ++silence;
+      silence_closed += Opening(avatar[i]) < a_closed;
+    }
+  bool bin_speaker = false, bin_avatar = false;
+  for (long i = std::lround(words[1].start_s * 25) - 1; i < std::lround(words[1].end_s * 25); ++i) {
+    bin_speaker |= Opening(speaker[std::size_t(i)]) < s_closed;
+    bin_avatar |= Opening(avatar[std::size_t(i)]) < a_closed;
+  }
+  const double r = Correlation(s_open, a_open);
+  std::printf(
+      "ICT render of bbaf2n, tracked: %ld of 75 frames; leading silence with the speaker's lips "
+      "shut: %d frames, the avatar's shut on %d; 'bin': speaker closes %d, avatar %d; inner-lip "
+      "opening r = %.2f\n",
+      faces, silence, silence_closed, int(bin_speaker), int(bin_avatar), r);
+  ASSERT_GE(silence, 10);
+  EXPECT_GE(silence_closed, 0.8 * silence);
+  ASSERT_TRUE(bin_speaker);
+  EXPECT_TRUE(bin_avatar);
+  EXPECT_GT(r, 0.6);
+}
+
+}  // namespace
+}  // namespace avp::puppet
