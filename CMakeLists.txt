@@ -29,6 +29,15 @@ if(AVP_HAVE_GOLD)
   add_link_options(-fuse-ld=gold)
 endif()
 
+# Unity builds of the stage libraries: each library's sources compiled AVP_UNITY_BATCH at a time
+# as one translation unit, so the heavy headers (Eigen, OpenCV, dlib, nlohmann-json) are parsed
+# once per batch instead of once per file.
+option(AVP_UNITY "Compile each stage library in batches (unity build)" OFF)
+set(AVP_UNITY_BATCH 6 CACHE STRING "Sources per unity batch")
+# GoogleTest's header precompiled once for every test executable: 0.7 s less per test file. Off
+# at -O2, where GCC 12 then reports false -Warray-bounds in std::string inside the tests.
+option(AVP_TEST_PCH "Precompile gtest.h for the test executables" OFF)
+
 option(AVP_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(AVP_WERROR "Treat warnings as errors" OFF)
 

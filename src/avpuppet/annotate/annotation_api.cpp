@@ -5,6 +5,8 @@
 #include <cstdio>
 #include <stdexcept>
 
+#include "avpuppet/annotate/item_error.h"
+
 namespace avp::annotate {
 namespace {
 
@@ -32,12 +34,6 @@ json LabelOf(const Annotations& annotations, const std::string& id) {
   return it == annotations.labels.end() ? json(nullptr) : LabelToJson(it->second);
 }
 
-[[noreturn]] void Reject(const std::string& id, const std::string& what) {
-  // Ids come from the network too: keep the message one short line.
-  const std::string shown = id.size() > 40 ? id.substr(0, 37) + "..." : id;
-  throw std::invalid_argument("item '" + shown + "': " + what);
-}
-
 // A JSON value for the error message, shortened: the body comes from the network.
 std::string Shown(const json& value) {
   std::string text = value.dump();
@@ -47,28 +43,29 @@ std::string Shown(const json& value) {
 
 double NumberIn(const std::string& id, const json& update, const char* key, double lo, double hi) {
   const auto it = update.find(key);
-  if (it == update.end()) Reject(id, std::string("missing ") + key);
+  if (it == update.end()) RejectItem(id, std::string("missing ") + key);
   const double value = it->is_number() ? it->get<double>() : 0.0;
   if (!it->is_number() || !(value >= lo && value <= hi)) {
     char range[64];
     std::snprintf(range, sizeof(range), "%g..%g", lo, hi);
-    Reject(id, std::string(key) + " must be a number in " + range + ", not " + Shown(*it));
+    RejectItem(id, std::string(key) + " must be a number in " + range + ", not " + Shown(*it));
   }
   return value;
 }
 
 Label ParseLabel(const SelectionItem& item, const json& update) {
-  if (!update.is_object()) Reject(item.id, "expected a label object, not " + Shown(update));
+  if (!update.is_object()) RejectItem(item.id, "expected a label object, not " + Shown(update));
   const bool eye = IsEye(item.region);
   for (const auto& [key, value] : update.items()) {
     bool known = eye ? key == "eyelid" : false;
     for (const auto& channel : TongueShape::kChannels)
       known = known || (!eye && key == channel.name);
     if (!known)
-      Reject(item.id, "unexpected key '" + key + "' (" +
-                          (eye ? "eye items take eyelid"
-                               : "mouth items take tongue_tb, tongue_td, tongue_ttv, tongue_tth") +
-                          ")");
+      RejectItem(item.id,
+                 "unexpected key '" + key + "' (" +
+                     (eye ? "eye items take eyelid"
+                          : "mouth items take tongue_tb, tongue_td, tongue_ttv, tongue_tth") +
+                     ")");
   }
   Label label;
   label.source = kPersonSource;
@@ -131,7 +128,7 @@ std::vector<std::string> ApplyLabelUpdates(const Selection& selection, std::stri
   std::vector<std::pair<std::string, Label>> parsed;
   for (const auto& [id, update] : updates.items()) {
     const SelectionItem* item = selection.Find(id);
-    if (item == nullptr) Reject(id, "no such item in the selection");
+    if (item == nullptr) RejectItem(id, "no such item in the selection");
     parsed.emplace_back(id, ParseLabel(*item, update));
   }
   std::vector<std::string> ids;

@@ -6,6 +6,8 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "avpuppet/annotate/item_error.h"
+
 namespace avp::annotate {
 namespace {
 
@@ -22,23 +24,17 @@ json PointsJson(const Shape68& shape) {
   return points;
 }
 
-[[noreturn]] void Reject(const std::string& id, const std::string& what) {
-  // Ids come from the network: keep the message one short line.
-  const std::string shown = id.size() > 40 ? id.substr(0, 37) + "..." : id;
-  throw std::invalid_argument("item '" + shown + "': " + what);
-}
-
 Shape68 ParsePoints(const std::string& id, const json& points) {
   if (!points.is_array() || points.size() != std::size_t(kLandmarkCount))
-    Reject(id, "points must be 68 [x, y] pairs");
+    RejectItem(id, "points must be 68 [x, y] pairs");
   Shape68 shape;
   for (std::size_t k = 0; k < points.size(); ++k) {
     const json& p = points[k];
     if (!p.is_array() || p.size() != 2 || !p[0].is_number() || !p[1].is_number())
-      Reject(id, "point " + std::to_string(k) + " is not an [x, y] pair of numbers");
+      RejectItem(id, "point " + std::to_string(k) + " is not an [x, y] pair of numbers");
     shape.points[k] = {p[0].get<double>(), p[1].get<double>()};
     if (!std::isfinite(shape.points[k].x) || !std::isfinite(shape.points[k].y))
-      Reject(id, "point " + std::to_string(k) + " is not finite");
+      RejectItem(id, "point " + std::to_string(k) + " is not finite");
   }
   return shape;
 }
@@ -94,37 +90,37 @@ std::vector<std::string> ApplyLandmarkUpdates(const LandmarkReview& review, std:
   std::vector<std::string> ids;
   for (const auto& [id, update] : updates.items()) {
     const ReviewItem* item = review.Find(id);
-    if (item == nullptr) Reject(id, "not in this review");
+    if (item == nullptr) RejectItem(id, "not in this review");
     ids.push_back(id);
     if (update.is_null()) {
       next.items.erase(id);
       continue;
     }
     if (!update.is_object() || !update.contains("decision") || !update["decision"].is_string())
-      Reject(id, "expected {\"decision\": \"corrected\" | \"accepted\" | \"rejected\", ...}");
+      RejectItem(id, "expected {\"decision\": \"corrected\" | \"accepted\" | \"rejected\", ...}");
     for (const auto& [key, value] : update.items())
       if (key != "decision" && key != "points")
-        Reject(id, "unexpected key '" + key.substr(0, 20) + "'");
+        RejectItem(id, "unexpected key '" + key.substr(0, 20) + "'");
     Correction c;
     try {
       c.decision = personal::ParseDecision(update["decision"].get<std::string>());
     } catch (const std::invalid_argument& e) {
-      Reject(id, e.what());
+      RejectItem(id, e.what());
     }
     switch (c.decision) {
       case ReviewDecision::kCorrected:
-        if (!update.contains("points")) Reject(id, "a correction needs its points");
+        if (!update.contains("points")) RejectItem(id, "a correction needs its points");
         c.points = ParsePoints(id, update["points"]);
         if (const int k = personal::FarPoint(*item, c.points); k >= 0)
-          Reject(id, "point " + std::to_string(k) + " lies far outside the face");
+          RejectItem(id, "point " + std::to_string(k) + " lies far outside the face");
         break;
       case ReviewDecision::kAccepted:
         if (update.contains("points"))
-          Reject(id, "accepted takes no points (it keeps the tracked ones)");
+          RejectItem(id, "accepted takes no points (it keeps the tracked ones)");
         c.points = item->tracked;
         break;
       case ReviewDecision::kRejected:
-        if (update.contains("points")) Reject(id, "rejected takes no points");
+        if (update.contains("points")) RejectItem(id, "rejected takes no points");
         break;
     }
     next.items[id] = c;

@@ -64,7 +64,7 @@ int RunSelectFrames(const SelectFlags& f) {
   return 0;
 }
 
-struct TrainFlags {
+struct TrainAppearanceFlags {
   std::string selection;
   std::string output;
   std::string speaker;
@@ -72,7 +72,7 @@ struct TrainFlags {
   int folds = 5;
 };
 
-int RunTrainAppearance(const TrainFlags& f) {
+int RunTrainAppearance(const TrainAppearanceFlags& f) {
   const appearance::Selection selection = appearance::ReadSelection(f.selection);
   const appearance::Annotations annotations = appearance::ReadAnnotations(f.selection, selection);
   appearance::AppearanceTrainingOptions options;
@@ -121,7 +121,7 @@ Command RegisterSelectFrames(CLI::App& app) {
 }
 
 Command RegisterTrainAppearance(CLI::App& app) {
-  auto f = std::make_shared<TrainFlags>();
+  auto f = std::make_shared<TrainAppearanceFlags>();
   CLI::App* c = app.add_subcommand(
       "train-appearance",
       "Learn the maps from eye and mouth DCT coefficients to eyelids and tongue from an annotated "

@@ -63,7 +63,7 @@ articulatory::FitOptions FitFlags(double bound, double prior) {
 }
 
 // ---------------------------------------------------------------------------------------------
-struct TrainFlags {
+struct TrainModelFlags {
   std::vector<std::string> inputs;
   std::string output;
   std::string speaker;
@@ -73,7 +73,7 @@ struct TrainFlags {
   TrackingFlags tracking;
 };
 
-int RunTrainModel(const TrainFlags& f) {
+int RunTrainModel(const TrainModelFlags& f) {
   CheckWritable(f.output);  // before any tracking
   InputLoader loader{f.tracking, f.fps, f.quiet, nullptr};
   std::vector<articulatory::LandmarkInput> inputs;
@@ -262,7 +262,7 @@ int RunParams(const ParamsFlags& f) {
 }
 
 Command RegisterTrainModel(CLI::App& app) {
-  auto flags = std::make_shared<TrainFlags>();
+  auto flags = std::make_shared<TrainModelFlags>();
   CLI::App* c = app.add_subcommand(
       "train-model", "Learn a speaker's articulatory model (jaw1, lips1-3, eyebrow) by guided PCA");
   c->add_option("inputs", flags->inputs,
