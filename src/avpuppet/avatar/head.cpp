@@ -728,6 +728,14 @@ const HeadMeshes& Head::Pose(const AvatarControls& controls) {
   return posed_;
 }
 
+std::pair<render::Vec3, render::Vec3> Head::RestOuterEyeCorners() {
+  // The lids meet about 0.85 of the eyeball's radius out from its centre, a little in front of
+  // its equator.
+  const float x = float(kEyeX + 0.85 * kEyeRadius);
+  const float z = float(kEyeZ + 0.45 * kEyeRadius);
+  return {{-x, float(kEyeY), z}, {x, float(kEyeY), z}};
+}
+
 HeadMeasures Head::Measure(const AvatarControls& controls) {
   const HeadMeshes& m = Pose(controls);
   const Rest& rest = *rest_;

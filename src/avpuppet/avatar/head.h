@@ -9,6 +9,7 @@
 
 #include <array>
 #include <memory>
+#include <utility>
 #include <vector>
 
 #include "avpuppet/core/face_state.h"
@@ -61,6 +62,9 @@ class Head {
   // HeadModelMatrix). The returned meshes stay valid until the next call.
   const HeadMeshes& Pose(const AvatarControls& controls);
   HeadMeasures Measure(const AvatarControls& controls);
+  // The outer eye corners (the lids' outer ends, where a landmark tracker puts points 36 and 45)
+  // of the head at rest, head frame: the subject's right, then left.
+  static std::pair<render::Vec3, render::Vec3> RestOuterEyeCorners();
 
   struct Rest;  // rest geometry and rig weights (head.cpp)
 

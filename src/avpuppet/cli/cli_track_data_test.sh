@@ -128,6 +128,15 @@ if "$bin" puppet "$clip" --model "$tmp/s1.json" -o "$tmp/streamed.mp4" --side-by
 else
   fail "puppet --model"
 fi
+# Framed like the speaker: the speaker video's size (here the built-in head).
+if "$bin" puppet "$clip" -o "$tmp/framed.mp4" --frame-like-speaker --avatar builtin -q; then
+  n=$(ffprobe -v error -select_streams v:0 -show_entries stream=width,height -of csv=p=0 "$tmp/framed.mp4")
+  [ "$n" = "360,288" ] && pass "puppet --frame-like-speaker: the speaker's size" || fail "framed: $n"
+else
+  fail "puppet --frame-like-speaker"
+fi
+expect_error "framing with a size" "not with --size" "$bin" puppet "$clip" -o "$tmp/e.mp4" --frame-like-speaker --size 320x240 -q
+expect_error "framing a side view" "--frame-like-speaker needs --view front" "$bin" puppet "$clip" -o "$tmp/e.mp4" --frame-like-speaker --view side -q
 ffmpeg -loglevel error -i "$clip" -an -c:v copy "$tmp/silent.mpg"
 "$bin" puppet "$tmp/silent.mpg" -o "$tmp/silent.mp4" --avatar builtin -q 2>"$tmp/notice.txt" \
   && grep -q "no audio: the video is silent" "$tmp/notice.txt" \

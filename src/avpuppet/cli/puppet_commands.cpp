@@ -33,13 +33,19 @@ struct AvatarFlags {
   std::vector<std::string> gains, delays, scales, freezes;
   std::string backend = "auto";
   bool side_by_side = false;
+  bool frame_like_speaker = false;
   double fps = 0.0;
   bool quiet = false;
+  CLI::Option* size_option = nullptr;
 
   void Add(CLI::App& c) {
     c.add_option("--view", view, "front, side, or xray (side view, translucent skin: the tongue)")
         ->capture_default_str();
-    c.add_option("--size", size, "Avatar image size WIDTHxHEIGHT")->capture_default_str();
+    size_option =
+        c.add_option("--size", size, "Avatar image size WIDTHxHEIGHT")->capture_default_str();
+    c.add_flag("--frame-like-speaker", frame_like_speaker,
+               "Frame the avatar like the speaker's video: its size, the eyes where the "
+               "speaker's are on average (front view; not with --size)");
     c.add_option("--background", background, "Background colour R,G,B in 0..255");
     c.add_option("--avatar", avatar,
                  "builtin, ict, or a glTF / GLB / VRM file (default: the ICT face of the data "
@@ -83,6 +89,12 @@ struct AvatarFlags {
     for (const std::string& f : freezes) avatar::AddFreeze(o.manipulations, f);
     o.backend = backend;
     o.side_by_side = side_by_side;
+    o.frame_like_speaker = frame_like_speaker;
+    if (frame_like_speaker && o.scene.view != puppet::View::kFront)
+      throw std::invalid_argument("--frame-like-speaker needs --view front");
+    if (frame_like_speaker && size_option && size_option->count() > 0)
+      throw std::invalid_argument(
+          "--frame-like-speaker takes the speaker video's size: not with --size");
     o.fps = fps;
     // Last: loading an avatar takes a moment, the checks above none. Its notice is printed with
     // the job's (AvatarNotice), so that an error stays the only line.
@@ -175,7 +187,7 @@ int RunPuppet(const PuppetFlags& f) {
   auto tracker = tracking::CreateFaceTracker(f.tracking.ToOptions());
   options.source = f.input;
   options.audio = f.input;
-  if (model && f.params_out.empty()) {
+  if (model && f.params_out.empty() && !options.frame_like_speaker) {
     // With a model nothing needs the whole track first: decode, track + fit, render and encode
     // run at once, frame by frame.
     pipeline::ParamsStream stream(f.input, params_options, *tracker);

@@ -1,11 +1,12 @@
-avp_library(puppet SOURCES avatar_scene.cpp avatar_rig.cpp gltf_scene.cpp render_job.cpp
-                    puppet_bench.cpp
+avp_library(puppet SOURCES avatar_scene.cpp avatar_rig.cpp framing.cpp gltf_scene.cpp
+                    render_job.cpp puppet_bench.cpp
             DEPS avpuppet::core avpuppet::avatar avpuppet::render avpuppet::articulatory
                  avpuppet::video
             PRIVATE_DEPS avpuppet::pipeline)
 avp_test(puppet/avatar_render_test SOURCES avatar_render_test.cpp DEPS avpuppet::puppet)
 avp_test(puppet/avatar_rig_test SOURCES avatar_rig_test.cpp DEPS avpuppet::puppet
          nlohmann_json::nlohmann_json)
+avp_test(puppet/framing_test SOURCES framing_test.cpp DEPS avpuppet::puppet)
 avp_test(puppet/puppet_data_test SOURCES puppet_data_test.cpp DEPS avpuppet::puppet LABELS data)
 avp_test(puppet/puppet_ict_data_test SOURCES puppet_ict_data_test.cpp
          DEPS avpuppet::puppet avpuppet::pipeline avpuppet::io LABELS data COST 60)

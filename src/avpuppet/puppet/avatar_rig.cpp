@@ -23,6 +23,9 @@ class BuiltinRig final : public AvatarRig {
     const avatar::AvatarControls controls = avatar::BuiltinHeadControls(state, scale_);
     return AvatarScene(head_.Pose(controls), controls.head, options, width, height);
   }
+  std::optional<std::pair<render::Vec3, render::Vec3>> RestOuterEyeCorners() const override {
+    return avatar::Head::RestOuterEyeCorners();
+  }
 
  private:
   avatar::BuiltinHeadScale scale_;
@@ -36,6 +39,13 @@ class GltfRig final : public AvatarRig {
                      int height) override {
     avatar_.Pose(state);
     return GltfAvatarScene(avatar_, state.head, options, width, height);
+  }
+  std::optional<std::pair<render::Vec3, render::Vec3>> RestOuterEyeCorners() const override {
+    const std::optional<gltf::Vec3> right = avatar_.RestLandmark(36);
+    const std::optional<gltf::Vec3> left = avatar_.RestLandmark(45);
+    if (!right || !left) return std::nullopt;
+    return std::pair<render::Vec3, render::Vec3>{{right->x, right->y, right->z},
+                                                 {left->x, left->y, left->z}};
   }
 
  private:

@@ -11,6 +11,7 @@
 #include <memory>
 #include <optional>
 #include <string>
+#include <utility>
 
 #include "avpuppet/avatar/face_mapping.h"
 #include "avpuppet/core/face_state.h"
@@ -44,6 +45,9 @@ class AvatarRig {
   // scene points into the rig and is valid until the next call.
   virtual render::Scene Pose(const FaceState& state, const SceneOptions& options, int width,
                              int height) = 0;
+  // The outer eye corners at rest (landmarks 36, 45: the subject's right, then left) in the
+  // scene's world frame, for framing; nullopt for an avatar without landmarks.
+  virtual std::optional<std::pair<render::Vec3, render::Vec3>> RestOuterEyeCorners() const = 0;
 
   static std::unique_ptr<AvatarRig> Create(const AvatarChoice& choice,
                                            const avatar::BuiltinHeadScale& builtin_scale = {});

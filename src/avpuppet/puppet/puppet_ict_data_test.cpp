@@ -15,6 +15,7 @@
 #include "avpuppet/core/testing/temp_dir.h"
 #include "avpuppet/io/grid_align.h"
 #include "avpuppet/pipeline/params_pipeline.h"
+#include "avpuppet/puppet/framing.h"
 #include "avpuppet/puppet/gltf_scene.h"
 #include "avpuppet/puppet/render_job.h"
 #include "avpuppet/render/renderer.h"
@@ -48,18 +49,36 @@ double ClosedLevel(const std::vector<double>& opening) {
   return low + 0.25 * (Percentile(opening, 98) - low);
 }
 
-TEST(PuppetIct, GridClipRendersAFaceOurTrackerFindsWithLipsThatMeetWhereTheSpeakers) {
+fs::path Clip() {
   const auto data = FindDataDir();
   const fs::path clip = data ? *data / "grid/s1/bbaf2n.mpg" : fs::path();
-  const std::optional<fs::path> ict = DefaultAvatarFile();
-  if (!data || !fs::exists(clip) || !ict) {
-    if (DataRequired()) FAIL() << "grid/s1/bbaf2n.mpg or avatars/ict-face/ict-face.glb not found";
-    GTEST_SKIP() << "shared data (grid/s1, avatars/ict-face) not found";
+  return data && fs::exists(clip) && DefaultAvatarFile() ? clip : fs::path();
+}
+
+#define AVP_REQUIRE_CLIP_AND_ICT()                                                                 \
+  if (Clip().empty()) {                                                                            \
+    if (DataRequired()) FAIL() << "grid/s1/bbaf2n.mpg or avatars/ict-face/ict-face.glb not found"; \
+    GTEST_SKIP() << "shared data (grid/s1, avatars/ict-face) not found";                           \
   }
+
+// As `avpuppet puppet CLIP` does: tracked and calibrated on itself. Once for the tests.
+const std::vector<ParamsRecord>& Speaker() {
+  static const std::vector<ParamsRecord> track = [] {
+    auto tracker = tracking::CreateFaceTracker({});
+    return pipeline::ParamsForInput(Clip().string(), {}, tracker.get()).track;
+  }();
+  return track;
+}
+
+std::vector<ParamsRecord> Track(const fs::path& video) {
   auto tracker = tracking::CreateFaceTracker({});
-  // As `avpuppet puppet CLIP` does: tracked and calibrated on itself, the default avatar.
-  const std::vector<ParamsRecord> speaker =
-      pipeline::ParamsForInput(clip.string(), {}, tracker.get()).track;
+  return pipeline::ParamsForInput(video.string(), {}, tracker.get()).track;
+}
+
+TEST(PuppetIct, GridClipRendersAFaceOurTrackerFindsWithLipsThatMeetWhereTheSpeakers) {
+  AVP_REQUIRE_CLIP_AND_ICT();
+  const fs::path clip = Clip();
+  const std::vector<ParamsRecord>& speaker = Speaker();
   RenderJobOptions options;
   options.avatar = ChooseAvatar("");
   ASSERT_FALSE(options.avatar.builtin());
@@ -73,9 +92,7 @@ TEST(PuppetIct, GridClipRendersAFaceOurTrackerFindsWithLipsThatMeetWhereTheSpeak
   EXPECT_TRUE(result.audio);
 
   // The render, tracked.
-  tracker->Reset();
-  const std::vector<ParamsRecord> avatar =
-      pipeline::ParamsForInput(video.string(), {}, tracker.get()).track;
+  const std::vector<ParamsRecord> avatar = Track(video);
   ASSERT_EQ(avatar.size(), speaker.size());
   const long faces = std::count_if(avatar.begin(), avatar.end(), [](auto& r) { return r.success; });
   EXPECT_EQ(faces, 75);
@@ -147,6 +164,32 @@ TEST(PuppetIct, GridClipRendersAFaceOurTrackerFindsWithLipsThatMeetWhereTheSpeak
   ASSERT_TRUE(bin_speaker);
   EXPECT_TRUE(bin_avatar);
   EXPECT_GT(r, 0.6);
+}
+
+TEST(PuppetIct, FramedLikeTheSpeakerTheAvatarsEyesAreWhereTheSpeakersAre) {
+  AVP_REQUIRE_CLIP_AND_ICT();
+  const std::vector<ParamsRecord>& speaker = Speaker();
+  RenderJobOptions options;
+  options.avatar = ChooseAvatar("ict");
+  options.frame_like_speaker = true;
+  options.source = Clip();
+  testing::TempDir dir;
+  RenderAvatarVideo(speaker, dir / "framed.mp4", options);
+  const std::vector<ParamsRecord> avatar = Track(dir / "framed.mp4");
+  ASSERT_EQ(avatar.size(), speaker.size());
+  const std::optional<SpeakerFraming> want = FramingOfTrack(speaker, 360, 288);
+  const std::optional<SpeakerFraming> got = FramingOfTrack(avatar, 360, 288);
+  ASSERT_TRUE(want && got);
+  std::printf(
+      "framed like the speaker (360x288): eye midpoint (%.1f, %.1f) px against the speaker's "
+      "(%.1f, %.1f), eye distance %.1f px against %.1f\n",
+      got->eye_mid.x, got->eye_mid.y, want->eye_mid.x, want->eye_mid.y, got->eye_distance,
+      want->eye_distance);
+  // The tracker puts the corners on the lids' outer ends; the mesh's landmark vertices sit within
+  // a few percent of the eye distance from them.
+  EXPECT_NEAR(got->eye_mid.x, want->eye_mid.x, 0.08 * want->eye_distance);
+  EXPECT_NEAR(got->eye_mid.y, want->eye_mid.y, 0.08 * want->eye_distance);
+  EXPECT_NEAR(got->eye_distance, want->eye_distance, 0.05 * want->eye_distance);
 }
 
 }  // namespace

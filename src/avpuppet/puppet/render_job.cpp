@@ -128,13 +128,31 @@ RenderJobResult RenderAvatarVideo(const std::vector<articulatory::ParamsRecord>&
     throw std::runtime_error("no frame of the track has a face: nothing to animate");
   RenderJobOptions job = options;
   job.fps = options.fps > 0 ? options.fps : TrackFps(track);
+  std::optional<SpeakerFraming> framing;
+  if (options.frame_like_speaker) {
+    if (options.scene.view != View::kFront)
+      throw std::invalid_argument("framing like the speaker needs the front view");
+    if (options.source.empty())
+      throw std::invalid_argument("framing like the speaker needs the speaker's video");
+    video::SourceOptions source;
+    source.path = options.source.string();
+    const video::StreamInfo info = video::VideoSource::Open(source)->Info();
+    framing = FramingOfTrack(track, info.width, info.height);
+    if (!framing)
+      throw std::runtime_error(
+          "framing like the speaker: the track has no landmarks (a table "
+          "written with --landmarks none?)");
+    job.width = info.width - info.width % 2;
+    job.height = info.height - info.height % 2;
+  }
   return RenderFaceStates(
       avatar::FaceStatesForTrack(track, options.mapping, options.manipulations, options.aperture),
-      track.front().timestamp_s, output, job);
+      track.front().timestamp_s, output, job, framing);
 }
 
 RenderJobResult RenderFaceStates(const std::vector<FaceState>& states, double first_timestamp_s,
-                                 const fs::path& output, const RenderJobOptions& options) {
+                                 const fs::path& output, const RenderJobOptions& options,
+                                 const std::optional<SpeakerFraming>& framing) {
   const auto start = Clock::now();
   if (states.empty()) throw std::runtime_error("no frames to render");
   if (!(options.fps > 0)) throw std::invalid_argument("RenderFaceStates needs options.fps");
@@ -179,12 +197,24 @@ RenderJobResult RenderFaceStates(const std::vector<FaceState>& states, double fi
   std::thread render_thread([&] {
     try {
       const std::unique_ptr<AvatarRig> rig = AvatarRig::Create(options.avatar);
+      std::optional<render::Camera> camera;  // framed like the speaker, once
       Frame source_frame;
       for (const FaceState& state : states) {
         if (options.cancelled && options.cancelled()) break;
         const auto t0 = Clock::now();
-        Image image =
-            renderer->Render(rig->Pose(state, options.scene, options.width, options.height));
+        render::Scene scene = rig->Pose(state, options.scene, options.width, options.height);
+        if (framing) {
+          if (!camera) {
+            const auto corners = rig->RestOuterEyeCorners();
+            if (!corners)
+              throw std::runtime_error(options.avatar.name +
+                                       " has no landmarks: it cannot be framed like the speaker");
+            camera =
+                FrameLike(scene.camera, corners->first, corners->second, *framing, options.height);
+          }
+          scene.camera = *camera;
+        }
+        Image image = renderer->Render(scene);
         render_busy += Since(t0);
         if (speaker) {
           // A source shorter than the track (it should not be) repeats its last frame.

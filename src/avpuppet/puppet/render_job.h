@@ -15,6 +15,7 @@
 #include "avpuppet/avatar/face_mapping.h"
 #include "avpuppet/puppet/avatar_rig.h"
 #include "avpuppet/puppet/avatar_scene.h"
+#include "avpuppet/puppet/framing.h"
 
 namespace avp::puppet {
 
@@ -32,6 +33,11 @@ struct RenderJobOptions {
   // the track itself (RenderAvatarVideo) or the generic one (RenderAvatarStream); the speaker
   // model's (LipAperture::FromModel) where there is one.
   std::optional<avatar::LipAperture> aperture;
+  // Frame the avatar like the speaker (framing.h): the picture the size of `source` (even sides),
+  // the avatar's outer eye corners where the speaker's are on average in the track. Front view,
+  // glTF avatars with landmarks and the built-in head; RenderAvatarVideo only (it needs the
+  // track); width and height are then ignored.
+  bool frame_like_speaker = false;
   // The speaker's video: with side_by_side, each output frame is speaker | avatar (frame i of
   // the source beside row i of the track, so the track must come from this source).
   std::filesystem::path source;
@@ -60,11 +66,12 @@ RenderJobResult RenderAvatarVideo(const std::vector<articulatory::ParamsRecord>&
                                   const RenderJobOptions& options);
 
 // The same from face states made already (one per frame at options.fps, which must be set;
-// the sound starts at `first_timestamp_s` of options.audio). options.mapping, manipulations and
-// aperture are not used.
+// the sound starts at `first_timestamp_s` of options.audio). options.mapping, manipulations,
+// aperture and frame_like_speaker are not used: `framing`, where given, frames the avatar.
 RenderJobResult RenderFaceStates(const std::vector<FaceState>& states, double first_timestamp_s,
                                  const std::filesystem::path& output,
-                                 const RenderJobOptions& options);
+                                 const RenderJobOptions& options,
+                                 const std::optional<SpeakerFraming>& framing = std::nullopt);
 
 // The streaming form, for a track still being made: `produce` runs on its own thread and calls
 // `emit` for each frame in order (with the decoded frame when options.side_by_side, to show the
