@@ -107,7 +107,8 @@ TEST(LandmarkCorrections, CorrectedLidsTeachAPersonalTrackerToBlink) {
     clips.push_back((*data / "grid/s1" / (name + ".mpg")).string());
 
   // The review folder: each labelled frame's crop and generic landmarks, lids set to the
-  // person's closure.
+  // person's closure. The same tracking pass (every face's crop, whatever its confidence)
+  // then trains both personal trackers.
   testing::TempDir dir;
   const fs::path review_dir = dir.path() / "review";
   fs::create_directories(review_dir / "frames");
@@ -154,11 +155,11 @@ TEST(LandmarkCorrections, CorrectedLidsTeachAPersonalTrackerToBlink) {
 
   PersonalTrackerOptions options;
   const PersonalTrackerResult plain =
-      TrainPersonalTracker(clips, dir.path() / "plain.asm", options);
+      TrainPersonalTracker(tracked, dir.path() / "plain.asm", options);
   options.corrections = {review_dir};
   options.correction_weight = 5;
   const PersonalTrackerResult taught =
-      TrainPersonalTracker(clips, dir.path() / "taught.asm", options);
+      TrainPersonalTracker(tracked, dir.path() / "taught.asm", options);
   EXPECT_EQ(taught.corrected, int(review.items.size()));
   // The reviewed frames take the place of automatic ones, then count 5 times each.
   const int n = int(review.items.size());

@@ -20,9 +20,12 @@
 namespace avp::personal {
 namespace {
 
-// A training frame: the face's surroundings (FaceCrop) and the shape in the crop's pixels.
+namespace fs = std::filesystem;
+
+// A training frame: the face's surroundings (FaceCrop), owned by the tracked frames or by the
+// reviews, and the shape in the crop's pixels.
 struct Sample {
-  Image crop;
+  const Image* crop = nullptr;
   Shape68 shape;
 };
 
@@ -36,7 +39,7 @@ void TrainErt(const std::vector<Sample>& samples, const std::filesystem::path& o
   // crops stay at their own scale until that is understood.
   constexpr int kUpscale = 1;
   for (std::size_t k = 0; k < samples.size(); ++k) {
-    const Image& c = samples[k].crop;
+    const Image& c = *samples[k].crop;
     // Intensity as dlib (and ErtModel at run time) computes it: (b + g + r) / 3.
     cv::Mat grey(c.height(), c.width(), CV_8U), big;
     for (int y = 0; y < c.height(); ++y)
@@ -77,74 +80,90 @@ void TrainErt(const std::vector<Sample>& samples, const std::filesystem::path& o
   CommitPartial(partial, output);
 }
 
-}  // namespace
-
-PersonalTrackerResult TrainPersonalTracker(const std::vector<std::string>& videos,
-                                           const std::filesystem::path& output,
-                                           const PersonalTrackerOptions& options) {
+void CheckOptions(const PersonalTrackerOptions& options) {
   if (options.backend != "asm" && options.backend != "ert")
     throw std::invalid_argument("unknown tracker backend '" + options.backend +
                                 "' (expected asm or ert)");
   if (options.correction_weight < 1)
     throw std::invalid_argument("correction weight must be at least 1");
-  const auto start = std::chrono::steady_clock::now();
-  const auto log = [&](const std::string& m) {
-    if (options.log) options.log(m);
-  };
-  PersonalTrackerResult result;
-  // Read the reviews first: a bad folder should fail before the long tracking pass.
-  std::vector<Sample> reviewed;
+}
+
+// What a person decided in the review folders.
+struct Reviews {
+  std::vector<ReviewedFrame> frames;              // corrected and accepted: trained on
   std::set<std::pair<std::string, int>> decided;  // (input, frame) a person has seen
-  for (const std::filesystem::path& dir : options.corrections) {
+  int corrected = 0, accepted = 0, rejected = 0;
+};
+
+Reviews LoadReviews(const std::vector<fs::path>& dirs) {
+  Reviews reviews;
+  for (const fs::path& dir : dirs) {
     ReviewedFrames r = LoadReviewedFrames(dir);
-    result.corrected += r.corrected;
-    result.accepted += r.accepted;
-    result.rejected += int(r.rejected.size());
+    reviews.corrected += r.corrected;
+    reviews.accepted += r.accepted;
+    reviews.rejected += int(r.rejected.size());
     for (ReviewedFrame& f : r.frames) {
-      decided.insert({f.input, f.frame});
-      reviewed.push_back({std::move(f.crop), f.shape});
+      reviews.decided.insert({f.input, f.frame});
+      reviews.frames.push_back(std::move(f));
     }
-    decided.insert(r.rejected.begin(), r.rejected.end());
+    reviews.decided.insert(r.rejected.begin(), r.rejected.end());
   }
+  return reviews;
+}
 
-  SpeakerFramesOptions speaker;
-  speaker.generic = options.generic;
-  speaker.min_confidence = options.min_confidence;
-  speaker.outlier_z = options.outlier_z;
-  speaker.resample_fps = options.resample_fps;
-  speaker.keep_crops = true;
-  speaker.log = options.log;
-  SpeakerFrames tracked = TrackSpeaker(videos, speaker);
-  result.frames = tracked.frames;
-  result.faces = static_cast<int>(tracked.faces.size());
-
-  std::vector<Sample> trusted;
-  for (SpeakerFrame& f : tracked.faces) {
-    if (!f.trusted || decided.count({videos[std::size_t(f.input)], f.frame})) continue;
-    Shape68 shape = options.denoise ? tracked.model.Reconstruct(f.fit.parameters, f.fit.rotation,
-                                                                f.fit.head_to_image)
-                                    : f.shape;
-    for (Point2& p : shape.points) p = p - f.origin;
-    trusted.push_back({std::move(f.crop), shape});
+// The indices of the faces to train on: trusted, not seen by a person, evenly spaced within
+// the budget the reviewed frames leave. Sets result->trusted.
+std::vector<std::size_t> ChooseFaces(const SpeakerFrames& judged, const Reviews& reviews,
+                                     const PersonalTrackerOptions& options,
+                                     PersonalTrackerResult* result) {
+  std::vector<std::size_t> trusted;
+  for (std::size_t k = 0; k < judged.faces.size(); ++k) {
+    const SpeakerFrame& f = judged.faces[k];
+    if (f.trusted && !reviews.decided.count({judged.videos[std::size_t(f.input)], f.frame}))
+      trusted.push_back(k);
   }
-  tracked.faces.clear();
-  result.trusted = static_cast<int>(trusted.size() + reviewed.size());
-  if (result.trusted < 50)
-    throw std::runtime_error("only " + std::to_string(result.trusted) +
+  result->trusted = static_cast<int>(trusted.size() + reviews.frames.size());
+  if (result->trusted < 50)
+    throw std::runtime_error("only " + std::to_string(result->trusted) +
                              " trustworthy frames; a tracker needs at least 50");
-  // The reviewed frames all go in; the automatic ones fill the rest, evenly spaced.
   const std::size_t budget = std::size_t(std::max(options.max_frames, 50));
-  const std::size_t n = std::min(
-      trusted.size(), budget > reviewed.size() ? budget - reviewed.size() : std::size_t(0));
+  const std::size_t n =
+      std::min(trusted.size(),
+               budget > reviews.frames.size() ? budget - reviews.frames.size() : std::size_t(0));
+  std::vector<std::size_t> chosen;
+  for (std::size_t k = 0; k < n; ++k) chosen.push_back(trusted[k * trusted.size() / n]);
+  return chosen;
+}
+
+// Trains on the chosen faces - labels from `judged`, crops from `pixels` (the same frames) -
+// and on every reviewed frame, correction_weight times; writes the model. Sets result->used.
+void Train(const SpeakerFrames& judged, const SpeakerFrames& pixels,
+           const std::vector<std::size_t>& chosen, const Reviews& reviews, const fs::path& output,
+           const PersonalTrackerOptions& options, PersonalTrackerResult* result) {
   std::vector<Sample> used;
-  for (std::size_t k = 0; k < n; ++k) used.push_back(std::move(trusted[k * trusted.size() / n]));
-  trusted.clear();
-  for (const Sample& s : reviewed)
-    for (int w = 0; w < options.correction_weight; ++w) used.push_back(s);
-  result.used = static_cast<int>(used.size());
-  log("training a personal " + options.backend + " on " + std::to_string(result.used) + " frames" +
-      (reviewed.empty() ? std::string()
-                        : " (" + std::to_string(reviewed.size()) + " reviewed by a person)"));
+  for (std::size_t k : chosen) {
+    const SpeakerFrame& f = judged.faces[k];
+    const SpeakerFrame& p = pixels.faces[k];
+    if (p.crop.empty())
+      throw std::invalid_argument(
+          judged.videos[std::size_t(f.input)] + ": frame " + std::to_string(f.frame) +
+          " has no crop to train on (track with keep_crops and at most the tracker's "
+          "min_confidence)");
+    Shape68 shape = options.denoise ? judged.model.Reconstruct(f.fit.parameters, f.fit.rotation,
+                                                               f.fit.head_to_image)
+                                    : f.shape;
+    for (Point2& q : shape.points) q = q - p.origin;
+    used.push_back({&p.crop, shape});
+  }
+  for (const ReviewedFrame& r : reviews.frames)
+    for (int w = 0; w < options.correction_weight; ++w) used.push_back({&r.crop, r.shape});
+  result->used = static_cast<int>(used.size());
+  if (options.log)
+    options.log("training a personal " + options.backend + " on " + std::to_string(result->used) +
+                " frames" +
+                (reviews.frames.empty()
+                     ? std::string()
+                     : " (" + std::to_string(reviews.frames.size()) + " reviewed by a person)"));
 
   if (options.backend == "asm") {
     landmarks::AsmTrainingOptions asm_options;
@@ -153,12 +172,80 @@ PersonalTrackerResult TrainPersonalTracker(const std::vector<std::string>& video
     std::vector<Shape68> labels;
     for (const Sample& s : used) labels.push_back(s.shape);
     const landmarks::AsmModel asm_model = landmarks::TrainAsm(
-        labels, [&](int k) { return used[std::size_t(k)].crop; }, asm_options);
+        labels, [&](int k) { return *used[std::size_t(k)].crop; }, asm_options);
     landmarks::SaveAsmModel(output, asm_model);
   } else {
     TrainErt(used, output);
   }
-  result.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+}
+
+PersonalTrackerResult CountsOf(const SpeakerFrames& tracked, const Reviews& reviews) {
+  PersonalTrackerResult result;
+  result.frames = tracked.frames;
+  result.faces = static_cast<int>(tracked.faces.size());
+  result.corrected = reviews.corrected;
+  result.accepted = reviews.accepted;
+  result.rejected = reviews.rejected;
+  return result;
+}
+
+double SecondsSince(std::chrono::steady_clock::time_point start) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+}
+
+}  // namespace
+
+PersonalTrackerResult TrainPersonalTracker(const std::vector<std::string>& videos,
+                                           const fs::path& output,
+                                           const PersonalTrackerOptions& options) {
+  CheckOptions(options);
+  const auto start = std::chrono::steady_clock::now();
+  // Read the reviews first: a bad folder should fail before the long tracking pass.
+  const Reviews reviews = LoadReviews(options.corrections);
+  SpeakerFramesOptions speaker;
+  speaker.generic = options.generic;
+  speaker.min_confidence = options.min_confidence;
+  speaker.outlier_z = options.outlier_z;
+  speaker.resample_fps = options.resample_fps;
+  speaker.keep_crops = true;
+  speaker.log = options.log;
+  SpeakerFrames tracked = TrackSpeaker(videos, speaker);
+  PersonalTrackerResult result = CountsOf(tracked, reviews);
+  const std::vector<std::size_t> chosen = ChooseFaces(tracked, reviews, options, &result);
+  // Only the chosen frames' crops are trained on; a long video's others would otherwise stay
+  // in memory through the training.
+  std::vector<bool> keep(tracked.faces.size(), false);
+  for (std::size_t k : chosen) keep[k] = true;
+  for (std::size_t k = 0; k < keep.size(); ++k)
+    if (!keep[k]) tracked.faces[k].crop = Image();
+  Train(tracked, tracked, chosen, reviews, output, options, &result);
+  result.seconds = SecondsSince(start);
+  return result;
+}
+
+PersonalTrackerResult TrainPersonalTracker(const SpeakerFrames& tracked, const fs::path& output,
+                                           const PersonalTrackerOptions& options) {
+  CheckOptions(options);
+  const auto start = std::chrono::steady_clock::now();
+  const Reviews reviews = LoadReviews(options.corrections);
+  // Judged on a copy without the crops, which are most of the memory and stay in `tracked`.
+  SpeakerFrames judged;
+  judged.videos = tracked.videos;
+  judged.frames = tracked.frames;
+  judged.faces.reserve(tracked.faces.size());
+  for (const SpeakerFrame& f : tracked.faces) {
+    SpeakerFrame& g = judged.faces.emplace_back();
+    g.input = f.input;
+    g.frame = f.frame;
+    g.timestamp_s = f.timestamp_s;
+    g.confidence = f.confidence;
+    g.shape = f.shape;
+  }
+  JudgeSpeakerFrames(options.min_confidence, options.outlier_z, &judged);
+  PersonalTrackerResult result = CountsOf(tracked, reviews);
+  const std::vector<std::size_t> chosen = ChooseFaces(judged, reviews, options, &result);
+  Train(judged, tracked, chosen, reviews, output, options, &result);
+  result.seconds = SecondsSince(start);
   return result;
 }
 

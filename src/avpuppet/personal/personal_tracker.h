@@ -13,6 +13,7 @@
 #include <string>
 #include <vector>
 
+#include "avpuppet/personal/speaker_frames.h"
 #include "avpuppet/tracking/track_video.h"
 
 namespace avp::personal {
@@ -52,6 +53,17 @@ struct PersonalTrackerResult {
 // that cannot be read, a bad review folder, or too few trusted frames (at least 50, counting
 // the reviewed ones).
 PersonalTrackerResult TrainPersonalTracker(const std::vector<std::string>& videos,
+                                           const std::filesystem::path& output,
+                                           const PersonalTrackerOptions& options);
+
+// The same on frames already tracked, for a caller that needs the tracking pass itself as well
+// or trains several trackers from one pass: `tracked` comes from TrackSpeaker with keep_crops
+// and a min_confidence at most options.min_confidence (so that every frame this may train on
+// has its crop). The frames are judged again with options.min_confidence and outlier_z, on a
+// copy: `tracked` is left as it was. options.generic and resample_fps are not used (they were
+// the tracking pass's), and `seconds` counts the training only. Throws std::invalid_argument
+// for a frame it would train on that has no crop, otherwise as above.
+PersonalTrackerResult TrainPersonalTracker(const SpeakerFrames& tracked,
                                            const std::filesystem::path& output,
                                            const PersonalTrackerOptions& options);
 

@@ -22,12 +22,40 @@ FaceCropResult FaceCrop(const Image& image, const Shape68& shape) {
   return r;
 }
 
+void JudgeSpeakerFrames(double min_confidence, double outlier_z, SpeakerFrames* frames) {
+  std::vector<Shape68> confident;
+  for (const SpeakerFrame& f : frames->faces)
+    if (f.confidence >= min_confidence) confident.push_back(f.shape);
+  if (confident.size() < std::size_t(articulatory::kMinTrainingFrames))
+    throw std::runtime_error("too few confidently tracked frames (" +
+                             std::to_string(confident.size()) + ") to train a tracker");
+  frames->model = articulatory::TrainModel(confident, {});
+
+  // The residual's robust spread over the confident frames; every face is scored against it.
+  std::vector<double> residuals;
+  for (SpeakerFrame& f : frames->faces) {
+    f.fit = articulatory::FitShape(frames->model, f.shape);
+    if (f.confidence >= min_confidence) residuals.push_back(f.fit.rms_error);
+  }
+  const double median = Median(residuals);
+  std::vector<double> deviation;
+  for (double r : residuals) deviation.push_back(std::abs(r - median));
+  const double sd = std::max(1.4826 * Median(deviation), 1e-9);
+  frames->trusted = 0;
+  for (SpeakerFrame& f : frames->faces) {
+    f.residual_z = (f.fit.rms_error - median) / sd;
+    f.trusted = f.confidence >= min_confidence && f.residual_z <= outlier_z;
+    frames->trusted += f.trusted;
+  }
+}
+
 SpeakerFrames TrackSpeaker(const std::vector<std::string>& videos,
                            const SpeakerFramesOptions& options) {
   const auto log = [&](const std::string& m) {
     if (options.log) options.log(m);
   };
   SpeakerFrames result;
+  result.videos = videos;
   auto tracker = tracking::CreateFaceTracker(options.generic);
   for (std::size_t i = 0; i < videos.size(); ++i) {
     log("tracking " + videos[i]);
@@ -54,29 +82,7 @@ SpeakerFrames TrackSpeaker(const std::vector<std::string>& videos,
       return true;
     });
   }
-  std::vector<Shape68> confident;
-  for (const SpeakerFrame& f : result.faces)
-    if (f.confidence >= options.min_confidence) confident.push_back(f.shape);
-  if (confident.size() < std::size_t(articulatory::kMinTrainingFrames))
-    throw std::runtime_error("too few confidently tracked frames (" +
-                             std::to_string(confident.size()) + ") to train a tracker");
-  result.model = articulatory::TrainModel(confident, {});
-
-  // The residual's robust spread over the confident frames; every face is scored against it.
-  std::vector<double> residuals;
-  for (SpeakerFrame& f : result.faces) {
-    f.fit = articulatory::FitShape(result.model, f.shape);
-    if (f.confidence >= options.min_confidence) residuals.push_back(f.fit.rms_error);
-  }
-  const double median = Median(residuals);
-  std::vector<double> deviation;
-  for (double r : residuals) deviation.push_back(std::abs(r - median));
-  const double sd = std::max(1.4826 * Median(deviation), 1e-9);
-  for (SpeakerFrame& f : result.faces) {
-    f.residual_z = (f.fit.rms_error - median) / sd;
-    f.trusted = f.confidence >= options.min_confidence && f.residual_z <= options.outlier_z;
-    result.trusted += f.trusted;
-  }
+  JudgeSpeakerFrames(options.min_confidence, options.outlier_z, &result);
   return result;
 }
 

@@ -25,7 +25,7 @@ struct SpeakerFramesOptions {
 };
 
 struct SpeakerFrame {
-  int input = 0;  // index into the videos
+  int input = 0;  // index into SpeakerFrames::videos
   int frame = 0;
   double timestamp_s = 0.0;
   double confidence = 0.0;
@@ -38,6 +38,7 @@ struct SpeakerFrame {
 };
 
 struct SpeakerFrames {
+  std::vector<std::string> videos;        // the inputs, in the order given
   int frames = 0;                         // decoded
   std::vector<SpeakerFrame> faces;        // every frame with a face, in input and frame order
   articulatory::ArticulatoryModel model;  // trained on the confident frames
@@ -48,6 +49,13 @@ struct SpeakerFrames {
 // than articulatory::kMinTrainingFrames frames are confidently tracked.
 SpeakerFrames TrackSpeaker(const std::vector<std::string>& videos,
                            const SpeakerFramesOptions& options);
+
+// The trust test alone, on frames already tracked: trains `model` on the faces tracked with at
+// least `min_confidence`, then sets every face's fit, residual_z and trusted, and `trusted`.
+// TrackSpeaker ends with it; calling it again judges the same frames with other thresholds
+// without tracking them again. Throws std::runtime_error, as TrackSpeaker does, if fewer than
+// articulatory::kMinTrainingFrames faces are confident.
+void JudgeSpeakerFrames(double min_confidence, double outlier_z, SpeakerFrames* frames);
 
 // The face's surroundings (twice the landmarks' extent, clipped to the image), so a long
 // video's training frames fit in memory. `origin` is the crop's top-left in the image.
