@@ -35,35 +35,62 @@ std::vector<LabelledFace> LoadHelenTest() {
   return faces;
 }
 
-double DetectionRate(FaceDetector& detector, const std::vector<LabelledFace>& faces) {
-  int found = 0;
-  for (const LabelledFace& f : faces) {
-    const std::vector<Detection> dets = detector.Detect(f.image);
-    found += std::any_of(dets.begin(), dets.end(),
-                         [&](const Detection& d) { return BoxMatchesShape(d.box, f.truth); });
-  }
-  return static_cast<double>(found) / static_cast<double>(faces.size());
+// Every face's detections, in the order of `faces`.
+std::vector<std::vector<Detection>> DetectAll(FaceDetector& detector,
+                                              const std::vector<LabelledFace>& faces) {
+  std::vector<std::vector<Detection>> found;
+  found.reserve(faces.size());
+  for (const LabelledFace& f : faces) found.push_back(detector.Detect(f.image));
+  return found;
+}
+
+double DetectionRate(const std::vector<std::vector<Detection>>& found,
+                     const std::vector<LabelledFace>& faces) {
+  int matched = 0;
+  for (std::size_t k = 0; k < faces.size(); ++k)
+    matched += std::any_of(found[k].begin(), found[k].end(), [&](const Detection& d) {
+      return BoxMatchesShape(d.box, faces[k].truth);
+    });
+  return static_cast<double>(matched) / static_cast<double>(faces.size());
+}
+
+DetectorOptions Backend(DetectorBackend backend) {
+  DetectorOptions options;
+  options.backend = backend;
+  return options;
 }
 
 class HelenTest : public ::testing::Test {
  protected:
   static void SetUpTestSuite() { faces_ = new std::vector<LabelledFace>(LoadHelenTest()); }
-  static void TearDownTestSuite() { delete faces_; }
+  static void TearDownTestSuite() {
+    delete faces_;
+    delete hog_;
+    hog_ = nullptr;
+  }
   void SetUp() override {
     if (faces_->empty()) GTEST_SKIP() << "shared data (faces300w/test/helen) not found";
   }
+  // The HOG detector's detections of every face, found once for the tests that need them (a
+  // pass over these large images takes seconds).
+  static const std::vector<std::vector<Detection>>& Hog() {
+    if (!hog_)
+      hog_ = new std::vector<std::vector<Detection>>(
+          DetectAll(*FaceDetector::Create(Backend(DetectorBackend::kHog)), *faces_));
+    return *hog_;
+  }
   static std::vector<LabelledFace>* faces_;
+  static std::vector<std::vector<Detection>>* hog_;
 };
 std::vector<LabelledFace>* HelenTest::faces_ = nullptr;
+std::vector<std::vector<Detection>>* HelenTest::hog_ = nullptr;
 
 TEST_F(HelenTest, CombinedDetectorFindsMoreFacesThanEitherBackend) {
-  DetectorOptions options;
-  options.backend = DetectorBackend::kHog;
-  const double hog = DetectionRate(*FaceDetector::Create(options), *faces_);
-  options.backend = DetectorBackend::kHaar;
-  const double haar = DetectionRate(*FaceDetector::Create(options), *faces_);
-  options.backend = DetectorBackend::kHogThenHaar;
-  const double both = DetectionRate(*FaceDetector::Create(options), *faces_);
+  const double hog = DetectionRate(Hog(), *faces_);
+  const double haar = DetectionRate(
+      DetectAll(*FaceDetector::Create(Backend(DetectorBackend::kHaar)), *faces_), *faces_);
+  const double both = DetectionRate(
+      DetectAll(*FaceDetector::Create(Backend(DetectorBackend::kHogThenHaar)), *faces_), *faces_);
   RecordProperty("hog", std::to_string(hog));
   RecordProperty("haar", std::to_string(haar));
   RecordProperty("combined", std::to_string(both));
@@ -75,13 +102,11 @@ TEST_F(HelenTest, CombinedDetectorFindsMoreFacesThanEitherBackend) {
 }
 
 TEST_F(HelenTest, VerifierSeparatesFacesFromShiftedBoxes) {
-  DetectorOptions options;
-  options.backend = DetectorBackend::kHog;
-  auto detector = FaceDetector::Create(options);
   auto verifier = FaceVerifier::Create();
   int faces = 0, faces_accepted = 0, shifted = 0, shifted_accepted = 0;
-  for (const LabelledFace& f : *faces_) {
-    const std::vector<Detection> dets = detector->Detect(f.image);
+  for (std::size_t k = 0; k < faces_->size(); ++k) {
+    const LabelledFace& f = (*faces_)[k];
+    const std::vector<Detection>& dets = Hog()[k];
     if (dets.empty()) continue;
     const Box& b = dets.front().box;
     ++faces;
