@@ -72,6 +72,9 @@ int MatchingDetection(const std::vector<detection::Detection>& dets, const Shape
 
 LandmarkEvalReport EvaluateLandmarks(const std::vector<LabelledImage>& images,
                                      const LandmarkEvalOptions& options) {
+  std::vector<Shape68> truths;
+  truths.reserve(images.size());
+  for (const LabelledImage& image : images) truths.push_back(io::ReadPts(image.pts));
   auto detector = detection::FaceDetector::Create(options.tracking.detector);
   auto model = landmarks::LandmarkTracker::Create(options.tracking.landmarks);
   dlib::frontal_face_detector dlib_detector = dlib::get_frontal_face_detector();
@@ -88,7 +91,7 @@ LandmarkEvalReport EvaluateLandmarks(const std::vector<LabelledImage>& images,
   for (std::size_t i = 0; i < images.size(); ++i) {
     if (options.progress) std::fprintf(stderr, "\reval-landmarks: %zu/%zu", i + 1, images.size());
     const Image image = video::LoadImage(images[i].image);
-    const Shape68 truth = io::ReadPts(images[i].pts);
+    const Shape68& truth = truths[i];
     FaceResult face;
     face.image = images[i].image;
 

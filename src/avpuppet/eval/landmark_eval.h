@@ -64,6 +64,8 @@ struct LandmarkEvalOptions {
   bool progress = false;  // a progress line on stderr
 };
 
+// Every annotation is read first: a .pts that does not read (std::runtime_error, naming it)
+// fails before the models are loaded and any image is evaluated.
 LandmarkEvalReport EvaluateLandmarks(const std::vector<LabelledImage>& images,
                                      const LandmarkEvalOptions& options);
 
