@@ -126,7 +126,8 @@ else
   fail "puppet --model"
 fi
 ffmpeg -loglevel error -i "$clip" -an -c:v copy "$tmp/silent.mpg"
-"$bin" puppet "$tmp/silent.mpg" -o "$tmp/silent.mp4" -q 2>"$tmp/notice.txt" \
+# (A small avatar: what is checked is the sound, not the picture.)
+"$bin" puppet "$tmp/silent.mpg" -o "$tmp/silent.mp4" --size 160x128 -q 2>"$tmp/notice.txt" \
   && grep -q "no audio: the video is silent" "$tmp/notice.txt" \
   && [ -z "$(ffprobe -v error -select_streams a -show_entries stream=index -of csv=p=0 "$tmp/silent.mp4")" ] \
   && pass "silent input: silent video and a notice" || fail "silent input: $(cat "$tmp/notice.txt")"
