@@ -147,12 +147,22 @@ Point2 NormalAt(const std::array<Point2, kLandmarkCount>& shape, int i) {
   return {-t.y / length, t.x / length};
 }
 
-double Mahalanobis(const ProfileModel& m, ProfileKind kind, const Eigen::VectorXf& x) {
-  const Eigen::VectorXf d = x - m.mean;
-  if (kind == ProfileKind::k1D) return d.dot(m.inverse_covariance * d);
-  const Eigen::VectorXf proj = m.eigenvectors * d;
-  const double rest = (d.squaredNorm() - proj.squaredNorm()) / m.rest_variance;
-  return rest + proj.cwiseAbs2().cwiseQuotient(m.eigenvalues).sum();
+// Buffers a search reuses for every candidate's Mahalanobis distance (thousands per frame),
+// instead of two heap allocations each.
+struct ProfileScratch {
+  Eigen::VectorXf d, product;
+};
+
+double Mahalanobis(const ProfileModel& m, ProfileKind kind, const Eigen::VectorXf& x,
+                   ProfileScratch& s) {
+  s.d = x - m.mean;
+  if (kind == ProfileKind::k1D) {
+    s.product.noalias() = m.inverse_covariance * s.d;
+    return s.d.dot(s.product);
+  }
+  s.product.noalias() = m.eigenvectors * s.d;
+  const double rest = (s.d.squaredNorm() - s.product.squaredNorm()) / m.rest_variance;
+  return rest + s.product.cwiseAbs2().cwiseQuotient(m.eigenvalues).sum();
 }
 
 // The constrained shape closest to `target` (canonical level-0 points): similarity + modes.
@@ -211,6 +221,7 @@ Shape68 AsmSearch(const AsmModel& m, const Image& image, const Shape68& start, i
   std::array<Point2, kLandmarkCount> image_shape = start.points;
   const int top = first_level < 0 ? m.levels - 1 : std::min(first_level, m.levels - 1);
   Eigen::VectorXf descriptor(m.ProfileSize());
+  ProfileScratch scratch;
   for (int level = top; level >= 0; --level) {
     // A fresh canonical frame from the current estimate, so each level sees the face at the
     // scale and roll its profiles were trained at.
@@ -232,7 +243,7 @@ Shape68 AsmSearch(const AsmModel& m, const Image& image, const Shape68& start, i
           for (int oy = -m.search_half; oy <= m.search_half; ++oy)
             for (int ox = -m.search_half; ox <= m.search_half; ++ox) {
               Descriptor2D(pyramid, level, cx + ox, cy + oy, m.profile_half, descriptor);
-              const double d = Mahalanobis(pm, m.profile, descriptor);
+              const double d = Mahalanobis(pm, m.profile, descriptor, scratch);
               if (d < best)
                 best = d, best_p = {double(cx + ox), double(cy + oy)},
                 best_offset = std::max(std::abs(ox), std::abs(oy));
@@ -245,7 +256,7 @@ Shape68 AsmSearch(const AsmModel& m, const Image& image, const Shape68& start, i
             for (int k = 0; k < descriptor.size(); ++k)
               descriptor[k] = line[std::size_t(o + m.search_half + k)];
             Normalise(descriptor);
-            const double d = Mahalanobis(pm, m.profile, descriptor);
+            const double d = Mahalanobis(pm, m.profile, descriptor, scratch);
             if (d < best)
               best = d, best_p = {p.x + o * n.x, p.y + o * n.y}, best_offset = std::abs(o);
           }
