@@ -16,8 +16,9 @@ expect_error "bad face choice" "unknown face choice" "$bin" track "$tmp/fake.mp4
 [ ! -e "$tmp/a.csv" ] && [ -z "$(ls "$tmp" | grep -E 'a\.csv')" ] && pass "no csv after errors" || fail "csv left after errors"
 
 if command -v ffmpeg >/dev/null; then
-  # A clip with no face in it: a test pattern.
-  ffmpeg -loglevel error -f lavfi -i testsrc=size=320x240:rate=25 -t 1 -pix_fmt yuv420p "$tmp/noface.mp4"
+  # A clip with no face in it: a test pattern, small because every frame is searched for a face
+  # (seconds under the sanitizers at 320x240).
+  ffmpeg -loglevel error -f lavfi -i testsrc=size=160x120:rate=25 -t 1 -pix_fmt yuv420p "$tmp/noface.mp4"
   expect_error "no face" "no face found in any of the 25 frames" "$bin" track "$tmp/noface.mp4" -o "$tmp/nf.csv" -q
   [ -z "$(ls "$tmp" | grep nf)" ] && pass "no csv for a faceless video" || fail "faceless video left $(ls "$tmp")"
 fi

@@ -10,7 +10,7 @@ menpo=$data/landmark_formats/menpo
 clips5=()
 for id in bbaf2n bbal6n bbaz4n bbbm1s bbbs5s; do clips5+=("$data/grid/s1/$id.mpg"); done
 # A clip with no face in it (a test pattern), and a folder that is no landmark review.
-ffmpeg -loglevel error -f lavfi -i testsrc=size=320x240:rate=25 -t 1 -pix_fmt yuv420p "$tmp/noface.mp4"
+ffmpeg -loglevel error -f lavfi -i testsrc=size=160x120:rate=25 -t 1 -pix_fmt yuv420p "$tmp/noface.mp4"
 mkdir "$tmp/sel"
 # The ASM: bad training data is named; a personal tracker from a video.
 expect_error "train-asm on a 19-point .pts" "tongue.pts: expected 68 points, found 19" "$bin" train-asm "$menpo" -o "$tmp/m.asm" -q
