@@ -18,7 +18,11 @@ endfunction()
 #   browser  drives a page in headless Chromium; release build only (once is enough: the server
 #            code under it is the unit tests' too).
 # A test that skips everything exits 77 (SKIP_RETURN_CODE), which CTest shows as "Skipped".
-# COST orders the long tests first (CTest starts the highest cost first): roughly seconds.
+# COST orders the long tests first (CTest starts the highest cost first, so that ctest -j2 does
+# not end on one long test): seconds, measured alone on the 2-core machine, in the build where
+# the test is longest (the sanitizer build for unit tests that are slow there). Tests under
+# about 3 s go without. The browser tests share a RESOURCE_LOCK: each mostly waits on Chromium
+# and video playback, so two side by side would leave both cores idle.
 
 # Sets ARG_LABELS to "unit" when none were given, and returns from the calling function when a
 # test with these labels does not belong in this build (under the sanitizers: unit and asan
@@ -38,6 +42,9 @@ function(avp_test_properties name labels cost)
     ENVIRONMENT "AVP_SOURCE_DIR=${PROJECT_SOURCE_DIR}")
   if(cost)
     set_tests_properties(${name} PROPERTIES COST ${cost})
+  endif()
+  if("browser" IN_LIST labels)
+    set_tests_properties(${name} PROPERTIES RESOURCE_LOCK chromium)
   endif()
 endfunction()
 

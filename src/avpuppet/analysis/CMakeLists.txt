@@ -16,7 +16,8 @@ avp_test(analysis/report_test SOURCES report_test.cpp DEPS avpuppet::analysis)
 find_program(AVP_SYSTEM_PYTHON3 python3 PATHS /usr/bin NO_DEFAULT_PATH)
 find_program(AVP_SYSTEM_PYTHON3 python3)
 avp_script_test(analysis/analyze_cli_test
-                COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/analyze_cli_test.sh $<TARGET_FILE:avpuppet>)
+                COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/analyze_cli_test.sh $<TARGET_FILE:avpuppet>
+                COST 8)
 avp_script_test(analysis/anova_reference_test
                 COMMAND ${AVP_SYSTEM_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/anova_reference_test.py
                         $<TARGET_FILE:avpuppet>)

@@ -42,4 +42,4 @@ avp_test(annotate/annotation_server_test SOURCES annotation_server_test.cpp
 avp_script_test(annotate/annotate_browser_test
                 COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/annotate_browser_test.sh
                         $<TARGET_FILE:avpuppet> $<TARGET_FILE:annotate_fixture> ${PROJECT_SOURCE_DIR}
-                LABELS unit browser COST 60 TIMEOUT 180)
+                LABELS unit browser COST 12 TIMEOUT 180)

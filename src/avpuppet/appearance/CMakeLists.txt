@@ -10,6 +10,7 @@ avp_test(appearance/dct_test SOURCES dct_test.cpp DEPS avpuppet::appearance)
 avp_test(appearance/features_test SOURCES features_test.cpp DEPS avpuppet::appearance)
 avp_test(appearance/frame_selection_test SOURCES frame_selection_test.cpp DEPS avpuppet::appearance)
 avp_test(appearance/linear_map_test SOURCES linear_map_test.cpp DEPS avpuppet::appearance)
-avp_test(appearance/appearance_model_test SOURCES appearance_model_test.cpp DEPS avpuppet::appearance)
+avp_test(appearance/appearance_model_test SOURCES appearance_model_test.cpp DEPS avpuppet::appearance
+         COST 9)
 avp_test(appearance/eyelid_data_test SOURCES eyelid_data_test.cpp DEPS avpuppet::appearance avpuppet::io
-         LABELS data COST 150)
+         LABELS data COST 12)

@@ -13,4 +13,4 @@ avp_test(articulatory/model_file_test SOURCES model_file_test.cpp
 avp_test(articulatory/params_table_test SOURCES params_table_test.cpp
          DEPS avpuppet::articulatory_testing)
 avp_test(articulatory/grid_model_test SOURCES grid_model_test.cpp
-         DEPS avpuppet::articulatory avpuppet::eval LABELS data COST 105)
+         DEPS avpuppet::articulatory avpuppet::eval LABELS data COST 7)

@@ -21,10 +21,11 @@ avp_test(cli/articulatory_commands_test SOURCES articulatory_commands_test.cpp
 # End to end through the binary: the error paths need no data (unit, so the sanitizer build
 # runs them too); the checks on real clips are three tests that CTest runs side by side.
 avp_script_test(cli/cli_errors_test
-                COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_errors_test.sh $<TARGET_FILE:avpuppet>)
-set(cost_track 180)
-set(cost_appearance 60)
-set(cost_tracker 80)
+                COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_errors_test.sh $<TARGET_FILE:avpuppet>
+                COST 5)
+set(cost_track 19)
+set(cost_appearance 6)
+set(cost_tracker 8)
 foreach(part track appearance tracker)
   avp_script_test(cli/cli_${part}_data_test
                   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_${part}_data_test.sh

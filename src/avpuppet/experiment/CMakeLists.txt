@@ -33,4 +33,4 @@ avp_test(experiment/experiment_server_test SOURCES experiment_server_test.cpp
 avp_script_test(experiment/experiment_browser_test
                 COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/experiment_browser_test.sh
                         $<TARGET_FILE:avpuppet> ${PROJECT_SOURCE_DIR}
-                LABELS unit browser COST 60 TIMEOUT 180)
+                LABELS unit browser COST 19 TIMEOUT 180)

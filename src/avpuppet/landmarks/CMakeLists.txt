@@ -2,8 +2,8 @@ avp_library(landmarks SOURCES ert_model.cpp landmark_tracker.cpp asm_model.cpp
             DEPS avpuppet::core Eigen3::Eigen PRIVATE_DEPS avpuppet::video dlib::dlib)
 avp_test(landmarks/ert_model_test SOURCES ert_model_test.cpp
          DEPS avpuppet::landmarks avpuppet::detection avpuppet::io avpuppet::video
-         LABELS data asan)
+         LABELS data asan COST 14)
 avp_test(landmarks/asm_model_test SOURCES asm_model_test.cpp
-         DEPS avpuppet::landmarks avpuppet::io avpuppet::video LABELS data)
+         DEPS avpuppet::landmarks avpuppet::io avpuppet::video LABELS data COST 4)
 # Loading the default landmark model (libdlib-data, installed by scripts/setup) and its cache.
 avp_test(landmarks/ert_model_load_test SOURCES ert_model_load_test.cpp DEPS avpuppet::landmarks)
