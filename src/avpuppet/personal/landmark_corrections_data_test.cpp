@@ -180,8 +180,8 @@ TEST(LandmarkCorrections, CorrectedLidsTeachAPersonalTrackerToBlink) {
       "%.2f (%.2f)\n",
       review.items.size(), g.first, g.second, g.outside, p.first, p.second, p.outside, t.first,
       t.second, t.outside);
-  // Measured: generic 0.60 / 0.58, personal 0.60 / 0.68, with the corrections 0.70 / 0.78, all
-  // at most 0.06 outside the blinks. The ASM's lid profiles limit how far the lids follow; the
+  // Measured: generic 0.60 / 0.58, personal 0.60 / 0.68, with the corrections 0.68 / 0.76, all
+  // at most 0.07 outside the blinks. The ASM's lid profiles limit how far the lids follow; the
   // eye appearance map (appearance/) reaches 0.99.
   EXPECT_GT(t.first, p.first + 0.05);
   EXPECT_GT(t.second, p.second + 0.05);
