@@ -138,7 +138,8 @@ fi
 expect_error "framing with a size" "not with --size" "$bin" puppet "$clip" -o "$tmp/e.mp4" --frame-like-speaker --size 320x240 -q
 expect_error "framing a side view" "--frame-like-speaker needs --view front" "$bin" puppet "$clip" -o "$tmp/e.mp4" --frame-like-speaker --view side -q
 ffmpeg -loglevel error -i "$clip" -an -c:v copy "$tmp/silent.mpg"
-"$bin" puppet "$tmp/silent.mpg" -o "$tmp/silent.mp4" --avatar builtin -q 2>"$tmp/notice.txt" \
+# (A small built-in head: what is checked is the sound, not the picture.)
+"$bin" puppet "$tmp/silent.mpg" -o "$tmp/silent.mp4" --avatar builtin --size 160x128 -q 2>"$tmp/notice.txt" \
   && grep -q "no audio: the video is silent" "$tmp/notice.txt" \
   && [ -z "$(ffprobe -v error -select_streams a -show_entries stream=index -of csv=p=0 "$tmp/silent.mp4")" ] \
   && pass "silent input: silent video and a notice" || fail "silent input: $(cat "$tmp/notice.txt")"
