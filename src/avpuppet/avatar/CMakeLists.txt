@@ -8,4 +8,4 @@ avp_test(avatar/gltf_avatar_test SOURCES gltf_avatar_test.cpp DEPS avpuppet::ava
          nlohmann_json::nlohmann_json)
 avp_test(avatar/face_mapping_test SOURCES face_mapping_test.cpp DEPS avpuppet::avatar)
 avp_test(avatar/closed_rest_data_test SOURCES closed_rest_data_test.cpp
-         DEPS avpuppet::avatar avpuppet::pipeline avpuppet::eval avpuppet::io LABELS data COST 60)
+         DEPS avpuppet::avatar avpuppet::pipeline avpuppet::eval avpuppet::io LABELS data COST 2)
