@@ -9,6 +9,7 @@
 
 #include "avpuppet/avatar/head.h"
 #include "avpuppet/gltf/gltf_loader.h"
+#include "avpuppet/gltf/mesh_topology.h"
 
 namespace avp::avatar {
 namespace {
@@ -165,6 +166,133 @@ GltfAvatar::GltfAvatar(gltf::AvatarAsset asset, const GltfAvatarOptions& options
     for (int id = 0; id < 68; ++id) rest_landmarks_.push_back(Landmark(id).value_or(gltf::Vec3{}));
   }
   ComputePivot();
+  FindOpenings();
+}
+
+void GltfAvatar::FindOpenings() {
+  // Rest positions (the constructor posed the neutral face), world frame, compared exactly as the
+  // rims a socket shares with the skin are.
+  std::vector<std::vector<gltf::Vec3>> positions(parts_.size());
+  for (std::size_t i = 0; i < parts_.size(); ++i) {
+    positions[i].resize(parts_[i].mesh.vertices.size());
+    for (std::size_t v = 0; v < positions[i].size(); ++v) {
+      const float* p = parts_[i].mesh.vertices[v].position;
+      positions[i][v] = {p[0], p[1], p[2]};
+    }
+  }
+  // The parts as one welded surface, for open rims across parts.
+  struct Soup {
+    std::vector<gltf::Vec3> positions;
+    std::vector<std::uint32_t> indices;
+    void Add(const std::vector<gltf::Vec3>& p, const std::vector<std::uint32_t>& idx) {
+      const auto base = static_cast<std::uint32_t>(positions.size());
+      positions.insert(positions.end(), p.begin(), p.end());
+      for (std::uint32_t i : idx) indices.push_back(base + i);
+    }
+    std::vector<std::array<gltf::Vec3, 3>> Triangles() const {
+      std::vector<std::array<gltf::Vec3, 3>> out;
+      for (std::size_t t = 0; t + 2 < indices.size(); t += 3) {
+        out.push_back(
+            {positions[indices[t]], positions[indices[t + 1]], positions[indices[t + 2]]});
+      }
+      return out;
+    }
+  };
+  Soup skin;
+  for (std::size_t i = 0; i < parts_.size(); ++i) {
+    if (parts_[i].skin) skin.Add(positions[i], parts_[i].mesh.indices);
+  }
+  if (skin.positions.empty()) return;
+  const auto on_skin = [&](const std::vector<gltf::Vec3>& points) {
+    std::vector<gltf::Vec3> all = skin.positions;
+    all.insert(all.end(), points.begin(), points.end());
+    const std::vector<std::uint32_t> rep = gltf::PositionRepresentatives(all);
+    for (std::size_t k = skin.positions.size(); k < all.size(); ++k) {
+      if (rep[k] >= skin.positions.size()) return false;
+    }
+    return true;
+  };
+  const auto opaque = [](const GltfPart& part) {
+    return part.blend == render::BlendMode::kAuto && part.alpha_cutoff == 0.0f &&
+           part.material.base_color[3] >= 1.0f;
+  };
+
+  // Sockets, and the cavity each encloses (closed by a fan across its rim).
+  std::vector<gltf::ClosedSurface> cavities;
+  Soup solid = skin;  // the skin and its sockets: the head's solid, closed but at the neck
+  for (std::size_t i = 0; i < parts_.size(); ++i) {
+    const GltfPart& socket = parts_[i];
+    if (socket.skin || !opaque(socket)) continue;
+    const std::vector<std::vector<std::uint32_t>> loops =
+        gltf::BoundaryLoops(positions[i], socket.mesh.indices);
+    if (loops.empty()) continue;
+    GltfOpening opening;
+    std::vector<gltf::Vec3> rim_points;
+    for (const auto& loop : loops) {
+      for (std::uint32_t v : loop) {
+        opening.outline.push_back({static_cast<std::uint32_t>(i), v});
+        rim_points.push_back(positions[i][v]);
+      }
+    }
+    if (!on_skin(rim_points)) continue;
+    Soup cavity;
+    cavity.Add(positions[i], socket.mesh.indices);
+    std::vector<std::array<gltf::Vec3, 3>> closed = cavity.Triangles();
+    const std::vector<std::array<gltf::Vec3, 3>> cap =
+        gltf::CapLoops(positions[i], socket.mesh.indices);
+    closed.insert(closed.end(), cap.begin(), cap.end());
+    cavities.emplace_back(std::move(closed));
+    solid.Add(positions[i], socket.mesh.indices);
+    parts_[i].opening = static_cast<int>(openings_.size());
+    openings_.push_back(std::move(opening));
+  }
+  if (openings_.empty()) return;
+  std::vector<std::array<gltf::Vec3, 3>> solid_triangles = solid.Triangles();
+  const std::vector<std::array<gltf::Vec3, 3>> neck =
+      gltf::CapLoops(solid.positions, solid.indices);
+  solid_triangles.insert(solid_triangles.end(), neck.begin(), neck.end());
+  const gltf::ClosedSurface head_solid(std::move(solid_triangles));
+
+  // A part belongs to opening k when some of its vertices lie in cavity k and none in another.
+  // Its vertices in the open (outside the cavity and the solid: the front teeth between the lips,
+  // the front of an eyeball between the lids), with every triangle that reaches them, join the
+  // opening's outline: what shows of the part lies in the cavity, seen across the rim, or there.
+  for (std::size_t p = 0; p < parts_.size(); ++p) {
+    GltfPart& part = parts_[p];
+    if (part.skin || part.opening >= 0 || part.mesh.indices.empty()) continue;
+    int cavity = -1;
+    bool one_cavity = true;
+    std::vector<std::int8_t> where(positions[p].size(), -2);  // -2 untested, -1 open, 0 hidden
+    for (std::uint32_t v : part.mesh.indices) {
+      if (where[v] != -2) continue;
+      int in = -1;
+      for (std::size_t k = 0; k < cavities.size() && in < 0; ++k) {
+        if (cavities[k].Contains(positions[p][v])) in = static_cast<int>(k);
+      }
+      if (in >= 0) {
+        one_cavity = one_cavity && (cavity < 0 || in == cavity);
+        cavity = in;
+        where[v] = 0;
+      } else {
+        where[v] = head_solid.Contains(positions[p][v]) ? 0 : -1;
+      }
+    }
+    if (cavity < 0 || !one_cavity) continue;
+    part.opening = cavity;
+    std::vector<std::uint8_t> outline(positions[p].size(), 0);
+    const std::vector<std::uint32_t>& idx = part.mesh.indices;
+    for (std::size_t t = 0; t + 2 < idx.size(); t += 3) {
+      if (where[idx[t]] == -1 || where[idx[t + 1]] == -1 || where[idx[t + 2]] == -1) {
+        outline[idx[t]] = outline[idx[t + 1]] = outline[idx[t + 2]] = 1;
+      }
+    }
+    for (std::size_t v = 0; v < outline.size(); ++v) {
+      if (outline[v]) {
+        openings_[static_cast<std::size_t>(cavity)].outline.push_back(
+            {static_cast<std::uint32_t>(p), static_cast<std::uint32_t>(v)});
+      }
+    }
+  }
 }
 
 std::optional<gltf::Vec3> GltfAvatar::RestLandmark(int id) const {

@@ -47,6 +47,24 @@ struct GltfPart {
   float alpha_cutoff = 0.0f;  // glTF MASK
   bool cull_back_faces = false;
   bool skin = false;  // drawn translucent in the x-ray view
+  // Index into GltfAvatar::openings() when the part can only be seen through that opening while
+  // the skin is opaque (a socket and what lies inside it); else -1.
+  int opening = -1;
+};
+
+// A hole of the skin into a cavity: the rim of a socket, a primitive whose open edges all lie on
+// the skin (ICT's mouth socket, deep in the lips, and eye sockets, behind the lids). While the
+// skin is opaque, the socket and the parts lying in its cavity (teeth, gums and tongue; an
+// eyeball) show only across the rim, or where they reach out of the cavity in front of it (the
+// front teeth between the lips, the front of an eyeball): in the image, within the box of the
+// outline's vertices as posed. A scene may limit those parts to that box (GltfAvatarScene does).
+// Found at load from the rest pose; expressions are assumed to keep what is inside inside.
+struct GltfOpening {
+  struct PartVertex {
+    std::uint32_t part = 0;    // index into GltfAvatar::parts()
+    std::uint32_t vertex = 0;  // into that part's mesh
+  };
+  std::vector<PartVertex> outline;  // the rim, then the parts' vertices in front of it
 };
 
 // The axis-aligned box of points, asset units.
@@ -66,6 +84,7 @@ class GltfAvatar {
   // Morphs and poses every drawn part for `state` (head motion aside). Valid until next call.
   const std::vector<GltfPart>& Pose(const FaceState& state);
   const std::vector<GltfPart>& parts() const { return parts_; }
+  const std::vector<GltfOpening>& openings() const { return openings_; }
 
   // world_from_model of every part for `motion`, with the built-in head's sign conventions
   // (avatar::HeadModelMatrix): rotation about neck_pivot(), translation in mm scaled to the
@@ -100,6 +119,7 @@ class GltfAvatar {
   };
   void MapBlendshapes();
   void ComputePivot();
+  void FindOpenings();
   void WriteVertices(std::size_t part_index, const std::array<float, 9>* eye_rotation,
                      const gltf::Vec3& eye_centre);
 
@@ -109,6 +129,7 @@ class GltfAvatar {
   std::array<std::vector<Drive>, kBlendshapeCount> drives_;
   std::vector<float> weights_;
   std::vector<GltfPart> parts_;
+  std::vector<GltfOpening> openings_;
   std::vector<int> eye_of_primitive_;  // -1 none, 0 left, 1 right
   gltf::Vec3 neck_pivot_;
   Box rest_bounds_;

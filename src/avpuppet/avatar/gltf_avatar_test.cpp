@@ -192,5 +192,98 @@ TEST(GltfAvatar, PartsCarryMaterialBlendMaskAndCulling) {
   EXPECT_TRUE(masked->parts()[0].cull_back_faces);
 }
 
+// A head as boxes: a closed skin [-1, 1]^3 with a square hole in its front (z = 1), a socket (an
+// open box from the hole back to z = 0, its rim on the hole's), a cube inside the socket, a bar
+// from inside the socket to in front of the hole, a cube inside the head's solid beside the
+// socket and a cube in front of the face. Each is its own primitive and material.
+struct BoxHead {
+  GlbBuilder b;
+  int primitives = 0;
+
+  void Add(const std::vector<float>& positions, const std::vector<std::uint16_t>& indices,
+           const char* name) {
+    const int position = b.AddFloats(positions, "VEC3");
+    const int index = b.AddIndices(indices);
+    b.json["materials"].push_back({{"name", name}});
+    b.json["meshes"][0]["primitives"].push_back(
+        {{"attributes", {{"POSITION", position}}}, {"indices", index}, {"material", primitives}});
+    ++primitives;
+  }
+  // An axis-aligned box's 12 triangles, outward counter-clockwise.
+  void AddCube(float cx, float cy, float cz, float hx, float hy, float hz, const char* name) {
+    std::vector<float> p;
+    for (int i = 0; i < 8; ++i) {
+      p.push_back(cx + ((i & 1) ? hx : -hx));
+      p.push_back(cy + ((i & 2) ? hy : -hy));
+      p.push_back(cz + ((i & 4) ? hz : -hz));
+    }
+    Add(p, {0, 2, 3, 0, 3, 1, 4, 5, 7, 4, 7, 6, 0, 1, 5, 0, 5, 4,
+            2, 6, 7, 2, 7, 3, 0, 4, 6, 0, 6, 2, 1, 3, 7, 1, 7, 5},
+        name);
+  }
+
+  BoxHead() {
+    b.json["meshes"] = {{{"name", "head"}, {"primitives", nlohmann::json::array()}}};
+    b.json["materials"] = nlohmann::json::array();
+    b.json["nodes"] = {{{"name", "head"}, {"mesh", 0}}};
+    b.json["scenes"] = {{{"nodes", {0}}}};
+    b.json["scene"] = 0;
+    // The skin: corners 0-7 of [-1, 1]^3, the hole's corners 8-11 at z = 1; every face but the
+    // front as two triangles, the front as four trapezoids around the hole.
+    std::vector<float> skin;
+    for (int i = 0; i < 8; ++i) {
+      for (float c : {(i & 1) ? 1.0f : -1.0f, (i & 2) ? 1.0f : -1.0f, (i & 4) ? 1.0f : -1.0f}) {
+        skin.push_back(c);
+      }
+    }
+    for (float c : {-0.5f, -0.5f, 1.0f, 0.5f, -0.5f, 1.0f, 0.5f, 0.5f, 1.0f, -0.5f, 0.5f, 1.0f}) {
+      skin.push_back(c);
+    }
+    std::vector<std::uint16_t> skin_indices = {0, 2, 3, 0, 3, 1, 0, 1, 5, 0, 5, 4, 2, 6, 7,
+                                               2, 7, 3, 0, 4, 6, 0, 6, 2, 1, 3, 7, 1, 7, 5};
+    // Front (z = 1): outer 4 5 7 6, inner 8 9 10 11.
+    for (std::uint16_t i :
+         {4, 5, 9, 4, 9, 8, 5, 7, 10, 5, 10, 9, 7, 6, 11, 7, 11, 10, 6, 4, 8, 6, 8, 11}) {
+      skin_indices.push_back(i);
+    }
+    Add(skin, skin_indices, "skin");
+    // The socket: its rim 0-3 on the hole, its bottom 4-7 at z = 0.
+    Add({-0.5f, -0.5f, 1, 0.5f, -0.5f, 1, 0.5f, 0.5f, 1, -0.5f, 0.5f, 1,
+         -0.5f, -0.5f, 0, 0.5f, -0.5f, 0, 0.5f, 0.5f, 0, -0.5f, 0.5f, 0},
+        {0, 4, 5, 0, 5, 1, 1, 5, 6, 1, 6, 2, 2, 6, 7, 2, 7, 3, 3, 7, 4, 3, 4, 0, 4, 7, 6, 4, 6, 5},
+        "socket");
+    AddCube(0, 0, 0.5f, 0.1f, 0.1f, 0.1f, "inside");
+    AddCube(0.2f, 0, 1.0f, 0.05f, 0.05f, 0.3f, "bar");  // z 0.7 .. 1.3
+    AddCube(0.8f, 0.8f, 0, 0.1f, 0.1f, 0.1f, "buried");
+    AddCube(0, 0, 2, 0.1f, 0.1f, 0.1f, "outside");
+  }
+};
+
+TEST(GltfAvatar, PartsInASocketAreSeenOnlyWithinItsOpening) {
+  auto avatar = LoadGlb(BoxHead().b, "boxes.glb");
+  ASSERT_EQ(avatar->parts().size(), 6u);
+  const std::vector<GltfPart>& parts = avatar->parts();
+  EXPECT_TRUE(parts[0].skin);
+  EXPECT_FALSE(parts[1].skin);
+  ASSERT_EQ(avatar->openings().size(), 1u);
+  EXPECT_EQ(parts[0].opening, -1);  // the skin
+  EXPECT_EQ(parts[1].opening, 0);   // the socket
+  EXPECT_EQ(parts[2].opening, 0);   // inside it
+  EXPECT_EQ(parts[3].opening, 0);   // reaching out of it
+  EXPECT_EQ(parts[4].opening, -1);  // in the solid, in no cavity
+  EXPECT_EQ(parts[5].opening, -1);  // in the open
+  // The outline: the rim's four corners, then the bar's eight (each of its triangles but the back
+  // face's touches a corner in the open, at z = 1.3).
+  std::vector<std::pair<std::uint32_t, std::uint32_t>> outline;
+  for (const GltfOpening::PartVertex& pv : avatar->openings()[0].outline) {
+    outline.emplace_back(pv.part, pv.vertex);
+  }
+  const std::vector<std::pair<std::uint32_t, std::uint32_t>> rim = {{1, 0}, {1, 1}, {1, 2}, {1, 3}};
+  ASSERT_EQ(outline.size(), 12u);
+  EXPECT_EQ(std::vector(outline.begin(), outline.begin() + 4), rim);
+  for (std::size_t k = 4; k < outline.size(); ++k) {
+    EXPECT_EQ(outline[k], std::pair(3u, static_cast<std::uint32_t>(k - 4)));
+  }
+}
 }  // namespace
 }  // namespace avp::avatar

@@ -7,6 +7,8 @@
 #include <cstdlib>
 #include <filesystem>
 #include <memory>
+#include <utility>
+#include <vector>
 
 #include "avpuppet/avatar/gltf_avatar.h"
 #include "avpuppet/core/data_dir.h"
@@ -271,6 +273,82 @@ TEST(IctRender, SideViewsFrameTheHeadAndXrayShowsTheMouthInside) {
   const int n_xray = CountPixels(xray.image, inside, 20, 12, NotSkinHue);
   std::printf("behind the lips, pixels unlike skin: side %d, x-ray %d of 1025\n", n_side, n_xray);
   EXPECT_GT(n_xray, n_side + 200);
+}
+
+// The mouth's and eyes' insides are drawn only within their openings' boxes (GltfOpening): the
+// pictures must be those of drawing everything, pixel for pixel, in every view and expression.
+TEST(IctRender, InsidesLimitedToTheirOpeningsGiveTheSamePicture) {
+  AVP_REQUIRE_ICT();
+  EXPECT_EQ(Ict().openings().size(), 3u);  // the mouth and the two eye sockets
+  FaceState gaze = With({{Blendshape::kEyeBlinkLeft, 0.4}, {Blendshape::kJawOpen, 0.2}});
+  gaze.left_eye = {0.45, 0.3};
+  gaze.right_eye = {-0.45, -0.3};
+  FaceState turned = With({{Blendshape::kJawOpen, 0.6}, {Blendshape::kMouthFunnel, 0.5}});
+  turned.head.ry = 0.5;
+  turned.head.rx = -0.3;
+  const std::vector<std::pair<FaceState, View>> cases = {
+      {{}, View::kFront},
+      {With({{Blendshape::kJawOpen, 1.0}}), View::kFront},
+      {With({{Blendshape::kJawOpen, 0.5}, {Blendshape::kMouthFunnel, 1.0}}), View::kFront},
+      {With({{Blendshape::kJawOpen, 0.3}, {Blendshape::kMouthPucker, 1.0}}), View::kFront},
+      {With({{Blendshape::kMouthSmileLeft, 1.0},
+             {Blendshape::kMouthSmileRight, 1.0},
+             {Blendshape::kMouthUpperUpLeft, 1.0},
+             {Blendshape::kMouthUpperUpRight, 1.0},
+             {Blendshape::kMouthLowerDownLeft, 1.0},
+             {Blendshape::kMouthLowerDownRight, 1.0}}),
+       View::kFront},
+      {With({{Blendshape::kJawOpen, 0.4},
+             {Blendshape::kMouthRollLower, 1.0},
+             {Blendshape::kMouthRollUpper, 1.0},
+             {Blendshape::kJawLeft, 1.0}}),
+       View::kFront},
+      {With({{Blendshape::kMouthStretchLeft, 1.0},
+             {Blendshape::kMouthStretchRight, 1.0},
+             {Blendshape::kJawForward, 1.0},
+             {Blendshape::kJawOpen, 0.7},
+             {Blendshape::kEyeWideLeft, 1.0},
+             {Blendshape::kEyeWideRight, 1.0}}),
+       View::kFront},
+      {gaze, View::kFront},
+      {turned, View::kFront},
+      {With({{Blendshape::kJawOpen, 1.0}}), View::kSide},
+      {turned, View::kSide},
+  };
+  int limited_items = 0;
+  for (std::size_t c = 0; c < cases.size(); ++c) {
+    const auto& [state, view] = cases[c];
+    Ict().Pose(state);
+    SceneOptions options;
+    options.view = view;
+    render::Scene scene = GltfAvatarScene(Ict(), state.head, options, kWidth, kHeight);
+    const Image limited = Renderer().Render(scene);
+    for (render::DrawItem& item : scene.items) {
+      limited_items += item.scissor.has_value();
+      item.scissor.reset();
+    }
+    const Image whole = Renderer().Render(scene);
+    int differing = 0;
+    for (int y = 0; y < kHeight; ++y)
+      for (int x = 0; x < 3 * kWidth; ++x) differing += limited.row(y)[x] != whole.row(y)[x];
+    EXPECT_EQ(differing, 0) << "case " << c;
+    if (differing > 0 && std::getenv("AVP_RENDER_DIR") != nullptr) {
+      video::SaveImage(fs::path(std::getenv("AVP_RENDER_DIR")) /
+                           ("ict-openings-" + std::to_string(c) + "-limited.png"),
+                       limited);
+      video::SaveImage(fs::path(std::getenv("AVP_RENDER_DIR")) /
+                           ("ict-openings-" + std::to_string(c) + "-whole.png"),
+                       whole);
+    }
+  }
+  // The mouth socket, gums and tongue, teeth, the eye sockets, scleras and irises, every time.
+  EXPECT_EQ(limited_items, 9 * static_cast<int>(cases.size()));
+  // The x-ray view, its skin translucent, limits nothing.
+  SceneOptions xray;
+  xray.view = View::kSideTranslucent;
+  for (const render::DrawItem& item : GltfAvatarScene(Ict(), {}, xray, kWidth, kHeight).items) {
+    EXPECT_FALSE(item.scissor.has_value());
+  }
 }
 
 TEST(IctRender, OurTrackerFindsTheRenderedFaceAndItsLips) {

@@ -2,8 +2,48 @@
 
 #include <algorithm>
 #include <cmath>
+#include <optional>
+#include <vector>
 
 namespace avp::puppet {
+namespace {
+
+// The image box (with a margin for antialiasing) of an opening's outline as posed, or nullopt when
+// a rim point is not in front of the camera.
+std::optional<render::PixelRect> OutlineBox(const avatar::GltfAvatar& avatar,
+                                            const avatar::GltfOpening& opening,
+                                            const render::Mat4& model, const render::Camera& camera,
+                                            int width, int height) {
+  const render::Vec3 view = {camera.target[0] - camera.eye[0], camera.target[1] - camera.eye[1],
+                             camera.target[2] - camera.eye[2]};
+  const float view_length = std::hypot(view[0], view[1], view[2]);
+  double x0 = 1e30, y0 = 1e30, x1 = -1e30, y1 = -1e30;
+  for (const avatar::GltfOpening::PartVertex& pv : opening.outline) {
+    const float* q = avatar.parts()[pv.part].mesh.vertices[pv.vertex].position;
+    const render::Vec3 w = {model[0] * q[0] + model[4] * q[1] + model[8] * q[2] + model[12],
+                            model[1] * q[0] + model[5] * q[1] + model[9] * q[2] + model[13],
+                            model[2] * q[0] + model[6] * q[1] + model[10] * q[2] + model[14]};
+    const float depth = ((w[0] - camera.eye[0]) * view[0] + (w[1] - camera.eye[1]) * view[1] +
+                         (w[2] - camera.eye[2]) * view[2]) /
+                        view_length;
+    if (!(depth > camera.near_plane)) return std::nullopt;
+    const Point2 p = render::ProjectToImage(camera, width, height, w);
+    x0 = std::min(x0, p.x);
+    y0 = std::min(y0, p.y);
+    x1 = std::max(x1, p.x);
+    y1 = std::max(y1, p.y);
+  }
+  if (opening.outline.empty()) return std::nullopt;
+  // Pixel centres are at integers: a triangle edge through the rim covers samples up to half a
+  // pixel beyond it; two pixels of margin.
+  const int left = static_cast<int>(std::floor(x0)) - 2;
+  const int top = static_cast<int>(std::floor(y0)) - 2;
+  const int right = static_cast<int>(std::ceil(x1)) + 2;
+  const int bottom = static_cast<int>(std::ceil(y1)) + 2;
+  return render::PixelRect{left, top, right - left + 1, bottom - top + 1};
+}
+
+}  // namespace
 
 render::Scene GltfAvatarScene(const avatar::GltfAvatar& avatar, const HeadMotion& motion,
                               const SceneOptions& options, int width, int height) {
@@ -11,19 +51,6 @@ render::Scene GltfAvatarScene(const avatar::GltfAvatar& avatar, const HeadMotion
   scene.background = options.background;
   const render::Mat4 model = avatar.HeadModelMatrix(motion);
   const bool xray = options.view == View::kSideTranslucent;
-  for (const avatar::GltfPart& part : avatar.parts()) {
-    render::DrawItem item;
-    item.mesh = &part.mesh;
-    item.model = model;
-    item.material = part.material;
-    item.blend = part.blend;
-    item.alpha_cutoff = part.alpha_cutoff;
-    item.cull_back_faces = part.cull_back_faces;
-    if (xray && part.skin) item.opacity = 0.28f;
-    // The x-ray view's films over the eyes add nothing seen from the side through the skin.
-    if (xray && part.blend == render::BlendMode::kOverlay) continue;
-    scene.items.push_back(item);
-  }
 
   // The head from the top of the skull to the chin, with the same room around it as the
   // built-in head's framing (its 230 mm head in a 295 mm tall picture).
@@ -52,6 +79,31 @@ render::Scene GltfAvatarScene(const avatar::GltfAvatar& avatar, const HeadMotion
     scene.camera.target = {centre_x, centre_y, centre_z};
   }
   scene.light = ViewLight(options.view);
+
+  // With the skin opaque, what lies in a socket shows only within its opening's outline: the
+  // rasteriser drops those parts' other triangles (a third of the ICT head's) unshaded.
+  std::vector<std::optional<render::PixelRect>> outline_boxes;
+  if (!xray) {
+    for (const avatar::GltfOpening& opening : avatar.openings()) {
+      outline_boxes.push_back(OutlineBox(avatar, opening, model, scene.camera, width, height));
+    }
+  }
+  for (const avatar::GltfPart& part : avatar.parts()) {
+    render::DrawItem item;
+    item.mesh = &part.mesh;
+    item.model = model;
+    item.material = part.material;
+    item.blend = part.blend;
+    item.alpha_cutoff = part.alpha_cutoff;
+    item.cull_back_faces = part.cull_back_faces;
+    if (xray && part.skin) item.opacity = 0.28f;
+    // The x-ray view's films over the eyes add nothing seen from the side through the skin.
+    if (xray && part.blend == render::BlendMode::kOverlay) continue;
+    if (part.opening >= 0 && !outline_boxes.empty()) {
+      item.scissor = outline_boxes[static_cast<std::size_t>(part.opening)];
+    }
+    scene.items.push_back(item);
+  }
   return scene;
 }
 

@@ -20,6 +20,7 @@ namespace avp::render {
   X(PFNGLENABLEPROC, Enable)                                                 \
   X(PFNGLDISABLEPROC, Disable)                                               \
   X(PFNGLVIEWPORTPROC, Viewport)                                             \
+  X(PFNGLSCISSORPROC, Scissor)                                               \
   X(PFNGLCLEARCOLORPROC, ClearColor)                                         \
   X(PFNGLCLEARDEPTHPROC, ClearDepth)                                         \
   X(PFNGLCLEARPROC, Clear)                                                   \

@@ -539,6 +539,17 @@ struct Renderer::Impl {
     } else {
       gl.Disable(GL_CULL_FACE);
     }
+    if (const std::optional<PixelRect>& r = draw.item->scissor) {
+      // Window rows run the image's way: ClipFromWorldFlipped draws the image upside down.
+      const int x0 = std::clamp(r->x, 0, options.width);
+      const int y0 = std::clamp(r->y, 0, options.height);
+      const int x1 = std::clamp(r->x + std::max(r->width, 0), x0, options.width);
+      const int y1 = std::clamp(r->y + std::max(r->height, 0), y0, options.height);
+      gl.Enable(GL_SCISSOR_TEST);
+      gl.Scissor(x0, y0, x1 - x0, y1 - y0);
+    } else {
+      gl.Disable(GL_SCISSOR_TEST);
+    }
     gl.BindVertexArray(draw.buffers->vertex_array);
     gl.DrawElements(GL_TRIANGLES, static_cast<GLsizei>(draw.item->mesh->indices.size()),
                     GL_UNSIGNED_INT, nullptr);
@@ -585,6 +596,7 @@ struct Renderer::Impl {
 
     gl.BindFramebuffer(GL_FRAMEBUFFER, draw_framebuffer);
     gl.Viewport(0, 0, options.width, options.height);
+    gl.Disable(GL_SCISSOR_TEST);  // it would limit the clear
     gl.Enable(GL_DEPTH_TEST);
     gl.FrontFace(GL_CW);  // see ClipFromWorldFlipped
     gl.CullFace(GL_BACK);
@@ -633,6 +645,7 @@ struct Renderer::Impl {
       DrawElements(draw);
     }
     gl.Disable(GL_BLEND);
+    gl.Disable(GL_SCISSOR_TEST);  // and the resolve
     gl.DepthMask(GL_TRUE);
     gl.BindVertexArray(0);
 

@@ -44,6 +44,7 @@
 #include <array>
 #include <cstdint>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -114,6 +115,13 @@ enum class BlendMode {
   kOverlay,
 };
 
+// A rectangle of the output image in pixels: columns x .. x + width - 1, rows y .. y + height - 1,
+// row 0 at the top (core/types.h).
+struct PixelRect {
+  int x = 0, y = 0, width = 0, height = 0;
+  friend bool operator==(const PixelRect&, const PixelRect&) = default;
+};
+
 // One mesh placed in the scene. The mesh must outlive the Render() call; its address is the
 // key of the GPU buffers kept for it (see Renderer).
 struct DrawItem {
@@ -130,6 +138,12 @@ struct DrawItem {
   // glTF alphaMode MASK: fragments whose alpha (vertex x base colour x opacity) is below it are
   // discarded, the others drawn opaque. 0 = no masking. Masked items are drawn with the opaque.
   float alpha_cutoff = 0.0f;
+  // Draw only inside this rectangle (clipped to the image; empty = nothing). For parts that can
+  // only be seen through an opening whose image box the caller knows (the inside of a mouth seen
+  // between the lips): the rasteriser drops their triangles outside it before any fragment work.
+  // With multisampling llvmpipe (Mesa 22) places the rectangle's edges half a pixel up and left,
+  // so samples of the pixel row above it and column left of it get through: keep a pixel margin.
+  std::optional<PixelRect> scissor;
 };
 
 // A glTF metallic-roughness surface's highlight in this renderer's Blinn-Phong terms: rough

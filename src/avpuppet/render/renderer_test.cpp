@@ -359,6 +359,47 @@ TEST(Renderer, OverlaysBlendInItemOrderWithoutWritingDepth) {
             2);
 }
 
+TEST(Renderer, ScissorLimitsAnItemToItsRectangleAndNotTheClear) {
+  Scene scene = FlatScene();
+  // A sphere 8 units across fills the picture; the scissor keeps a 20 x 10 rectangle of it.
+  DrawItem item{&RedSphere(), ScaleTranslate(4.0f, {0, 0, 0})};
+  item.scissor = PixelRect{70, 50, 20, 10};
+  scene.items = {item};
+  const Image limited = Shared().Render(scene);
+  const Bgr background = Encoded(kBackground);
+  const Bgr red = Encoded({0.8f, 0.1f, 0.1f});
+  // Inside, the sphere; more than a pixel outside, the background. On the rectangle's edge
+  // llvmpipe's multisampled scissor lets some samples of the pixel row above and column left of
+  // it through (see DrawItem::scissor).
+  int red_inside = 0, drawn_outside = 0;
+  for (int y = 0; y < kHeight; ++y)
+    for (int x = 0; x < kWidth; ++x) {
+      if (x >= 70 && x < 90 && y >= 50 && y < 60) {
+        red_inside += MaxDifference(PixelAt(limited, x, y), red) <= 1;
+      } else if (x < 69 || x > 90 || y < 49 || y > 60) {
+        drawn_outside += MaxDifference(PixelAt(limited, x, y), background) > 0;
+      }
+    }
+  EXPECT_GE(red_inside, 18 * 8);  // rows 50..59 from the top, as ProjectToImage counts them
+  EXPECT_EQ(drawn_outside, 0);
+  // A rectangle reaching out of the image is clipped to it; an empty one draws nothing.
+  scene.items[0].scissor = PixelRect{-10, -10, 15, 12};
+  const Coverage corner = CoverageOf(Shared().Render(scene), background);
+  EXPECT_GE(corner.pixels, 5 * 2);
+  EXPECT_LE(corner.pixels, 6 * 3);
+  EXPECT_LT(corner.x, 3.0);
+  EXPECT_LT(corner.y, 2.0);
+  scene.items[0].scissor = PixelRect{40, 40, 0, 10};
+  EXPECT_EQ(CoverageOf(Shared().Render(scene), background).pixels, 0);
+  // The next frame's clear and the other items are not limited by it.
+  DrawItem whole = item;
+  whole.scissor.reset();
+  scene.items = {item, whole};
+  const Image both = Shared().Render(scene);
+  scene.items = {whole};
+  EXPECT_TRUE(SameImage(both, Shared().Render(scene)));
+}
+
 TEST(Renderer, AlphaMaskDiscardsBelowTheCutoffAndDrawsTheRestOpaque) {
   Scene scene = FlatScene();
   Mesh mesh = MakeSphere(24, 32, {0.1f, 0.8f, 0.1f, 1.0f});
