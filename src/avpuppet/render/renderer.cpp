@@ -25,7 +25,11 @@ constexpr int kMaxImageSide = 16384;
 // by address, and a caller that makes new meshes would otherwise grow the cache for ever.
 constexpr long kEvictAfterRenders = 60;
 
-constexpr char kVertexShader[] = R"(#version 330 core
+// Both shaders are compiled with UNIFORM_COLOR defined too, for meshes whose vertices all have
+// one colour (every part of the ICT head): the colour then comes from a uniform, not a varying,
+// which saves llvmpipe the set-up and interpolation of four of ten inputs per triangle and pixel.
+constexpr char kShaderVersion[] = "#version 330 core\n";
+constexpr char kVertexShader[] = R"(
 layout(location = 0) in vec3 a_position;
 layout(location = 1) in vec3 a_normal;
 layout(location = 2) in vec4 a_color;
@@ -38,14 +42,18 @@ uniform vec4 u_base_color;  // linear RGBA, multiplies the vertex colour
 
 out vec3 v_position_world;
 out vec3 v_normal_world;
+#ifndef UNIFORM_COLOR
 out vec4 v_color;
+#endif
 
 void main() {
   vec4 position_world = u_world_from_model * vec4(a_position, 1.0);
   v_position_world = position_world.xyz;
   v_normal_world = u_normal_world_from_model * a_normal;
+#ifndef UNIFORM_COLOR
   v_color = a_color * u_base_color;
   v_color.a *= u_opacity;
+#endif
   gl_Position = u_clip_from_world * position_world;
 }
 )";
@@ -54,11 +62,15 @@ void main() {
 // rather than by an sRGB framebuffer (see CreateFramebuffers). Compiled twice: with ALPHA_MASK
 // defined for DrawItem::alpha_cutoff items, so that the other items' shader has no discard
 // (a discard makes llvmpipe test depth after shading instead of before).
-constexpr char kFragmentShaderVersion[] = "#version 330 core\n";
 constexpr char kFragmentShader[] = R"(
 in vec3 v_position_world;
 in vec3 v_normal_world;
+#ifdef UNIFORM_COLOR
+uniform vec4 u_color;  // the vertex colour times the base colour, alpha times the opacity
+#define v_color u_color
+#else
 in vec4 v_color;
+#endif
 
 uniform vec3 u_eye_world;
 uniform vec3 u_to_light_world;  // unit length
@@ -211,6 +223,8 @@ struct Renderer::Impl {
     // Found while uploading, for sorting and the translucent pass.
     Vector3 center_in_model = Vector3::Zero();  // bounding-box centre
     bool has_translucent_vertex = false;
+    bool one_color = false;  // every vertex has the colour of the first
+    std::array<float, 4> color = {1, 1, 1, 1};
   };
 
   // One item to draw this frame.
@@ -218,6 +232,10 @@ struct Renderer::Impl {
     const DrawItem* item = nullptr;
     const MeshBuffers* buffers = nullptr;
     float view_depth = 0;  // distance of the bounding-box centre along the view direction
+    // A scissored item's triangles that can reach its rectangle, in scissored_indices.
+    bool culled = false;
+    std::size_t first_index = 0;
+    std::size_t index_count = 0;
   };
 
   RendererOptions options;
@@ -240,9 +258,10 @@ struct Renderer::Impl {
     GLint u_specular = -1;
     GLint u_shininess = -1;
     GLint u_alpha_cutoff = -1;
+    GLint u_color = -1;
   };
-  Program shaded;  // every item but the alpha-masked ones
-  Program masked;  // DrawItem::alpha_cutoff > 0
+  // [alpha masked (DrawItem::alpha_cutoff > 0)][one colour for every vertex]
+  Program programs[2][2];
   const Program* program_in_use = nullptr;
 
   // GL objects are not deleted one by one: destroying the context frees them all (it shares
@@ -254,6 +273,13 @@ struct Renderer::Impl {
 
   std::unordered_map<const Mesh*, MeshBuffers> meshes;
   long render_count = 0;
+  // This frame's triangles of scissored items that can reach their rectangles (see CullToScissor),
+  // every item's after the other's, and the element buffer they are uploaded to.
+  std::vector<std::uint32_t> scissored_indices;
+  std::vector<float> window_xy;  // scratch: a mesh's vertices in window pixels
+  std::vector<std::uint8_t> in_front;
+  GLuint scissored_index_buffer = 0;
+  std::size_t scissored_index_capacity_bytes = 0;
 
   Impl(const RendererOptions& options_in, std::unique_ptr<GlContext> context_in)
       : options(options_in), context(std::move(context_in)) {
@@ -268,8 +294,9 @@ struct Renderer::Impl {
       throw std::runtime_error(context->backend() + ": OpenGL " + gl_version +
                                " is older than 3.3");
     }
-    shaded = CreateProgram(false);
-    masked = CreateProgram(true);
+    for (int masked = 0; masked < 2; ++masked)
+      for (int uniform_color = 0; uniform_color < 2; ++uniform_color)
+        programs[masked][uniform_color] = CreateProgram(masked == 1, uniform_color == 1);
     CreateFramebuffers();
     CheckGlError("setting up the renderer");
   }
@@ -304,11 +331,12 @@ struct Renderer::Impl {
     return shader;
   }
 
-  Program CreateProgram(bool alpha_mask) {
-    const GLuint vertex_shader = CompileShader(GL_VERTEX_SHADER, kVertexShader);
-    const std::string fragment_source = std::string(kFragmentShaderVersion) +
-                                        (alpha_mask ? "#define ALPHA_MASK\n" : "") +
-                                        kFragmentShader;
+  Program CreateProgram(bool alpha_mask, bool uniform_color) {
+    const std::string defines = std::string(kShaderVersion) +
+                                (alpha_mask ? "#define ALPHA_MASK\n" : "") +
+                                (uniform_color ? "#define UNIFORM_COLOR\n" : "");
+    const GLuint vertex_shader = CompileShader(GL_VERTEX_SHADER, (defines + kVertexShader).c_str());
+    const std::string fragment_source = defines + kFragmentShader;
     const GLuint fragment_shader = CompileShader(GL_FRAGMENT_SHADER, fragment_source.c_str());
     Program p;
     const GLuint program = gl.CreateProgram();
@@ -339,6 +367,7 @@ struct Renderer::Impl {
     p.u_specular = gl.GetUniformLocation(program, "u_specular");
     p.u_shininess = gl.GetUniformLocation(program, "u_shininess");
     p.u_alpha_cutoff = gl.GetUniformLocation(program, "u_alpha_cutoff");
+    p.u_color = gl.GetUniformLocation(program, "u_color");
     return p;
   }
 
@@ -484,12 +513,19 @@ struct Renderer::Impl {
     Vector3 low = Vector3::Constant(std::numeric_limits<float>::max());
     Vector3 high = Vector3::Constant(std::numeric_limits<float>::lowest());
     bool translucent = false;
+    bool one_color = !mesh.vertices.empty();
+    const float* first_color = one_color ? mesh.vertices.front().color : nullptr;
     for (const Vertex& vertex : mesh.vertices) {
       const Vector3 p(vertex.position[0], vertex.position[1], vertex.position[2]);
       low = low.cwiseMin(p);
       high = high.cwiseMax(p);
       translucent = translucent || vertex.color[3] < 1.0f;
+      one_color = one_color && vertex.color[0] == first_color[0] &&
+                  vertex.color[1] == first_color[1] && vertex.color[2] == first_color[2] &&
+                  vertex.color[3] == first_color[3];
     }
+    buffers.one_color = one_color;
+    if (one_color) std::copy(first_color, first_color + 4, buffers.color.begin());
     buffers.center_in_model =
         mesh.vertices.empty() ? Vector3::Zero() : Vector3(0.5f * (low + high));
     buffers.has_translucent_vertex = translucent;
@@ -507,8 +543,10 @@ struct Renderer::Impl {
     gl.Uniform1f(p.u_diffuse, scene.light.diffuse);
   }
 
-  void SetItemUniforms(const DrawItem& item, const Light& light) {
-    const Program& p = item.alpha_cutoff > 0.0f ? masked : shaded;
+  void SetItemUniforms(const Draw& draw, const Light& light) {
+    const DrawItem& item = *draw.item;
+    const bool one_color = draw.buffers->one_color;
+    const Program& p = programs[item.alpha_cutoff > 0.0f ? 1 : 0][one_color ? 1 : 0];
     if (program_in_use != &p) {
       gl.UseProgram(p.program);
       program_in_use = &p;
@@ -531,6 +569,13 @@ struct Renderer::Impl {
     gl.Uniform1f(p.u_specular, specular);
     gl.Uniform1f(p.u_shininess, std::max(shininess, 1e-3f));
     gl.Uniform1f(p.u_alpha_cutoff, item.alpha_cutoff);
+    if (one_color) {
+      // As the other shader computes it per vertex: vertex colour times base colour, alpha times
+      // the opacity.
+      const std::array<float, 4>& v = draw.buffers->color;
+      gl.Uniform4f(p.u_color, v[0] * c[0], v[1] * c[1], v[2] * c[2],
+                   v[3] * c[3] * std::clamp(item.opacity, 0.0f, 1.0f));
+    }
   }
 
   void DrawElements(const Draw& draw) {
@@ -551,8 +596,58 @@ struct Renderer::Impl {
       gl.Disable(GL_SCISSOR_TEST);
     }
     gl.BindVertexArray(draw.buffers->vertex_array);
-    gl.DrawElements(GL_TRIANGLES, static_cast<GLsizei>(draw.item->mesh->indices.size()),
-                    GL_UNSIGNED_INT, nullptr);
+    if (draw.culled) {
+      if (draw.index_count == 0) return;
+      gl.BindBuffer(GL_ELEMENT_ARRAY_BUFFER, scissored_index_buffer);
+      gl.DrawElements(GL_TRIANGLES, static_cast<GLsizei>(draw.index_count), GL_UNSIGNED_INT,
+                      reinterpret_cast<const void*>(draw.first_index * sizeof(std::uint32_t)));
+      gl.BindBuffer(GL_ELEMENT_ARRAY_BUFFER, draw.buffers->index_buffer);
+    } else {
+      gl.DrawElements(GL_TRIANGLES, static_cast<GLsizei>(draw.item->mesh->indices.size()),
+                      GL_UNSIGNED_INT, nullptr);
+    }
+  }
+
+  // Keeps, of a scissored item's triangles, those whose image box (a pixel larger, for llvmpipe's
+  // half-pixel scissor) meets the rectangle, or that have a vertex near or behind the eye: the
+  // others would cost llvmpipe their vertex shading and set-up only to be dropped.
+  void CullToScissor(Draw& draw, const Matrix4& clip_from_world) {
+    const Mesh& mesh = *draw.item->mesh;
+    const PixelRect& r = *draw.item->scissor;
+    const Matrix4 clip_from_model = clip_from_world * ToEigen(draw.item->model);
+    window_xy.resize(2 * mesh.vertices.size());
+    in_front.resize(mesh.vertices.size());
+    const float half_w = 0.5f * static_cast<float>(options.width);
+    const float half_h = 0.5f * static_cast<float>(options.height);
+    for (std::size_t v = 0; v < mesh.vertices.size(); ++v) {
+      const float* p = mesh.vertices[v].position;
+      const Eigen::Vector4f clip = clip_from_model * Eigen::Vector4f(p[0], p[1], p[2], 1.0f);
+      in_front[v] = clip.w() > 1e-6f;
+      const float inv_w = in_front[v] ? 1.0f / clip.w() : 0.0f;
+      window_xy[2 * v] = (clip.x() * inv_w + 1.0f) * half_w;
+      window_xy[2 * v + 1] = (clip.y() * inv_w + 1.0f) * half_h;
+    }
+    const float x0 = static_cast<float>(r.x) - 1.0f, y0 = static_cast<float>(r.y) - 1.0f;
+    const float x1 = static_cast<float>(r.x + std::max(r.width, 0)) + 1.0f;
+    const float y1 = static_cast<float>(r.y + std::max(r.height, 0)) + 1.0f;
+    draw.culled = true;
+    draw.first_index = scissored_indices.size();
+    const std::vector<std::uint32_t>& idx = mesh.indices;
+    for (std::size_t t = 0; t + 2 < idx.size(); t += 3) {
+      const std::uint32_t a = idx[t], b = idx[t + 1], c = idx[t + 2];
+      bool keep = !in_front[a] || !in_front[b] || !in_front[c];
+      if (!keep) {
+        const float lo_x = std::min({window_xy[2 * a], window_xy[2 * b], window_xy[2 * c]});
+        const float hi_x = std::max({window_xy[2 * a], window_xy[2 * b], window_xy[2 * c]});
+        const float lo_y =
+            std::min({window_xy[2 * a + 1], window_xy[2 * b + 1], window_xy[2 * c + 1]});
+        const float hi_y =
+            std::max({window_xy[2 * a + 1], window_xy[2 * b + 1], window_xy[2 * c + 1]});
+        keep = hi_x >= x0 && lo_x <= x1 && hi_y >= y0 && lo_y <= y1;
+      }
+      if (keep) scissored_indices.insert(scissored_indices.end(), {a, b, c});
+    }
+    draw.index_count = scissored_indices.size() - draw.first_index;
   }
 
   Image Render(const Scene& scene) {
@@ -573,6 +668,7 @@ struct Renderer::Impl {
     std::vector<Draw> opaque;
     std::vector<Draw> translucent;
     std::vector<Draw> overlays;
+    scissored_indices.clear();
     for (const DrawItem& item : scene.items) {
       if (item.mesh == nullptr) throw std::runtime_error("draw item has no mesh");
       const MeshBuffers& buffers = Upload(*item.mesh);
@@ -580,7 +676,8 @@ struct Renderer::Impl {
       const Vector3 center_in_world =
           (ToEigen(item.model) * buffers.center_in_model.homogeneous()).head<3>();
       const float view_depth = -(camera_from_world * center_in_world.homogeneous()).z();
-      const Draw draw{&item, &buffers, view_depth};
+      Draw draw{&item, &buffers, view_depth};
+      if (item.scissor) CullToScissor(draw, clip_from_world);
       if (item.blend == BlendMode::kOverlay) {
         overlays.push_back(draw);
       } else if (item.alpha_cutoff <= 0.0f &&
@@ -593,6 +690,20 @@ struct Renderer::Impl {
     }
     std::stable_sort(translucent.begin(), translucent.end(),
                      [](const Draw& a, const Draw& b) { return a.view_depth > b.view_depth; });
+    if (!scissored_indices.empty()) {
+      if (scissored_index_buffer == 0) gl.GenBuffers(1, &scissored_index_buffer);
+      // Filled through the array binding: an element binding belongs to a vertex array.
+      gl.BindBuffer(GL_ARRAY_BUFFER, scissored_index_buffer);
+      const std::size_t bytes = scissored_indices.size() * sizeof(std::uint32_t);
+      if (bytes > scissored_index_capacity_bytes) {
+        scissored_index_capacity_bytes = bytes;
+        gl.BufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(bytes), scissored_indices.data(),
+                      GL_STREAM_DRAW);
+      } else {
+        gl.BufferSubData(GL_ARRAY_BUFFER, 0, static_cast<GLsizeiptr>(bytes),
+                         scissored_indices.data());
+      }
+    }
 
     gl.BindFramebuffer(GL_FRAMEBUFFER, draw_framebuffer);
     gl.Viewport(0, 0, options.width, options.height);
@@ -608,20 +719,20 @@ struct Renderer::Impl {
     gl.ClearDepth(1.0);
     gl.Clear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
 
-    SetSceneUniforms(masked, scene, clip_from_world, to_light);
-    SetSceneUniforms(shaded, scene, clip_from_world, to_light);
-    program_in_use = &shaded;
+    for (const auto& by_color : programs)
+      for (const Program& p : by_color) SetSceneUniforms(p, scene, clip_from_world, to_light);
+    program_in_use = nullptr;  // the last one set up is current; SetItemUniforms picks
 
     gl.Disable(GL_BLEND);
     gl.DepthFunc(GL_LESS);
     for (const Draw& draw : opaque) {
-      SetItemUniforms(*draw.item, scene.light);
+      SetItemUniforms(draw, scene.light);
       DrawElements(draw);
     }
 
     gl.BlendFuncSeparate(GL_SRC_ALPHA, GL_ONE_MINUS_SRC_ALPHA, GL_ONE, GL_ONE_MINUS_SRC_ALPHA);
     for (const Draw& draw : translucent) {
-      SetItemUniforms(*draw.item, scene.light);
+      SetItemUniforms(draw, scene.light);
       // Depth only: the item's nearest surface.
       gl.Disable(GL_BLEND);
       gl.ColorMask(GL_FALSE, GL_FALSE, GL_FALSE, GL_FALSE);
@@ -641,7 +752,7 @@ struct Renderer::Impl {
     gl.DepthMask(GL_FALSE);
     gl.DepthFunc(GL_LESS);
     for (const Draw& draw : overlays) {
-      SetItemUniforms(*draw.item, scene.light);
+      SetItemUniforms(draw, scene.light);
       DrawElements(draw);
     }
     gl.Disable(GL_BLEND);

@@ -17,6 +17,9 @@
 // fewer pixels, DrawItem::cull_back_faces on closed meshes, or msaa = 0 (about half the time)
 // are what make it faster.
 //
+// Inputs interpolated per pixel are llvmpipe's cost per triangle: a mesh whose vertices all have
+// one colour is drawn by shaders that take that colour as a uniform (position and normal only).
+//
 // Shading: per-fragment Blinn-Phong with one directional light plus ambient, lit on both sides
 // (back faces use the flipped normal), modulated by the interpolated vertex colours. Vertex and
 // background colours are linear light; lighting is computed in linear light and the result is
@@ -140,7 +143,8 @@ struct DrawItem {
   float alpha_cutoff = 0.0f;
   // Draw only inside this rectangle (clipped to the image; empty = nothing). For parts that can
   // only be seen through an opening whose image box the caller knows (the inside of a mouth seen
-  // between the lips): the rasteriser drops their triangles outside it before any fragment work.
+  // between the lips): their triangles whose image box misses it are not submitted at all (the
+  // renderer tests them on the CPU), and the rasteriser clips the others to it.
   // With multisampling llvmpipe (Mesa 22) places the rectangle's edges half a pixel up and left,
   // so samples of the pixel row above it and column left of it get through: keep a pixel margin.
   std::optional<PixelRect> scissor;
