@@ -83,6 +83,60 @@ gltf::Vec3 Rotate(const std::array<float, 9>& r, const gltf::Vec3& v) {
 
 }  // namespace
 
+constexpr double kPi = 3.14159265358979323846;
+
+// The tongue rig (see gltf_avatar.h), in millimetres and Badin's units.
+constexpr double kTongueParameterLimit = 3.0;
+constexpr double kTongueBodyMmPerTb = 3.5;    // body forward, at the middle
+constexpr double kTongueDorsumMmPerTd = 3.0;  // dorsum up, at the middle
+constexpr double kTongueTipMmPerTt = 3.0;     // tip up (TTV) and forward (TTH)
+constexpr double kTongueJawShare = 0.9, kTongueJawSharePerJh = 0.1;
+constexpr double kTongueJawShareMin = 0.8, kTongueJawShareMax = 1.0;
+constexpr double kTongueRimFalloffMm = 10.0;  // the rig fades out over this towards the rim
+constexpr double kTongueGridCellMm = 1.0;     // the free-space grid
+constexpr double kTongueGridReachMm = 15.0;   // how far beyond the tongue the grid reaches
+
+struct GltfAvatar::TongueRig {
+  std::size_t part = 0;
+  std::vector<std::uint32_t> vertices;  // tongue vertices of the part's mesh
+  std::vector<gltf::Vec3> rest;         // their rest positions, world frame
+  std::vector<float> rim_weight;        // 0 on the rim .. 1 from kTongueRimFalloffMm on
+  std::vector<float> along;             // s: 0 at the root .. 1 at the tip
+  // The jaw targets (those jawOpen drives) and their world-frame deltas at each tongue vertex.
+  std::vector<int> jaw_targets;
+  std::vector<std::vector<gltf::Vec3>> jaw_deltas;
+  // The island's triangles in welded local indices (copies of a point share one), for normals.
+  std::vector<std::uint32_t> welded_of;  // per tongue vertex
+  std::size_t welded_count = 0;
+  std::vector<std::uint32_t> triangles;
+  float units_per_mm = 0.001f;
+  // The free space around the tongue at rest: grid cells the tongue may move into.
+  gltf::Vec3 origin;
+  float cell = 0.001f;
+  int nx = 0, ny = 0, nz = 0;
+  // Per cell: a surface or in front of the teeth, within a cell of a surface, or open. The
+  // march never crosses a wall (steps of half a cell, walls at least three cells thick with
+  // their margins), so the open cells a vertex reaches are those of the mouth it starts in.
+  enum : std::uint8_t { kWall = 0, kFree = 1, kMargin = 2 };
+  std::vector<std::uint8_t> free;
+
+  // Whether a vertex that started in state `start` may be in cell c: open cells, and the margin
+  // for a vertex that started in it (or on a surface: the tongue touches the floor).
+  bool Allowed(long c, std::uint8_t start) const {
+    if (c < 0) return false;
+    const std::uint8_t state = free[static_cast<std::size_t>(c)];
+    return state == kFree || (state == kMargin && start != kFree);
+  }
+
+  long Cell(const gltf::Vec3& p) const {
+    const int x = static_cast<int>(std::floor((p.x - origin.x) / cell));
+    const int y = static_cast<int>(std::floor((p.y - origin.y) / cell));
+    const int z = static_cast<int>(std::floor((p.z - origin.z) / cell));
+    if (x < 0 || y < 0 || z < 0 || x >= nx || y >= ny || z >= nz) return -1;
+    return (static_cast<long>(z) * ny + y) * nx + x;
+  }
+};
+
 std::unique_ptr<GltfAvatar> GltfAvatar::Load(const std::filesystem::path& path,
                                              const GltfAvatarOptions& options) {
   return std::make_unique<GltfAvatar>(gltf::LoadAvatarAsset(path), options);
@@ -167,6 +221,7 @@ GltfAvatar::GltfAvatar(gltf::AvatarAsset asset, const GltfAvatarOptions& options
   }
   ComputePivot();
   FindOpenings();
+  RigTongue();
 }
 
 void GltfAvatar::FindOpenings() {
@@ -291,6 +346,414 @@ void GltfAvatar::FindOpenings() {
         openings_[static_cast<std::size_t>(cavity)].outline.push_back(
             {static_cast<std::uint32_t>(p), static_cast<std::uint32_t>(v)});
       }
+    }
+  }
+}
+
+void GltfAvatar::RigTongue() {
+  const auto names_tongue = [&](const GltfPart& part) {
+    const gltf::Primitive& p = asset_.primitives[static_cast<std::size_t>(part.primitive)];
+    if (Lower(p.name).find("tongue") != std::string::npos) return true;
+    return p.material >= 0 &&
+           Lower(asset_.materials[static_cast<std::size_t>(p.material)].name).find("tongue") !=
+               std::string::npos;
+  };
+  const auto names_teeth = [&](const GltfPart& part) {
+    const gltf::Primitive& p = asset_.primitives[static_cast<std::size_t>(part.primitive)];
+    std::string name = Lower(p.name);
+    if (p.material >= 0)
+      name += " " + Lower(asset_.materials[static_cast<std::size_t>(p.material)].name);
+    return name.find("teeth") != std::string::npos || name.find("tooth") != std::string::npos;
+  };
+  const auto position = [](const GltfPart& part, std::uint32_t v) {
+    const float* q = part.mesh.vertices[v].position;
+    return gltf::Vec3{q[0], q[1], q[2]};
+  };
+  std::size_t part_index = parts_.size();
+  for (std::size_t i = 0; i < parts_.size() && part_index == parts_.size(); ++i) {
+    if (names_tongue(parts_[i]) && !parts_[i].mesh.indices.empty()) part_index = i;
+  }
+  if (part_index == parts_.size()) return;
+  const GltfPart& part = parts_[part_index];
+  const gltf::Primitive& primitive = asset_.primitives[static_cast<std::size_t>(part.primitive)];
+  auto rig = std::make_shared<TongueRig>();
+  rig->part = part_index;
+  rig->units_per_mm = static_cast<float>(units_per_mm());
+
+  // The jaw's deltas on this primitive, world frame, per target.
+  std::vector<std::vector<gltf::Vec3>> jaw_full;  // [k][part vertex]
+  for (const Drive& d : drives_[static_cast<std::size_t>(Blendshape::kJawOpen)]) {
+    if (std::find(rig->jaw_targets.begin(), rig->jaw_targets.end(), d.target) !=
+        rig->jaw_targets.end()) {
+      continue;
+    }
+    for (const gltf::TargetDeltas& t : primitive.morphs) {
+      if (t.target != d.target) continue;
+      std::vector<gltf::Vec3> delta(part.mesh.vertices.size());
+      for (const gltf::TargetDeltas::MovedVertex& m : t.moved) {
+        delta[m.vertex] = primitive.world_from_mesh.TransformDirection(m.position_delta);
+      }
+      rig->jaw_targets.push_back(d.target);
+      jaw_full.push_back(std::move(delta));
+    }
+  }
+  const auto jaw_moves = [&](std::uint32_t v) {
+    for (const auto& delta : jaw_full) {
+      if (delta[v].x != 0.0f || delta[v].y != 0.0f || delta[v].z != 0.0f) return true;
+    }
+    return false;
+  };
+
+  // The island: carried by the jaw (where the asset has a jaw target) and reaching furthest back.
+  int count = 0;
+  const std::vector<std::uint32_t>& indices = part.mesh.indices;
+  const std::vector<int> island = gltf::TriangleIslands(indices, part.mesh.vertices.size(), &count);
+  std::vector<float> min_z(static_cast<std::size_t>(count), 1e30f);
+  std::vector<std::uint8_t> eligible(static_cast<std::size_t>(count), 1);
+  for (std::size_t t = 0; t < island.size(); ++t) {
+    const auto k = static_cast<std::size_t>(island[t]);
+    for (int c = 0; c < 3; ++c) {
+      const std::uint32_t v = indices[3 * t + static_cast<std::size_t>(c)];
+      min_z[k] = std::min(min_z[k], position(part, v).z);
+      if (!jaw_full.empty() && !jaw_moves(v)) eligible[k] = 0;
+    }
+  }
+  int chosen = -1;
+  for (int k = 0; k < count; ++k) {
+    const auto kk = static_cast<std::size_t>(k);
+    if (eligible[kk] && (chosen < 0 || min_z[kk] < min_z[static_cast<std::size_t>(chosen)])) {
+      chosen = k;
+    }
+  }
+  if (chosen < 0) return;
+  std::vector<std::uint32_t> island_indices;
+  std::vector<std::uint8_t> in_tongue(part.mesh.vertices.size(), 0);
+  for (std::size_t t = 0; t < island.size(); ++t) {
+    if (island[t] != chosen) continue;
+    for (int c = 0; c < 3; ++c) {
+      const std::uint32_t v = indices[3 * t + static_cast<std::size_t>(c)];
+      island_indices.push_back(v);
+      in_tongue[v] = 1;
+    }
+  }
+  std::vector<std::uint32_t> local(part.mesh.vertices.size(), 0);
+  for (std::uint32_t v = 0; v < part.mesh.vertices.size(); ++v) {
+    if (!in_tongue[v]) continue;
+    local[v] = static_cast<std::uint32_t>(rig->vertices.size());
+    rig->vertices.push_back(v);
+    rig->rest.push_back(position(part, v));
+  }
+  const std::size_t n = rig->vertices.size();
+  for (const auto& delta : jaw_full) {
+    std::vector<gltf::Vec3> mine(n);
+    for (std::size_t i = 0; i < n; ++i) mine[i] = delta[rig->vertices[i]];
+    rig->jaw_deltas.push_back(std::move(mine));
+  }
+  // Welded local indices and the triangles.
+  const std::vector<std::uint32_t> rep = gltf::PositionRepresentatives(rig->rest);
+  rig->welded_of.resize(n);
+  std::vector<std::uint32_t> welded_number(n, 0);
+  for (std::size_t i = 0; i < n; ++i) {
+    if (rep[i] == i) welded_number[i] = static_cast<std::uint32_t>(rig->welded_count++);
+    rig->welded_of[i] = welded_number[rep[i]];
+  }
+  for (std::uint32_t v : island_indices) rig->triangles.push_back(rig->welded_of[local[v]]);
+
+  // The rim, where the tongue joins the floor: the island's open edges (welded).
+  std::vector<std::uint32_t> local_indices;
+  for (std::uint32_t v : island_indices) local_indices.push_back(local[v]);
+  std::vector<gltf::Vec3> rim_points;
+  for (const auto& loop : gltf::BoundaryLoops(rig->rest, local_indices)) {
+    for (std::uint32_t i : loop) rim_points.push_back(rig->rest[i]);
+  }
+  GltfTongue tongue;
+  tongue.part = part_index;
+  tongue.vertices = rig->vertices;
+  const double falloff = kTongueRimFalloffMm * units_per_mm();
+  float z_root = 1e30f, z_tip = -1e30f;
+  for (const gltf::Vec3& p : rig->rest) {
+    z_root = std::min(z_root, p.z);
+    z_tip = std::max(z_tip, p.z);
+  }
+  for (std::size_t i = 0; i < n; ++i) {
+    const gltf::Vec3& p = rig->rest[i];
+    double d = rim_points.empty() ? falloff : 1e30;
+    for (const gltf::Vec3& r : rim_points) {
+      d = std::min(d, static_cast<double>(std::hypot(p.x - r.x, p.y - r.y, p.z - r.z)));
+    }
+    if (d == 0.0) tongue.rim.push_back(rig->vertices[i]);
+    const double u = std::clamp(d / falloff, 0.0, 1.0);
+    rig->rim_weight.push_back(static_cast<float>(u * u * (3.0 - 2.0 * u)));
+    rig->along.push_back(z_tip > z_root ? (p.z - z_root) / (z_tip - z_root) : 0.0f);
+  }
+
+  // The free space: a grid over the tongue's box and kTongueGridReachMm around it.
+  gltf::Vec3 lo{1e30f, 1e30f, 1e30f}, hi{-1e30f, -1e30f, -1e30f};
+  for (const gltf::Vec3& p : rig->rest) {
+    lo = {std::min(lo.x, p.x), std::min(lo.y, p.y), std::min(lo.z, p.z)};
+    hi = {std::max(hi.x, p.x), std::max(hi.y, p.y), std::max(hi.z, p.z)};
+  }
+  const auto reach = static_cast<float>(kTongueGridReachMm * units_per_mm());
+  rig->cell = static_cast<float>(kTongueGridCellMm * units_per_mm());
+  rig->origin = {lo.x - reach, lo.y - reach, lo.z - reach};
+  rig->nx = static_cast<int>((hi.x - lo.x + 2 * reach) / rig->cell) + 1;
+  rig->ny = static_cast<int>((hi.y - lo.y + 2 * reach) / rig->cell) + 1;
+  rig->nz = static_cast<int>((hi.z - lo.z + 2 * reach) / rig->cell) + 1;
+  const std::size_t cells = static_cast<std::size_t>(rig->nx) * static_cast<std::size_t>(rig->ny) *
+                            static_cast<std::size_t>(rig->nz);
+  std::vector<std::uint8_t> wall(cells, 0);
+  const gltf::Vec3 grid_hi{rig->origin.x + static_cast<float>(rig->nx) * rig->cell,
+                           rig->origin.y + static_cast<float>(rig->ny) * rig->cell,
+                           rig->origin.z + static_cast<float>(rig->nz) * rig->cell};
+  // Every opaque surface but the tongue's own, sampled at half a cell.
+  for (std::size_t j = 0; j < parts_.size(); ++j) {
+    const GltfPart& other = parts_[j];
+    if (other.blend != render::BlendMode::kAuto) continue;
+    const std::vector<std::uint32_t>& idx = other.mesh.indices;
+    for (std::size_t t = 0; t + 2 < idx.size(); t += 3) {
+      if (j == part_index && island[t / 3] == chosen) continue;
+      const gltf::Vec3 a = position(other, idx[t]), b = position(other, idx[t + 1]),
+                       c = position(other, idx[t + 2]);
+      if (std::max({a.x, b.x, c.x}) < rig->origin.x || std::min({a.x, b.x, c.x}) > grid_hi.x ||
+          std::max({a.y, b.y, c.y}) < rig->origin.y || std::min({a.y, b.y, c.y}) > grid_hi.y ||
+          std::max({a.z, b.z, c.z}) < rig->origin.z || std::min({a.z, b.z, c.z}) > grid_hi.z) {
+        continue;
+      }
+      const float edge = std::max({std::hypot(b.x - a.x, b.y - a.y, b.z - a.z),
+                                   std::hypot(c.x - a.x, c.y - a.y, c.z - a.z),
+                                   std::hypot(c.x - b.x, c.y - b.y, c.z - b.z)});
+      const int steps = std::max(1, static_cast<int>(std::ceil(edge / (0.5f * rig->cell))));
+      for (int u = 0; u <= steps; ++u)
+        for (int v = 0; u + v <= steps; ++v) {
+          const float fu = static_cast<float>(u) / static_cast<float>(steps);
+          const float fv = static_cast<float>(v) / static_cast<float>(steps);
+          const gltf::Vec3 q{a.x + fu * (b.x - a.x) + fv * (c.x - a.x),
+                             a.y + fu * (b.y - a.y) + fv * (c.y - a.y),
+                             a.z + fu * (b.z - a.z) + fv * (c.z - a.z)};
+          const long cell = rig->Cell(q);
+          if (cell >= 0) wall[static_cast<std::size_t>(cell)] = 1;
+        }
+    }
+  }
+  // In front of the front teeth's inner outline seen from above (the angle about the tongue's
+  // centre, 1 degree bins, the nearest tooth point of each): a wall at every height.
+  constexpr int kBins = 360;
+  std::vector<float> lingual(kBins, 1e30f);
+  std::vector<std::uint8_t> outline_wall(cells, 0);
+  float cx = 0, cz = 0;
+  for (const gltf::Vec3& p : rig->rest) {
+    cx += p.x / static_cast<float>(n);
+    cz += p.z / static_cast<float>(n);
+  }
+  const auto bin_of = [&](float x, float z) {
+    const double angle = std::atan2(static_cast<double>(z - cz), static_cast<double>(x - cx));
+    return std::clamp(static_cast<int>((angle + kPi) / (2 * kPi) * kBins), 0, kBins - 1);
+  };
+  for (const GltfPart& teeth : parts_) {
+    if (!names_teeth(teeth)) continue;
+    for (const render::Vertex& v : teeth.mesh.vertices) {
+      const float x = v.position[0], z = v.position[2];
+      float& r = lingual[static_cast<std::size_t>(bin_of(x, z))];
+      r = std::min(r, std::hypot(x - cx, z - cz));
+    }
+  }
+  // Each direction keeps out of its neighbours' teeth too (4 degrees either way: about 2 mm at the
+  // incisors), and half a cell short of them.
+  std::vector<float> limit(kBins);
+  for (int b = 0; b < kBins; ++b) {
+    float r = 1e30f;
+    for (int d = -4; d <= 4; ++d)
+      r = std::min(r, lingual[static_cast<std::size_t>((b + d + kBins) % kBins)]);
+    limit[static_cast<std::size_t>(b)] = r - 0.5f * rig->cell;
+  }
+  // Where the asset's own rest tongue reaches further (its tip tucked under the lower incisors),
+  // a cell beyond it (a degree either way, for the cells' centres).
+  for (const gltf::Vec3& p : rig->rest) {
+    const int b = bin_of(p.x, p.z);
+    for (int d = -1; d <= 1; ++d) {
+      float& r = limit[static_cast<std::size_t>((b + d + kBins) % kBins)];
+      r = std::max(r, std::hypot(p.x - cx, p.z - cz) + 0.5f * rig->cell);
+    }
+  }
+  for (int z = 0; z < rig->nz; ++z)
+    for (int x = 0; x < rig->nx; ++x) {
+      const float px = rig->origin.x + (static_cast<float>(x) + 0.5f) * rig->cell;
+      const float pz = rig->origin.z + (static_cast<float>(z) + 0.5f) * rig->cell;
+      // The front teeth's: within 60 degrees of straight ahead. Further round, the tongue's sides
+      // lie over the molars' inner cusps; the cheeks (the socket) hold them.
+      if (pz - cz < 0.5f * std::hypot(px - cx, pz - cz) ||
+          std::hypot(px - cx, pz - cz) < limit[static_cast<std::size_t>(bin_of(px, pz))]) {
+        continue;
+      }
+      for (int y = 0; y < rig->ny; ++y) {
+        outline_wall[(static_cast<std::size_t>(z) * static_cast<std::size_t>(rig->ny) +
+                      static_cast<std::size_t>(y)) *
+                         static_cast<std::size_t>(rig->nx) +
+                     static_cast<std::size_t>(x)] = 1;
+      }
+    }
+  // The surfaces a cell thicker make a margin the tongue keeps out of unless it starts in it; the
+  // outline and the surfaces themselves it never enters.
+  const auto at = [&](int x, int y, int z) {
+    return (static_cast<std::size_t>(z) * static_cast<std::size_t>(rig->ny) +
+            static_cast<std::size_t>(y)) *
+               static_cast<std::size_t>(rig->nx) +
+           static_cast<std::size_t>(x);
+  };
+  const auto around = [&](std::size_t c, auto&& f) {
+    const int x = static_cast<int>(c % static_cast<std::size_t>(rig->nx));
+    const int y = static_cast<int>((c / static_cast<std::size_t>(rig->nx)) %
+                                   static_cast<std::size_t>(rig->ny));
+    const int z = static_cast<int>(
+        c / (static_cast<std::size_t>(rig->nx) * static_cast<std::size_t>(rig->ny)));
+    for (int dz = -1; dz <= 1; ++dz)
+      for (int dy = -1; dy <= 1; ++dy)
+        for (int dx = -1; dx <= 1; ++dx) {
+          const int X = x + dx, Y = y + dy, Z = z + dz;
+          if (X >= 0 && Y >= 0 && Z >= 0 && X < rig->nx && Y < rig->ny && Z < rig->nz) {
+            f(at(X, Y, Z), std::abs(dx) + std::abs(dy) + std::abs(dz));
+          }
+        }
+  };
+  // Where the tongue lies at rest is its own, whatever else the cell holds (its tip touches the
+  // lower incisors, its sides the gums).
+  std::vector<std::uint8_t> at_rest(cells, 0);
+  for (const gltf::Vec3& p : rig->rest) {
+    const long c = rig->Cell(p);
+    if (c >= 0) at_rest[static_cast<std::size_t>(c)] = 1;
+  }
+  for (std::size_t c = 0; c < cells; ++c) {
+    if (at_rest[c]) wall[c] = 0;
+  }
+  std::vector<std::uint8_t> margin(cells, 0);
+  for (std::size_t c = 0; c < cells; ++c) {
+    if (wall[c] == 1) around(c, [&](std::size_t m, int) { margin[m] = 1; });
+  }
+  for (std::size_t c = 0; c < cells; ++c) {
+    if (outline_wall[c] && !at_rest[c]) wall[c] = 1;
+    if (at_rest[c]) margin[c] = 1;
+  }
+  rig->free.assign(cells, TongueRig::kFree);
+  for (std::size_t c = 0; c < cells; ++c) {
+    if (wall[c]) {
+      rig->free[c] = TongueRig::kWall;
+    } else if (margin[c]) {
+      rig->free[c] = TongueRig::kMargin;
+    }
+  }
+  tongue_ = std::move(tongue);
+  tongue_rig_ = std::move(rig);
+}
+
+void GltfAvatar::PoseTongue(const Tongue& tongue) {
+  if (!tongue_rig_) return;
+  const TongueRig& rig = *tongue_rig_;
+  const auto limit = [](double v) {
+    return std::isfinite(v) ? std::clamp(v, -kTongueParameterLimit, kTongueParameterLimit) : 0.0;
+  };
+  const double jh = limit(tongue.jh), tb = limit(tongue.tb), td = limit(tongue.td),
+               ttv = limit(tongue.ttv), tth = limit(tongue.tth);
+  const double share = std::clamp(kTongueJawShare + kTongueJawSharePerJh * jh, kTongueJawShareMin,
+                                  kTongueJawShareMax);
+  const double mm = rig.units_per_mm;
+  const std::size_t n = rig.vertices.size();
+  render::Mesh& mesh = parts_[rig.part].mesh;
+  std::vector<gltf::Vec3> before(n), after(n);
+  bool moved = false;
+  for (std::size_t i = 0; i < n; ++i) {
+    const float* q = mesh.vertices[rig.vertices[i]].position;
+    before[i] = after[i] = {q[0], q[1], q[2]};
+    const double w = rig.rim_weight[i];
+    if (w == 0.0) continue;
+    const double s = rig.along[i];
+    const double sine = std::sin(kPi * s);
+    const double body = 0.5 + 0.5 * sine;
+    const double tip = s > 0.5 ? ((s - 0.5) / 0.5) * ((s - 0.5) / 0.5) : 0.0;
+    double dx = 0.0;
+    double dy = mm * (kTongueDorsumMmPerTd * td * sine * sine + kTongueTipMmPerTt * ttv * tip);
+    double dz = mm * (kTongueBodyMmPerTb * tb * body + kTongueTipMmPerTt * tth * tip);
+    for (std::size_t k = 0; k < rig.jaw_targets.size(); ++k) {
+      const double jw = weights_[static_cast<std::size_t>(rig.jaw_targets[k])];
+      const gltf::Vec3& d = rig.jaw_deltas[k][i];
+      dx += (share - 1.0) * jw * d.x;
+      dy += (share - 1.0) * jw * d.y;
+      dz += (share - 1.0) * jw * d.z;
+    }
+    dx *= w;
+    dy *= w;
+    dz *= w;
+    const double length = std::sqrt(dx * dx + dy * dy + dz * dz);
+    if (length == 0.0) continue;
+    // As far along it as the free space goes, from the rest position (the jaw's frame),
+    // sliding along a wall where the whole step would go into it.
+    const gltf::Vec3& r = rig.rest[i];
+    const long start_cell = rig.Cell(r);
+    const std::uint8_t start = start_cell < 0 ? std::uint8_t{TongueRig::kWall}
+                                              : rig.free[static_cast<std::size_t>(start_cell)];
+    const int steps = std::max(1, static_cast<int>(std::ceil(length / (0.5 * rig.cell))));
+    const double sx = dx / steps, sy = dy / steps, sz = dz / steps;
+    double ox = 0, oy = 0, oz = 0;  // the displacement reached
+    const auto allowed = [&](double x, double y, double z) {
+      return rig.Allowed(rig.Cell({static_cast<float>(r.x + x), static_cast<float>(r.y + y),
+                                   static_cast<float>(r.z + z)}),
+                         start);
+    };
+    for (int k = 0; k < steps; ++k) {
+      if (allowed(ox + sx, oy + sy, oz + sz)) {
+        ox += sx;
+        oy += sy;
+        oz += sz;
+      } else if (allowed(ox, oy + sy, oz)) {
+        oy += sy;
+      } else if (allowed(ox, oy, oz + sz)) {
+        oz += sz;
+      }
+    }
+    if (ox == 0.0 && oy == 0.0 && oz == 0.0) continue;
+    after[i] = {static_cast<float>(before[i].x + ox), static_cast<float>(before[i].y + oy),
+                static_cast<float>(before[i].z + oz)};
+    moved = true;
+  }
+  if (!moved) return;
+  // Normals: the morph's, turned by the change of the surface's own (area-weighted) normals.
+  const auto normals_of = [&](const std::vector<gltf::Vec3>& p) {
+    std::vector<std::array<double, 3>> welded(rig.welded_count, {0, 0, 0});
+    std::vector<gltf::Vec3> at_welded(rig.welded_count);
+    for (std::size_t i = 0; i < n; ++i) at_welded[rig.welded_of[i]] = p[i];
+    for (std::size_t t = 0; t + 2 < rig.triangles.size(); t += 3) {
+      const gltf::Vec3& a = at_welded[rig.triangles[t]];
+      const gltf::Vec3& b = at_welded[rig.triangles[t + 1]];
+      const gltf::Vec3& c = at_welded[rig.triangles[t + 2]];
+      const double ux = b.x - a.x, uy = b.y - a.y, uz = b.z - a.z;
+      const double vx = c.x - a.x, vy = c.y - a.y, vz = c.z - a.z;
+      const double cross[3] = {uy * vz - uz * vy, uz * vx - ux * vz, ux * vy - uy * vx};
+      for (std::uint32_t k : {rig.triangles[t], rig.triangles[t + 1], rig.triangles[t + 2]}) {
+        for (int e = 0; e < 3; ++e) welded[k][static_cast<std::size_t>(e)] += cross[e];
+      }
+    }
+    for (auto& v : welded) {
+      const double length = std::sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]);
+      if (length > 0) v = {v[0] / length, v[1] / length, v[2] / length};
+    }
+    return welded;
+  };
+  const auto n_before = normals_of(before);
+  const auto n_after = normals_of(after);
+  for (std::size_t i = 0; i < n; ++i) {
+    render::Vertex& vertex = mesh.vertices[rig.vertices[i]];
+    vertex.position[0] = after[i].x;
+    vertex.position[1] = after[i].y;
+    vertex.position[2] = after[i].z;
+    const auto& nb = n_before[rig.welded_of[i]];
+    const auto& na = n_after[rig.welded_of[i]];
+    double nx = vertex.normal[0] + na[0] - nb[0];
+    double ny = vertex.normal[1] + na[1] - nb[1];
+    double nz = vertex.normal[2] + na[2] - nb[2];
+    const double length = std::sqrt(nx * nx + ny * ny + nz * nz);
+    if (length > 1e-9) {
+      vertex.normal[0] = static_cast<float>(nx / length);
+      vertex.normal[1] = static_cast<float>(ny / length);
+      vertex.normal[2] = static_cast<float>(nz / length);
     }
   }
 }
@@ -449,6 +912,7 @@ const std::vector<GltfPart>& GltfAvatar::Pose(const FaceState& state) {
       WriteVertices(i, &rotations[eye], eyeball.centre);
     }
   }
+  PoseTongue(state.tongue);
   return parts_;
 }
 

@@ -13,6 +13,28 @@
 // alone. Head motion is not in the meshes: HeadModelMatrix gives the item transform (rotation
 // about the neck pivot, translation converted from millimetres to the asset's units).
 //
+// Tongue: where a primitive's name or material names a tongue (ICT's "Gums and tongue"), the
+// tongue is that primitive's texture island (mesh_topology.h: the triangles connected through
+// shared vertex indices) that the jaw carries (jawOpen moves every vertex of it) and that reaches
+// furthest back (its root lies deeper in the mouth than the lower gums' or the floor's); a
+// primitive of one island is the tongue whole. It is rigged with Badin's five parameters
+// (FaceState::tongue, each clamped to +-3), as the built-in head's (avatar/head.cpp), along its
+// length s (0 at the root, 1 at the tip, the asset's +Z): TB moves the body forward, 3.5 mm per
+// unit at the middle and half that at root and tip; TD raises the dorsum, 3 mm per unit at the
+// middle, fading to the ends (sin^2); TTV raises and TTH advances the tip, 3 mm per unit at the
+// tip, the blade following (((s - 0.5) / 0.5)^2 from s = 0.5). The jaw target carries it as it
+// carries the lower teeth; JH sets the share of that movement the tongue follows, 0.9 + 0.1 JH,
+// between 0.8 and 1 (never below the floor of the mouth, which follows the jaw whole). All of it
+// fades to nothing over 10 mm towards the island's rim, where the tongue joins the floor, so the
+// surface stays closed. Each vertex then moves only as far along its displacement as it stays in
+// the mouth, sliding along what stops it: in a 1 mm voxel grid of the rest pose, every other
+// opaque surface is a wall with a one-cell margin (entered only by vertices that start in it),
+// and so is everything in front of the front teeth's inner outline seen from above (within 60
+// degrees of straight ahead, or of the rest tongue where the asset tucks its tip under the
+// lower incisors); the cells the tongue lies in at rest are its own. The jaw's part of the
+// movement is the frame of that grid: the lower jaw moves with the tongue, the palate and upper
+// teeth only away from it. Normals follow the displacement.
+//
 // Frames: the meshes are in the asset's world frame (glTF: metres, +Y up, facing +Z, the
 // subject's left at +X), node transforms applied. Not thread safe; one per thread.
 #pragma once
@@ -67,6 +89,13 @@ struct GltfOpening {
   std::vector<PartVertex> outline;  // the rim, then the parts' vertices in front of it
 };
 
+// The tongue's vertices, where the avatar has a rigged tongue (see above).
+struct GltfTongue {
+  std::size_t part = 0;                 // index into GltfAvatar::parts()
+  std::vector<std::uint32_t> vertices;  // of that part's mesh, ascending
+  std::vector<std::uint32_t> rim;       // those on the island's rim, where it joins the floor
+};
+
 // The axis-aligned box of points, asset units.
 struct Box {
   gltf::Vec3 min, max;
@@ -85,6 +114,8 @@ class GltfAvatar {
   const std::vector<GltfPart>& Pose(const FaceState& state);
   const std::vector<GltfPart>& parts() const { return parts_; }
   const std::vector<GltfOpening>& openings() const { return openings_; }
+  // The rigged tongue; nullopt when the avatar has none.
+  const std::optional<GltfTongue>& tongue() const { return tongue_; }
 
   // world_from_model of every part for `motion`, with the built-in head's sign conventions
   // (avatar::HeadModelMatrix): rotation about neck_pivot(), translation in mm scaled to the
@@ -120,6 +151,8 @@ class GltfAvatar {
   void MapBlendshapes();
   void ComputePivot();
   void FindOpenings();
+  void RigTongue();
+  void PoseTongue(const Tongue& tongue);
   void WriteVertices(std::size_t part_index, const std::array<float, 9>* eye_rotation,
                      const gltf::Vec3& eye_centre);
 
@@ -130,6 +163,9 @@ class GltfAvatar {
   std::vector<float> weights_;
   std::vector<GltfPart> parts_;
   std::vector<GltfOpening> openings_;
+  std::optional<GltfTongue> tongue_;
+  struct TongueRig;  // gltf_avatar.cpp
+  std::shared_ptr<const TongueRig> tongue_rig_;
   std::vector<int> eye_of_primitive_;  // -1 none, 0 left, 1 right
   gltf::Vec3 neck_pivot_;
   Box rest_bounds_;

@@ -3,15 +3,19 @@
 // tracker finds the rendered face. Set AVP_RENDER_DIR to keep the PNGs.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
 #include <memory>
+#include <string>
 #include <utility>
 #include <vector>
 
 #include "avpuppet/avatar/gltf_avatar.h"
 #include "avpuppet/core/data_dir.h"
+#include "avpuppet/gltf/mesh_topology.h"
 #include "avpuppet/puppet/gltf_scene.h"
 #include "avpuppet/render/renderer.h"
 #include "avpuppet/tracking/track_video.h"
@@ -349,6 +353,192 @@ TEST(IctRender, InsidesLimitedToTheirOpeningsGiveTheSamePicture) {
   for (const render::DrawItem& item : GltfAvatarScene(Ict(), {}, xray, kWidth, kHeight).items) {
     EXPECT_FALSE(item.scissor.has_value());
   }
+}
+
+// The tongue: the texture island of "Gums and tongue" that the jaw carries and that reaches
+// furthest back; its rim (where it joins the floor of the mouth) is at the bottom, behind the tip.
+TEST(IctTongue, IsTheJawCarriedIslandOfTheGumsAndTongue) {
+  AVP_REQUIRE_ICT();
+  ASSERT_TRUE(Ict().tongue().has_value());
+  const avatar::GltfTongue& tongue = *Ict().tongue();
+  const avatar::GltfPart& part = Ict().parts()[tongue.part];
+  EXPECT_EQ(Ict().asset().primitives[static_cast<std::size_t>(part.primitive)].name,
+            "Gums and tongue");
+  EXPECT_EQ(tongue.vertices.size(), 481u);  // of the primitive's 3362
+  Ict().Pose({});
+  float lo_x = 1, hi_x = -1, lo_z = 1, hi_z = -1, hi_y = -1;
+  for (std::uint32_t v : tongue.vertices) {
+    const float* p = part.mesh.vertices[v].position;
+    lo_x = std::min(lo_x, p[0]);
+    hi_x = std::max(hi_x, p[0]);
+    lo_z = std::min(lo_z, p[2]);
+    hi_z = std::max(hi_z, p[2]);
+    hi_y = std::max(hi_y, p[1]);
+  }
+  std::printf("tongue: %zu vertices, x %.1f..%.1f mm, z %.1f..%.1f mm, top y %.1f mm; rim %zu\n",
+              tongue.vertices.size(), 1e3 * lo_x, 1e3 * hi_x, 1e3 * lo_z, 1e3 * hi_z, 1e3 * hi_y,
+              tongue.rim.size());
+  EXPECT_LT(hi_x - lo_x, 0.045f);  // narrower than the lower gums' arch (66 mm)
+  EXPECT_GT(hi_z - lo_z, 0.055f);  // root to tip
+  ASSERT_FALSE(tongue.rim.empty());
+  for (std::uint32_t v : tongue.rim) {
+    const float* p = part.mesh.vertices[v].position;
+    EXPECT_LT(p[1], hi_y - 0.015f);  // at the bottom
+    EXPECT_LT(p[2], hi_z - 0.03f);   // well behind the tip
+  }
+}
+
+// Geometric, independently of the rig's voxel grid: at every corner of the parameter box (+-3
+// on all five) and three jaw openings, every tongue vertex is inside the mouth socket (the
+// posed lining, closed across the lips) and behind the front teeth: within 60 degrees of straight
+// ahead from the tongue's centre seen from above, no further out than the nearest posed tooth
+// point in its direction, or than the asset has it at that jaw opening; further round, the
+// tongue's sides lie over the molars' inner cusps and the socket holds them.
+TEST(IctTongue, StaysInsideTheMouthAndBehindTheTeethAtEveryCorner) {
+  AVP_REQUIRE_ICT();
+  ASSERT_TRUE(Ict().tongue().has_value());
+  const avatar::GltfTongue& tongue = *Ict().tongue();
+  std::size_t socket = 0, teeth = 0;
+  for (std::size_t i = 0; i < Ict().parts().size(); ++i) {
+    const std::string& name =
+        Ict().asset().primitives[static_cast<std::size_t>(Ict().parts()[i].primitive)].name;
+    if (name == "Mouth socket") socket = i;
+    if (name == "Teeth") teeth = i;
+  }
+  const auto positions = [](const render::Mesh& mesh) {
+    std::vector<gltf::Vec3> out;
+    for (const render::Vertex& v : mesh.vertices) {
+      out.push_back({v.position[0], v.position[1], v.position[2]});
+    }
+    return out;
+  };
+  Ict().Pose({});
+  double cx = 0, cz = 0;
+  for (std::uint32_t v : tongue.vertices) {
+    cx += Ict().parts()[tongue.part].mesh.vertices[v].position[0] / tongue.vertices.size();
+    cz += Ict().parts()[tongue.part].mesh.vertices[v].position[2] / tongue.vertices.size();
+  }
+  int poses = 0, outside_socket = 0;
+  double worst_forward_mm = 0;
+  std::array<double, 180> rest_reach;  // the rest tongue's, per direction, at this jaw opening
+  const auto bin = [&](double x, double z) {
+    return std::clamp(static_cast<int>((std::atan2(z - cz, x - cx) + kPi) / (2 * kPi) * 180), 0,
+                      179);
+  };
+  double tip_travel_mm = 0;
+  for (double jaw : {0.0, 0.5, 1.0}) {
+    rest_reach.fill(0.0);
+    for (int corner = -1; corner < 32; ++corner) {
+      FaceState state = With({{Blendshape::kJawOpen, jaw}});
+      double* parameters[5] = {&state.tongue.jh, &state.tongue.tb, &state.tongue.td,
+                               &state.tongue.ttv, &state.tongue.tth};
+      for (int k = 0; k < 5 && corner >= 0; ++k) *parameters[k] = (corner >> k & 1) ? 3.0 : -3.0;
+
+      Ict().Pose(state);
+      if (corner < 0) {  // the directions are taken about the tongue's centre at this opening
+        cx = cz = 0;
+        for (std::uint32_t v : tongue.vertices) {
+          cx += Ict().parts()[tongue.part].mesh.vertices[v].position[0] / tongue.vertices.size();
+          cz += Ict().parts()[tongue.part].mesh.vertices[v].position[2] / tongue.vertices.size();
+        }
+      }
+      const render::Mesh& lining = Ict().parts()[socket].mesh;
+      const std::vector<gltf::Vec3> lining_points = positions(lining);
+      std::vector<std::array<gltf::Vec3, 3>> closed = gltf::CapLoops(lining_points, lining.indices);
+      for (std::size_t t = 0; t + 2 < lining.indices.size(); t += 3) {
+        closed.push_back({lining_points[lining.indices[t]], lining_points[lining.indices[t + 1]],
+                          lining_points[lining.indices[t + 2]]});
+      }
+      const gltf::ClosedSurface mouth(std::move(closed));
+      std::array<double, 180> lingual;
+      lingual.fill(1e30);
+      for (const render::Vertex& t : Ict().parts()[teeth].mesh.vertices) {
+        double& r = lingual[static_cast<std::size_t>(bin(t.position[0], t.position[2]))];
+        r = std::min(r, std::hypot(t.position[0] - cx, t.position[2] - cz));
+      }
+      for (std::uint32_t v : tongue.vertices) {
+        const float* p = Ict().parts()[tongue.part].mesh.vertices[v].position;
+        outside_socket += !mouth.Contains({p[0], p[1], p[2]});
+        // In the front sector seen from above, no further from the tongue's centre than the
+        // nearest posed tooth point in its direction (2-degree bins), or (by 1 mm) than the
+        // tongue at rest at this jaw opening (the asset tucks the tip under the lower incisors).
+        const double radius = std::hypot(p[0] - cx, p[2] - cz);
+        if (p[2] - cz < 0.5 * radius) continue;
+        const std::size_t b = static_cast<std::size_t>(bin(p[0], p[2]));
+        if (corner < 0) {
+          for (std::size_t d : {b + 179, b, b + 1}) {
+            rest_reach[d % 180] = std::max(rest_reach[d % 180], radius);
+          }
+        } else {
+          worst_forward_mm =
+              std::max(worst_forward_mm, 1e3 * (radius - std::max(lingual[b], rest_reach[b])));
+        }
+      }
+      ++poses;
+    }
+  }
+  // The parameters do move it: the tip (its rest vertex nearest the front) between the corners.
+  std::uint32_t tip = tongue.vertices.front();
+  Ict().Pose({});
+  const render::Mesh& mesh = Ict().parts()[tongue.part].mesh;
+  for (std::uint32_t v : tongue.vertices) {
+    if (mesh.vertices[v].position[2] > mesh.vertices[tip].position[2]) tip = v;
+  }
+  FaceState up, down;
+  up.tongue.ttv = up.tongue.tb = 3;
+  down.tongue.ttv = down.tongue.tb = -3;
+  Ict().Pose(up);
+  const std::array<float, 3> a = {mesh.vertices[tip].position[0], mesh.vertices[tip].position[1],
+                                  mesh.vertices[tip].position[2]};
+  Ict().Pose(down);
+  tip_travel_mm =
+      1e3 * std::hypot(a[0] - mesh.vertices[tip].position[0], a[1] - mesh.vertices[tip].position[1],
+                       a[2] - mesh.vertices[tip].position[2]);
+  std::printf(
+      "%d poses x %zu tongue vertices: outside the mouth socket %d; furthest beyond the teeth's "
+      "outline and the rest tongue's reach %.1f mm; the tip travels %.1f mm between TTV = TB = "
+      "-3 and +3\n",
+      poses, tongue.vertices.size(), outside_socket, worst_forward_mm, tip_travel_mm);
+  EXPECT_EQ(outside_socket, 0);
+  // Not nothing: the rig holds the tongue in the jaw's frame on a 1 mm grid of the rest pose,
+  // this measures it against the posed teeth; with the jaw open and the tongue lagging it (JH)
+  // the two differ by up to 3 mm. Unclamped, TTH = +3 alone would put the tip 8 mm past.
+  EXPECT_LT(worst_forward_mm, 3.5);
+  EXPECT_GT(tip_travel_mm, 10.0);
+}
+
+// The x-ray view shows the tongue moving against the palate and teeth: raised (TTV, TD) its tip
+// and dorsum reach up towards the palate, lowered they fall away; look at the PNGs.
+TEST(IctTongue, TheXrayViewShowsTheTongueMove) {
+  AVP_REQUIRE_ICT();
+  FaceState rest = With({{Blendshape::kJawOpen, 0.25}});
+  FaceState raised = rest, lowered = rest, back = rest;
+  raised.tongue = {0, 1, 3, 3, 1};     // tip up behind the upper teeth, dorsum up: /t/, /l/
+  lowered.tongue = {0, 0, -3, -3, 0};  // flat, the tip down: /a/
+  back.tongue = {0, -3, 3, -2, -3};    // body back and bunched: /k/, /u/
+  const Rendered r_rest = Render(rest, "xray-tongue-rest", View::kSideTranslucent);
+  const Rendered r_raised = Render(raised, "xray-tongue-raised", View::kSideTranslucent);
+  const Rendered r_lowered = Render(lowered, "xray-tongue-lowered", View::kSideTranslucent);
+  const Rendered r_back = Render(back, "xray-tongue-back", View::kSideTranslucent);
+  // Pixels that change around the mouth's inside (between the nose and the chin, behind the lips).
+  const Point2 lips = Mid(r_rest.Landmark(62), r_rest.Landmark(66));
+  const auto changed = [&](const Rendered& a, const Rendered& b) {
+    int n = 0;
+    for (int y = static_cast<int>(lips.y) - 60; y <= static_cast<int>(lips.y) + 40; ++y)
+      for (int x = static_cast<int>(lips.x) - 160; x <= static_cast<int>(lips.x); ++x) {
+        const std::uint8_t* p = a.image.row(y) + 3 * x;
+        const std::uint8_t* q = b.image.row(y) + 3 * x;
+        n += std::abs(p[0] - q[0]) + std::abs(p[1] - q[1]) + std::abs(p[2] - q[2]) > 30;
+      }
+    return n;
+  };
+  const int n_raised = changed(r_rest, r_raised), n_lowered = changed(r_rest, r_lowered),
+            n_back = changed(r_rest, r_back);
+  std::printf("x-ray pixels changed behind the lips: raised %d, lowered %d, back %d\n", n_raised,
+              n_lowered, n_back);
+  EXPECT_GT(n_raised, 300);
+  EXPECT_GT(n_lowered, 300);
+  EXPECT_GT(n_back, 300);
 }
 
 TEST(IctRender, OurTrackerFindsTheRenderedFaceAndItsLips) {
