@@ -285,5 +285,105 @@ TEST(GltfAvatar, PartsInASocketAreSeenOnlyWithinItsOpening) {
     EXPECT_EQ(outline[k], std::pair(3u, static_cast<std::uint32_t>(k - 4)));
   }
 }
+// A mouth floor (a quad, z 10..80 mm) and a tongue (a dome 30 x 50 mm, 12 mm high, z 0..50 mm,
+// its whole border its rim) in one primitive named for the tongue, both carried 10 mm down by
+// jawOpen; a palate (a quad at y = 0) above. Metres, as glTF.
+GlbBuilder MouthWithTongue() {
+  GlbBuilder b;
+  constexpr int kN = 11;  // dome grid, kN x kN vertices
+  std::vector<float> p = {-0.03f, -0.02f, 0.01f, 0.03f,  -0.02f, 0.01f,
+                          0.03f,  -0.02f, 0.08f, -0.03f, -0.02f, 0.08f};
+  std::vector<std::uint16_t> idx = {0, 2, 1, 0, 3, 2};
+  for (int j = 0; j < kN; ++j)
+    for (int i = 0; i < kN; ++i) {
+      const float u = static_cast<float>(i) / (kN - 1), v = static_cast<float>(j) / (kN - 1);
+      p.insert(p.end(), {-0.015f + 0.03f * u,
+                         -0.02f + 0.012f * std::sin(3.14159265f * u) * std::sin(3.14159265f * v),
+                         0.05f * v});
+    }
+  for (int j = 0; j + 1 < kN; ++j)
+    for (int i = 0; i + 1 < kN; ++i) {
+      const auto a = static_cast<std::uint16_t>(4 + j * kN + i);
+      const auto c = static_cast<std::uint16_t>(a + kN);
+      idx.insert(idx.end(),
+                 {a, c, static_cast<std::uint16_t>(a + 1), static_cast<std::uint16_t>(a + 1), c,
+                  static_cast<std::uint16_t>(c + 1)});
+    }
+  std::vector<float> down;
+  for (std::size_t k = 0; k < p.size() / 3; ++k) down.insert(down.end(), {0, -0.01f, 0});
+  const int positions = b.AddFloats(p, "VEC3");
+  const int indices = b.AddIndices(idx);
+  const int jaw = b.AddFloats(down, "VEC3");
+  const int palate_positions =
+      b.AddFloats({-0.04f, 0, -0.01f, 0.04f, 0, -0.01f, 0.04f, 0, 0.09f, -0.04f, 0, 0.09f}, "VEC3");
+  const int palate_indices = b.AddIndices({0, 1, 2, 0, 2, 3});
+  b.json["meshes"] = {
+      {{"name", "gums and tongue"},
+       {"primitives",
+        {{{"attributes", {{"POSITION", positions}}},
+          {"indices", indices},
+          {"targets", {{{"POSITION", jaw}}}}}}},
+       {"extras", {{"targetNames", {"jawOpen"}}}}},
+      {{"name", "palate"},
+       {"primitives",
+        {{{"attributes", {{"POSITION", palate_positions}}}, {"indices", palate_indices}}}}}};
+  b.json["nodes"] = {{{"name", "mouth"}, {"mesh", 0}}, {{"name", "palate"}, {"mesh", 1}}};
+  b.json["scenes"] = {{{"nodes", {0, 1}}}};
+  b.json["scene"] = 0;
+  return b;
+}
+
+TEST(GltfAvatar, TheTongueIslandIsRiggedWithBadinsParametersAndKeptBelowThePalate) {
+  auto avatar = LoadGlb(MouthWithTongue(), "mouth.glb");
+  ASSERT_TRUE(avatar->tongue().has_value());
+  const GltfTongue& tongue = *avatar->tongue();
+  EXPECT_EQ(tongue.part, 0u);
+  EXPECT_EQ(tongue.vertices.size(), 121u);  // the dome, not the floor
+  EXPECT_EQ(tongue.vertices.front(), 4u);
+  EXPECT_EQ(tongue.rim.size(), 40u);  // its border
+  const render::Mesh& mesh = avatar->parts()[0].mesh;
+  const std::uint32_t centre = 4 + 5 * 11 + 5;  // s = 0.5, 15 mm from the rim
+  const auto at = [&](std::uint32_t v) {
+    return std::array<float, 3>{mesh.vertices[v].position[0], mesh.vertices[v].position[1],
+                                mesh.vertices[v].position[2]};
+  };
+  avatar->Pose({});
+  const auto rest = at(centre);
+  EXPECT_NEAR(rest[1], -0.008f, 1e-6f);
+  FaceState s;
+  s.tongue.td = 1;  // dorsum up 3 mm at the middle
+  avatar->Pose(s);
+  EXPECT_NEAR(at(centre)[1] - rest[1], 0.003f, 2e-4f);
+  s = {};
+  s.tongue.tb = 1;  // body forward 3.5 mm at the middle
+  avatar->Pose(s);
+  EXPECT_NEAR(at(centre)[2] - rest[2], 0.0035f, 2e-4f);
+  EXPECT_NEAR(at(centre)[1], rest[1], 1e-6f);
+  // TD = +3 would lift the dorsum 9 mm, to 1 mm above the palate: it stops below it, and the
+  // rim stays where the floor holds it.
+  s = {};
+  s.tongue.td = 3;
+  s.tongue.ttv = 3;
+  avatar->Pose(s);
+  float top = -1;
+  for (std::uint32_t v : tongue.vertices) top = std::max(top, mesh.vertices[v].position[1]);
+  EXPECT_LT(top, 0.0f);
+  EXPECT_GT(at(centre)[1] - rest[1], 0.005f);
+  for (std::uint32_t v : tongue.rim) EXPECT_FLOAT_EQ(mesh.vertices[v].position[1], -0.02f);
+  // The jaw carries it; with JH = -3 it follows 0.8 of the jaw's 10 mm, the floor all of it.
+  s = With({{Blendshape::kJawOpen, 1.0}});
+  s.tongue.jh = -3;
+  avatar->Pose(s);
+  EXPECT_NEAR(at(centre)[1] - rest[1], -0.008f, 2e-4f);
+  EXPECT_NEAR(mesh.vertices[0].position[1], -0.03f, 1e-6f);
+  // Out of range and not finite parameters are limited, not passed on.
+  s = {};
+  s.tongue.tb = 1e9;
+  s.tongue.td = std::nan("");
+  avatar->Pose(s);
+  EXPECT_NEAR(at(centre)[2] - rest[2], 3 * 0.0035f, 5e-4f);
+  EXPECT_NEAR(at(centre)[1], rest[1], 1e-6f);
+}
+
 }  // namespace
 }  // namespace avp::avatar
