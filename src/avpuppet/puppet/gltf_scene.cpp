@@ -1,6 +1,7 @@
 #include "avpuppet/puppet/gltf_scene.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <optional>
 #include <vector>
@@ -88,6 +89,9 @@ render::Scene GltfAvatarScene(const avatar::GltfAvatar& avatar, const HeadMotion
       outline_boxes.push_back(OutlineBox(avatar, opening, model, scene.camera, width, height));
     }
   }
+  // The mouth's opening: the one the rigged tongue (else the teeth, else none) is seen through.
+  int mouth_opening = -1;
+  if (avatar.tongue()) mouth_opening = avatar.parts()[avatar.tongue()->part].opening;
   for (const avatar::GltfPart& part : avatar.parts()) {
     render::DrawItem item;
     item.mesh = &part.mesh;
@@ -101,6 +105,14 @@ render::Scene GltfAvatarScene(const avatar::GltfAvatar& avatar, const HeadMotion
     if (xray && part.blend == render::BlendMode::kOverlay) continue;
     if (part.opening >= 0 && !outline_boxes.empty()) {
       item.scissor = outline_boxes[static_cast<std::size_t>(part.opening)];
+    }
+    // The x-ray view cuts the mouth open along the midsagittal plane (1.5 mm on the camera's
+    // side of it) so that the tongue shows against the palate and the front teeth, not behind
+    // the near gums and molars: the mouth socket and what lies in it, drawn two-sided.
+    if (xray && mouth_opening >= 0 && part.opening == mouth_opening) {
+      const float keep_from = avatar.neck_pivot().x - 0.0015f;
+      item.clip_plane = std::array<float, 4>{1.0f, 0.0f, 0.0f, -keep_from};
+      item.cull_back_faces = false;
     }
     scene.items.push_back(item);
   }

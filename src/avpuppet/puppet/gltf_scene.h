@@ -11,7 +11,10 @@ namespace avp::puppet {
 
 // A scene drawing `avatar`'s current parts (which must outlive it: the next Pose changes them)
 // moved by `motion`. Front: from +Z; side and x-ray: from the avatar's right, the face to the
-// left of the picture; x-ray: the skin translucent so the mouth, teeth and tongue show.
+// left of the picture; x-ray: the skin translucent and the mouth (its socket and what lies in
+// it) cut open 1.5 mm on the camera's side of the midsagittal plane, so the tongue shows against
+// the palate and the front teeth. Front and side views limit the mouth's and eyes' insides to
+// their openings' image boxes (GltfOpening).
 render::Scene GltfAvatarScene(const avatar::GltfAvatar& avatar, const HeadMotion& motion,
                               const SceneOptions& options, int width, int height);
 

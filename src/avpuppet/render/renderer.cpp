@@ -39,6 +39,7 @@ uniform mat4 u_world_from_model;
 uniform mat3 u_normal_world_from_model;
 uniform float u_opacity;
 uniform vec4 u_base_color;  // linear RGBA, multiplies the vertex colour
+uniform vec4 u_clip_plane;  // model frame; kept where dot >= 0 (GL_CLIP_DISTANCE0 enabled)
 
 out vec3 v_position_world;
 out vec3 v_normal_world;
@@ -55,6 +56,7 @@ void main() {
   v_color.a *= u_opacity;
 #endif
   gl_Position = u_clip_from_world * position_world;
+  gl_ClipDistance[0] = dot(u_clip_plane, vec4(a_position, 1.0));
 }
 )";
 
@@ -258,6 +260,7 @@ struct Renderer::Impl {
     GLint u_specular = -1;
     GLint u_shininess = -1;
     GLint u_alpha_cutoff = -1;
+    GLint u_clip_plane = -1;
     GLint u_color = -1;
   };
   // [alpha masked (DrawItem::alpha_cutoff > 0)][one colour for every vertex]
@@ -367,6 +370,7 @@ struct Renderer::Impl {
     p.u_specular = gl.GetUniformLocation(program, "u_specular");
     p.u_shininess = gl.GetUniformLocation(program, "u_shininess");
     p.u_alpha_cutoff = gl.GetUniformLocation(program, "u_alpha_cutoff");
+    p.u_clip_plane = gl.GetUniformLocation(program, "u_clip_plane");
     p.u_color = gl.GetUniformLocation(program, "u_color");
     return p;
   }
@@ -569,6 +573,16 @@ struct Renderer::Impl {
     gl.Uniform1f(p.u_specular, specular);
     gl.Uniform1f(p.u_shininess, std::max(shininess, 1e-3f));
     gl.Uniform1f(p.u_alpha_cutoff, item.alpha_cutoff);
+    if (item.clip_plane) {
+      const std::array<float, 4>& plane = *item.clip_plane;
+      gl.Uniform4f(p.u_clip_plane, plane[0], plane[1], plane[2], plane[3]);
+      gl.Enable(GL_CLIP_DISTANCE0);
+    } else {
+      // Kept everywhere too: llvmpipe applies the last plane written to items drawn after a
+      // clipped one even with the distance disabled.
+      gl.Uniform4f(p.u_clip_plane, 0.0f, 0.0f, 0.0f, 1.0f);
+      gl.Disable(GL_CLIP_DISTANCE0);
+    }
     if (one_color) {
       // As the other shader computes it per vertex: vertex colour times base colour, alpha times
       // the opacity.
@@ -757,6 +771,7 @@ struct Renderer::Impl {
     }
     gl.Disable(GL_BLEND);
     gl.Disable(GL_SCISSOR_TEST);  // and the resolve
+    gl.Disable(GL_CLIP_DISTANCE0);
     gl.DepthMask(GL_TRUE);
     gl.BindVertexArray(0);
 

@@ -148,6 +148,9 @@ struct DrawItem {
   // With multisampling llvmpipe (Mesa 22) places the rectangle's edges half a pixel up and left,
   // so samples of the pixel row above it and column left of it get through: keep a pixel margin.
   std::optional<PixelRect> scissor;
+  // Keep only the part of the item where a*x + b*y + c*z + d >= 0 in its model frame (a cutaway:
+  // the x-ray view's midsagittal section of the mouth). Draw such an item two-sided to see in.
+  std::optional<std::array<float, 4>> clip_plane;
 };
 
 // A glTF metallic-roughness surface's highlight in this renderer's Blinn-Phong terms: rough

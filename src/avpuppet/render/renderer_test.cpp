@@ -400,6 +400,27 @@ TEST(Renderer, ScissorLimitsAnItemToItsRectangleAndNotTheClear) {
   EXPECT_TRUE(SameImage(both, Shared().Render(scene)));
 }
 
+TEST(Renderer, ClipPlaneCutsAnItemAndOnlyThatItem) {
+  Scene scene = FlatScene();
+  // Keep x >= 0 of a sphere (the image's right half); a second sphere below is whole.
+  DrawItem cut{&RedSphere(), ScaleTranslate(1.0f, {0, 0.6f, 0})};
+  cut.clip_plane = std::array<float, 4>{1, 0, 0, 0};
+  const DrawItem whole{&GreenSphere(), ScaleTranslate(1.0f, {0, -0.6f, 0})};
+  scene.items = {cut, whole};
+  const Image image = Shared().Render(scene);
+  const Bgr background = Encoded(kBackground);
+  const Point2 top = ProjectToImage(scene.camera, kWidth, kHeight, {0, 0.6f, 0});
+  const Point2 bottom = ProjectToImage(scene.camera, kWidth, kHeight, {0, -0.6f, 0});
+  const int y_top = static_cast<int>(top.y) - 5, y_bottom = static_cast<int>(bottom.y) + 5;
+  EXPECT_EQ(MaxDifference(PixelAt(image, kWidth / 2 - 10, y_top), background), 0);
+  EXPECT_GT(MaxDifference(PixelAt(image, kWidth / 2 + 10, y_top), background), 50);
+  EXPECT_GT(MaxDifference(PixelAt(image, kWidth / 2 - 10, y_bottom), background), 50);
+  EXPECT_GT(MaxDifference(PixelAt(image, kWidth / 2 + 10, y_bottom), background), 50);
+  // Drawn before the cut item or after it, the other item is whole.
+  scene.items = {whole, cut};
+  EXPECT_TRUE(SameImage(image, Shared().Render(scene)));
+}
+
 TEST(Renderer, AlphaMaskDiscardsBelowTheCutoffAndDrawsTheRestOpaque) {
   Scene scene = FlatScene();
   Mesh mesh = MakeSphere(24, 32, {0.1f, 0.8f, 0.1f, 1.0f});
