@@ -308,6 +308,37 @@ void GltfAvatar::FindOpenings() {
   solid_triangles.insert(solid_triangles.end(), neck.begin(), neck.end());
   const gltf::ClosedSurface head_solid(std::move(solid_triangles));
 
+  // The mouth's opening, where landmarks give the inner lip contour: the one whose rim is nearest.
+  if (asset_.landmarks68.size() == 68) {
+    std::vector<GltfOpening::PartVertex> lips;
+    gltf::Vec3 centre;
+    for (const gltf::LandmarkVertex& l : asset_.landmarks68) {
+      if (l.id < 60 || l.id > 67) continue;
+      for (std::size_t i = 0; i < parts_.size(); ++i) {
+        if (parts_[i].primitive != l.primitive) continue;
+        lips.push_back({static_cast<std::uint32_t>(i), l.vertex});
+        const gltf::Vec3& p = positions[i][l.vertex];
+        centre = {centre.x + p.x / 8, centre.y + p.y / 8, centre.z + p.z / 8};
+      }
+    }
+    double nearest = 1e30;
+    GltfOpening* mouth = nullptr;
+    for (GltfOpening& opening : openings_) {
+      gltf::Vec3 rim;
+      for (const GltfOpening::PartVertex& pv : opening.outline) {
+        const gltf::Vec3& p = positions[pv.part][pv.vertex];
+        const auto n = static_cast<float>(opening.outline.size());
+        rim = {rim.x + p.x / n, rim.y + p.y / n, rim.z + p.z / n};
+      }
+      const double d = std::hypot(rim.x - centre.x, rim.y - centre.y, rim.z - centre.z);
+      if (d < nearest) {
+        nearest = d;
+        mouth = &opening;
+      }
+    }
+    if (mouth != nullptr && lips.size() == 8) mouth->aperture = std::move(lips);
+  }
+
   // A part belongs to opening k when some of its vertices lie in cavity k and none in another.
   // Its vertices in the open (outside the cavity and the solid: the front teeth between the lips,
   // the front of an eyeball between the lids), with every triangle that reaches them, join the

@@ -87,6 +87,9 @@ struct GltfOpening {
     std::uint32_t vertex = 0;  // into that part's mesh
   };
   std::vector<PartVertex> outline;  // the rim, then the parts' vertices in front of it
+  // Seen from the front, the lips' inner edge bounds it tighter, where the avatar's landmarks give
+  // it (iBUG 60-67, the mouth's opening only): the front teeth show only between the lips.
+  std::vector<PartVertex> aperture;
 };
 
 // The tongue's vertices, where the avatar has a rigged tongue (see above).

@@ -283,13 +283,16 @@ TEST(IctRender, SideViewsFrameTheHeadAndXrayShowsTheMouthInside) {
 // pictures must be those of drawing everything, pixel for pixel, in every view and expression.
 TEST(IctRender, InsidesLimitedToTheirOpeningsGiveTheSamePicture) {
   AVP_REQUIRE_ICT();
-  EXPECT_EQ(Ict().openings().size(), 3u);  // the mouth and the two eye sockets
+  EXPECT_EQ(Ict().openings().size(), 3u);              // the mouth and the two eye sockets
+  EXPECT_EQ(Ict().openings()[0].aperture.size(), 8u);  // the mouth's: landmarks 60-67
   FaceState gaze = With({{Blendshape::kEyeBlinkLeft, 0.4}, {Blendshape::kJawOpen, 0.2}});
   gaze.left_eye = {0.45, 0.3};
   gaze.right_eye = {-0.45, -0.3};
   FaceState turned = With({{Blendshape::kJawOpen, 0.6}, {Blendshape::kMouthFunnel, 0.5}});
   turned.head.ry = 0.5;
   turned.head.rx = -0.3;
+  FaceState tongue_forward = With({{Blendshape::kJawOpen, 0.6}});
+  tongue_forward.tongue = {0, 3, 3, 3, 3};
   const std::vector<std::pair<FaceState, View>> cases = {
       {{}, View::kFront},
       {With({{Blendshape::kJawOpen, 1.0}}), View::kFront},
@@ -316,6 +319,7 @@ TEST(IctRender, InsidesLimitedToTheirOpeningsGiveTheSamePicture) {
        View::kFront},
       {gaze, View::kFront},
       {turned, View::kFront},
+      {tongue_forward, View::kFront},
       {With({{Blendshape::kJawOpen, 1.0}}), View::kSide},
       {turned, View::kSide},
   };

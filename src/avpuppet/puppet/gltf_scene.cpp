@@ -11,15 +11,14 @@ namespace {
 
 // The image box (with a margin for antialiasing) of an opening's outline as posed, or nullopt when
 // a rim point is not in front of the camera.
-std::optional<render::PixelRect> OutlineBox(const avatar::GltfAvatar& avatar,
-                                            const avatar::GltfOpening& opening,
-                                            const render::Mat4& model, const render::Camera& camera,
-                                            int width, int height) {
+std::optional<render::PixelRect> OutlineBox(
+    const avatar::GltfAvatar& avatar, const std::vector<avatar::GltfOpening::PartVertex>& outline,
+    int margin, const render::Mat4& model, const render::Camera& camera, int width, int height) {
   const render::Vec3 view = {camera.target[0] - camera.eye[0], camera.target[1] - camera.eye[1],
                              camera.target[2] - camera.eye[2]};
   const float view_length = std::hypot(view[0], view[1], view[2]);
   double x0 = 1e30, y0 = 1e30, x1 = -1e30, y1 = -1e30;
-  for (const avatar::GltfOpening::PartVertex& pv : opening.outline) {
+  for (const avatar::GltfOpening::PartVertex& pv : outline) {
     const float* q = avatar.parts()[pv.part].mesh.vertices[pv.vertex].position;
     const render::Vec3 w = {model[0] * q[0] + model[4] * q[1] + model[8] * q[2] + model[12],
                             model[1] * q[0] + model[5] * q[1] + model[9] * q[2] + model[13],
@@ -34,13 +33,11 @@ std::optional<render::PixelRect> OutlineBox(const avatar::GltfAvatar& avatar,
     x1 = std::max(x1, p.x);
     y1 = std::max(y1, p.y);
   }
-  if (opening.outline.empty()) return std::nullopt;
-  // Pixel centres are at integers: a triangle edge through the rim covers samples up to half a
-  // pixel beyond it; two pixels of margin.
-  const int left = static_cast<int>(std::floor(x0)) - 2;
-  const int top = static_cast<int>(std::floor(y0)) - 2;
-  const int right = static_cast<int>(std::ceil(x1)) + 2;
-  const int bottom = static_cast<int>(std::ceil(y1)) + 2;
+  if (outline.empty()) return std::nullopt;
+  const int left = static_cast<int>(std::floor(x0)) - margin;
+  const int top = static_cast<int>(std::floor(y0)) - margin;
+  const int right = static_cast<int>(std::ceil(x1)) + margin;
+  const int bottom = static_cast<int>(std::ceil(y1)) + margin;
   return render::PixelRect{left, top, right - left + 1, bottom - top + 1};
 }
 
@@ -86,7 +83,12 @@ render::Scene GltfAvatarScene(const avatar::GltfAvatar& avatar, const HeadMotion
   std::vector<std::optional<render::PixelRect>> outline_boxes;
   if (!xray) {
     for (const avatar::GltfOpening& opening : avatar.openings()) {
-      outline_boxes.push_back(OutlineBox(avatar, opening, model, scene.camera, width, height));
+      // Pixel centres are at integers: a triangle edge through an outline vertex covers samples up
+      // to half a pixel beyond it (two pixels of margin). The lips' edge runs between its eight
+      // landmarks, curving a little beyond their box (four).
+      const bool aperture = options.view == View::kFront && !opening.aperture.empty();
+      outline_boxes.push_back(OutlineBox(avatar, aperture ? opening.aperture : opening.outline,
+                                         aperture ? 4 : 2, model, scene.camera, width, height));
     }
   }
   // The mouth's opening: the one the rigged tongue (else the teeth, else none) is seen through.
