@@ -192,5 +192,198 @@ TEST(GltfAvatar, PartsCarryMaterialBlendMaskAndCulling) {
   EXPECT_TRUE(masked->parts()[0].cull_back_faces);
 }
 
+// A head as boxes: a closed skin [-1, 1]^3 with a square hole in its front (z = 1), a socket (an
+// open box from the hole back to z = 0, its rim on the hole's), a cube inside the socket, a bar
+// from inside the socket to in front of the hole, a cube inside the head's solid beside the
+// socket and a cube in front of the face. Each is its own primitive and material.
+struct BoxHead {
+  GlbBuilder b;
+  int primitives = 0;
+
+  void Add(const std::vector<float>& positions, const std::vector<std::uint16_t>& indices,
+           const char* name) {
+    const int position = b.AddFloats(positions, "VEC3");
+    const int index = b.AddIndices(indices);
+    b.json["materials"].push_back({{"name", name}});
+    b.json["meshes"][0]["primitives"].push_back(
+        {{"attributes", {{"POSITION", position}}}, {"indices", index}, {"material", primitives}});
+    ++primitives;
+  }
+  // An axis-aligned box's 12 triangles, outward counter-clockwise.
+  void AddCube(float cx, float cy, float cz, float hx, float hy, float hz, const char* name) {
+    std::vector<float> p;
+    for (int i = 0; i < 8; ++i) {
+      p.push_back(cx + ((i & 1) ? hx : -hx));
+      p.push_back(cy + ((i & 2) ? hy : -hy));
+      p.push_back(cz + ((i & 4) ? hz : -hz));
+    }
+    Add(p, {0, 2, 3, 0, 3, 1, 4, 5, 7, 4, 7, 6, 0, 1, 5, 0, 5, 4,
+            2, 6, 7, 2, 7, 3, 0, 4, 6, 0, 6, 2, 1, 3, 7, 1, 7, 5},
+        name);
+  }
+
+  BoxHead() {
+    b.json["meshes"] = {{{"name", "head"}, {"primitives", nlohmann::json::array()}}};
+    b.json["materials"] = nlohmann::json::array();
+    b.json["nodes"] = {{{"name", "head"}, {"mesh", 0}}};
+    b.json["scenes"] = {{{"nodes", {0}}}};
+    b.json["scene"] = 0;
+    // The skin: corners 0-7 of [-1, 1]^3, the hole's corners 8-11 at z = 1; every face but the
+    // front as two triangles, the front as four trapezoids around the hole.
+    std::vector<float> skin;
+    for (int i = 0; i < 8; ++i) {
+      for (float c : {(i & 1) ? 1.0f : -1.0f, (i & 2) ? 1.0f : -1.0f, (i & 4) ? 1.0f : -1.0f}) {
+        skin.push_back(c);
+      }
+    }
+    for (float c : {-0.5f, -0.5f, 1.0f, 0.5f, -0.5f, 1.0f, 0.5f, 0.5f, 1.0f, -0.5f, 0.5f, 1.0f}) {
+      skin.push_back(c);
+    }
+    std::vector<std::uint16_t> skin_indices = {0, 2, 3, 0, 3, 1, 0, 1, 5, 0, 5, 4, 2, 6, 7,
+                                               2, 7, 3, 0, 4, 6, 0, 6, 2, 1, 3, 7, 1, 7, 5};
+    // Front (z = 1): outer 4 5 7 6, inner 8 9 10 11.
+    for (std::uint16_t i :
+         {4, 5, 9, 4, 9, 8, 5, 7, 10, 5, 10, 9, 7, 6, 11, 7, 11, 10, 6, 4, 8, 6, 8, 11}) {
+      skin_indices.push_back(i);
+    }
+    Add(skin, skin_indices, "skin");
+    // The socket: its rim 0-3 on the hole, its bottom 4-7 at z = 0.
+    Add({-0.5f, -0.5f, 1, 0.5f, -0.5f, 1, 0.5f, 0.5f, 1, -0.5f, 0.5f, 1,
+         -0.5f, -0.5f, 0, 0.5f, -0.5f, 0, 0.5f, 0.5f, 0, -0.5f, 0.5f, 0},
+        {0, 4, 5, 0, 5, 1, 1, 5, 6, 1, 6, 2, 2, 6, 7, 2, 7, 3, 3, 7, 4, 3, 4, 0, 4, 7, 6, 4, 6, 5},
+        "socket");
+    AddCube(0, 0, 0.5f, 0.1f, 0.1f, 0.1f, "inside");
+    AddCube(0.2f, 0, 1.0f, 0.05f, 0.05f, 0.3f, "bar");  // z 0.7 .. 1.3
+    AddCube(0.8f, 0.8f, 0, 0.1f, 0.1f, 0.1f, "buried");
+    AddCube(0, 0, 2, 0.1f, 0.1f, 0.1f, "outside");
+  }
+};
+
+TEST(GltfAvatar, PartsInASocketAreSeenOnlyWithinItsOpening) {
+  auto avatar = LoadGlb(BoxHead().b, "boxes.glb");
+  ASSERT_EQ(avatar->parts().size(), 6u);
+  const std::vector<GltfPart>& parts = avatar->parts();
+  EXPECT_TRUE(parts[0].skin);
+  EXPECT_FALSE(parts[1].skin);
+  ASSERT_EQ(avatar->openings().size(), 1u);
+  EXPECT_EQ(parts[0].opening, -1);  // the skin
+  EXPECT_EQ(parts[1].opening, 0);   // the socket
+  EXPECT_EQ(parts[2].opening, 0);   // inside it
+  EXPECT_EQ(parts[3].opening, 0);   // reaching out of it
+  EXPECT_EQ(parts[4].opening, -1);  // in the solid, in no cavity
+  EXPECT_EQ(parts[5].opening, -1);  // in the open
+  // The outline: the rim's four corners, then the bar's eight (each of its triangles but the back
+  // face's touches a corner in the open, at z = 1.3).
+  std::vector<std::pair<std::uint32_t, std::uint32_t>> outline;
+  for (const GltfOpening::PartVertex& pv : avatar->openings()[0].outline) {
+    outline.emplace_back(pv.part, pv.vertex);
+  }
+  const std::vector<std::pair<std::uint32_t, std::uint32_t>> rim = {{1, 0}, {1, 1}, {1, 2}, {1, 3}};
+  ASSERT_EQ(outline.size(), 12u);
+  EXPECT_EQ(std::vector(outline.begin(), outline.begin() + 4), rim);
+  for (std::size_t k = 4; k < outline.size(); ++k) {
+    EXPECT_EQ(outline[k], std::pair(3u, static_cast<std::uint32_t>(k - 4)));
+  }
+}
+// A mouth floor (a quad, z 10..80 mm) and a tongue (a dome 30 x 50 mm, 12 mm high, z 0..50 mm,
+// its whole border its rim) in one primitive named for the tongue, both carried 10 mm down by
+// jawOpen; a palate (a quad at y = 0) above. Metres, as glTF.
+GlbBuilder MouthWithTongue() {
+  GlbBuilder b;
+  constexpr int kN = 11;  // dome grid, kN x kN vertices
+  std::vector<float> p = {-0.03f, -0.02f, 0.01f, 0.03f,  -0.02f, 0.01f,
+                          0.03f,  -0.02f, 0.08f, -0.03f, -0.02f, 0.08f};
+  std::vector<std::uint16_t> idx = {0, 2, 1, 0, 3, 2};
+  for (int j = 0; j < kN; ++j)
+    for (int i = 0; i < kN; ++i) {
+      const float u = static_cast<float>(i) / (kN - 1), v = static_cast<float>(j) / (kN - 1);
+      p.insert(p.end(), {-0.015f + 0.03f * u,
+                         -0.02f + 0.012f * std::sin(3.14159265f * u) * std::sin(3.14159265f * v),
+                         0.05f * v});
+    }
+  for (int j = 0; j + 1 < kN; ++j)
+    for (int i = 0; i + 1 < kN; ++i) {
+      const auto a = static_cast<std::uint16_t>(4 + j * kN + i);
+      const auto c = static_cast<std::uint16_t>(a + kN);
+      idx.insert(idx.end(),
+                 {a, c, static_cast<std::uint16_t>(a + 1), static_cast<std::uint16_t>(a + 1), c,
+                  static_cast<std::uint16_t>(c + 1)});
+    }
+  std::vector<float> down;
+  for (std::size_t k = 0; k < p.size() / 3; ++k) down.insert(down.end(), {0, -0.01f, 0});
+  const int positions = b.AddFloats(p, "VEC3");
+  const int indices = b.AddIndices(idx);
+  const int jaw = b.AddFloats(down, "VEC3");
+  const int palate_positions =
+      b.AddFloats({-0.04f, 0, -0.01f, 0.04f, 0, -0.01f, 0.04f, 0, 0.09f, -0.04f, 0, 0.09f}, "VEC3");
+  const int palate_indices = b.AddIndices({0, 1, 2, 0, 2, 3});
+  b.json["meshes"] = {
+      {{"name", "gums and tongue"},
+       {"primitives",
+        {{{"attributes", {{"POSITION", positions}}},
+          {"indices", indices},
+          {"targets", {{{"POSITION", jaw}}}}}}},
+       {"extras", {{"targetNames", {"jawOpen"}}}}},
+      {{"name", "palate"},
+       {"primitives",
+        {{{"attributes", {{"POSITION", palate_positions}}}, {"indices", palate_indices}}}}}};
+  b.json["nodes"] = {{{"name", "mouth"}, {"mesh", 0}}, {{"name", "palate"}, {"mesh", 1}}};
+  b.json["scenes"] = {{{"nodes", {0, 1}}}};
+  b.json["scene"] = 0;
+  return b;
+}
+
+TEST(GltfAvatar, TheTongueIslandIsRiggedWithBadinsParametersAndKeptBelowThePalate) {
+  auto avatar = LoadGlb(MouthWithTongue(), "mouth.glb");
+  ASSERT_TRUE(avatar->tongue().has_value());
+  const GltfTongue& tongue = *avatar->tongue();
+  EXPECT_EQ(tongue.part, 0u);
+  EXPECT_EQ(tongue.vertices.size(), 121u);  // the dome, not the floor
+  EXPECT_EQ(tongue.vertices.front(), 4u);
+  EXPECT_EQ(tongue.rim.size(), 40u);  // its border
+  const render::Mesh& mesh = avatar->parts()[0].mesh;
+  const std::uint32_t centre = 4 + 5 * 11 + 5;  // s = 0.5, 15 mm from the rim
+  const auto at = [&](std::uint32_t v) {
+    return std::array<float, 3>{mesh.vertices[v].position[0], mesh.vertices[v].position[1],
+                                mesh.vertices[v].position[2]};
+  };
+  avatar->Pose({});
+  const auto rest = at(centre);
+  EXPECT_NEAR(rest[1], -0.008f, 1e-6f);
+  FaceState s;
+  s.tongue.td = 1;  // dorsum up 3 mm at the middle
+  avatar->Pose(s);
+  EXPECT_NEAR(at(centre)[1] - rest[1], 0.003f, 2e-4f);
+  s = {};
+  s.tongue.tb = 1;  // body forward 3.5 mm at the middle
+  avatar->Pose(s);
+  EXPECT_NEAR(at(centre)[2] - rest[2], 0.0035f, 2e-4f);
+  EXPECT_NEAR(at(centre)[1], rest[1], 1e-6f);
+  // TD = +3 would lift the dorsum 9 mm, to 1 mm above the palate: it stops below it, and the
+  // rim stays where the floor holds it.
+  s = {};
+  s.tongue.td = 3;
+  s.tongue.ttv = 3;
+  avatar->Pose(s);
+  float top = -1;
+  for (std::uint32_t v : tongue.vertices) top = std::max(top, mesh.vertices[v].position[1]);
+  EXPECT_LT(top, 0.0f);
+  EXPECT_GT(at(centre)[1] - rest[1], 0.005f);
+  for (std::uint32_t v : tongue.rim) EXPECT_FLOAT_EQ(mesh.vertices[v].position[1], -0.02f);
+  // The jaw carries it; with JH = -3 it follows 0.8 of the jaw's 10 mm, the floor all of it.
+  s = With({{Blendshape::kJawOpen, 1.0}});
+  s.tongue.jh = -3;
+  avatar->Pose(s);
+  EXPECT_NEAR(at(centre)[1] - rest[1], -0.008f, 2e-4f);
+  EXPECT_NEAR(mesh.vertices[0].position[1], -0.03f, 1e-6f);
+  // Out of range and not finite parameters are limited, not passed on.
+  s = {};
+  s.tongue.tb = 1e9;
+  s.tongue.td = std::nan("");
+  avatar->Pose(s);
+  EXPECT_NEAR(at(centre)[2] - rest[2], 3 * 0.0035f, 5e-4f);
+  EXPECT_NEAR(at(centre)[1], rest[1], 1e-6f);
+}
+
 }  // namespace
 }  // namespace avp::avatar

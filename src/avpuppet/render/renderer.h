@@ -17,6 +17,9 @@
 // fewer pixels, DrawItem::cull_back_faces on closed meshes, or msaa = 0 (about half the time)
 // are what make it faster.
 //
+// Inputs interpolated per pixel are llvmpipe's cost per triangle: a mesh whose vertices all have
+// one colour is drawn by shaders that take that colour as a uniform (position and normal only).
+//
 // Shading: per-fragment Blinn-Phong with one directional light plus ambient, lit on both sides
 // (back faces use the flipped normal), modulated by the interpolated vertex colours. Vertex and
 // background colours are linear light; lighting is computed in linear light and the result is
@@ -44,6 +47,7 @@
 #include <array>
 #include <cstdint>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -114,6 +118,13 @@ enum class BlendMode {
   kOverlay,
 };
 
+// A rectangle of the output image in pixels: columns x .. x + width - 1, rows y .. y + height - 1,
+// row 0 at the top (core/types.h).
+struct PixelRect {
+  int x = 0, y = 0, width = 0, height = 0;
+  friend bool operator==(const PixelRect&, const PixelRect&) = default;
+};
+
 // One mesh placed in the scene. The mesh must outlive the Render() call; its address is the
 // key of the GPU buffers kept for it (see Renderer).
 struct DrawItem {
@@ -130,6 +141,16 @@ struct DrawItem {
   // glTF alphaMode MASK: fragments whose alpha (vertex x base colour x opacity) is below it are
   // discarded, the others drawn opaque. 0 = no masking. Masked items are drawn with the opaque.
   float alpha_cutoff = 0.0f;
+  // Draw only inside this rectangle (clipped to the image; empty = nothing). For parts that can
+  // only be seen through an opening whose image box the caller knows (the inside of a mouth seen
+  // between the lips): their triangles whose image box misses it are not submitted at all (the
+  // renderer tests them on the CPU), and the rasteriser clips the others to it.
+  // With multisampling llvmpipe (Mesa 22) places the rectangle's edges half a pixel up and left,
+  // so samples of the pixel row above it and column left of it get through: keep a pixel margin.
+  std::optional<PixelRect> scissor;
+  // Keep only the part of the item where a*x + b*y + c*z + d >= 0 in its model frame (a cutaway:
+  // the x-ray view's midsagittal section of the mouth). Draw such an item two-sided to see in.
+  std::optional<std::array<float, 4>> clip_plane;
 };
 
 // A glTF metallic-roughness surface's highlight in this renderer's Blinn-Phong terms: rough
