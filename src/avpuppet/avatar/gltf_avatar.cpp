@@ -4,10 +4,12 @@
 #include <cctype>
 #include <cmath>
 #include <map>
+#include <numbers>
 #include <string_view>
 #include <utility>
 
 #include "avpuppet/avatar/head.h"
+#include "avpuppet/avatar/tongue_rig.h"
 #include "avpuppet/gltf/gltf_loader.h"
 #include "avpuppet/gltf/mesh_topology.h"
 
@@ -83,15 +85,9 @@ gltf::Vec3 Rotate(const std::array<float, 9>& r, const gltf::Vec3& v) {
 
 }  // namespace
 
-constexpr double kPi = 3.14159265358979323846;
-
 // The tongue rig (see gltf_avatar.h), in millimetres and Badin's units.
 constexpr double kTongueParameterLimit = 3.0;
-constexpr double kTongueBodyMmPerTb = 3.5;    // body forward, at the middle
-constexpr double kTongueDorsumMmPerTd = 3.0;  // dorsum up, at the middle
-constexpr double kTongueTipMmPerTt = 3.0;     // tip up (TTV) and forward (TTH)
-constexpr double kTongueJawShare = 0.9, kTongueJawSharePerJh = 0.1;
-constexpr double kTongueJawShareMin = 0.8, kTongueJawShareMax = 1.0;
+constexpr double kTongueJawFollowMin = 0.8, kTongueJawFollowMax = 1.0;
 constexpr double kTongueRimFalloffMm = 10.0;  // the rig fades out over this towards the rim
 constexpr double kTongueGridCellMm = 1.0;     // the free-space grid
 constexpr double kTongueGridReachMm = 15.0;   // how far beyond the tongue the grid reaches
@@ -578,7 +574,8 @@ void GltfAvatar::RigTongue() {
   }
   const auto bin_of = [&](float x, float z) {
     const double angle = std::atan2(static_cast<double>(z - cz), static_cast<double>(x - cx));
-    return std::clamp(static_cast<int>((angle + kPi) / (2 * kPi) * kBins), 0, kBins - 1);
+    return std::clamp(static_cast<int>((angle + std::numbers::pi) / (2 * std::numbers::pi) * kBins),
+                      0, kBins - 1);
   };
   for (const GltfPart& teeth : parts_) {
     if (!names_teeth(teeth)) continue;
@@ -684,8 +681,8 @@ void GltfAvatar::PoseTongue(const Tongue& tongue) {
   };
   const double jh = limit(tongue.jh), tb = limit(tongue.tb), td = limit(tongue.td),
                ttv = limit(tongue.ttv), tth = limit(tongue.tth);
-  const double share = std::clamp(kTongueJawShare + kTongueJawSharePerJh * jh, kTongueJawShareMin,
-                                  kTongueJawShareMax);
+  const double share = std::clamp(tongue_rig::kJawShare + tongue_rig::kJawSharePerJh * jh,
+                                  kTongueJawFollowMin, kTongueJawFollowMax);
   const double mm = rig.units_per_mm;
   const std::size_t n = rig.vertices.size();
   render::Mesh& mesh = parts_[rig.part].mesh;
@@ -697,12 +694,13 @@ void GltfAvatar::PoseTongue(const Tongue& tongue) {
     const double w = rig.rim_weight[i];
     if (w == 0.0) continue;
     const double s = rig.along[i];
-    const double sine = std::sin(kPi * s);
+    const double sine = std::sin(std::numbers::pi * s);
     const double body = 0.5 + 0.5 * sine;
     const double tip = s > 0.5 ? ((s - 0.5) / 0.5) * ((s - 0.5) / 0.5) : 0.0;
     double dx = 0.0;
-    double dy = mm * (kTongueDorsumMmPerTd * td * sine * sine + kTongueTipMmPerTt * ttv * tip);
-    double dz = mm * (kTongueBodyMmPerTb * tb * body + kTongueTipMmPerTt * tth * tip);
+    double dy =
+        mm * (tongue_rig::kDorsumMmPerTd * td * sine * sine + tongue_rig::kTipMmPerTt * ttv * tip);
+    double dz = mm * (tongue_rig::kBodyMmPerTb * tb * body + tongue_rig::kTipMmPerTt * tth * tip);
     for (std::size_t k = 0; k < rig.jaw_targets.size(); ++k) {
       const double jw = weights_[static_cast<std::size_t>(rig.jaw_targets[k])];
       const gltf::Vec3& d = rig.jaw_deltas[k][i];

@@ -4,6 +4,8 @@
 #include <cmath>
 #include <numbers>
 
+#include "avpuppet/avatar/tongue_rig.h"
+
 namespace avp::avatar {
 namespace {
 
@@ -94,12 +96,8 @@ constexpr double kUpperLidTravelDeg = 45.0;   // ... and how far it comes down w
 constexpr double kLowerLidOpenDeg = -24.0;    // lower lid edge, open
 constexpr double kLowerLidTravelDeg = 10.0;   // ... and how far it rises when closed
 constexpr double kUpperLidBackDeg = 125.0, kLowerLidBackDeg = -120.0;  // the lids' far ends
-constexpr double kTongueBodyMmPerTb = 3.5;        // body forward (+) / back, per unit of TB
-constexpr double kTongueDorsumMmPerTd = 3.0;      // dorsum up at its middle, per unit of TD
 constexpr double kTongueDorsumSideMmPerTd = 1.5;  // ... either side of the middle
-constexpr double kTongueTipMmPerTt = 3.0;         // tip up (TTV) / forward (TTH), per unit
 constexpr double kTongueBladeMmPerTtv = 1.2, kTongueBladeMmPerTth = 1.0;  // the blade follows
-constexpr double kTongueJawShare = 0.9, kTongueJawSharePerJh = 0.1;       // of the jaw's rotation
 constexpr double kTongueJawShareMin = 0.5, kTongueJawShareMax = 1.2;
 constexpr double kTongueLiftMmPerJh = 1.0;
 
@@ -513,14 +511,14 @@ TonguePose PoseTongue(const Tongue& t, double jaw_rad) {
   for (int i = 0; i < 5; ++i) {
     V3 p = rest[i];
     const double body = i >= 1 && i <= 3 ? 1.0 : 0.5;
-    p.z += kTongueBodyMmPerTb * t.tb * body;  // body front/back
-    p.y += (i == 2               ? kTongueDorsumMmPerTd
+    p.z += tongue_rig::kBodyMmPerTb * t.tb * body;  // body front/back
+    p.y += (i == 2               ? tongue_rig::kDorsumMmPerTd
             : (i == 1 || i == 3) ? kTongueDorsumSideMmPerTd
                                  : 0.0) *
            t.td;  // dorsum bunching
     if (i == 4) {
-      p.y += kTongueTipMmPerTt * t.ttv;
-      p.z += kTongueTipMmPerTt * t.tth;
+      p.y += tongue_rig::kTipMmPerTt * t.ttv;
+      p.z += tongue_rig::kTipMmPerTt * t.tth;
     }
     if (i == 3) {
       p.y += kTongueBladeMmPerTtv * t.ttv;
@@ -528,7 +526,7 @@ TonguePose PoseTongue(const Tongue& t, double jaw_rad) {
     }
     // The tongue rides on the jaw; JH scales how much of the jaw's rotation it follows.
     p = RotateX(p, kJawPivot,
-                jaw_rad * std::clamp(kTongueJawShare + kTongueJawSharePerJh * t.jh,
+                jaw_rad * std::clamp(tongue_rig::kJawShare + tongue_rig::kJawSharePerJh * t.jh,
                                      kTongueJawShareMin, kTongueJawShareMax));
     p.y += kTongueLiftMmPerJh * t.jh;
     pose.centre[static_cast<std::size_t>(i)] = p;
