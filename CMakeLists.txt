@@ -34,8 +34,7 @@ endif()
 # once per batch instead of once per file.
 option(AVP_UNITY "Compile each stage library in batches (unity build)" OFF)
 set(AVP_UNITY_BATCH 6 CACHE STRING "Sources per unity batch")
-# GoogleTest's header precompiled once for every test executable: 0.7 s less per test file. Off
-# at -O2, where GCC 12 then reports false -Warray-bounds in std::string inside the tests.
+# GoogleTest's header precompiled once for every test executable: 0.7 s less per test file.
 option(AVP_TEST_PCH "Precompile gtest.h for the test executables" OFF)
 
 option(AVP_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)

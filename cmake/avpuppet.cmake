@@ -66,6 +66,12 @@ function(avp_test name)
   target_link_libraries(${target} PRIVATE ${ARG_DEPS} avpuppet_gtest_main)
   if(AVP_TEST_PCH)
     target_precompile_headers(${target} REUSE_FROM avpuppet_gtest_main)
+    if(NOT AVP_SANITIZE)
+      # GCC 12 at -O2 with the header precompiled reports std::string copies in the tests as out
+      # of bounds or overflowing (-Warray-bounds, -Wstringop-overflow: false positives inside
+      # libstdc++); the sanitizer build checks the tests' memory at run time instead.
+      target_compile_options(${target} PRIVATE -Wno-array-bounds -Wno-stringop-overflow)
+    endif()
   endif()
   add_test(NAME ${name} COMMAND ${target})
   avp_test_properties(${name} "${ARG_LABELS}" "${ARG_COST}")
