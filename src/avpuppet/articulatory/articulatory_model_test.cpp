@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "avpuppet/articulatory/testing/synthetic_face.h"
+#include "avpuppet/core/statistics.h"
 
 namespace avp::articulatory {
 namespace {
@@ -15,19 +16,6 @@ namespace {
 using testing::SyntheticFrame;
 using testing::SyntheticOptions;
 using testing::SyntheticSequence;
-
-double Correlation(const std::vector<double>& a, const std::vector<double>& b) {
-  const double n = static_cast<double>(a.size());
-  double ma = 0, mb = 0;
-  for (std::size_t i = 0; i < a.size(); ++i) ma += a[i] / n, mb += b[i] / n;
-  double sab = 0, saa = 0, sbb = 0;
-  for (std::size_t i = 0; i < a.size(); ++i) {
-    sab += (a[i] - ma) * (b[i] - mb);
-    saa += (a[i] - ma) * (a[i] - ma);
-    sbb += (b[i] - mb) * (b[i] - mb);
-  }
-  return sab / std::sqrt(saa * sbb);
-}
 
 std::vector<Shape68> Observed(const std::vector<SyntheticFrame>& frames) {
   std::vector<Shape68> shapes;

@@ -17,6 +17,7 @@ Command RegisterBench(CLI::App& app);
 Command RegisterTrainModel(CLI::App& app);
 Command RegisterParams(CLI::App& app);
 Command RegisterEvalClosures(CLI::App& app);
+Command RegisterEvalTransfer(CLI::App& app);
 Command RegisterRender(CLI::App& app);
 Command RegisterPuppet(CLI::App& app);
 Command RegisterSelectFrames(CLI::App& app);

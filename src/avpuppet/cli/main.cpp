@@ -25,6 +25,7 @@ int main(int argc, char** argv) {
   add(avp::cli::RegisterTrainModel);
   add(avp::cli::RegisterParams);
   add(avp::cli::RegisterEvalClosures);
+  add(avp::cli::RegisterEvalTransfer);
   add(avp::cli::RegisterRender);
   add(avp::cli::RegisterPuppet);
   add(avp::cli::RegisterSelectFrames);

@@ -11,6 +11,7 @@
 #include "avpuppet/articulatory/calibration.h"
 #include "avpuppet/articulatory/model_file.h"
 #include "avpuppet/articulatory/params_table.h"
+#include "avpuppet/cli/avatar_flags.h"
 #include "avpuppet/cli/commands.h"
 #include "avpuppet/cli/interrupt.h"
 #include "avpuppet/cli/tracking_flags.h"
@@ -22,91 +23,6 @@ namespace avp::cli {
 namespace {
 
 namespace fs = std::filesystem;
-
-// The options `render` and `puppet` share: the look of the avatar video and the manipulations.
-struct AvatarFlags {
-  std::string view = "front";
-  std::string size = "720x576";
-  std::string background;
-  std::string avatar;
-  std::string mapping;
-  std::vector<std::string> gains, delays, scales, freezes;
-  std::string backend = "auto";
-  bool side_by_side = false;
-  bool frame_like_speaker = false;
-  double fps = 0.0;
-  bool quiet = false;
-  CLI::Option* size_option = nullptr;
-
-  void Add(CLI::App& c) {
-    c.add_option("--view", view, "front, side, or xray (side view, translucent skin: the tongue)")
-        ->capture_default_str();
-    size_option =
-        c.add_option("--size", size, "Avatar image size WIDTHxHEIGHT")->capture_default_str();
-    c.add_flag("--frame-like-speaker", frame_like_speaker,
-               "Frame the avatar like the speaker's video: its size, the eyes where the "
-               "speaker's are on average (front view; not with --size)");
-    c.add_option("--background", background, "Background colour R,G,B in 0..255");
-    c.add_option("--avatar", avatar,
-                 "builtin, ict, or a glTF / GLB / VRM file (default: the ICT face of the data "
-                 "folder, else the built-in head)");
-    c.add_option("--mapping", mapping,
-                 "Mapping JSON whose face_state section maps the parameters to the face state "
-                 "(see README)");
-    c.add_option("--gain", gains, "Override a face-state gain, e.g. --gain jaw_open=0.15");
-    c.add_option("--delay", delays, "Delay a parameter, e.g. --delay jaw1=80ms");
-    c.add_option("--scale", scales, "Scale a parameter about its mean, e.g. --scale lips2=0.5");
-    c.add_option("--freeze", freezes,
-                 "Hold a parameter at the speaker's mean, e.g. --freeze lips1");
-    c.add_option("--backend", backend, "Renderer: auto (EGL, then OSMesa), egl, osmesa")
-        ->capture_default_str();
-    c.add_flag("-q,--quiet", quiet, "No progress or summary on stderr");
-  }
-
-  puppet::RenderJobOptions ToOptions() const {
-    puppet::RenderJobOptions o;
-    int w = 0, h = 0;
-    char x = 0, rest = 0;
-    if (std::sscanf(size.c_str(), "%d%c%d%c", &w, &x, &h, &rest) != 3 || x != 'x' || w < 16 ||
-        h < 16 || w > 8192 || h > 8192 || w % 2 || h % 2)
-      throw std::invalid_argument(
-          "--size must be WIDTHxHEIGHT with even sides, e.g. 720x576, not " + size);
-    o.width = w;
-    o.height = h;
-    o.scene.view = puppet::ParseView(view);
-    if (!background.empty()) {
-      int r = 0, g = 0, b = 0;
-      if (std::sscanf(background.c_str(), "%d,%d,%d%c", &r, &g, &b, &rest) != 3 || r < 0 || g < 0 ||
-          b < 0 || r > 255 || g > 255 || b > 255)
-        throw std::invalid_argument("--background must be R,G,B in 0..255, not " + background);
-      o.scene.background = {render::LinearFromSrgb(r / 255.0f), render::LinearFromSrgb(g / 255.0f),
-                            render::LinearFromSrgb(b / 255.0f)};
-    }
-    if (!mapping.empty()) o.mapping = avatar::LoadFaceMapping(mapping);
-    for (const std::string& g : gains) avatar::ApplyGainOverride(o.mapping, g);
-    for (const std::string& d : delays) avatar::AddDelay(o.manipulations, d);
-    for (const std::string& s : scales) avatar::AddScale(o.manipulations, s);
-    for (const std::string& f : freezes) avatar::AddFreeze(o.manipulations, f);
-    o.backend = backend;
-    o.side_by_side = side_by_side;
-    o.frame_like_speaker = frame_like_speaker;
-    if (frame_like_speaker && o.scene.view != puppet::View::kFront)
-      throw std::invalid_argument("--frame-like-speaker needs --view front");
-    if (frame_like_speaker && size_option && size_option->count() > 0)
-      throw std::invalid_argument(
-          "--frame-like-speaker takes the speaker video's size: not with --size");
-    o.fps = fps;
-    // Last: loading an avatar takes a moment, the checks above none. Its notice is printed with
-    // the job's (AvatarNotice), so that an error stays the only line.
-    o.avatar = puppet::ChooseAvatar(avatar);
-    return o;
-  }
-};
-
-void AvatarNotice(const puppet::RenderJobOptions& options) {
-  if (!options.avatar.notice.empty())
-    std::fprintf(stderr, "avpuppet: notice: %s\n", options.avatar.notice.c_str());
-}
 
 int RunRenderJob(std::vector<articulatory::ParamsRecord> track, const std::string& output,
                  puppet::RenderJobOptions options, bool quiet, const std::string& label) {

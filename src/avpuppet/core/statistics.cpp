@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstddef>
+#include <limits>
 
 namespace avp {
 
@@ -19,5 +20,22 @@ double Percentile(std::vector<double> values, double p) {
 }
 
 double Median(std::vector<double> values) { return Percentile(std::move(values), 50.0); }
+
+double Correlation(const std::vector<double>& a, const std::vector<double>& b) {
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  const std::size_t n = a.size();
+  if (n != b.size() || n < 2) return nan;
+  double ma = 0, mb = 0;
+  for (std::size_t i = 0; i < n; ++i) ma += a[i], mb += b[i];
+  ma /= double(n), mb /= double(n);
+  double sab = 0, saa = 0, sbb = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    sab += (a[i] - ma) * (b[i] - mb);
+    saa += (a[i] - ma) * (a[i] - ma);
+    sbb += (b[i] - mb) * (b[i] - mb);
+  }
+  if (saa <= 0 || sbb <= 0) return nan;
+  return sab / std::sqrt(saa * sbb);
+}
 
 }  // namespace avp

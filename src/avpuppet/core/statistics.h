@@ -13,4 +13,8 @@ double Percentile(std::vector<double> values, double p);
 // Percentile(values, 50): for an even count, the mean of the two middle values.
 double Median(std::vector<double> values);
 
+// Pearson's correlation of the paired values a[i], b[i] (two-pass, about the means); NaN when
+// the sizes differ, there are fewer than 2 pairs, or either has no variance.
+double Correlation(const std::vector<double>& a, const std::vector<double>& b);
+
 }  // namespace avp

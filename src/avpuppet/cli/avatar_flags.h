@@ -1,0 +1,40 @@
+// The avatar flags that render, puppet and eval-transfer share: the avatar, its mapping and
+// the manipulations, and (render, puppet) the look of the video.
+#pragma once
+
+#include <CLI/CLI.hpp>
+
+#include <string>
+#include <vector>
+
+#include "avpuppet/puppet/render_job.h"
+
+namespace avp::cli {
+
+struct AvatarFlags {
+  std::string view = "front";
+  std::string size = "720x576";
+  std::string background;
+  std::string avatar;
+  std::string mapping;
+  std::vector<std::string> gains, delays, scales, freezes;
+  std::string backend = "auto";
+  bool side_by_side = false;
+  bool frame_like_speaker = false;
+  double fps = 0.0;
+  bool quiet = false;
+  CLI::Option* size_option = nullptr;
+
+  // Every flag: the look of the video and AddDriving's.
+  void Add(CLI::App& c);
+  // --avatar, --mapping, --gain, --delay, --scale, --freeze, --backend and -q.
+  void AddDriving(CLI::App& c);
+  // Throws std::invalid_argument (one line) for bad values; loads the avatar last.
+  puppet::RenderJobOptions ToOptions() const;
+};
+
+// The avatar's notice (targets it lacks, the built-in head in place of a missing file), if any,
+// on stderr: printed after the job, so that an error stays the only line.
+void AvatarNotice(const puppet::RenderJobOptions& options);
+
+}  // namespace avp::cli
