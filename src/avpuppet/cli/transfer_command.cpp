@@ -63,8 +63,7 @@ int RunEvalTransfer(const TransferFlags& f) {
   }
   if (!f.sheet.empty()) CheckWritable(f.sheet);
   std::optional<StagingFolder> out;
-  if (!f.output.empty())
-    out.emplace(f.output, "choose a new folder for the results");
+  if (!f.output.empty()) out.emplace(f.output, "choose a new folder for the results");
   if (f.keep_renders) {
     options.keep_renders = out->staging() / "renders";
     fs::create_directories(options.keep_renders);
@@ -79,9 +78,7 @@ int RunEvalTransfer(const TransferFlags& f) {
   if (const std::string why = options.Check(); !why.empty()) throw std::invalid_argument(why);
 
   Progress progress("eval-transfer", f.avatar.quiet);
-  options.progress = [&](const std::string&, int done, int total) {
-    progress.Update(done, total);
-  };
+  options.progress = [&](const std::string&, int done, int total) { progress.Update(done, total); };
   const Interrupt interrupt;
   options.cancelled = [&interrupt] { return interrupt.interrupted(); };
   const transfer::TransferReport report = transfer::EvaluateTransfer(clips, options);

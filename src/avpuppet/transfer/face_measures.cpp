@@ -30,7 +30,8 @@ std::vector<FaceMeasures> MeasureFaces(const std::vector<articulatory::ParamsRec
   for (std::size_t i = 0; i < track.size(); ++i) {
     if (!out[i].face) continue;
     double closure = 0.0;
-    for (const appearance::Region eye : {appearance::Region::kEyeLeft, appearance::Region::kEyeRight})
+    for (const appearance::Region eye :
+         {appearance::Region::kEyeLeft, appearance::Region::kEyeRight})
       closure += appearance::LandmarkClosure(appearance::EyeOpening(heads[i], eye),
                                              open.*appearance::EyelidOf(eye)) /
                  2;

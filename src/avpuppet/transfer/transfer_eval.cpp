@@ -30,8 +30,8 @@ Window WordWindow(const io::AlignedWord& w, eval::LabialClass kind, double fps, 
   // As eval/closure_eval.h: a bilabial word from one frame before its acoustic start (the silent
   // closure of a word-initial stop), other words one frame in from each end.
   const long start = std::lround(w.start_s * fps), end = std::lround(w.end_s * fps);
-  Window out = kind == eval::LabialClass::kBilabial ? Window{start - 1, end}
-                                                    : Window{start + 1, end - 1};
+  Window out =
+      kind == eval::LabialClass::kBilabial ? Window{start - 1, end} : Window{start + 1, end - 1};
   out.first = std::clamp(out.first, 0L, frames);
   out.last = std::clamp(out.last, out.first, frames);
   return out;
@@ -41,16 +41,18 @@ Window WordWindow(const io::AlignedWord& w, eval::LabialClass kind, double fps, 
 long MostClosed(const std::vector<FaceMeasures>& m, Window w) {
   long best = -1;
   for (long i = w.first; i < w.last; ++i)
-    if (m[std::size_t(i)].face && (best < 0 || m[std::size_t(i)].opening < m[std::size_t(best)].opening))
+    if (m[std::size_t(i)].face &&
+        (best < 0 || m[std::size_t(i)].opening < m[std::size_t(best)].opening))
       best = i;
   return best;
 }
 
-double OpeningP95(const std::vector<FaceMeasures>& m) {
+// The face's opening at percentile p over the clip's frames with a face.
+double OpeningPercentile(const std::vector<FaceMeasures>& m, double p) {
   std::vector<double> v;
   for (const FaceMeasures& f : m)
     if (f.face) v.push_back(f.opening);
-  return v.empty() ? kNaN : Percentile(v, 95);
+  return v.empty() ? kNaN : Percentile(v, p);
 }
 
 // r at every lag of -max_lag..max_lag over the pairs that `pairs(lag)` gathers.
@@ -217,16 +219,21 @@ ClipTransfer CompareFaces(std::string name, std::vector<FaceMeasures> speaker,
                                 {&ClipTransfer::width, &FaceMeasures::width},
                                 {&ClipTransfer::jaw, &FaceMeasures::jaw},
                                 {&ClipTransfer::eyelid, &FaceMeasures::eyelid}})
-    c.*score = ScoreLags(options.max_lag, [&](int lag, auto& a, auto& b) {
-      GatherClip(c, measure, lag, a, b);
-    });
-  c.speaker_p95 = OpeningP95(c.speaker);
-  c.avatar_p95 = OpeningP95(c.avatar);
+    c.*score = ScoreLags(options.max_lag,
+                         [&](int lag, auto& a, auto& b) { GatherClip(c, measure, lag, a, b); });
+  c.speaker_p2 = OpeningPercentile(c.speaker, 2);
+  c.speaker_p95 = OpeningPercentile(c.speaker, 95);
+  c.avatar_p2 = OpeningPercentile(c.avatar, 2);
+  c.avatar_p95 = OpeningPercentile(c.avatar, 95);
   if (c.words.empty()) return c;
 
   const long n = long(c.speaker.size());
-  const double speaker_closed = options.closed_fraction * c.speaker_p95;
-  const double avatar_closed = options.closed_fraction * c.avatar_p95;
+  const auto speaker_level = [&](long i) {
+    return (c.speaker[std::size_t(i)].opening - c.speaker_p2) / (c.speaker_p95 - c.speaker_p2);
+  };
+  const auto avatar_level = [&](long i) {
+    return (c.avatar[std::size_t(i)].opening - c.avatar_p2) / (c.avatar_p95 - c.avatar_p2);
+  };
   for (std::size_t k = 0; k < c.words.size(); ++k) {
     const io::AlignedWord& w = c.words[k];
     const eval::LabialClass kind = eval::ClassifyGridWord(w.word);
@@ -238,13 +245,13 @@ ClipTransfer CompareFaces(std::string name, std::vector<FaceMeasures> speaker,
       int count = 0;
       for (long i = 0; i < end; ++i)
         if (c.speaker[std::size_t(i)].face && c.avatar[std::size_t(i)].face) {
-          s += c.speaker[std::size_t(i)].opening;
-          a += c.avatar[std::size_t(i)].opening;
+          s += speaker_level(i);
+          a += avatar_level(i);
           ++count;
         }
       if (count) {
-        c.silence_speaker = s / count / c.speaker_p95;
-        c.silence_avatar = a / count / c.avatar_p95;
+        c.silence_speaker = s / count;
+        c.silence_avatar = a / count;
       }
       continue;
     }
@@ -252,8 +259,8 @@ ClipTransfer CompareFaces(std::string name, std::vector<FaceMeasures> speaker,
     const Window win = WordWindow(w, kind, fps, n);
     const long s_min = MostClosed(c.speaker, win), a_min = MostClosed(c.avatar, win);
     if (s_min < 0 || a_min < 0) continue;
-    const bool s_shut = c.speaker[std::size_t(s_min)].opening < speaker_closed;
-    const bool a_shut = c.avatar[std::size_t(a_min)].opening < avatar_closed;
+    const bool s_shut = speaker_level(s_min) < options.closed_fraction;
+    const bool a_shut = avatar_level(a_min) < options.closed_fraction;
     if (kind == eval::LabialClass::kBilabial) {
       ++c.closures.bilabial_words;
       if (!s_shut) continue;
@@ -317,9 +324,8 @@ TransferReport EvaluateTransfer(const std::vector<TransferClip>& clips,
     const bool crops = !options.sheet.empty() && !words[k].empty();
     std::map<int, Image> speaker_crops, avatar_crops;
     // The speaker: as `avpuppet puppet` sees the clip.
-    const pipeline::ParamsTrack speaker =
-        TrackWithCrops(clip.video, options.params, *tracker, words[k],
-                       crops ? &speaker_crops : nullptr);
+    const pipeline::ParamsTrack speaker = TrackWithCrops(
+        clip.video, options.params, *tracker, words[k], crops ? &speaker_crops : nullptr);
     const double fps = puppet::TrackFps(speaker.track);
     // The avatar, driven by the speaker's track and rendered.
     puppet::RenderJobOptions render = options.render;
@@ -390,9 +396,8 @@ std::string FormatTransferReport(const TransferReport& report) {
   std::string out;
   char line[512];
   const auto percent = [](int a, int b) { return b ? 100.0 * a / b : kNaN; };
-  std::snprintf(line, sizeof line,
-                "%-12s %6s %7s %7s %7s %7s %4s %11s %9s %9s\n", "clip", "faces", "r_open",
-                "r_width", "r_jaw", "r_lids", "lag", "closures", "false", "silence");
+  std::snprintf(line, sizeof line, "%-12s %6s %7s %7s %7s %7s %4s %11s %9s %9s\n", "clip", "faces",
+                "r_open", "r_width", "r_jaw", "r_lids", "lag", "closures", "false", "silence");
   out += line;
   for (const ClipTransfer& c : report.clips) {
     char closures[32] = "", falses[32] = "", silence[32] = "";
@@ -412,21 +417,23 @@ std::string FormatTransferReport(const TransferReport& report) {
                 "pooled over %zu clips (%s): inner-lip opening r = %.3f (best %.3f at lag %+d), "
                 "mouth width r = %.3f, jaw drop r = %.3f, eyelid closure r = %.3f; per-clip mean "
                 "r (Fisher z): %.3f, %.3f, %.3f, %.3f\n",
-                report.clips.size(), report.avatar.c_str(), report.opening.r,
-                report.opening.best_r, report.opening.best_lag, report.width.r, report.jaw.r,
-                report.eyelid.r, report.mean_r_opening, report.mean_r_width, report.mean_r_jaw,
+                report.clips.size(), report.avatar.c_str(), report.opening.r, report.opening.best_r,
+                report.opening.best_lag, report.width.r, report.jaw.r, report.eyelid.r,
+                report.mean_r_opening, report.mean_r_width, report.mean_r_jaw,
                 report.mean_r_eyelid);
   out += line;
   const ClosureCounts& k = report.closures;
   if (k.bilabial_words) {
-    std::snprintf(line, sizeof line,
-                  "b/p/m words: the speaker's lips close in %d of %d; the avatar's close in %d of "
-                  "those (%.0f %%); false closures in %d of %d other words (%.0f %%); leading "
-                  "silence opening / P95: speaker %.2f, avatar %.2f (difference %+.2f)\n",
-                  k.speaker_closed, k.bilabial_words, k.both_closed,
-                  percent(k.both_closed, k.speaker_closed), k.false_closed, k.other_words,
-                  percent(k.false_closed, k.other_words), report.silence_speaker,
-                  report.silence_avatar, report.silence_avatar - report.silence_speaker);
+    std::snprintf(
+        line, sizeof line,
+        "b/p/m words: the speaker's lips close in %d of %d; the avatar's close in %d of "
+        "those (%.0f %%); false closures in %d of %d other words (%.0f %%); leading "
+        "silence level (0 the face's 2nd, 1 its 95th percentile opening): speaker %.2f, avatar "
+        "%.2f (difference %+.2f)\n",
+        k.speaker_closed, k.bilabial_words, k.both_closed, percent(k.both_closed, k.speaker_closed),
+        k.false_closed, k.other_words, percent(k.false_closed, k.other_words),
+        report.silence_speaker, report.silence_avatar,
+        report.silence_avatar - report.silence_speaker);
     out += line;
   }
   std::snprintf(line, sizeof line, "%.1f s\n", report.seconds);

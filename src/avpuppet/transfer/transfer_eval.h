@@ -6,13 +6,17 @@
 // Per clip: Pearson's r of inner-lip opening, mouth width, jaw drop and eyelid closure, and the
 // lag (avatar frames after the speaker's) at the best r of the opening. With a GRID word
 // alignment:
-//  - closures: a face's lips are closed where its opening is below `closed_fraction` of its own
-//    95th-percentile opening in the clip. Of the b/p/m words (eval::ClassifyGridWord) in which the
+//  - levels: each face's opening is read on its own scale in the clip, 0 at its 2nd percentile
+//    (its most closed) and 1 at its 95th, because the tracker reads shut lips differently on a
+//    speaker and on an avatar (dlib's inner-lip points on a speaker's shut lips stay about a third
+//    of the 95th-percentile opening apart; an avatar's meet);
+//  - closures: a face's lips are closed where its level is below `closed_fraction`. Of the b/p/m
+//    words (eval::ClassifyGridWord) in which the
 //    speaker's lips close, the share in which the avatar's close too (a bilabial word is searched
 //    from one frame before its acoustic start, as in eval/closure_eval.h); of the other words
 //    (labiodentals aside), searched in their interior, in which the speaker's do not close, the
 //    share in which the avatar's do (false closures);
-//  - the leading silence: each face's mean opening there relative to its 95th percentile.
+//  - the leading silence: each face's mean level there.
 #pragma once
 
 #include <filesystem>
@@ -45,8 +49,8 @@ struct TransferOptions {
   bool frame_like_speaker = true;
   pipeline::ParamsOptions params;  // the speaker's model (null: calibrated on each clip)
   tracking::TrackingOptions tracking;
-  double closed_fraction = 0.25;  // closed: opening below this fraction of the face's P95
-  int max_lag = 4;                // frames either side searched for the best r
+  double closed_fraction = 0.25;       // closed: level (see above) below this
+  int max_lag = 4;                     // frames either side searched for the best r
   std::filesystem::path keep_renders;  // a folder to keep the avatar videos in; empty: none kept
   std::filesystem::path sheet;         // PNG contact sheet of mouths at the speaker's closures
   std::function<void(const std::string& clip, int done, int total)> progress;
@@ -62,11 +66,11 @@ struct MeasureScore {
 };
 
 struct ClosureCounts {
-  int bilabial_words = 0;   // b/p/m words searched
-  int speaker_closed = 0;   // of them, the speaker's lips close
-  int both_closed = 0;      // of those, the avatar's close too
-  int other_words = 0;      // other words in which the speaker's lips stay apart
-  int false_closed = 0;     // of those, the avatar's close
+  int bilabial_words = 0;  // b/p/m words searched
+  int speaker_closed = 0;  // of them, the speaker's lips close
+  int both_closed = 0;     // of those, the avatar's close too
+  int other_words = 0;     // other words in which the speaker's lips stay apart
+  int false_closed = 0;    // of those, the avatar's close
   double HitRate() const { return speaker_closed ? double(both_closed) / speaker_closed : kNaN; }
   double FalseRate() const { return other_words ? double(false_closed) / other_words : kNaN; }
   void Add(const ClosureCounts& o);
@@ -80,8 +84,9 @@ struct ClipTransfer {
   int faces_both = 0;                         // frames where both faces were found
   MeasureScore opening, width, jaw, eyelid;
   ClosureCounts closures;
-  double speaker_p95 = kNaN, avatar_p95 = kNaN;  // each face's 95th-percentile opening
-  // Mean opening in the leading silence over that face's P95; NaN without an alignment.
+  // Each face's 2nd and 95th percentile opening: its levels 0 and 1.
+  double speaker_p2 = kNaN, speaker_p95 = kNaN, avatar_p2 = kNaN, avatar_p95 = kNaN;
+  // Mean level in the leading silence; NaN without an alignment.
   double silence_speaker = kNaN, silence_avatar = kNaN;
   std::vector<int> closure_frames;  // per b/p/m word the speaker closes in: its most closed frame
 };
@@ -93,8 +98,8 @@ struct TransferReport {
   double mean_r_opening = kNaN, mean_r_width = kNaN, mean_r_jaw = kNaN, mean_r_eyelid = kNaN;
   ClosureCounts closures;
   double silence_speaker = kNaN, silence_avatar = kNaN;  // means over clips with an alignment
-  std::string avatar;   // the avatar's name
-  double seconds = 0.0;  // wall time
+  std::string avatar;                                    // the avatar's name
+  double seconds = 0.0;                                  // wall time
 };
 
 // Runs the round trip on every clip. Throws std::invalid_argument for bad options and

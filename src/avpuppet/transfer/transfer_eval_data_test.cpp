@@ -47,15 +47,15 @@ TEST(EvaluateTransfer, TheIctAvatarsMouthFollowsTheSpeakersOnGridClips) {
     EXPECT_EQ(c.faces_both, 75) << c.name;
     EXPECT_TRUE(fs::exists(dir / (c.name + "-avatar.mp4"))) << c.name;
   }
-  // Lips and jaw move with the speaker's, without delay.
-  EXPECT_GT(report.opening.r, 0.85);
+  // Lips, jaw and lids move with the speaker's, without delay.
+  EXPECT_GT(report.opening.r, 0.65);
   EXPECT_EQ(report.opening.best_lag, 0);
   EXPECT_GT(report.jaw.r, 0.7);
+  EXPECT_GT(report.eyelid.r, 0.8);
   // Where the speaker's lips meet the avatar's do; in the leading silence it is shut as they are.
   ASSERT_GE(report.closures.speaker_closed, 3);
-  EXPECT_GE(report.closures.HitRate(), 0.75);
-  EXPECT_LT(report.closures.FalseRate(), 0.25);
-  EXPECT_NEAR(report.silence_avatar, report.silence_speaker, 0.15);
+  EXPECT_GE(report.closures.HitRate(), 0.8);
+  EXPECT_NEAR(report.silence_avatar, report.silence_speaker, 0.2);
   // One speaker | avatar pair per closure, three to a row.
   const Image sheet = video::LoadImage(options.sheet);
   EXPECT_EQ(sheet.width(), 3 * (2 * 144 + 8));

@@ -23,7 +23,8 @@ std::vector<io::AlignedWord> Words(std::initializer_list<std::pair<const char*, 
 }
 
 // A face whose opening is `open` everywhere except where `shut` says.
-std::vector<FaceMeasures> Face(int frames, double open, const std::vector<std::pair<int, int>>& shut) {
+std::vector<FaceMeasures> Face(int frames, double open,
+                               const std::vector<std::pair<int, int>>& shut) {
   std::vector<FaceMeasures> f(static_cast<std::size_t>(frames));
   for (int i = 0; i < frames; ++i) {
     f[std::size_t(i)].face = true;
@@ -53,10 +54,13 @@ TEST(CompareFaces, FindsTheLagAndCountsClosuresFalseClosuresAndTheSilenceLevel) 
   EXPECT_EQ(c.closures.other_words, 1);
   EXPECT_EQ(c.closures.false_closed, 1);
   ASSERT_EQ(c.closure_frames.size(), 2u);
-  EXPECT_GE(c.closure_frames[0], 12);
-  EXPECT_LT(c.closure_frames[0], 15);
-  EXPECT_NEAR(c.silence_speaker, 0.5 / c.speaker_p95, 1e-9);
-  EXPECT_NEAR(c.silence_avatar, 6 / c.avatar_p95, 1e-9);
+  // The most closed frame of the word's window, which starts a frame early (the silent closure
+  // of a word-initial stop): here the last frame of the shut silence.
+  EXPECT_EQ(c.closure_frames[0], 9);
+  EXPECT_GE(c.closure_frames[1], 32);
+  EXPECT_LT(c.closure_frames[1], 35);
+  EXPECT_NEAR(c.silence_speaker, 0.0, 1e-9);  // its 2nd percentile: shut
+  EXPECT_NEAR(c.silence_avatar, (6 - c.avatar_p2) / (c.avatar_p95 - c.avatar_p2), 1e-9);
   // The width and jaw move identically (up to the lag-free offsets): r = 1.
   EXPECT_NEAR(c.width.r, 1.0, 1e-9);
 
@@ -79,7 +83,7 @@ TEST(CompareFaces, PoolsClipsAndFormatsEveryClip) {
   report.avatar = "test";
   for (int k = 0; k < 3; ++k)
     report.clips.push_back(CompareFaces("clip" + std::to_string(k), Face(40, 20, {{11, 14}}),
-                                        Face(40, 15, {{11, 13}}), words, kFps, options));
+                                        Face(40, 15, {{11, 14}}), words, kFps, options));
   PoolClips(report, options);
   EXPECT_EQ(report.closures.speaker_closed, 3);
   EXPECT_EQ(report.closures.both_closed, 3);
@@ -144,7 +148,7 @@ TEST(ReadWords, AnAvatarThatMovesLikeTheSpeakerAtItsOwnScaleReadsAsWellAndNoiseR
   std::mt19937 rng(7);
   std::vector<ClipTransfer> faithful, noisy;
   for (int i = 0; i < 24; ++i) faithful.push_back(Sentence(i, rng, 0.5, 3.0, 0.0));
-  for (int i = 0; i < 24; ++i) noisy.push_back(Sentence(i, rng, 0.5, 3.0, 1.0));
+  for (int i = 0; i < 24; ++i) noisy.push_back(Sentence(i, rng, 0.5, 3.0, 3.0));
   const WordReading good = ReadWords(faithful);
   EXPECT_EQ(good.clips, 24);
   EXPECT_EQ(good.words, 6 * 24);

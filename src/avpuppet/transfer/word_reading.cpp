@@ -92,8 +92,7 @@ double Distance2(const std::vector<double>& a, const std::vector<double>& b) {
 
 // k-nearest-neighbour vote among `train` (the speaker's samples); ties go to the word with the
 // nearest member.
-std::string Classify(const std::vector<const Sample*>& train, const std::vector<double>& x,
-                     int k) {
+std::string Classify(const std::vector<const Sample*>& train, const std::vector<double>& x, int k) {
   std::vector<std::pair<double, const std::string*>> near;
   for (const Sample* s : train) near.push_back({Distance2(s->speaker, x), &s->word});
   const std::size_t kk = std::min<std::size_t>(std::size_t(std::max(k, 1)), near.size());
@@ -162,9 +161,8 @@ std::string FormatWordReading(const WordReading& r) {
   out += line;
   for (std::size_t k = 0; k < kGridSlots.size(); ++k) {
     const SlotScore& s = r.slots[k];
-    std::snprintf(line, sizeof line,
-                  "  %-12s %2d words  chance %.2f  speaker %.2f  avatar %.2f\n", kGridSlots[k],
-                  s.classes, s.classes ? 1.0 / s.classes : kNaN,
+    std::snprintf(line, sizeof line, "  %-12s %2d words  chance %.2f  speaker %.2f  avatar %.2f\n",
+                  kGridSlots[k], s.classes, s.classes ? 1.0 / s.classes : kNaN,
                   s.words ? double(s.speaker_correct) / s.words : kNaN,
                   s.words ? double(s.avatar_correct) / s.words : kNaN);
     out += line;

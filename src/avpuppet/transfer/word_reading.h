@@ -42,9 +42,7 @@ struct WordReading {
   double SpeakerAccuracy() const { return words ? double(speaker_correct) / words : kNaN; }
   double AvatarAccuracy() const { return words ? double(avatar_correct) / words : kNaN; }
   // The avatar's accuracy over the speaker's.
-  double Ratio() const {
-    return speaker_correct ? double(avatar_correct) / speaker_correct : kNaN;
-  }
+  double Ratio() const { return speaker_correct ? double(avatar_correct) / speaker_correct : kNaN; }
 };
 
 // Needs at least 3 clips with six-word alignments; otherwise the result has no words.
