@@ -147,6 +147,8 @@ std::string FaceMapping::Check() const {
   if (!(closed_quantile >= 0 && closed_quantile < open_quantile && open_quantile <= 1))
     return "face_state: need 0 <= closed_quantile < open_quantile <= 1";
   if (!(dead_zone >= 0 && dead_zone < 1)) return "face_state: dead_zone must be in [0, 1)";
+  if (!(retarget_dead_zone >= 0 && retarget_dead_zone < 1))
+    return "face_state: retarget_dead_zone must be in [0, 1)";
   if (min_calibration_frames < 1 || recalibrate_every < 1)
     return "face_state: min_calibration_frames and recalibrate_every must be at least 1";
   if (!(blink_open >= 0 && blink_open < blink_full_min && blink_full_min <= blink_full &&
@@ -200,14 +202,19 @@ RestCalibration CalibrateRest(const std::vector<ParamsRecord>& track, const LipA
   return rest;
 }
 
+LipsApartness LipsApart(const ParamsRecord& r, const articulatory::Parameters& p,
+                        const FaceMapping& m, const RestCalibration& rest) {
+  const double range = rest.open_aperture - rest.closed_aperture;
+  const double relative = (rest.aperture.OfRecord(r, p) - rest.closed_aperture) / range;
+  return {relative, Unit((relative - m.dead_zone) / (1.0 - m.dead_zone))};
+}
+
 FaceState MapFaceState(const ParamsRecord& r, const articulatory::Parameters& p,
                        const FaceMapping& m, const RestCalibration& rest, const HeadMotion& head,
                        const FaceState& previous) {
   FaceState s;
   const double jaw_open = Weight(m.jaw_open, p[articulatory::kJaw1] - rest.closed_jaw1);
-  const double range = rest.open_aperture - rest.closed_aperture;
-  const double relative = (rest.aperture.OfRecord(r, p) - rest.closed_aperture) / range;
-  const double apart = Unit((relative - m.dead_zone) / (1.0 - m.dead_zone));
+  const double apart = LipsApart(r, p, m, rest).apart;
   s[B::kJawOpen] = jaw_open;
   s[B::kMouthClose] = jaw_open * (1.0 - apart);
 
@@ -250,7 +257,8 @@ FaceState MapFaceState(const ParamsRecord& r, const articulatory::Parameters& p,
 std::vector<FaceState> FaceStatesForTrack(const std::vector<ParamsRecord>& track,
                                           const FaceMapping& mapping,
                                           const Manipulations& manipulations,
-                                          std::optional<LipAperture> aperture) {
+                                          std::optional<LipAperture> aperture,
+                                          const LandmarkRetarget* retarget) {
   if (const std::string error = mapping.Check(); !error.empty()) throw std::invalid_argument(error);
   if (!aperture) aperture = LipAperture::FromTrack(track);
   std::vector<ParamsRecord> manipulated = track;
@@ -261,15 +269,48 @@ std::vector<FaceState> FaceStatesForTrack(const std::vector<ParamsRecord>& track
   const RestCalibration rest =
       CalibrateRest(track, aperture.value_or(LipAperture::Generic()), mapping, parameters);
   const articulatory::HeadPose mean = MeanHeadPosition(track);
+  std::optional<SpeakerLandmarks> speaker;
+  if (retarget && mapping.landmark_retarget) {
+    // The speaker's closed rest: the frames whose tracked opening is among the most closed.
+    std::vector<double> opening(track.size(), 0.0), faces;
+    for (std::size_t i = 0; i < track.size(); ++i)
+      if (track[i].success && track[i].has_landmarks)
+        faces.push_back(opening[i] = ObservedAperture(track[i]));
+    const double closed = Percentile(faces, 100 * mapping.closed_quantile);
+    std::vector<bool> is_closed(track.size(), false);
+    for (std::size_t i = 0; i < track.size(); ++i)
+      is_closed[i] = track[i].success && track[i].has_landmarks && opening[i] <= closed;
+    speaker = SpeakerLandmarks::FromTrack(track, is_closed);
+  }
+  FaceMapping narrow = mapping;  // the closed-rest rule with the landmarks' dead zone
+  narrow.dead_zone = mapping.retarget_dead_zone;
   std::vector<FaceState> states;
   states.reserve(track.size());
   FaceState last;
   for (std::size_t i = 0; i < track.size(); ++i) {
     const ParamsRecord& r = track[i];
-    if (r.success)
+    if (r.success) {
+      const FaceState previous = last;
       last = MapFaceState(
           r, parameters[i], mapping, rest,
           HeadMotionAbout(r.pose, mean, mapping.head_rotation, mapping.head_translation), last);
+      if (speaker)
+        if (std::optional<Shape68> d = speaker->Displacement(r, parameters[i])) {
+          // The closed-rest rule on the landmarks: within the dead zone the inner lips' targets
+          // meet (their vertical distance from the rest's shrinks to 0, the midline kept),
+          // opening fully by the open level.
+          const LipsApartness lips = LipsApart(r, parameters[i], narrow, rest);
+          const double keep =
+              lips.relative > 0 ? std::clamp(lips.apart / lips.relative, 0.0, 1.0) : 0.0;
+          for (const auto& [upper, lower] : landmark::kInnerLipPairs) {
+            const double mid = ((*d)[upper].y + (*d)[lower].y) / 2;
+            const double half = ((*d)[lower].y - (*d)[upper].y) / 2 * keep;
+            (*d)[upper].y = mid - half;
+            (*d)[lower].y = mid + half;
+          }
+          retarget->Solve(*d, previous, last);
+        }
+    }
     states.push_back(last);
   }
   return states;
@@ -361,22 +402,31 @@ FaceMapping ParseFaceMapping(const std::string& json_text, const std::string& wh
         m.eyelids = EyelidSource::kRecord;
       else
         throw std::runtime_error(what + ": face_state.eyelids must be \"landmarks\" or \"record\"");
+    } else if (key == "retarget") {
+      const std::string v = it->is_string() ? it->get<std::string>() : "";
+      if (v == "landmarks")
+        m.landmark_retarget = true;
+      else if (v == "gains")
+        m.landmark_retarget = false;
+      else
+        throw std::runtime_error(what + ": face_state.retarget must be \"landmarks\" or \"gains\"");
     } else if (key == "min_calibration_frames") {
       m.min_calibration_frames = integer(*it, key);
     } else if (key == "recalibrate_every") {
       m.recalibrate_every = integer(*it, key);
     } else {
-      double* field = key == "head_rotation"      ? &m.head_rotation
-                      : key == "head_translation" ? &m.head_translation
-                      : key == "closed_quantile"  ? &m.closed_quantile
-                      : key == "open_quantile"    ? &m.open_quantile
-                      : key == "dead_zone"        ? &m.dead_zone
-                      : key == "blink_open"       ? &m.blink_open
-                      : key == "blink_detect"     ? &m.blink_detect
-                      : key == "blink_full"       ? &m.blink_full
-                      : key == "blink_full_min"   ? &m.blink_full_min
-                      : key == "blink_full_max"   ? &m.blink_full_max
-                                                  : nullptr;
+      double* field = key == "head_rotation"        ? &m.head_rotation
+                      : key == "head_translation"   ? &m.head_translation
+                      : key == "closed_quantile"    ? &m.closed_quantile
+                      : key == "open_quantile"      ? &m.open_quantile
+                      : key == "dead_zone"          ? &m.dead_zone
+                      : key == "retarget_dead_zone" ? &m.retarget_dead_zone
+                      : key == "blink_open"         ? &m.blink_open
+                      : key == "blink_detect"       ? &m.blink_detect
+                      : key == "blink_full"         ? &m.blink_full
+                      : key == "blink_full_min"     ? &m.blink_full_min
+                      : key == "blink_full_max"     ? &m.blink_full_max
+                                                    : nullptr;
       if (!field) throw std::runtime_error(what + ": unknown field face_state." + key);
       *field = number(*it, key);
     }
@@ -410,6 +460,8 @@ std::string FaceMappingToJson(const FaceMapping& mapping) {
   f["min_calibration_frames"] = mapping.min_calibration_frames;
   f["recalibrate_every"] = mapping.recalibrate_every;
   f["eyelids"] = mapping.eyelids == EyelidSource::kLandmarks ? "landmarks" : "record";
+  f["retarget"] = mapping.landmark_retarget ? "landmarks" : "gains";
+  f["retarget_dead_zone"] = mapping.retarget_dead_zone;
   f["blink_open"] = mapping.blink_open;
   f["blink_detect"] = mapping.blink_detect;
   f["blink_full"] = mapping.blink_full;

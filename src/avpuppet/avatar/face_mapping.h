@@ -36,6 +36,7 @@
 #include "avpuppet/articulatory/articulatory_model.h"
 #include "avpuppet/articulatory/params_table.h"
 #include "avpuppet/avatar/controls.h"
+#include "avpuppet/avatar/landmark_retarget.h"
 #include "avpuppet/core/face_state.h"
 
 namespace avp::avatar {
@@ -115,6 +116,14 @@ struct FaceMapping {
   double dead_zone = 0.20;  // fraction of the closed..open range that still shows closed lips
   int min_calibration_frames = 50;
   int recalibrate_every = 25;
+  // With an avatar that has landmarks (LandmarkRetarget, batch only): its mouth, jaw and brow
+  // blendshapes from the speaker's landmarks (landmark_retarget.h) instead of the gains above.
+  bool landmark_retarget = true;
+  // Its dead zone (as dead_zone for the gains): the frames whose aperture lies within this
+  // fraction of the range above the closed level show inner lips that meet. Narrower than the
+  // gains' because the landmarks follow the lips' own shape: on the 60 GRID s1 clips, 0.1 gave
+  // 97 % of the speaker's b/p/m closures with 22 % false closures, 0.2 100 % with 34 %.
+  double retarget_dead_zone = 0.10;
   // Blinks from the landmark closure c = 1 - EAR / median.
   EyelidSource eyelids = EyelidSource::kLandmarks;
   double blink_open = 0.10;  // c at or below: eyeBlink 0
@@ -148,6 +157,16 @@ RestCalibration CalibrateRest(const std::vector<articulatory::ParamsRecord>& tra
 // Before any frame: closed = 0, open = at_mean + 1.64 Spread(), closed jaw1 = -1.64.
 RestCalibration PriorRest(const LipAperture& aperture, const FaceMapping& mapping);
 
+// The closed-rest rule's reading of one frame (`parameters` manipulated): the aperture relative
+// to the speaker's closed (0) and open (1) levels, and how far apart the lips are drawn:
+// clamp((relative - dead_zone) / (1 - dead_zone), 0, 1).
+struct LipsApartness {
+  double relative = 0.0, apart = 0.0;
+};
+LipsApartness LipsApart(const articulatory::ParamsRecord& record,
+                        const articulatory::Parameters& parameters, const FaceMapping& mapping,
+                        const RestCalibration& rest);
+
 // One frame: `record` as measured, `parameters` its manipulated parameters. `previous` supplies
 // what the frame did not measure (NaN eyelid or tongue cells). `head` is the head motion
 // (HeadMotionAbout).
@@ -159,11 +178,15 @@ FaceState MapFaceState(const articulatory::ParamsRecord& record,
 // Per-frame face states for a whole track as measured (as ControlsForTrack: frames without a
 // face hold the last face's state, the neutral state before the first; head motion about the
 // track's mean), with the manipulations applied here (Manipulate) before the mapping.
-// `aperture` unset: LipAperture::FromTrack, else Generic.
+// `aperture` unset: LipAperture::FromTrack, else Generic. With `retarget` (the avatar's
+// landmarks) and mapping.landmark_retarget, the blendshapes of its basis come from the speaker's
+// landmarks (SpeakerLandmarks, the rest from the frames whose tracked inner-lip opening is at or
+// below its `closed_quantile`), where the frame has landmarks and the track enough of them.
 std::vector<FaceState> FaceStatesForTrack(const std::vector<articulatory::ParamsRecord>& track,
                                           const FaceMapping& mapping,
                                           const Manipulations& manipulations = {},
-                                          std::optional<LipAperture> aperture = std::nullopt);
+                                          std::optional<LipAperture> aperture = std::nullopt,
+                                          const LandmarkRetarget* retarget = nullptr);
 
 // A still rest image of `frame` (the stimuli's AAO: "resting position, closed mouth"): its head
 // motion, gaze and eye blendshapes (eyeBlink, eyeLook, eyeSquint, eyeWide), every other

@@ -74,6 +74,9 @@ AvatarChoice LoadChoice(const fs::path& file) {
     choice.notice = choice.name + " has no morph targets for " + std::to_string(count) +
                     " of the " + std::to_string(avatar::kMappedBlendshapes.size()) +
                     " blendshapes the speaker drives (" + missing + "): those movements are lost";
+  if (std::optional<avatar::AvatarLandmarkBasis> basis =
+          avatar::AvatarLandmarkBasis::Measure(probe))
+    choice.retarget = std::make_shared<const avatar::LandmarkRetarget>(std::move(*basis));
   choice.asset = std::make_shared<const gltf::AvatarAsset>(probe.asset());
   return choice;
 }

@@ -26,6 +26,9 @@ struct AvatarChoice {
   std::shared_ptr<const gltf::AvatarAsset> asset;
   std::string name = "built-in head";  // for messages: "built-in head", "ict-face.glb", ...
   std::string notice;  // what the user should know (the default absent, targets missing)
+  // For a glTF avatar with landmarks: its landmark basis, to retarget the speaker's landmarks
+  // onto (avatar/landmark_retarget.h); null otherwise.
+  std::shared_ptr<const avatar::LandmarkRetarget> retarget;
   bool builtin() const { return asset == nullptr; }
 };
 

@@ -45,7 +45,8 @@ PuppetBench BenchPuppet(const std::filesystem::path& clip,
 
   const double fps = bench.fps = TrackFps(track);
   const std::vector<FaceState> states =
-      avatar::FaceStatesForTrack(track, options.mapping, options.manipulations, options.aperture);
+      avatar::FaceStatesForTrack(track, options.mapping, options.manipulations, options.aperture,
+                                 options.avatar.retarget.get());
   for (const AvatarChoice& choice : avatars) {
     AvatarBench row;
     row.avatar = choice.name;

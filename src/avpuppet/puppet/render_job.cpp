@@ -146,7 +146,8 @@ RenderJobResult RenderAvatarVideo(const std::vector<articulatory::ParamsRecord>&
     job.height = info.height - info.height % 2;
   }
   return RenderFaceStates(
-      avatar::FaceStatesForTrack(track, options.mapping, options.manipulations, options.aperture),
+      avatar::FaceStatesForTrack(track, options.mapping, options.manipulations, options.aperture,
+                                 options.avatar.retarget.get()),
       track.front().timestamp_s, output, job, framing);
 }
 

@@ -232,8 +232,8 @@ void MakeSilentVideos(const std::map<int, Image>& frames,
   render.side_by_side = false;
   if (options.appearance) render.mapping.eyelids = avatar::EyelidSource::kRecord;
   // The face states of the whole recording (the closed-rest rule calibrated on all of it), cut.
-  const std::vector<FaceState> states =
-      avatar::FaceStatesForTrack(track, render.mapping, render.manipulations, render.aperture);
+  const std::vector<FaceState> states = avatar::FaceStatesForTrack(
+      track, render.mapping, render.manipulations, render.aperture, render.avatar.retarget.get());
   const std::vector<FaceState> moving(states.begin() + f0, states.begin() + f1);
   // The avatar at rest: the rest frame's head pose and eyes, the mouth closed as the paper's
   // still images show it.

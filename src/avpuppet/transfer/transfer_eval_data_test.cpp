@@ -1,7 +1,7 @@
 // The round trip on real GRID clips with the default avatar (the ICT face): the render is
 // tracked in every frame, its mouth opens and closes with the speaker's, it closes at the
 // speaker's b/p/m closures and is shut in the leading silence as the speaker is; the contact
-// sheet and per-clip CSVs are written.
+// sheet is written. The landmark retargeting is what makes the mouth's width follow.
 #include <gtest/gtest.h>
 
 #include <cstdio>
@@ -47,15 +47,29 @@ TEST(EvaluateTransfer, TheIctAvatarsMouthFollowsTheSpeakersOnGridClips) {
     EXPECT_EQ(c.faces_both, 75) << c.name;
     EXPECT_TRUE(fs::exists(dir / (c.name + "-avatar.mp4"))) << c.name;
   }
-  // Lips, jaw and lids move with the speaker's, without delay.
-  EXPECT_GT(report.opening.r, 0.65);
+  // Issue 16's targets where three clips can show them: lips (r >= 0.9) and width (>= 0.7) move
+  // with the speaker's, without delay; the jaw and lids too.
+  EXPECT_GT(report.opening.r, 0.9);
   EXPECT_EQ(report.opening.best_lag, 0);
-  EXPECT_GT(report.jaw.r, 0.7);
-  EXPECT_GT(report.eyelid.r, 0.8);
-  // Where the speaker's lips meet the avatar's do; in the leading silence it is shut as they are.
+  EXPECT_GT(report.width.r, 0.7);
+  EXPECT_GT(report.jaw.r, 0.8);
+  EXPECT_GT(report.eyelid.r, 0.9);
+  // Where the speaker's lips meet the avatar's do (>= 90 %); in the leading silence it is as
+  // shut as they are (within 0.05).
   ASSERT_GE(report.closures.speaker_closed, 3);
-  EXPECT_GE(report.closures.HitRate(), 0.8);
-  EXPECT_NEAR(report.silence_avatar, report.silence_speaker, 0.2);
+  EXPECT_GE(report.closures.HitRate(), 0.9);
+  EXPECT_NEAR(report.silence_avatar, report.silence_speaker, 0.05);
+  // The hand gains in place of the landmark retargeting lose most of the mouth's width and some of
+  // its opening.
+  TransferOptions gains = options;
+  gains.render.mapping.landmark_retarget = false;
+  gains.sheet.clear();
+  gains.keep_renders.clear();
+  const TransferReport by_gains = EvaluateTransfer(clips, gains);
+  std::printf("with the gains: opening r = %.3f, width r = %.3f\n", by_gains.opening.r,
+              by_gains.width.r);
+  EXPECT_GT(report.width.r, by_gains.width.r + 0.2);
+  EXPECT_GT(report.opening.r, by_gains.opening.r);
   // One speaker | avatar pair per closure, three to a row.
   const Image sheet = video::LoadImage(options.sheet);
   EXPECT_EQ(sheet.width(), 3 * (2 * 144 + 8));
