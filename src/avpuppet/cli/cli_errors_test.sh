@@ -21,7 +21,16 @@ if command -v ffmpeg >/dev/null; then
   ffmpeg -loglevel error -f lavfi -i testsrc=size=160x120:rate=25 -t 1 -pix_fmt yuv420p "$tmp/noface.mp4"
   expect_error "no face" "no face found in any of the 25 frames" "$bin" track "$tmp/noface.mp4" -o "$tmp/nf.csv" -q
   [ -z "$(ls "$tmp" | grep nf)" ] && pass "no csv for a faceless video" || fail "faceless video left $(ls "$tmp")"
+  expect_error "eval-transfer: no face" "no face" "$bin" eval-transfer "$tmp/noface.mp4" --avatar builtin -o "$tmp/tr_out" -q
+  [ ! -e "$tmp/tr_out" ] && [ -z "$(ls "$tmp" | grep tr_out)" ] && pass "eval-transfer: no output folder after an error" || fail "eval-transfer left: $(ls "$tmp")"
 fi
+
+# eval-transfer: bad arguments fail on one line before any work.
+expect_error "eval-transfer: missing clip" "nope.mpg: no such video" "$bin" eval-transfer "$tmp/nope.mpg" -q
+expect_error "eval-transfer: renders without a folder" "keep-renders writes into the -o folder" "$bin" eval-transfer "$tmp/nope.mpg" --keep-renders -q
+touch "$tmp/clip.mpg"
+expect_error "eval-transfer: missing alignment" "clip.align: no alignment for" "$bin" eval-transfer "$tmp/clip.mpg" --align "$tmp" -q
+expect_error "eval-transfer: bad closed fraction" "closed fraction must lie between 0 and 1" "$bin" eval-transfer "$tmp/clip.mpg" --closed-fraction 2 --avatar builtin -q
 
 # stimuli: bad lists fail on one line and leave no output folder.
 printf 'video,consonant,item\nnope.mp4,b,aba\n' >"$tmp/stim_nocol.csv"

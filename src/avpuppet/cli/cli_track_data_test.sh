@@ -159,5 +159,14 @@ if "$bin" eval-closures "$tmp/grid" --tracks "$tmp/tracks" -q >"$tmp/closures.tx
 else
   fail "eval-closures"
 fi
+# The round trip on two clips: a CSV per clip, the summary, the contact sheet.
+if "$bin" eval-transfer "$clip" "$data/grid/s1/pbbp2n.mpg" -o "$tmp/transfer" --sheet "$tmp/sheet.png" -q >"$tmp/transfer.txt"; then
+  [ "$(wc -l <"$tmp/transfer/bbaf2n.csv")" -eq 76 ] && grep -q "pooled over 2 clips" "$tmp/transfer/summary.txt" &&
+    grep -q "b/p/m words" "$tmp/transfer.txt" && [ -s "$tmp/sheet.png" ] &&
+    pass "eval-transfer" || fail "eval-transfer output: $(cat "$tmp/transfer.txt"; ls "$tmp/transfer")"
+else
+  fail "eval-transfer"
+fi
+expect_error "eval-transfer into a used folder" "transfer" "$bin" eval-transfer "$clip" -o "$tmp/transfer" -q
 
 finish
