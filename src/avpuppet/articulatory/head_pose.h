@@ -1,7 +1,9 @@
-// Rigid head motion in 2D: the similarity (scale, in-plane rotation, translation) that carries a
+// Rigid head motion. In 2D: the similarity (scale, in-plane rotation, translation) that carries a
 // face from the articulatory model's head frame into the image, estimated from the landmarks
-// that speech does not move (eye corners, nose bridge and tip), and its reading as an
-// OpenFace-style pose in millimetres.
+// that speech does not move (eye corners, nose bridge), which normalises shapes. In 3D: the
+// OpenFace-style pose (rotation in radians, translation in millimetres) of a rigid face template
+// fitted to the landmarks through a pinhole camera (FitHeadPose), which is what the params
+// table's pose columns and the avatar's head motion are.
 #pragma once
 
 #include <array>
@@ -49,22 +51,64 @@ struct Camera {
 // The adult outer-eye-corner distance (biocanthal width) that sets the depth scale: about 90 mm.
 inline constexpr double kOuterCanthalWidthMm = 90.0;
 
-// OpenFace's pose columns: translation of the head frame's origin in millimetres in camera
-// coordinates (x right, y down, z forward) and rotation about the optical axis in radians.
-// Depth comes from the apparent size of the outer eye corner distance (weak perspective), so
-// Tz is as good as the 90 mm assumption for this face; its changes over a video are exact up
-// to that factor.
+// OpenFace's pose columns: where the head frame's origin is, in millimetres in camera coordinates
+// (x right, y down, z forward), and the head's rotation in radians as Euler angles in OpenFace's
+// convention: camera_from_head = Rx(rx) * Ry(ry) * Rz(rz), with the head frame's axes those of
+// the camera when the face looks straight into it (face_template.h). From FitHeadPose the origin
+// is the neck pivot of the face template; from PoseFromSimilarity the 2D head frame's origin, at
+// a depth set by the 90 mm canthal width, with roll only.
 struct HeadPose {
   double tx_mm = 0.0;
   double ty_mm = 0.0;
   double tz_mm = 0.0;
-  double rx_rad = 0.0;  // pitch, positive nods down (set by the articulatory model, see there)
-  double ry_rad = 0.0;  // yaw
-  double rz_rad = 0.0;  // roll: the similarity's rotation
+  double rx_rad = 0.0;  // pitch: positive nods down (the nose tip moves down in the image)
+  double ry_rad = 0.0;  // yaw: positive turns to the subject's right (the nose tip moves left)
+  double rz_rad = 0.0;  // roll: positive turns clockwise in the image
 };
+
+// Row-major 3x3 rotation.
+using Rotation3 = std::array<double, 9>;
+// camera_from_head of a pose's Euler angles, and back (ry in [-pi/2, pi/2]).
+Rotation3 CameraFromHead(const HeadPose& pose);
+void SetEulerAngles(const Rotation3& camera_from_head, HeadPose* pose);
 
 // `head_canthal_width` is the model's outer-eye-corner distance in head-frame units.
 HeadPose PoseFromSimilarity(const Similarity2& head_to_image, double head_canthal_width,
                             const Camera& camera);
+
+// How much each landmark counts in FitHeadPose (squared reprojection error weights). Full weight
+// for what neither speech nor the lids move and what is rigid bone or cartilage: the eye corners
+// and the nose (ridge 27-30, base 31-35). Less for the brows (they rise) and the lids (they
+// blink); little for the face outline, whose tracked points are the silhouette, which slides over
+// the face as it turns, and none for the mouth, whose shape is speech.
+inline constexpr std::array<double, kLandmarkCount> kHeadPoseWeights = [] {
+  std::array<double, kLandmarkCount> w{};
+  for (int i = 0; i <= 16; ++i) w[i] = 0.1;   // outline
+  for (int i = 17; i <= 26; ++i) w[i] = 0.3;  // brows
+  for (int i = 27; i <= 35; ++i) w[i] = 1.0;  // nose
+  for (int i = 36; i <= 47; ++i) w[i] = 0.3;  // lids
+  for (int i : {36, 39, 42, 45}) w[i] = 1.0;  // eye corners
+  return w;
+}();
+
+struct HeadPoseFitOptions {
+  std::array<double, kLandmarkCount> weights = kHeadPoseWeights;  // >= 0, some > 0
+  int max_iterations = 50;  // Levenberg-Marquardt steps at most
+};
+
+struct HeadPoseFit {
+  HeadPose pose;
+  double rms_px = 0.0;  // weighted RMS reprojection error of the template, pixels
+  int iterations = 0;
+  bool converged = false;  // the last step moved the pose by less than 1e-8 (rad, mm / 1000)
+};
+
+// The rigid pose of the face template (face_template.h) whose perspective projection through
+// `camera` best fits `landmarks` (weighted least squares, Levenberg-Marquardt from the 2D
+// similarity's roll and weak-perspective depth). The landmarks should have speech taken out
+// (the model's deformation subtracted, as ComputeParams does): the template's mouth is closed.
+// Throws std::invalid_argument for a non-finite landmark or weights with nothing to fit.
+HeadPoseFit FitHeadPose(const Shape68& landmarks, const Camera& camera,
+                        const HeadPoseFitOptions& options = {});
 
 }  // namespace avp::articulatory
