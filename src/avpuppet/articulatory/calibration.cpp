@@ -5,7 +5,6 @@
 #include <algorithm>
 #include <stdexcept>
 #include <system_error>
-#include <tuple>
 
 #include "avpuppet/io/landmark_csv.h"
 #include "avpuppet/io/pts.h"
@@ -87,8 +86,12 @@ std::vector<Shape68> SuccessfulShapes(const std::vector<LandmarkInput>& inputs) 
 }
 
 Camera CameraFor(const LandmarkInput& input, const ArticulatoryModel& model) {
-  if (input.stream && input.stream->width > 0 && input.stream->height > 0)
-    return Camera::ForImage(input.stream->width, input.stream->height);
+  const auto first = std::find_if(input.records.begin(), input.records.end(),
+                                  [](const TrackRecord& r) { return r.success; });
+  if (input.stream && input.stream->width > 0 && input.stream->height > 0) {
+    const Camera camera = Camera::ForImage(input.stream->width, input.stream->height);
+    return first == input.records.end() ? camera : WithFocalForFace(camera, first->landmarks);
+  }
   Camera camera;
   double x = 0.0, y = 0.0;
   int n = 0;
@@ -103,7 +106,7 @@ Camera CameraFor(const LandmarkInput& input, const ArticulatoryModel& model) {
     camera.cx = x / n;
     camera.cy = y / n;
   }
-  return camera;
+  return first == input.records.end() ? camera : WithFocalForFace(camera, first->landmarks);
 }
 
 ParamsRecord ComputeParams(const ArticulatoryModel& model, const TrackRecord& record,
@@ -117,14 +120,21 @@ ParamsRecord ComputeParams(const ArticulatoryModel& model, const TrackRecord& re
   if (!record.success) return out;
   const ArticulatoryFit fit = FitShape(model, record.landmarks, options);
   out.head_to_image = fit.head_to_image;
-  out.pose = PoseFromSimilarity(fit.head_to_image, kHeadCanthalWidth, camera);
-  std::tie(out.pose.rx_rad, out.pose.ry_rad) = model.RotationAngles(fit.rotation);
   out.parameters = fit.parameters;
   out.fit_error = fit.rms_error;
   out.has_landmarks = true;
   out.landmarks = record.landmarks;
   out.has_reconstruction = true;
   out.reconstruction = model.Reconstruct(fit.parameters, fit.rotation, fit.head_to_image);
+  // The 3D pose from the face with speech taken out: the observed points moved by what the
+  // speech parameters' loadings put on them (the head's own turn and nod stay in).
+  Shape68 rigid = record.landmarks;
+  const Shape68 at_rest = model.Reconstruct({}, fit.rotation, fit.head_to_image);
+  for (int i = 0; i < kLandmarkCount; ++i) {
+    rigid[i].x += at_rest[i].x - out.reconstruction[i].x;
+    rigid[i].y += at_rest[i].y - out.reconstruction[i].y;
+  }
+  out.pose = FitHeadPose(rigid, camera).pose;
   if (image && image->eyes_measured) {
     out.eyelid = image->eyelid;
   } else {

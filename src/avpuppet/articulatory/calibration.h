@@ -40,12 +40,15 @@ LandmarkInput LoadLandmarkInput(const std::string& path, const tracking::TrackVi
 // The successful frames of all inputs, in order.
 std::vector<Shape68> SuccessfulShapes(const std::vector<LandmarkInput>& inputs);
 
-// The camera to express the pose in: the stream's size when it is known, otherwise OpenFace's
-// default focal length with the principal point at the mean head position of the track.
+// The camera to express the pose in: the principal point at the image centre when the stream's
+// size is known, otherwise at the mean head position of the track; the focal length that puts
+// the first face at kAssumedFaceDistanceMm (WithFocalForFace), as ParamsStream does.
 Camera CameraFor(const LandmarkInput& input, const ArticulatoryModel& model);
 
-// One frame through the model. A failed frame stays failed (no parameters). Eyelids and tongue
-// come from `image` (the appearance maps' reading of this frame) where it measured them;
+// One frame through the model. A failed frame stays failed (no parameters). The pose is the 3D
+// fit of the face template (FitHeadPose through `camera`) to the landmarks with the speech
+// parameters' deformation taken out; head_to_image the model fit's 2D similarity. Eyelids and
+// tongue come from `image` (the appearance maps' reading of this frame) where it measured them;
 // otherwise the eyelids from the lid landmarks against the model's mean eye, and the tongue
 // from the jaw alone (tb, td, ttv, tth at rest). tongue_jh is jaw1 either way.
 ParamsRecord ComputeParams(const ArticulatoryModel& model, const TrackRecord& record,

@@ -8,8 +8,6 @@
 #include <string>
 #include <vector>
 
-#include "avpuppet/articulatory/face_template.h"
-
 namespace avp::articulatory {
 
 Camera Camera::ForImage(int width, int height) {
@@ -17,6 +15,14 @@ Camera Camera::ForImage(int width, int height) {
   camera.focal_px = 500.0 * width / 640.0;
   camera.cx = 0.5 * (width - 1);
   camera.cy = 0.5 * (height - 1);
+  return camera;
+}
+
+Camera WithFocalForFace(Camera camera, const Shape68& face) {
+  const Point2 r = face[landmark::kRightEyeOuterCorner], l = face[landmark::kLeftEyeOuterCorner];
+  const double eye_distance_px = std::hypot(l.x - r.x, l.y - r.y);
+  if (eye_distance_px > 0.0 && std::isfinite(eye_distance_px))
+    camera.focal_px = kAssumedFaceDistanceMm * eye_distance_px / kOuterCanthalWidthMm;
   return camera;
 }
 
@@ -72,12 +78,13 @@ struct PoseState {
 
 // Weighted squared reprojection error; +inf when a used point is at or behind the camera.
 double Cost(const PoseState& s, const Shape68& landmarks, const Camera& camera,
-            const std::array<double, kLandmarkCount>& weights) {
+            const HeadPoseFitOptions& options) {
+  const std::array<double, kLandmarkCount>& weights = options.weights;
   double cost = 0.0;
   for (int i = 0; i < kLandmarkCount; ++i) {
     const double w = weights[static_cast<std::size_t>(i)];
     if (w <= 0.0) continue;
-    const Point3& t = kFaceTemplateMm[static_cast<std::size_t>(i)];
+    const Point3& t = (*options.face)[static_cast<std::size_t>(i)];
     const Vector3 p = s.rotation * Vector3(t.x, t.y, t.z) + s.translation;
     if (!(p.z() > 1.0)) return std::numeric_limits<double>::infinity();
     const double u = camera.cx + camera.focal_px * p.x() / p.z() - landmarks[i].x;
@@ -90,13 +97,14 @@ double Cost(const PoseState& s, const Shape68& landmarks, const Camera& camera,
 // The start: the template's face plane fitted by a 2D similarity (roll, scale), at the depth
 // where that scale is the projection's.
 PoseState InitialPose(const Shape68& landmarks, const Camera& camera,
-                      const std::array<double, kLandmarkCount>& weights) {
+                      const HeadPoseFitOptions& options) {
+  const std::array<double, kLandmarkCount>& weights = options.weights;
   std::vector<Point2> from, to;
   double z_face = 0.0, total = 0.0;
   for (int i = 0; i < kLandmarkCount; ++i) {
     const double w = weights[static_cast<std::size_t>(i)];
     if (w <= 0.0) continue;
-    const Point3& t = kFaceTemplateMm[static_cast<std::size_t>(i)];
+    const Point3& t = (*options.face)[static_cast<std::size_t>(i)];
     from.push_back({t.x, t.y});
     to.push_back(landmarks[i]);
     z_face += w * t.z;
@@ -145,14 +153,15 @@ HeadPoseFit FitHeadPose(const Shape68& landmarks, const Camera& camera,
     if (!std::isfinite(landmarks[i].x) || !std::isfinite(landmarks[i].y))
       throw std::invalid_argument("FitHeadPose: landmark " + std::to_string(i) + " is not finite");
   }
+  if (!options.face) throw std::invalid_argument("FitHeadPose: no face template");
   if (used < 4) throw std::invalid_argument("FitHeadPose: fewer than 4 landmarks with weight");
   if (!(camera.focal_px > 0.0))
     throw std::invalid_argument("FitHeadPose: the focal length must be positive");
 
   // Levenberg-Marquardt on 6 parameters: a rotation vector applied on the left of the current
   // rotation, and the translation.
-  PoseState state = InitialPose(landmarks, camera, options.weights);
-  double cost = Cost(state, landmarks, camera, options.weights);
+  PoseState state = InitialPose(landmarks, camera, options);
+  double cost = Cost(state, landmarks, camera, options);
   double lambda = 1e-3;
   HeadPoseFit fit;
   for (fit.iterations = 0; fit.iterations < options.max_iterations; ++fit.iterations) {
@@ -161,7 +170,7 @@ HeadPoseFit FitHeadPose(const Shape68& landmarks, const Camera& camera,
     for (int i = 0; i < kLandmarkCount; ++i) {
       const double w = options.weights[static_cast<std::size_t>(i)];
       if (w <= 0.0) continue;
-      const Point3& t = kFaceTemplateMm[static_cast<std::size_t>(i)];
+      const Point3& t = (*options.face)[static_cast<std::size_t>(i)];
       const Vector3 q = state.rotation * Vector3(t.x, t.y, t.z);
       const Vector3 p = q + state.translation;
       const double iz = 1.0 / p.z(), f = camera.focal_px;
@@ -184,7 +193,7 @@ HeadPoseFit FitHeadPose(const Shape68& landmarks, const Camera& camera,
       PoseState next;
       next.rotation = RotationOfVector(step.head<3>()) * state.rotation;
       next.translation = state.translation + step.tail<3>();
-      const double next_cost = Cost(next, landmarks, camera, options.weights);
+      const double next_cost = Cost(next, landmarks, camera, options);
       if (next_cost <= cost) {
         state = next;
         cost = next_cost;

@@ -9,6 +9,7 @@
 #include <array>
 #include <span>
 
+#include "avpuppet/articulatory/face_template.h"
 #include "avpuppet/core/geometry.h"
 #include "avpuppet/core/types.h"
 
@@ -37,6 +38,9 @@ std::array<Point2, N> Gather(const Shape68& shape, const std::array<int, N>& ind
   return out;
 }
 
+// The adult outer-eye-corner distance (biocanthal width) that sets the depth scale: about 90 mm.
+inline constexpr double kOuterCanthalWidthMm = 90.0;
+
 // A pinhole camera for turning a 2D similarity into a pose in millimetres. Without calibration
 // the focal length follows OpenFace's default (500 px for a 640 px wide image) and the principal
 // point is the image centre.
@@ -48,8 +52,17 @@ struct Camera {
   static Camera ForImage(int width, int height);
 };
 
-// The adult outer-eye-corner distance (biocanthal width) that sets the depth scale: about 90 mm.
-inline constexpr double kOuterCanthalWidthMm = 90.0;
+// Without a calibration, how far from the camera a face is taken to be. The focal length of a
+// video is unknown (and a crop or a zoom changes it), but the perspective the pose fit must
+// undo depends only on the face's depth against its distance: a face filmed for lip-reading is
+// at half a metre (a webcam) to a few metres (a studio). On the ICT renders (puppet's
+// head_pose_data_test) OpenFace's default focal length, which puts such a face at about 35 cm,
+// read turns a third too small.
+inline constexpr double kAssumedFaceDistanceMm = 1000.0;
+
+// `camera` with the focal length at which `face`'s outer eye corners (kOuterCanthalWidthMm
+// apart) appear at kAssumedFaceDistanceMm; unchanged when the corners coincide.
+Camera WithFocalForFace(Camera camera, const Shape68& face);
 
 // OpenFace's pose columns: where the head frame's origin is, in millimetres in camera coordinates
 // (x right, y down, z forward), and the head's rotation in radians as Euler angles in OpenFace's
@@ -93,6 +106,8 @@ inline constexpr std::array<double, kLandmarkCount> kHeadPoseWeights = [] {
 
 struct HeadPoseFitOptions {
   std::array<double, kLandmarkCount> weights = kHeadPoseWeights;  // >= 0, some > 0
+  // The rigid face, head frame, mm (face_template.h's frame); must outlive the fit.
+  const std::array<Point3, kLandmarkCount>* face = &kFaceTemplateMm;
   int max_iterations = 50;  // Levenberg-Marquardt steps at most
 };
 

@@ -1,8 +1,9 @@
 // Per-frame pose and articulatory parameters: the table `avpuppet params` writes and
 // `avpuppet render` reads. One row per frame:
 //   frame, timestamp, confidence, success,
-//   pose_Tx, pose_Ty, pose_Tz                   OpenFace naming: mm, camera frame
-//   pose_Rx, pose_Ry, pose_Rz                   radians (Rx, Ry approximate, from the nose)
+//   pose_Tx, pose_Ty, pose_Tz                   OpenFace naming: mm, camera frame (the face
+//                                               template's neck pivot, face_template.h)
+//   pose_Rx, pose_Ry, pose_Rz                   radians, OpenFace's Euler angles (FitHeadPose)
 //   head_x, head_y, head_scale                  the head-to-image similarity: px, px/unit
 //   jaw1, lips1, lips2, lips3, eyebrow          SD units of the speaker model
 //   eyelid_l, eyelid_r                          the subject's own eyes: 0 open as at rest .. 1
@@ -80,7 +81,9 @@ class ParamsCsvWriter {
 // Reads a params table. The columns frame, timestamp, success, the pose and head columns and
 // the five parameters are required; eyelid, tongue and landmark columns are read when present,
 // face-state columns (ARKit names, gaze) are ignored
-// (empty eyelid and tongue cells: NaN). Throws
+// (empty eyelid and tongue cells: NaN). The table keeps no roll of its own for head_to_image:
+// it is read as pose_Rz (the 3D fit's roll, within about a degree of the similarity's on
+// near-frontal faces). Throws
 // std::runtime_error naming the file and line for a missing column, a wrong cell count, a
 // non-numeric or non-finite value, or frames that do not increase.
 std::vector<ParamsRecord> ReadParamsCsv(const std::filesystem::path& path);

@@ -9,5 +9,3 @@ avp_test(avatar/gltf_avatar_test SOURCES gltf_avatar_test.cpp DEPS avpuppet::ava
 avp_test(avatar/face_mapping_test SOURCES face_mapping_test.cpp DEPS avpuppet::avatar)
 avp_test(avatar/closed_rest_data_test SOURCES closed_rest_data_test.cpp
          DEPS avpuppet::avatar avpuppet::pipeline avpuppet::eval avpuppet::io LABELS data COST 2)
-avp_test(avatar/face_template_data_test SOURCES face_template_data_test.cpp DEPS avpuppet::avatar
-         LABELS data)

@@ -777,16 +777,18 @@ std::size_t HeadMeshes::TriangleCount() const {
 }
 
 std::array<float, 16> HeadModelMatrix(const HeadMotion& motion) {
-  // Camera-axis angles (OpenFace: x right, y down, z away) into the head frame (y up, z
-  // towards the viewer): pitch keeps its sign, yaw and roll flip; so do y and z translation.
+  // OpenFace's Euler angles in camera axes (x right, y down, z away), camera_from_head =
+  // Rx Ry Rz as articulatory::CameraFromHead has them, carried into the head frame (y up, z
+  // towards the viewer) by F = diag(1, -1, -1): F Rx(a) Ry(b) Rz(c) F = Rx(a) Ry(-b) Rz(-c), so
+  // pitch keeps its sign, yaw and roll flip; so do y and z translation.
   const double rx = motion.rx, ry = -motion.ry, rz = -motion.rz;
   const double cx = std::cos(rx), sx = std::sin(rx), cy = std::cos(ry), sy = std::sin(ry);
   const double cz = std::cos(rz), sz = std::sin(rz);
-  // R = Rz * Ry * Rx
+  // R = Rx * Ry * Rz
   const double r[3][3] = {
-      {cz * cy, cz * sy * sx - sz * cx, cz * sy * cx + sz * sx},
-      {sz * cy, sz * sy * sx + cz * cx, sz * sy * cx - cz * sx},
-      {-sy, cy * sx, cy * cx},
+      {cy * cz, -cy * sz, sy},
+      {cx * sz + sx * sy * cz, cx * cz - sx * sy * sz, -sx * cy},
+      {sx * sz - cx * sy * cz, sx * cz + cx * sy * sz, cx * cy},
   };
   std::array<float, 16> m{};
   for (int col = 0; col < 3; ++col)

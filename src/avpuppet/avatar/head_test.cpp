@@ -4,6 +4,8 @@
 
 #include <cmath>
 
+#include "avpuppet/articulatory/head_pose.h"
+
 namespace avp::avatar {
 namespace {
 
@@ -173,6 +175,24 @@ TEST(HeadModelMatrix, FollowsTheCameraAxesConvention) {
   HeadMotion down;
   down.ty = 10;
   EXPECT_FLOAT_EQ(HeadModelMatrix(down)[13], -10.0f);
+}
+
+TEST(HeadModelMatrix, TurnsTheHeadAsTheParamsTablesPoseDoes) {
+  // The avatar's rotation, seen in camera axes (F = diag(1, -1, -1) both sides), is the pose
+  // fit's camera_from_head for the same Euler angles, also when all three are at work: the order
+  // is OpenFace's.
+  articulatory::HeadPose pose;
+  pose.rx_rad = 0.4, pose.ry_rad = -0.6, pose.rz_rad = 0.3;
+  HeadMotion motion;
+  motion.rx = pose.rx_rad, motion.ry = pose.ry_rad, motion.rz = pose.rz_rad;
+  const auto m = HeadModelMatrix(motion);
+  const articulatory::Rotation3 want = articulatory::CameraFromHead(pose);
+  const double flip[3] = {1.0, -1.0, -1.0};
+  for (int row = 0; row < 3; ++row)
+    for (int col = 0; col < 3; ++col)
+      EXPECT_NEAR(flip[row] * flip[col] * m[std::size_t(4 * col + row)],
+                  want[std::size_t(3 * row + col)], 1e-6)
+          << row << "," << col;
 }
 
 }  // namespace

@@ -112,14 +112,18 @@ const video::StreamInfo& ParamsStream::Info() const { return source_->Info(); }
 
 StreamSummary ParamsStream::Run(const ParamsCallback& on_params) {
   const video::StreamInfo& info = Info();
-  const articulatory::Camera camera =
-      options_.camera.value_or(articulatory::Camera::ForImage(info.width, info.height));
+  // As CameraFor: the focal length from the first face, unless the camera was given.
+  std::optional<articulatory::Camera> camera = options_.camera;
   FrameReader reader(options_.appearance);
   StreamSummary summary;
   tracking::TrackSource(*source_, *tracker_, [&](const Frame& frame, const TrackRecord& record) {
+    if (!camera && record.success)
+      camera = articulatory::WithFocalForFace(
+          articulatory::Camera::ForImage(info.width, info.height), record.landmarks);
     const appearance::AppearanceReading state = reader.Read(frame, record);
     const articulatory::ParamsRecord params = articulatory::ComputeParams(
-        *options_.model, record, camera, options_.fit, reader.active() ? &state : nullptr);
+        *options_.model, record, camera.value_or(articulatory::Camera{}), options_.fit,
+        reader.active() ? &state : nullptr);
     ++summary.frames;
     summary.faces += record.success;
     summary.stopped = !on_params(frame, params);

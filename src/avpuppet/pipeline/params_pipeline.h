@@ -42,8 +42,10 @@ struct ParamsOptions {
   const appearance::AppearanceModel* appearance = nullptr;
   // Each frame's fit: the bound (SD units) and the ridge prior on the parameters.
   articulatory::FitOptions fit;
-  // The camera the head pose is expressed in (pose_T* in mm); unset: the video's image size, or
-  // for a landmark table the default focal length at the track's mean head position.
+  // The camera the head pose is expressed in (pose_T* in mm, and the perspective FitHeadPose
+  // undoes); unset: articulatory::CameraFor's (the principal point at the image centre, or for a
+  // landmark table at the track's mean head position; the focal length that puts the first face
+  // at kAssumedFaceDistanceMm).
   std::optional<articulatory::Camera> camera;
 
   // Empty if valid, else a one-line reason.
