@@ -97,7 +97,7 @@ struct ArticulatoryModel {
   // Approximate pitch and yaw in radians (camera axes x right, y down, z forward) from the nose
   // tip's shift that `rotation` describes and kNoseTipDepth. Not the params table's pose (that
   // is FitHeadPose's): the components are scores about the speaker's mean pose, and on tracked
-  // faces this reads turns about twice too large (docs/measurements.md, issue 16).
+  // faces this reads turns 1.6-2.2 times too large (docs/measurements.md, issue 16).
   std::pair<double, double> RotationAngles(const Rotation& rotation) const;
   // Derivative of the head-frame inner-lip opening (mean of 67-61, 66-62, 65-63 in y) with
   // respect to each parameter, and its value at the mean: the opening is linear in the

@@ -56,8 +56,8 @@ struct Camera {
 // video is unknown (and a crop or a zoom changes it), but the perspective the pose fit must
 // undo depends only on the face's depth against its distance: a face filmed for lip-reading is
 // at half a metre (a webcam) to a few metres (a studio). On the ICT renders (puppet's
-// head_pose_data_test) OpenFace's default focal length, which puts such a face at about 35 cm,
-// read turns a third too small.
+// head_pose_data_test) OpenFace's default focal length, which puts a face that fills the frame
+// 25-35 cm away, read a 30-degree turn as 20.
 inline constexpr double kAssumedFaceDistanceMm = 1000.0;
 
 // `camera` with the focal length at which `face`'s outer eye corners (kOuterCanthalWidthMm

@@ -8,6 +8,7 @@
 
 #include <algorithm>
 #include <array>
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -231,6 +232,17 @@ TEST(HeadPoseOnRenders, TheIctHeadTurnedToKnownAnglesReadsWithinThreeDegrees) {
       "through the render's (f = %.0f px); lips at most %.3f IOD from the mesh's\n",
       tracked, samples.size(), p.mean[0], p.mean[1], p.mean[2], p.worst[0], p.worst[1], p.worst[2],
       x.mean[0], x.mean[1], x.mean[2], x.worst[0], x.worst[1], x.worst[2], focal, worst_lips);
+  // What the fit costs a frame (tracking one takes about 1.4 ms here).
+  const auto start = std::chrono::steady_clock::now();
+  double sink = 0.0;
+  constexpr int kRepeats = 20;
+  for (int r = 0; r < kRepeats; ++r)
+    for (const Sample& s : samples)
+      if (s.tracked) sink += articulatory::FitHeadPose(s.landmarks, pipeline).rms_px;
+  const double us =
+      1e6 * std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count() /
+      (kRepeats * tracked);
+  std::printf("FitHeadPose: %.0f us a frame (rms %.2f px)\n", us, sink / (kRepeats * tracked));
   EXPECT_EQ(tracked, static_cast<long>(samples.size()));
   for (std::size_t k = 0; k < 3; ++k) {
     EXPECT_LT(p.mean[k], 3.0) << "axis " << k;
