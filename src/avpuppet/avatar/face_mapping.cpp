@@ -254,6 +254,53 @@ FaceState MapFaceState(const ParamsRecord& r, const articulatory::Parameters& p,
   return s;
 }
 
+namespace {
+
+// The speaker's side of the landmark retargeting: their closed rest from the frames whose
+// tracked opening is among the most closed (at or below the closed quantile).
+std::optional<SpeakerLandmarks> SpeakerRest(const std::vector<ParamsRecord>& track,
+                                            const FaceMapping& mapping) {
+  std::vector<double> opening(track.size(), 0.0), faces;
+  for (std::size_t i = 0; i < track.size(); ++i)
+    if (track[i].success && track[i].has_landmarks)
+      faces.push_back(opening[i] = ObservedAperture(track[i]));
+  if (faces.empty()) return std::nullopt;
+  const double closed = Percentile(faces, 100 * mapping.closed_quantile);
+  std::vector<bool> is_closed(track.size(), false);
+  for (std::size_t i = 0; i < track.size(); ++i)
+    is_closed[i] = track[i].success && track[i].has_landmarks && opening[i] <= closed;
+  return SpeakerLandmarks::FromTrack(track, is_closed);
+}
+
+// The closed-rest rule with the landmarks' dead zone.
+FaceMapping RetargetRule(const FaceMapping& mapping) {
+  FaceMapping narrow = mapping;
+  narrow.dead_zone = mapping.retarget_dead_zone;
+  return narrow;
+}
+
+// The retarget's blendshapes of `state` for one frame with landmarks (`p` manipulated; `rule`
+// from RetargetRule). The closed-rest rule on the landmarks: within the dead zone the inner lips'
+// targets meet (their vertical distance from the rest's shrinks to 0, the midline kept), opening
+// fully by the open level.
+void Retarget(const LandmarkRetarget& retarget, const SpeakerLandmarks& speaker,
+              const ParamsRecord& r, const articulatory::Parameters& p, const FaceMapping& rule,
+              const RestCalibration& rest, const FaceState& previous, FaceState& state) {
+  std::optional<Shape68> d = speaker.Displacement(r, p);
+  if (!d) return;
+  const LipsApartness lips = LipsApart(r, p, rule, rest);
+  const double keep = lips.relative > 0 ? std::clamp(lips.apart / lips.relative, 0.0, 1.0) : 0.0;
+  for (const auto& [upper, lower] : landmark::kInnerLipPairs) {
+    const double mid = ((*d)[upper].y + (*d)[lower].y) / 2;
+    const double half = ((*d)[lower].y - (*d)[upper].y) / 2 * keep;
+    (*d)[upper].y = mid - half;
+    (*d)[lower].y = mid + half;
+  }
+  retarget.Solve(*d, previous, state);
+}
+
+}  // namespace
+
 std::vector<FaceState> FaceStatesForTrack(const std::vector<ParamsRecord>& track,
                                           const FaceMapping& mapping,
                                           const Manipulations& manipulations,
@@ -270,20 +317,8 @@ std::vector<FaceState> FaceStatesForTrack(const std::vector<ParamsRecord>& track
       CalibrateRest(track, aperture.value_or(LipAperture::Generic()), mapping, parameters);
   const articulatory::HeadPose mean = MeanHeadPosition(track);
   std::optional<SpeakerLandmarks> speaker;
-  if (retarget && mapping.landmark_retarget) {
-    // The speaker's closed rest: the frames whose tracked opening is among the most closed.
-    std::vector<double> opening(track.size(), 0.0), faces;
-    for (std::size_t i = 0; i < track.size(); ++i)
-      if (track[i].success && track[i].has_landmarks)
-        faces.push_back(opening[i] = ObservedAperture(track[i]));
-    const double closed = Percentile(faces, 100 * mapping.closed_quantile);
-    std::vector<bool> is_closed(track.size(), false);
-    for (std::size_t i = 0; i < track.size(); ++i)
-      is_closed[i] = track[i].success && track[i].has_landmarks && opening[i] <= closed;
-    speaker = SpeakerLandmarks::FromTrack(track, is_closed);
-  }
-  FaceMapping narrow = mapping;  // the closed-rest rule with the landmarks' dead zone
-  narrow.dead_zone = mapping.retarget_dead_zone;
+  if (retarget && mapping.landmark_retarget) speaker = SpeakerRest(track, mapping);
+  const FaceMapping narrow = RetargetRule(mapping);
   std::vector<FaceState> states;
   states.reserve(track.size());
   FaceState last;
@@ -294,22 +329,7 @@ std::vector<FaceState> FaceStatesForTrack(const std::vector<ParamsRecord>& track
       last = MapFaceState(
           r, parameters[i], mapping, rest,
           HeadMotionAbout(r.pose, mean, mapping.head_rotation, mapping.head_translation), last);
-      if (speaker)
-        if (std::optional<Shape68> d = speaker->Displacement(r, parameters[i])) {
-          // The closed-rest rule on the landmarks: within the dead zone the inner lips' targets
-          // meet (their vertical distance from the rest's shrinks to 0, the midline kept),
-          // opening fully by the open level.
-          const LipsApartness lips = LipsApart(r, parameters[i], narrow, rest);
-          const double keep =
-              lips.relative > 0 ? std::clamp(lips.apart / lips.relative, 0.0, 1.0) : 0.0;
-          for (const auto& [upper, lower] : landmark::kInnerLipPairs) {
-            const double mid = ((*d)[upper].y + (*d)[lower].y) / 2;
-            const double half = ((*d)[lower].y - (*d)[upper].y) / 2 * keep;
-            (*d)[upper].y = mid - half;
-            (*d)[lower].y = mid + half;
-          }
-          retarget->Solve(*d, previous, last);
-        }
+      if (speaker) Retarget(*retarget, *speaker, r, parameters[i], narrow, rest, previous, last);
     }
     states.push_back(last);
   }
@@ -329,8 +349,12 @@ FaceState RestFaceState(const FaceState& frame) {
 }
 
 FaceStateStream::FaceStateStream(const FaceMapping& mapping, const Manipulations& manipulations,
-                                 const LipAperture& aperture)
-    : mapping_(mapping), manipulator_(manipulations), rest_(PriorRest(aperture, mapping)) {
+                                 const LipAperture& aperture, const LandmarkRetarget* retarget)
+    : mapping_(mapping),
+      rule_(RetargetRule(mapping)),
+      manipulator_(manipulations),
+      retarget_(retarget),
+      rest_(PriorRest(aperture, mapping)) {
   if (const std::string error = mapping.Check(); !error.empty()) throw std::invalid_argument(error);
 }
 
@@ -346,9 +370,10 @@ FaceState FaceStateStream::Next(const ParamsRecord& record) {
   seen_parameters_.push_back(p);
   const int n = static_cast<int>(seen_.size());
   if (n >= mapping_.min_calibration_frames &&
-      (n - mapping_.min_calibration_frames) % mapping_.recalibrate_every == 0)
+      (n - mapping_.min_calibration_frames) % mapping_.recalibrate_every == 0) {
     rest_ = CalibrateRest(seen_, rest_.aperture, mapping_, seen_parameters_);
-  else if (!rest_.from_track && r.has_landmarks) {
+    if (retarget_ && mapping_.landmark_retarget) speaker_ = SpeakerRest(seen_, mapping_);
+  } else if (!rest_.from_track && r.has_landmarks) {
     // Until the track calibrates, the open eye is the median of the frames so far.
     for (int e = 0; e < 2; ++e) {
       std::vector<double> ear;
@@ -357,10 +382,12 @@ FaceState FaceStateStream::Next(const ParamsRecord& record) {
       rest_.open_ear.*appearance::EyelidOf(kEyes[e]) = Median(ear);
     }
   }
+  const FaceState previous = last_;
   last_ = MapFaceState(
       r, p, mapping_, rest_,
       HeadMotionAbout(r.pose, reference_, mapping_.head_rotation, mapping_.head_translation),
       last_);
+  if (speaker_) Retarget(*retarget_, *speaker_, r, p, rule_, rest_, previous, last_);
   return last_;
 }
 

@@ -116,14 +116,15 @@ struct FaceMapping {
   double dead_zone = 0.20;  // fraction of the closed..open range that still shows closed lips
   int min_calibration_frames = 50;
   int recalibrate_every = 25;
-  // With an avatar that has landmarks (LandmarkRetarget, batch only): its mouth, jaw and brow
+  // With an avatar that has landmarks (LandmarkRetarget): its mouth, jaw and brow
   // blendshapes from the speaker's landmarks (landmark_retarget.h) instead of the gains above.
   bool landmark_retarget = true;
   // Its dead zone (as dead_zone for the gains): the frames whose aperture lies within this
   // fraction of the range above the closed level show inner lips that meet. Narrower than the
-  // gains' because the landmarks follow the lips' own shape: on the 60 GRID s1 clips, 0.1 gave
-  // 97 % of the speaker's b/p/m closures with 22 % false closures, 0.2 100 % with 34 %.
-  double retarget_dead_zone = 0.10;
+  // gains' because the landmarks follow the lips' own shape. On the 60 GRID s1 clips
+  // (eval-transfer): 0.10 closed the avatar's lips at 93 % of the speaker's b/p/m closures with
+  // false closures in 24 % of the other words, 0.15 98 % and 29 %, 0.20 98 % and 34 %.
+  double retarget_dead_zone = 0.15;
   // Blinks from the landmark closure c = 1 - EAR / median.
   EyelidSource eyelids = EyelidSource::kLandmarks;
   double blink_open = 0.10;  // c at or below: eyeBlink 0
@@ -194,17 +195,21 @@ std::vector<FaceState> FaceStatesForTrack(const std::vector<articulatory::Params
 FaceState RestFaceState(const FaceState& frame);
 
 // One frame at a time (as ControlStream: delays look back, head motion about the first face),
-// calibrating as frames arrive, from the prior.
+// calibrating as frames arrive, from the prior. With `retarget` (not owned), the landmark
+// retargeting starts at the first calibration, its speaker rest re-estimated with the rest.
 class FaceStateStream {
  public:
   FaceStateStream(const FaceMapping& mapping, const Manipulations& manipulations,
-                  const LipAperture& aperture);
+                  const LipAperture& aperture, const LandmarkRetarget* retarget = nullptr);
   FaceState Next(const articulatory::ParamsRecord& record);
   const RestCalibration& rest() const { return rest_; }
 
  private:
   FaceMapping mapping_;
+  FaceMapping rule_;  // the closed-rest rule with the retargeting's dead zone
   ParameterManipulator manipulator_;
+  const LandmarkRetarget* retarget_;
+  std::optional<SpeakerLandmarks> speaker_;
   RestCalibration rest_;
   std::vector<articulatory::ParamsRecord> seen_;           // faces so far, as measured
   std::vector<articulatory::Parameters> seen_parameters_;  // and manipulated

@@ -296,7 +296,8 @@ RenderJobResult RenderAvatarStream(const ParamsProducer& produce, double fps,
     try {
       const std::unique_ptr<AvatarRig> rig = AvatarRig::Create(options.avatar);
       avatar::FaceStateStream stream(options.mapping, options.manipulations,
-                                     options.aperture.value_or(avatar::LipAperture::Generic()));
+                                     options.aperture.value_or(avatar::LipAperture::Generic()),
+                                     options.avatar.retarget.get());
       while (std::optional<StreamItem> item = items.Pop()) {
         const auto t0 = Clock::now();
         faces += item->record.success;
