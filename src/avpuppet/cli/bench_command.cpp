@@ -87,8 +87,9 @@ int RunBenchPuppet(const BenchFlags& f) {
   puppet::AvatarChoice other = puppet::ChooseAvatar(f.avatar);
   if (!other.notice.empty()) std::fprintf(stderr, "avpuppet: notice: %s\n", other.notice.c_str());
   if (!other.builtin()) avatars.push_back(std::move(other));
-  std::printf("%-24s %6s %9s %9s %8s  %-16s %9s %9s %10s %8s\n", "clip", "frames", "size",
-              "decode/s", "track/s", "avatar", "render/s", "job/s", "puppet/s", "x real");
+  std::printf("%-24s %6s %9s %9s %8s  %-16s %9s %9s %10s %8s %12s\n", "clip", "frames", "size",
+              "decode/s", "track/s", "avatar", "render/s", "job/s", "puppet/s", "x real",
+              "states/track");
   const auto scratch = std::filesystem::temp_directory_path();
   std::string backend;
   for (const std::string& clip : f.clips) {
@@ -102,14 +103,15 @@ int RunBenchPuppet(const BenchFlags& f) {
                     b.frames, size.c_str(), b.decode_fps, b.track_fps);
       else
         std::printf("%-24s %6s %9s %9s %8s", "", "", "", "", "");
-      std::printf("  %-16s %9.1f %9.1f %10.1f %8.2f\n", a.avatar.c_str(), a.render_fps, a.job_fps,
-                  a.puppet_fps, a.puppet_fps / b.fps);
+      std::printf("  %-16s %9.1f %9.1f %10.1f %8.2f %11.2f%%\n", a.avatar.c_str(), a.render_fps,
+                  a.job_fps, a.puppet_fps, a.puppet_fps / b.fps, 100 * a.states_over_track);
     }
     backend = b.backend;
   }
   std::printf(
       "(avatar 720x576, %s; puppet/s = frames / (track + render job); x real = puppet/s over the "
-      "clip's frame rate)\n",
+      "clip's frame rate; states/track = the face states' time (with the avatar's landmark "
+      "retargeting) over the tracking's)\n",
       backend.c_str());
   return 0;
 }

@@ -13,7 +13,8 @@ namespace {
 // a rim point is not in front of the camera.
 std::optional<render::PixelRect> OutlineBox(
     const avatar::GltfAvatar& avatar, const std::vector<avatar::GltfOpening::PartVertex>& outline,
-    int margin, const render::Mat4& model, const render::Camera& camera, int width, int height) {
+    int margin, double vertical_share, const render::Mat4& model, const render::Camera& camera,
+    int width, int height) {
   const render::Vec3 view = {camera.target[0] - camera.eye[0], camera.target[1] - camera.eye[1],
                              camera.target[2] - camera.eye[2]};
   const float view_length = std::hypot(view[0], view[1], view[2]);
@@ -34,10 +35,11 @@ std::optional<render::PixelRect> OutlineBox(
     y1 = std::max(y1, p.y);
   }
   if (outline.empty()) return std::nullopt;
+  const int extra = static_cast<int>(std::ceil(vertical_share * (y1 - y0)));
   const int left = static_cast<int>(std::floor(x0)) - margin;
-  const int top = static_cast<int>(std::floor(y0)) - margin;
+  const int top = static_cast<int>(std::floor(y0)) - margin - extra;
   const int right = static_cast<int>(std::ceil(x1)) + margin;
-  const int bottom = static_cast<int>(std::ceil(y1)) + margin;
+  const int bottom = static_cast<int>(std::ceil(y1)) + margin + extra;
   return render::PixelRect{left, top, right - left + 1, bottom - top + 1};
 }
 
@@ -85,10 +87,13 @@ render::Scene GltfAvatarScene(const avatar::GltfAvatar& avatar, const HeadMotion
     for (const avatar::GltfOpening& opening : avatar.openings()) {
       // Pixel centres are at integers: a triangle edge through an outline vertex covers samples up
       // to half a pixel beyond it (two pixels of margin). The lips' edge runs between its eight
-      // landmarks, curving a little beyond their box (four).
+      // landmarks, curving a little beyond their box (four); as the mouth opens, the lips' edge
+      // curls out beyond the landmark vertices (ICT's upper lip raised over the upper teeth rises
+      // about half the opening above them), so the box grows by 0.6 of its height up and down.
       const bool aperture = options.view == View::kFront && !opening.aperture.empty();
       outline_boxes.push_back(OutlineBox(avatar, aperture ? opening.aperture : opening.outline,
-                                         aperture ? 4 : 2, model, scene.camera, width, height));
+                                         aperture ? 4 : 2, aperture ? 0.6 : 0.0, model,
+                                         scene.camera, width, height));
     }
   }
   // The mouth's opening: the one the rigged tongue (else the teeth, else none) is seen through.

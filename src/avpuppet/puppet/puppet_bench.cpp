@@ -44,12 +44,17 @@ PuppetBench BenchPuppet(const std::filesystem::path& clip,
   bench.track_fps = bench.frames / track_seconds;
 
   const double fps = bench.fps = TrackFps(track);
-  const std::vector<FaceState> states =
-      avatar::FaceStatesForTrack(track, options.mapping, options.manipulations, options.aperture,
-                                 options.avatar.retarget.get());
   for (const AvatarChoice& choice : avatars) {
     AvatarBench row;
     row.avatar = choice.name;
+    // The face states, timed over a few repeats (one is a few milliseconds).
+    constexpr int kRepeats = 5;
+    std::vector<FaceState> states;
+    const auto t_states = Clock::now();
+    for (int k = 0; k < kRepeats; ++k)
+      states = avatar::FaceStatesForTrack(track, options.mapping, options.manipulations,
+                                          options.aperture, choice.retarget.get());
+    row.states_over_track = since(t_states) / kRepeats / track_seconds;
     // Render only, on this thread.
     {
       render::RendererOptions ro;

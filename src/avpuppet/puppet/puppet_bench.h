@@ -15,6 +15,10 @@ namespace avp::puppet {
 struct AvatarBench {
   std::string avatar;       // AvatarChoice::name
   double render_fps = 0.0;  // pose + render only, one thread
+  // The face states of the whole track (FaceStatesForTrack: the mapping, with this avatar's
+  // landmark retargeting where it has one) in seconds, over the tracking's: the retargeting's
+  // cost beside the tracking that feeds it.
+  double states_over_track = 0.0;
   double job_fps = 0.0;     // face states + render + encode + mux (RenderAvatarVideo)
   double puppet_fps = 0.0;  // the whole job: frames / (track time + job time)
 };
