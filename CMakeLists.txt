@@ -18,11 +18,8 @@ set(CMAKE_CXX_FLAGS_RELEASE "-O2 -DNDEBUG")
 option(AVP_CCACHE "Compile through ccache when it is installed" ON)
 find_program(AVP_CCACHE_PROGRAM ccache)
 if(AVP_CCACHE AND AVP_CCACHE_PROGRAM AND NOT CMAKE_CXX_COMPILER_LAUNCHER)
-  # pch_defines,time_macros: without them ccache does not cache a compile that uses a
-  # precompiled header at all (AVP_TEST_PCH); with them it does, across clones (measured: the
-  # second of two clones at different paths hit 7 of 7).
   set(CMAKE_CXX_COMPILER_LAUNCHER ${CMAKE_COMMAND} -E env CCACHE_BASEDIR=${PROJECT_SOURCE_DIR}
-      CCACHE_NOHASHDIR=1 CCACHE_SLOPPINESS=pch_defines,time_macros ${AVP_CCACHE_PROGRAM})
+      CCACHE_NOHASHDIR=1 ${AVP_CCACHE_PROGRAM})
 endif()
 
 # GNU gold (binutils) links the many test executables faster than the default ld.bfd.
@@ -37,10 +34,10 @@ endif()
 # once per batch instead of once per file.
 option(AVP_UNITY "Compile each stage library in batches (unity build)" OFF)
 set(AVP_UNITY_BATCH 6 CACHE STRING "Sources per unity batch")
-# GoogleTest's header precompiled once for every test executable: 0.7-0.9 s less per test file
-# (a larger header with Eigen, OpenCV and nlohmann-json made a test file slower: 3.1 -> 4.2 s,
-# with a 198 MB header). On in the presets; ccache reuses these compiles only with the
-# sloppiness above (without it, a one-file change in a fresh clone recompiled every test).
+# GoogleTest's header precompiled once for every test executable: 0.7 s less per test file, but
+# off in the presets: ccache does not reuse a compile that includes a precompiled header made in
+# another clone, so with it a one-file change in a fresh clone recompiled every test (measured:
+# 7 min 58 s for CI instead of about 5).
 option(AVP_TEST_PCH "Precompile gtest.h for the test executables" OFF)
 
 option(AVP_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
