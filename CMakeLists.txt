@@ -34,10 +34,11 @@ endif()
 # once per batch instead of once per file.
 option(AVP_UNITY "Compile each stage library in batches (unity build)" OFF)
 set(AVP_UNITY_BATCH 6 CACHE STRING "Sources per unity batch")
-# GoogleTest's header precompiled once for every test executable: 0.7 s less per test file, but
-# off in the presets: ccache does not reuse a compile that includes a precompiled header made in
-# another clone, so with it a one-file change in a fresh clone recompiled every test (measured:
-# 7 min 58 s for CI instead of about 5).
+# GoogleTest's header precompiled once for every test executable: 0.7-0.9 s less per test file,
+# but off in the presets: on a cold build it bought nothing measurable (docs/measurements.md,
+# "Empty-cache CI on a new machine"), and ccache reuses compiles with a precompiled header only
+# with CCACHE_SLOPPINESS=pch_defines,time_macros (without it, a one-file change in a fresh clone
+# recompiled every test: 7 min 58 s for CI instead of about 5).
 option(AVP_TEST_PCH "Precompile gtest.h for the test executables" OFF)
 
 option(AVP_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
