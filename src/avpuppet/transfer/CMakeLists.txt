@@ -5,4 +5,4 @@ avp_library(transfer SOURCES face_measures.cpp transfer_eval.cpp word_reading.cp
             PRIVATE_DEPS avpuppet::appearance avpuppet::eval avpuppet::video)
 avp_test(transfer/transfer_eval_test SOURCES transfer_eval_test.cpp DEPS avpuppet::transfer)
 avp_test(transfer/transfer_eval_data_test SOURCES transfer_eval_data_test.cpp
-         DEPS avpuppet::transfer LABELS data COST 30)
+         DEPS avpuppet::transfer LABELS data COST 10)
