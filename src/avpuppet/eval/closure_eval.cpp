@@ -59,6 +59,14 @@ LabialClass ClassifyGridWord(std::string_view word) {
   return LabialClass::kOther;
 }
 
+SearchWindow WordSearchWindow(const io::AlignedWord& w, LabialClass kind, double frame_s,
+                              const ClosureOptions& options) {
+  if (kind == LabialClass::kBilabial)
+    return {w.start_s - options.bilabial_lead_frames * frame_s, w.end_s};
+  return {w.start_s + options.other_margin_frames * frame_s,
+          w.end_s - options.other_margin_frames * frame_s};
+}
+
 ClosureReport EvaluateClosures(const ArticulatoryModel& model,
                                const std::vector<AlignedClip>& clips,
                                const ClosureOptions& options) {
@@ -95,12 +103,8 @@ ClosureReport EvaluateClosures(const ArticulatoryModel& model,
       for (const io::AlignedWord& w : clips[c].words) {
         const LabialClass kind = ClassifyGridWord(w.word);
         if (kind == LabialClass::kSilence) continue;
-        const double from = kind == LabialClass::kBilabial
-                                ? w.start_s - options.bilabial_lead_frames * dt
-                                : w.start_s + options.other_margin_frames * dt;
-        const double to =
-            kind == LabialClass::kBilabial ? w.end_s : w.end_s - options.other_margin_frames * dt;
-        const std::optional<double> minimum = MinOpening(frames, from, to, which);
+        const SearchWindow window = WordSearchWindow(w, kind, dt, options);
+        const std::optional<double> minimum = MinOpening(frames, window.from_s, window.to_s, which);
         if (!minimum) {
           if (count_skipped) ++report.words_skipped;
           continue;

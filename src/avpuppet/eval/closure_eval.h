@@ -69,6 +69,14 @@ struct ClosureReport {
   int words_skipped = 0;  // words whose window held no tracked frame
 };
 
+// The times [from, to) in which a word's closure is searched (the windows above), for a track
+// sampled every `frame_s` seconds; `kind` is not kSilence.
+struct SearchWindow {
+  double from_s = 0.0, to_s = 0.0;
+};
+SearchWindow WordSearchWindow(const io::AlignedWord& word, LabialClass kind, double frame_s,
+                              const ClosureOptions& options = {});
+
 // Throws std::invalid_argument when no clip has a tracked frame.
 ClosureReport EvaluateClosures(const articulatory::ArticulatoryModel& model,
                                const std::vector<AlignedClip>& clips,

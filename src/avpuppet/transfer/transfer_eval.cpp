@@ -29,9 +29,8 @@ struct Window {
 Window WordWindow(const io::AlignedWord& w, eval::LabialClass kind, double fps, long frames) {
   // As eval/closure_eval.h: a bilabial word from one frame before its acoustic start (the silent
   // closure of a word-initial stop), other words one frame in from each end.
-  const long start = std::lround(w.start_s * fps), end = std::lround(w.end_s * fps);
-  Window out =
-      kind == eval::LabialClass::kBilabial ? Window{start - 1, end} : Window{start + 1, end - 1};
+  const eval::SearchWindow t = eval::WordSearchWindow(w, kind, 1.0 / fps);
+  Window out{std::lround(t.from_s * fps), std::lround(t.to_s * fps)};
   out.first = std::clamp(out.first, 0L, frames);
   out.last = std::clamp(out.last, out.first, frames);
   return out;
