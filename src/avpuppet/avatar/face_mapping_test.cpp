@@ -23,7 +23,7 @@ LipAperture TestAperture() {
   return a;
 }
 
-std::vector<ParamsRecord> Track(int frames) {
+std::vector<ParamsRecord> SpeechTrack(int frames) {
   std::vector<ParamsRecord> track(static_cast<std::size_t>(frames));
   for (int i = 0; i < frames; ++i) {
     ParamsRecord& r = track[static_cast<std::size_t>(i)];
@@ -40,7 +40,7 @@ std::vector<ParamsRecord> Track(int frames) {
 bool LipsMeet(const FaceState& s) { return s[B::kMouthClose] >= s[B::kJawOpen] - 1e-9; }
 
 TEST(FaceMapping, TheSpeakersClosedLevelGivesLipsThatMeet) {
-  const std::vector<ParamsRecord> track = Track(200);
+  const std::vector<ParamsRecord> track = SpeechTrack(200);
   const LipAperture aperture = TestAperture();
   const FaceMapping mapping;
   const RestCalibration rest = CalibrateRest(track, aperture, mapping);
@@ -70,7 +70,7 @@ TEST(FaceMapping, TheSpeakersClosedLevelGivesLipsThatMeet) {
 }
 
 TEST(FaceMapping, ParametersGoToTheirBlendshapes) {
-  std::vector<ParamsRecord> track = Track(60);
+  std::vector<ParamsRecord> track = SpeechTrack(60);
   ParamsRecord& r = track[10];
   r.parameters = {2.0, 2.0, -1.0, 2.0, 2.0};  // open, rounded, upper lip raised, brows up
   ParamsRecord& q = track[20];
@@ -94,7 +94,7 @@ TEST(FaceMapping, ParametersGoToTheirBlendshapes) {
 }
 
 TEST(FaceMapping, TongueEyelidsAndHeadGoAcross) {
-  std::vector<ParamsRecord> track = Track(3);
+  std::vector<ParamsRecord> track = SpeechTrack(3);
   track[0].eyelid = {0.2, 0.7};
   track[0].tongue = {0.5, 1.0, -1.0, 0.5, -0.5};
   track[1].success = false;
@@ -131,7 +131,7 @@ Shape68 Eyes(double opening) {
 
 TEST(FaceMapping, AFullLandmarkBlinkReachesOne) {
   // Open eyes at opening 0.3; blinks whose landmarks stop half way (0.15: closure 0.5).
-  std::vector<ParamsRecord> track = Track(100);
+  std::vector<ParamsRecord> track = SpeechTrack(100);
   for (std::size_t i = 0; i < track.size(); ++i) {
     ParamsRecord& r = track[i];
     r.has_landmarks = true;
@@ -154,7 +154,7 @@ TEST(FaceMapping, AFullLandmarkBlinkReachesOne) {
 }
 
 TEST(FaceStateStream, StartsFromThePriorAndCalibratesAsFramesArrive) {
-  std::vector<ParamsRecord> track = Track(120);
+  std::vector<ParamsRecord> track = SpeechTrack(120);
   track[40].success = false;
   Manipulations m;
   AddDelay(m, "jaw1=80ms");

@@ -12,23 +12,19 @@
 
 #include "avpuppet/core/testing/temp_dir.h"
 #include "avpuppet/gltf/morph.h"
+#include "avpuppet/gltf/testing/expect_near.h"
 #include "avpuppet/gltf/testing/glb_builder.h"
 #include "avpuppet/gltf/vrm.h"
 
 namespace avp::gltf {
 namespace {
 
+using testing::ExpectNear;
 using testing::GlbBuilder;
 using testing::kFloat;
 using testing::kUnsignedByte;
 using testing::Quad;
 using testing::QuadWithTargets;
-
-void ExpectNear(const Vec3& a, const Vec3& b, float tolerance = 1e-5f) {
-  EXPECT_NEAR(a.x, b.x, tolerance);
-  EXPECT_NEAR(a.y, b.y, tolerance);
-  EXPECT_NEAR(a.z, b.z, tolerance);
-}
 
 AvatarAsset LoadGlb(GlbBuilder b, const char* name = "avatar.glb", LoadOptions options = {}) {
   avp::testing::TempDir dir;

@@ -11,18 +11,14 @@
 
 #include "avpuppet/core/testing/temp_dir.h"
 #include "avpuppet/gltf/gltf_loader.h"
+#include "avpuppet/gltf/testing/expect_near.h"
 #include "avpuppet/gltf/testing/glb_builder.h"
 
 namespace avp::gltf {
 namespace {
 
+using testing::ExpectNear;
 using testing::GlbBuilder;
-
-void ExpectNear(const Vec3& a, const Vec3& b, float tolerance = 1e-5f) {
-  EXPECT_NEAR(a.x, b.x, tolerance);
-  EXPECT_NEAR(a.y, b.y, tolerance);
-  EXPECT_NEAR(a.z, b.z, tolerance);
-}
 
 // QuadWithTargets plus normals (0,0,1) and a NORMAL delta on the "dense" target that turns
 // vertex 2's normal to +x at weight 1.

@@ -10,8 +10,8 @@
 namespace avp::io {
 namespace {
 
-using testing::ErrorOf;
-using testing::TempDir;
+using avp::testing::ErrorOf;
+using avp::testing::TempDir;
 
 TEST(GridAlign, ReadsWordsInSeconds) {
   TempDir dir;
