@@ -4,9 +4,7 @@
 
 #include <algorithm>
 #include <array>
-#include <chrono>
 #include <cmath>
-#include <ctime>
 #include <initializer_list>
 #include <limits>
 #include <span>
@@ -14,6 +12,7 @@
 #include <string>
 
 #include "avpuppet/core/statistics.h"
+#include "avpuppet/core/utc_time.h"
 
 namespace avp::articulatory {
 namespace {
@@ -108,15 +107,6 @@ void NormaliseReference(std::array<Point2, kStablePoints.size()>& ref) {
   }
 }
 
-std::string NowUtc() {
-  const std::time_t now = std::chrono::system_clock::to_time_t(std::chrono::system_clock::now());
-  std::tm tm{};
-  gmtime_r(&now, &tm);
-  char buf[32];
-  std::strftime(buf, sizeof buf, "%Y-%m-%dT%H:%M:%SZ", &tm);
-  return buf;
-}
-
 // Shapes in the head frame, one row each: generalised Procrustes on the stable points.
 Matrix AlignToHeadFrame(std::span<const Shape68> shapes) {
   const int n = static_cast<int>(shapes.size());
@@ -162,30 +152,29 @@ Vector RobustFrameScores(const Matrix& aligned) {
   return (sum / static_cast<double>(aligned.cols())).cwiseSqrt();
 }
 
-// One guided-PCA step: the first principal component of `columns` of the residual, as a
-// unit-variance score; the regression of every coordinate on it; the sign for which
-// `sign_test(loading)` is positive. The step's part is removed from the residual.
+// One guided-PCA step on the covariance of the residual: the first principal component of
+// `columns`, as a unit-variance score; the regression of every coordinate on that score (its
+// covariance with them); the sign for which `sign_test(loading)` is positive. The step's part
+// is removed from the residual covariance. On a data matrix this is the same as regressing the
+// residual rows on the score and subtracting the fit.
 template <typename SignTest>
-Vector GuidedStep(Matrix& residual, const std::vector<int>& columns, SignTest sign_test,
+Vector GuidedStep(Matrix& covariance, const std::vector<int>& columns, SignTest sign_test,
                   std::string_view name) {
-  const Eigen::Index n = residual.rows();
-  Matrix subset(n, static_cast<Eigen::Index>(columns.size()));
-  for (std::size_t j = 0; j < columns.size(); ++j)
-    subset.col(static_cast<Eigen::Index>(j)) = residual.col(columns[j]);
-  const Eigen::SelfAdjointEigenSolver<Matrix> pca(subset.transpose() * subset);
-  const Vector direction = pca.eigenvectors().col(pca.eigenvectors().cols() - 1);
-  Vector score = subset * direction;
-  const double sd = std::sqrt(score.squaredNorm() / static_cast<double>(n));
-  if (!(sd > 1e-9))
+  const auto k = static_cast<Eigen::Index>(columns.size());
+  Matrix subset(k, k);
+  for (Eigen::Index i = 0; i < k; ++i)
+    for (Eigen::Index j = 0; j < k; ++j) subset(i, j) = covariance(columns[i], columns[j]);
+  const Eigen::SelfAdjointEigenSolver<Matrix> pca(subset);
+  const Vector direction = pca.eigenvectors().col(k - 1);
+  const double variance = direction.dot(subset * direction);
+  if (!(variance > 1e-18))
     throw std::invalid_argument("the training shapes do not move the " + std::string(name) +
                                 " points");
-  score /= sd;
-  Vector loading = residual.transpose() * score / static_cast<double>(n);
-  if (sign_test(loading) < 0.0) {
-    loading = -loading;
-    score = -score;
-  }
-  residual -= score * loading.transpose();
+  Vector loading = Vector::Zero(covariance.rows());
+  for (Eigen::Index j = 0; j < k; ++j) loading += covariance.col(columns[j]) * direction[j];
+  loading /= std::sqrt(variance);
+  if (sign_test(loading) < 0.0) loading = -loading;
+  covariance -= loading * loading.transpose();
   return loading;
 }
 
@@ -203,14 +192,13 @@ Point2 NoseTipShift(const Vector& v) {
   return {v[X(30)] - 0.5 * (v[X(36)] + v[X(45)]), v[Y(30)] - 0.5 * (v[Y(36)] + v[Y(45)])};
 }
 
-ArticulatoryModel GuidedPca(const Matrix& aligned, int residual_components) {
-  const int n = static_cast<int>(aligned.rows());
+ArticulatoryModel GuidedPca(const ShapeStatistics& statistics, int residual_components) {
   ArticulatoryModel model;
-  model.mean = aligned.colwise().mean().transpose();
-  Matrix residual = aligned.rowwise() - model.mean.transpose();
-  const double total = residual.squaredNorm();
+  model.mean = statistics.mean;
+  Matrix residual = statistics.covariance;
+  const double total = residual.trace();
   if (!(total > 0.0)) throw std::invalid_argument("the training shapes do not move");
-  model.variance.total_variance = total / n;
+  model.variance.total_variance = total;
 
   // Out-of-plane head rotation first: a turn moves the nose ridge sideways against the eyes, a
   // nod moves it up and down. Speech moves neither, so removing them first keeps yaw out of
@@ -224,7 +212,7 @@ ArticulatoryModel GuidedPca(const Matrix& aligned, int residual_components) {
       residual, Coordinates(ridge, false, true), [](const Vector& l) { return NoseTipShift(l).y; },
       "nose (pitch)");
   for (int r = 0; r < kRotationCount; ++r)
-    model.variance.rotation_share[r] = n * model.rotation_loadings.col(r).squaredNorm() / total;
+    model.variance.rotation_share[r] = model.rotation_loadings.col(r).squaredNorm() / total;
 
   model.loadings.resize(kCoordinateCount, kParameterCount);
   for (int k = 0; k < kParameterCount; ++k) {
@@ -232,17 +220,18 @@ ArticulatoryModel GuidedPca(const Matrix& aligned, int residual_components) {
     model.loadings.col(k) = GuidedStep(
         residual, Coordinates(ParameterPoints(parameter), true, true),
         [parameter](const Vector& l) { return SignTest(parameter, l); }, kParameterNames[k]);
-    model.variance.share[k] = n * model.loadings.col(k).squaredNorm() / total;
+    model.variance.share[k] = model.loadings.col(k).squaredNorm() / total;
   }
-  model.variance.residual_share = residual.squaredNorm() / total;
+  model.variance.residual_share = residual.trace() / total;
 
-  const Eigen::SelfAdjointEigenSolver<Matrix> rest(residual.transpose() * residual);
-  const Vector eigenvalues = rest.eigenvalues().reverse();
+  const Eigen::SelfAdjointEigenSolver<Matrix> rest(residual);
+  const Vector eigenvalues = rest.eigenvalues().reverse().cwiseMax(0.0);
   const double rest_total = eigenvalues.sum();
   for (int k = 0; k < residual_components && k < eigenvalues.size() && rest_total > 0.0; ++k)
     model.variance.residual_components.push_back(eigenvalues[k] / rest_total);
 
-  model.provenance.frames = n;
+  model.provenance.frames = statistics.frames;
+  model.provenance.frames_rejected = statistics.frames_rejected;
   return model;
 }
 
@@ -300,11 +289,12 @@ std::pair<double, double> ArticulatoryModel::RotationAngles(const Rotation& rota
   return {angle(tip.y), angle(-tip.x)};
 }
 
-ArticulatoryModel TrainModel(std::span<const Shape68> shapes, const TrainingOptions& options) {
-  if (static_cast<int>(shapes.size()) < kMinTrainingFrames)
+ShapeStatistics HeadFrameStatistics(std::span<const Shape68> shapes, double outlier_z,
+                                    int min_frames) {
+  if (static_cast<int>(shapes.size()) < std::max(min_frames, 2))
     throw std::invalid_argument("an articulatory model needs at least " +
-                                std::to_string(kMinTrainingFrames) + " frames with a face, got " +
-                                std::to_string(shapes.size()));
+                                std::to_string(std::max(min_frames, 2)) +
+                                " frames with a face, got " + std::to_string(shapes.size()));
   for (std::size_t i = 0; i < shapes.size(); ++i)
     for (const Point2& p : shapes[i].points)
       if (!std::isfinite(p.x) || !std::isfinite(p.y))
@@ -313,24 +303,45 @@ ArticulatoryModel TrainModel(std::span<const Shape68> shapes, const TrainingOpti
 
   Matrix aligned = AlignToHeadFrame(shapes);
   int rejected = 0;
-  if (options.outlier_z > 0.0) {
+  if (outlier_z > 0.0) {
     const Vector scores = RobustFrameScores(aligned);
     std::vector<Shape68> kept;
     kept.reserve(shapes.size());
     for (std::size_t i = 0; i < shapes.size(); ++i)
-      if (scores[static_cast<Eigen::Index>(i)] <= options.outlier_z) kept.push_back(shapes[i]);
+      if (scores[static_cast<Eigen::Index>(i)] <= outlier_z) kept.push_back(shapes[i]);
     rejected = static_cast<int>(shapes.size() - kept.size());
-    if (rejected > 0 && static_cast<int>(kept.size()) >= kMinTrainingFrames)
+    if (rejected > 0 && static_cast<int>(kept.size()) >= std::max(min_frames, 2))
       aligned = AlignToHeadFrame(kept);
     else
       rejected = 0;
   }
-  ArticulatoryModel model = GuidedPca(aligned, options.residual_components);
+  ShapeStatistics statistics;
+  statistics.frames = static_cast<int>(aligned.rows());
+  statistics.frames_rejected = rejected;
+  statistics.mean = aligned.colwise().mean().transpose();
+  const Matrix centred = aligned.rowwise() - statistics.mean.transpose();
+  statistics.covariance = centred.transpose() * centred / static_cast<double>(statistics.frames);
+  return statistics;
+}
+
+ArticulatoryModel ModelFromStatistics(const ShapeStatistics& statistics,
+                                      const TrainingOptions& options) {
+  if (statistics.mean.size() != kCoordinateCount ||
+      statistics.covariance.rows() != kCoordinateCount ||
+      statistics.covariance.cols() != kCoordinateCount)
+    throw std::invalid_argument("shape statistics need " + std::to_string(kCoordinateCount) +
+                                " coordinates");
+  if (!statistics.mean.allFinite() || !statistics.covariance.allFinite())
+    throw std::invalid_argument("shape statistics with a non-finite number");
+  ArticulatoryModel model = GuidedPca(statistics, options.residual_components);
   model.provenance.speaker = options.speaker;
   model.provenance.inputs = options.inputs;
-  model.provenance.frames_rejected = rejected;
-  model.provenance.created = NowUtc();
+  model.provenance.created = UtcNow();
   return model;
+}
+
+ArticulatoryModel TrainModel(std::span<const Shape68> shapes, const TrainingOptions& options) {
+  return ModelFromStatistics(HeadFrameStatistics(shapes, options.outlier_z), options);
 }
 
 Shape68 ToHeadFrame(const Shape68& observed, const Similarity2& head_to_image) {

@@ -77,6 +77,7 @@ struct TrainingProvenance {
   int frames = 0;                   // frames the model was fitted to
   int frames_rejected = 0;          // outliers dropped (see TrainingOptions)
   std::string created;              // ISO 8601 UTC
+  std::string adapted_from;         // empty, or the prior it was adapted from (generic_prior.h)
 };
 
 struct ArticulatoryModel {
@@ -120,6 +121,25 @@ struct TrainingOptions {
 // Throws std::invalid_argument for fewer than kMinTrainingFrames shapes or non-finite points.
 inline constexpr int kMinTrainingFrames = 20;
 ArticulatoryModel TrainModel(std::span<const Shape68> shapes, const TrainingOptions& options);
+
+// What the guided PCA learns from: the head-frame mean shape and the covariance of the
+// coordinates about it (divided by the frame count). TrainModel is
+// ModelFromStatistics(HeadFrameStatistics(shapes, options.outlier_z), options); the generic
+// prior (generic_prior.h) blends a speaker's covariance with the pooled one of many talkers.
+struct ShapeStatistics {
+  Eigen::VectorXd mean;        // kCoordinateCount
+  Eigen::MatrixXd covariance;  // kCoordinateCount x kCoordinateCount
+  int frames = 0;
+  int frames_rejected = 0;  // outliers dropped (TrainingOptions::outlier_z)
+};
+// Generalised Procrustes on the stable points, then the outlier rule of TrainingOptions. The
+// same errors as TrainModel (fewer than `min_frames` shapes, non-finite points).
+ShapeStatistics HeadFrameStatistics(std::span<const Shape68> shapes, double outlier_z,
+                                    int min_frames = kMinTrainingFrames);
+// Throws std::invalid_argument for the wrong size, non-finite numbers or a subset that does not
+// move.
+ArticulatoryModel ModelFromStatistics(const ShapeStatistics& statistics,
+                                      const TrainingOptions& options);
 
 struct FitOptions {
   // Each parameter is kept within +-bound SD (a box constraint on the least-squares fit);

@@ -13,15 +13,10 @@
 namespace avp::articulatory {
 namespace {
 
+using testing::Observed;
 using testing::SyntheticFrame;
 using testing::SyntheticOptions;
 using testing::SyntheticSequence;
-
-std::vector<Shape68> Observed(const std::vector<SyntheticFrame>& frames) {
-  std::vector<Shape68> shapes;
-  for (const SyntheticFrame& f : frames) shapes.push_back(f.observed);
-  return shapes;
-}
 
 class SyntheticModel : public ::testing::Test {
  protected:

@@ -3,6 +3,8 @@
 #include <nlohmann/json.hpp>
 
 #include <cmath>
+#include <cstdio>
+#include <cstdlib>
 #include <fstream>
 #include <sstream>
 #include <stdexcept>
@@ -15,6 +17,7 @@ namespace {
 using nlohmann::json;
 
 constexpr const char* kFormat = "avpuppet-articulatory-model";
+constexpr const char* kPriorFormat = "avpuppet-generic-prior";
 
 json PointsJson(const Eigen::VectorXd& v) {
   json points = json::array();
@@ -52,6 +55,34 @@ Eigen::VectorXd ReadPoints(const json& value, const std::string& source, const s
   return v;
 }
 
+json ParseJson(const std::string& text, const std::string& source) {
+  try {
+    return json::parse(text);
+  } catch (const json::parse_error& e) {
+    Fail(source, std::string("not valid JSON (") + e.what() + ")");
+  }
+}
+
+std::string ReadText(const std::filesystem::path& path, const char* what) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw std::runtime_error(std::string("cannot read ") + what + " " + path.string());
+  std::ostringstream text;
+  text << in.rdbuf();
+  return text.str();
+}
+
+// The version, landmark scheme and stable points a file must share with this build.
+void CheckCompatible(const json& j, int version_wanted, const std::string& source) {
+  const json& version = Field(j, "version", source);
+  if (!version.is_number_integer() || version.get<int>() != version_wanted)
+    Fail(source, "version " + version.dump() + " is not supported (this build reads " +
+                     std::to_string(version_wanted) + ")");
+  if (Field(j, "landmark_scheme", source) != "ibug68")
+    Fail(source, "landmark scheme must be ibug68");
+  if (Field(j, "stable_points", source) != json(kStablePoints))
+    Fail(source, "stable_points differ from this build's");
+}
+
 }  // namespace
 
 std::string ModelToJson(const ArticulatoryModel& model) {
@@ -63,6 +94,8 @@ std::string ModelToJson(const ArticulatoryModel& model) {
                      {"frames", model.provenance.frames},
                      {"frames_rejected", model.provenance.frames_rejected},
                      {"created", model.provenance.created}};
+  if (!model.provenance.adapted_from.empty())
+    j["trained_on"]["adapted_from"] = model.provenance.adapted_from;
   j["landmark_scheme"] = "ibug68";
   j["head_units"] =
       "head frame: outer eye corners (36, 45) 100 units apart on a horizontal line, x right, "
@@ -92,22 +125,15 @@ std::string ModelToJson(const ArticulatoryModel& model) {
 }
 
 ArticulatoryModel ModelFromJson(const std::string& text, const std::string& source) {
-  json j;
-  try {
-    j = json::parse(text);
-  } catch (const json::parse_error& e) {
-    Fail(source, std::string("not valid JSON (") + e.what() + ")");
-  }
-  if (!j.is_object() || j.value("format", "") != kFormat)
+  const json j = ParseJson(text, source);
+  if (!j.is_object() || j.value("format", "") != kFormat) {
+    if (j.is_object() && j.value("format", "") == kPriorFormat)
+      Fail(source,
+           "a generic prior, not a speaker's model (give it as --model, where a prior is "
+           "adapted to the speaker)");
     Fail(source, std::string("not an articulatory model (format is not \"") + kFormat + "\")");
-  const json& version = Field(j, "version", source);
-  if (!version.is_number_integer() || version.get<int>() != ArticulatoryModel::kFormatVersion)
-    Fail(source, "model version " + version.dump() + " is not supported (this build reads " +
-                     std::to_string(ArticulatoryModel::kFormatVersion) + ")");
-  if (Field(j, "landmark_scheme", source) != "ibug68")
-    Fail(source, "landmark scheme must be ibug68");
-  if (Field(j, "stable_points", source) != json(kStablePoints))
-    Fail(source, "stable_points differ from this build's");
+  }
+  CheckCompatible(j, ArticulatoryModel::kFormatVersion, source);
 
   ArticulatoryModel model;
   try {
@@ -117,6 +143,7 @@ ArticulatoryModel ModelFromJson(const std::string& text, const std::string& sour
     model.provenance.frames = Field(trained, "frames", source).get<int>();
     model.provenance.frames_rejected = Field(trained, "frames_rejected", source).get<int>();
     model.provenance.created = Field(trained, "created", source).get<std::string>();
+    model.provenance.adapted_from = trained.value("adapted_from", "");
   } catch (const json::type_error& e) {
     Fail(source, std::string("bad trained_on field (") + e.what() + ")");
   }
@@ -167,11 +194,106 @@ void SaveModel(const std::filesystem::path& path, const ArticulatoryModel& model
 }
 
 ArticulatoryModel LoadModel(const std::filesystem::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw std::runtime_error("cannot read model " + path.string());
-  std::ostringstream text;
-  text << in.rdbuf();
-  return ModelFromJson(text.str(), path.string());
+  return ModelFromJson(ReadText(path, "model"), path.string());
+}
+
+std::string PriorToJson(const GenericPrior& prior) {
+  json j;
+  j["format"] = kPriorFormat;
+  j["version"] = GenericPrior::kFormatVersion;
+  j["landmark_scheme"] = "ibug68";
+  j["head_units"] =
+      "head frame: outer eye corners (36, 45) 100 units apart on a horizontal line, x right, "
+      "y down, origin at the mean of the stable points";
+  j["stable_points"] = kStablePoints;
+  j["strength_frames"] = prior.strength;
+  j["rebuild"] = prior.rebuild;
+  j["created"] = prior.created;
+  json talkers = json::array();
+  for (const PriorTalker& t : prior.talkers)
+    talkers.push_back({{"name", t.name}, {"inputs", t.inputs}, {"frames", t.frames}});
+  j["talkers"] = talkers;
+  j["mean"] = PointsJson(prior.mean);
+  // The upper triangle, row by row, to 6 significant digits: a tenth of the file, and far finer
+  // than the tracker's noise.
+  json rows = json::array();
+  for (Eigen::Index r = 0; r < prior.covariance.rows(); ++r) {
+    json row = json::array();
+    for (Eigen::Index c = r; c < prior.covariance.cols(); ++c) {
+      char text[32];
+      std::snprintf(text, sizeof text, "%.6g", prior.covariance(r, c));
+      row.push_back(std::strtod(text, nullptr));
+    }
+    rows.push_back(row);
+  }
+  // Every other field as the model file is laid out, then the rows, one per line.
+  std::string text = j.dump(1);
+  text.erase(text.find_last_of('}'));
+  while (!text.empty() && (text.back() == '\n' || text.back() == ' ')) text.pop_back();
+  text += ",\n \"covariance_upper\": [\n";
+  for (std::size_t r = 0; r < rows.size(); ++r)
+    text += "  " + rows[r].dump() + (r + 1 < rows.size() ? ",\n" : "\n");
+  return text + " ]\n}\n";
+}
+
+GenericPrior PriorFromJson(const std::string& text, const std::string& source) {
+  const json j = ParseJson(text, source);
+  if (!j.is_object() || j.value("format", "") != kPriorFormat)
+    Fail(source, std::string("not a generic prior (format is not \"") + kPriorFormat + "\")");
+  CheckCompatible(j, GenericPrior::kFormatVersion, source);
+  GenericPrior prior;
+  try {
+    prior.rebuild = j.value("rebuild", "");
+    prior.created = j.value("created", "");
+    const json& talkers = Field(j, "talkers", source);
+    if (!talkers.is_array() || talkers.empty()) Fail(source, "talkers must be a non-empty array");
+    for (const json& t : talkers)
+      prior.talkers.push_back({Field(t, "name", source).get<std::string>(),
+                               Field(t, "inputs", source).get<std::vector<std::string>>(),
+                               Field(t, "frames", source).get<int>()});
+  } catch (const json::exception& e) {
+    Fail(source, std::string("bad talkers field (") + e.what() + ")");
+  }
+  prior.strength = Number(Field(j, "strength_frames", source), source, "strength_frames");
+  if (prior.strength < 0.0) Fail(source, "strength_frames must be >= 0");
+  prior.mean = ReadPoints(Field(j, "mean", source), source, "mean");
+  const json& rows = Field(j, "covariance_upper", source);
+  if (!rows.is_array() || rows.size() != kCoordinateCount)
+    Fail(source, "covariance_upper must hold " + std::to_string(kCoordinateCount) + " rows");
+  prior.covariance.resize(kCoordinateCount, kCoordinateCount);
+  for (int r = 0; r < kCoordinateCount; ++r) {
+    const json& row = rows[static_cast<std::size_t>(r)];
+    if (!row.is_array() || row.size() != static_cast<std::size_t>(kCoordinateCount - r))
+      Fail(source, "covariance_upper row " + std::to_string(r) + " must hold " +
+                       std::to_string(kCoordinateCount - r) + " numbers");
+    for (int c = r; c < kCoordinateCount; ++c)
+      prior.covariance(r, c) = prior.covariance(c, r) =
+          Number(row[static_cast<std::size_t>(c - r)], source, "covariance_upper");
+  }
+  for (int r = 0; r < kCoordinateCount; ++r)
+    if (!(prior.covariance(r, r) >= 0.0))
+      Fail(source, "covariance_upper has a negative variance in row " + std::to_string(r));
+  if (!(prior.covariance.trace() > 0.0)) Fail(source, "covariance_upper has no variance");
+  return prior;
+}
+
+void SavePrior(const std::filesystem::path& path, const GenericPrior& prior) {
+  WriteFileAtomically(path, PriorToJson(prior));
+}
+
+GenericPrior LoadPrior(const std::filesystem::path& path) {
+  return PriorFromJson(ReadText(path, "prior"), path.string());
+}
+
+bool IsPriorFile(const std::filesystem::path& path) {
+  std::error_code error;
+  if (!std::filesystem::is_regular_file(path, error)) return false;
+  try {
+    const json j = json::parse(ReadText(path, "prior"));
+    return j.is_object() && j.value("format", "") == kPriorFormat;
+  } catch (const std::exception&) {
+    return false;
+  }
 }
 
 std::string FormatVarianceReport(const ArticulatoryModel& model) {

@@ -4,7 +4,7 @@ avp_library(cli
                     eval_commands.cpp bench_command.cpp articulatory_commands.cpp
                     puppet_commands.cpp annotate_command.cpp appearance_commands.cpp
                     landmark_model_commands.cpp stimuli_command.cpp experiment_command.cpp
-                    analyze_command.cpp avatar_flags.cpp transfer_command.cpp
+                    analyze_command.cpp avatar_flags.cpp transfer_command.cpp model_flags.cpp
             DEPS avpuppet::tracking avpuppet::articulatory avpuppet::pipeline avpuppet::puppet
                  avpuppet::eval avpuppet::io avpuppet::annotate avpuppet::appearance
                  avpuppet::personal avpuppet::stimuli avpuppet::experiment avpuppet::analysis

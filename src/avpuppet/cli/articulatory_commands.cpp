@@ -16,6 +16,7 @@
 #include "avpuppet/cli/articulatory_commands.h"
 #include "avpuppet/cli/commands.h"
 #include "avpuppet/cli/interrupt.h"
+#include "avpuppet/cli/model_flags.h"
 #include "avpuppet/cli/tracking_flags.h"
 #include "avpuppet/eval/closure_eval.h"
 #include "avpuppet/io/grid_align.h"
@@ -67,6 +68,8 @@ struct TrainModelFlags {
   std::vector<std::string> inputs;
   std::string output;
   std::string speaker;
+  std::string prior;  // a prior file; empty: the built-in one
+  bool no_prior = false;
   double outlier_z = articulatory::TrainingOptions{}.outlier_z;
   double fps = 0.0;
   bool quiet = false;
@@ -82,10 +85,79 @@ int RunTrainModel(const TrainModelFlags& f) {
   options.speaker = f.speaker;
   options.inputs = f.inputs;
   options.outlier_z = f.outlier_z;
+  std::optional<articulatory::GenericPrior> prior;
+  if (!f.prior.empty()) prior = articulatory::LoadPrior(f.prior);
+  articulatory::PriorChoice choice;
+  choice.prior = prior ? &*prior : nullptr;
+  if (f.no_prior) choice.use = articulatory::PriorUse::kNever;
   const ArticulatoryModel model =
-      articulatory::TrainModel(articulatory::SuccessfulShapes(inputs), options);
+      articulatory::CalibrateSpeaker(articulatory::SuccessfulShapes(inputs), options, choice);
   articulatory::SaveModel(f.output, model);
+  if (!model.provenance.adapted_from.empty())
+    std::printf("adapted from %s\n", model.provenance.adapted_from.c_str());
   std::printf("%s", articulatory::FormatVarianceReport(model).c_str());
+  std::fflush(stdout);
+  if (!f.quiet) std::fprintf(stderr, "wrote %s\n", f.output.c_str());
+  return 0;
+}
+
+// ---------------------------------------------------------------------------------------------
+struct TrainPriorFlags {
+  std::vector<std::string> talkers;
+  std::string output;
+  double strength = articulatory::kDefaultPriorStrength;
+  double fps = 0.0;
+  bool quiet = false;
+  TrackingFlags tracking;
+};
+
+bool IsVideoFile(const fs::path& path) {
+  static const std::vector<std::string> kExtensions = {".mpg", ".mp4", ".avi",
+                                                       ".mov", ".mkv", ".webm"};
+  return std::find(kExtensions.begin(), kExtensions.end(), path.extension().string()) !=
+         kExtensions.end();
+}
+
+// A talker's inputs: a folder's videos (sorted), or the argument itself (a video, a landmark
+// table, a folder of .pts files or of images).
+std::vector<std::string> TalkerInputs(const std::string& talker) {
+  std::vector<std::string> videos;
+  if (fs::is_directory(talker)) {
+    for (const auto& entry : fs::directory_iterator(talker))
+      if (entry.is_regular_file() && IsVideoFile(entry.path()))
+        videos.push_back(entry.path().string());
+    std::sort(videos.begin(), videos.end());
+  } else if (!fs::exists(talker)) {
+    throw std::invalid_argument(talker + ": no such file or folder");
+  }
+  return videos.empty() ? std::vector<std::string>{talker} : videos;
+}
+
+int RunTrainPrior(const TrainPriorFlags& f) {
+  CheckWritable(f.output);  // before any tracking
+  InputLoader loader{f.tracking, f.fps, f.quiet, nullptr};
+  std::vector<articulatory::TalkerShapes> talkers;
+  for (const std::string& talker : f.talkers) {
+    articulatory::TalkerShapes& t = talkers.emplace_back();
+    t.name = fs::path(talker).filename().empty() ? fs::path(talker).parent_path().stem().string()
+                                                 : fs::path(talker).stem().string();
+    t.inputs = TalkerInputs(talker);
+    std::vector<articulatory::LandmarkInput> inputs;
+    for (const std::string& path : t.inputs) inputs.push_back(loader.Load(path));
+    t.shapes = articulatory::SuccessfulShapes(inputs);
+  }
+  articulatory::GenericPrior prior = articulatory::BuildGenericPrior(talkers);
+  prior.strength = f.strength;
+  prior.rebuild = "avpuppet train-prior";
+  for (const std::string& talker : f.talkers) prior.rebuild += " " + talker;
+  prior.rebuild += " -o " + f.output;
+  if (f.strength != articulatory::kDefaultPriorStrength)
+    prior.rebuild += " --strength " + std::to_string(f.strength);
+  articulatory::SavePrior(f.output, prior);
+  for (const articulatory::PriorTalker& t : prior.talkers)
+    std::printf("  %-24s %6d frames from %zu input%s\n", t.name.c_str(), t.frames, t.inputs.size(),
+                t.inputs.size() == 1 ? "" : "s");
+  std::printf("%s\n", prior.Describe().c_str());
   std::fflush(stdout);
   if (!f.quiet) std::fprintf(stderr, "wrote %s\n", f.output.c_str());
   return 0;
@@ -95,7 +167,7 @@ int RunTrainModel(const TrainModelFlags& f) {
 struct ClosureFlags {
   std::string dir;
   std::string tracks;
-  std::string model;
+  ModelFlags model;
   double range_fraction = eval::ClosureOptions{}.range_fraction;
   bool quiet = false;
   TrackingFlags tracking;
@@ -139,9 +211,10 @@ int RunEvalClosures(const ClosureFlags& f) {
   progress.Finish();
   if (clips.empty()) throw std::runtime_error("no clip in " + f.dir + " has a video and an .align");
 
+  const ModelChoice choice = f.model.Load();
   ArticulatoryModel model;
-  if (!f.model.empty()) {
-    model = articulatory::LoadModel(f.model);
+  if (choice.model) {
+    model = *choice.model;
   } else {
     std::vector<Shape68> shapes;
     for (const eval::AlignedClip& clip : clips)
@@ -149,8 +222,11 @@ int RunEvalClosures(const ClosureFlags& f) {
         if (r.success) shapes.push_back(r.landmarks);
     articulatory::TrainingOptions options;
     options.speaker = fs::path(f.dir).filename().string();
-    model = articulatory::TrainModel(shapes, options);
-    std::printf("speaker model calibrated on the clips themselves\n%s",
+    model = articulatory::CalibrateSpeaker(shapes, options, choice.calibration());
+    std::printf("speaker model calibrated on the clips themselves%s\n%s",
+                model.provenance.adapted_from.empty()
+                    ? ""
+                    : (", adapted from " + model.provenance.adapted_from).c_str(),
                 articulatory::FormatVarianceReport(model).c_str());
   }
   eval::ClosureOptions options;
@@ -187,11 +263,12 @@ int RunParams(const ParamsFlags& f) {
   options.camera = ParseImageSize(f.image_size);
   options.fit = FitFlags(f.bound, f.prior);
   options.resample_fps = f.fps;
-  std::optional<ArticulatoryModel> model;
-  if (!f.model.empty()) model = articulatory::LoadModel(f.model);
+  const ModelChoice choice = f.model.Load();
+  const ArticulatoryModel* model = choice.speaker_model();
   std::optional<appearance::AppearanceModel> looks;
   if (!f.appearance.empty()) looks = appearance::LoadAppearanceModel(f.appearance);
-  options.model = model ? &*model : nullptr;
+  options.model = model;
+  options.prior = choice.calibration();
   options.appearance = looks ? &*looks : nullptr;
   const bool video = articulatory::ClassifyInput(f.input) == articulatory::InputKind::kVideo;
   if (looks && !video)
@@ -276,11 +353,37 @@ Command RegisterTrainModel(CLI::App& app) {
                 "all")
       ->capture_default_str()
       ->check(CLI::NonNegativeNumber);
+  c->add_option("--generic-prior", flags->prior,
+                "Generic prior from 'avpuppet train-prior' to adapt from below " +
+                    std::to_string(articulatory::kAdaptBelowFrames) +
+                    " frames; without it, the built-in one");
+  c->add_flag("--no-prior", flags->no_prior, "Train on the inputs alone, however short");
   c->add_option("--fps", flags->fps, "Resample videos to this frame rate; 0 keeps the source's")
       ->check(CLI::NonNegativeNumber);
   c->add_flag("-q,--quiet", flags->quiet, "No progress on stderr");
   flags->tracking.Add(*c);
   return [flags] { return RunTrainModel(*flags); };
+}
+
+Command RegisterTrainPrior(CLI::App& app) {
+  auto flags = std::make_shared<TrainPriorFlags>();
+  CLI::App* c = app.add_subcommand(
+      "train-prior",
+      "Learn the generic articulatory prior that short clips adapt from, from many talkers");
+  c->add_option("talkers", flags->talkers,
+                "One per talker: a folder of their videos, or one video, landmark CSV or folder "
+                "of .pts files")
+      ->required();
+  c->add_option("-o,--output", flags->output, "Prior file to write (JSON)")->required();
+  c->add_option("--strength", flags->strength,
+                "What the prior counts as, in frames of the speaker's own speech")
+      ->capture_default_str()
+      ->check(CLI::NonNegativeNumber);
+  c->add_option("--fps", flags->fps, "Resample videos to this frame rate; 0 keeps the source's")
+      ->check(CLI::NonNegativeNumber);
+  c->add_flag("-q,--quiet", flags->quiet, "No progress on stderr");
+  flags->tracking.Add(*c);
+  return [flags] { return RunTrainPrior(*flags); };
 }
 
 Command RegisterParams(CLI::App& app) {
@@ -290,9 +393,7 @@ Command RegisterParams(CLI::App& app) {
   c->add_option("input", flags->input, "A video, or a landmark CSV from 'avpuppet track'")
       ->required();
   c->add_option("-o,--output", flags->output, "Parameter CSV to write")->required();
-  c->add_option("--model", flags->model,
-                "Speaker model from 'avpuppet train-model'; without it, the model is calibrated "
-                "on the input itself");
+  flags->model.Add(*c, "the model is calibrated on the input itself");
   c->add_option("--save-model", flags->save_model,
                 "Without --model: also write the model calibrated on the input");
   c->add_option("--appearance", flags->appearance,
@@ -335,8 +436,7 @@ Command RegisterEvalClosures(CLI::App& app) {
   c->add_option("--tracks", flags->tracks,
                 "Folder of landmark CSVs (ID.csv from 'avpuppet track') to use instead of "
                 "tracking the videos");
-  c->add_option("--model", flags->model,
-                "Speaker model; without it, calibrated on the clips themselves");
+  flags->model.Add(*c, "calibrated on the clips themselves");
   c->add_option("--range-fraction", flags->range_fraction,
                 "Closure threshold: the speaker's closed level plus this fraction of the range")
       ->capture_default_str()

@@ -7,6 +7,7 @@
 
 #include "avpuppet/articulatory/head_pose.h"
 #include "avpuppet/articulatory/params_table.h"
+#include "avpuppet/cli/model_flags.h"
 #include "avpuppet/cli/tracking_flags.h"
 
 namespace avp::cli {
@@ -14,7 +15,7 @@ namespace avp::cli {
 struct ParamsFlags {
   std::string input;                   // a video, a landmark CSV or a folder of .pts files
   std::string output;                  // the parameter CSV to write
-  std::string model;                   // speaker model file; empty: calibrated on the input
+  ModelFlags model;                    // speaker model or prior; empty: calibrated on the input
   std::string save_model;              // without `model`: where to write the calibrated model
   std::string appearance;              // appearance model file (videos only); empty: none
   std::string landmarks = "observed";  // landmark columns: observed, model, both, none

@@ -70,7 +70,7 @@ TEST_F(RunParamsTest, CalibratesOnALandmarkTableAndSavesTheModel) {
 
   // The saved model, given back, fits the same parameters.
   ParamsFlags again = Flags("given.csv");
-  again.model = f.save_model;
+  again.model.model = f.save_model;
   ASSERT_EQ(RunParams(again), 0);
   const std::vector<articulatory::ParamsRecord> given = articulatory::ReadParamsCsv(again.output);
   ASSERT_EQ(given.size(), rows.size());

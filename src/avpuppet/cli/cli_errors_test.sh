@@ -10,6 +10,8 @@ set -u
 expect_error "missing input" "no such file: $tmp/nope.mpg" "$bin" track "$tmp/nope.mpg" -o "$tmp/a.csv" -q
 echo "not a video" >"$tmp/fake.mp4"
 expect_error "unreadable video" "cannot decode video" "$bin" track "$tmp/fake.mp4" -o "$tmp/a.csv" -q
+expect_error "--no-prior with --model" "--no-prior is for a model calibrated on the input" "$bin" params "$tmp/fake.mp4" --model "$tmp/m.json" --no-prior -o "$tmp/p.csv" -q
+expect_error "train-prior of a missing talker" "$tmp/nobody: no such file or folder" "$bin" train-prior "$tmp/nobody" -o "$tmp/prior.json" -q
 expect_error "bad detector" "unknown detector" "$bin" track "$tmp/fake.mp4" -o "$tmp/a.csv" --detector mtcnn -q
 expect_error "bad face choice" "unknown face choice" "$bin" track "$tmp/fake.mp4" -o "$tmp/a.csv" --face biggest -q
 "$bin" track -o "$tmp/a.csv" >/dev/null 2>&1 && fail "no input accepted" || pass "no input rejected"

@@ -93,7 +93,21 @@ echo '{"format": "something else"}' >"$tmp/bad.json"
 expect_error "params with a bad model" "bad.json: not an articulatory model" "$bin" params "$clip" --model "$tmp/bad.json" -o "$tmp/e.csv" -q
 expect_error "params to an unwritable path" "cannot create" "$bin" params "$clip" --model "$tmp/s1.json" -o /proc/nope/p.csv -q
 head -3 "$tmp/tracks/bbaf2n.csv" >"$tmp/two.csv"
-expect_error "train-model on too few frames" "at least 20 frames with a face, got 2" "$bin" train-model "$tmp/two.csv" -o "$tmp/m.json" -q
+expect_error "train-model on too few frames" "at least 5 frames with a face, got 2" "$bin" train-model "$tmp/two.csv" -o "$tmp/m.json" -q
+expect_error "train-model on too few frames alone" "at least 20 frames with a face, got 2" "$bin" train-model "$tmp/two.csv" --no-prior -o "$tmp/m.json" -q
+# The generic prior: built from talkers (a folder of clips is one talker), adapted to a clip.
+"$bin" train-prior "$tmp/tracks/bbaf2n.csv" "$data/grid/multi_speaker/lbax4n.mpg" -o "$tmp/prior.json" -q >"$tmp/prior.txt" \
+  && grep -q 'the generic prior (2 talkers, 150 frames' "$tmp/prior.txt" \
+  && grep -q '"format": "avpuppet-generic-prior"' "$tmp/prior.json" \
+  && pass "train-prior" || fail "train-prior: $(cat "$tmp/prior.txt")"
+"$bin" params "$tmp/tracks/bbaf2n.csv" --model "$tmp/prior.json" --save-model "$tmp/adapted.json" -o "$tmp/adapted.csv" -q \
+  && grep -q '"adapted_from": "the generic prior (2 talkers' "$tmp/adapted.json" \
+  && pass "params adapted from a prior file" || fail "params --model PRIOR"
+"$bin" params "$tmp/tracks/bbaf2n.csv" --save-model "$tmp/auto.json" -o "$tmp/auto.csv" -q \
+  && grep -q '"adapted_from": "the generic prior (11 talkers' "$tmp/auto.json" \
+  && "$bin" params "$tmp/tracks/bbaf2n.csv" --no-prior --save-model "$tmp/alone.json" -o "$tmp/solo.csv" -q \
+  && ! grep -q adapted_from "$tmp/alone.json" \
+  && pass "a short clip adapts from the built-in prior, unless --no-prior" || fail "the built-in prior"
 # Other inputs: annotated .pts folders (a generic model) and a video tracked on the fly.
 "$bin" train-model "$data/faces300w/test/helen" -o "$tmp/helen.json" -q >/dev/null \
   && grep -q '"frames": 165' "$tmp/helen.json" && pass "train-model on a .pts folder" || fail "train-model on .pts"

@@ -15,6 +15,7 @@ Command RegisterEvalLandmarks(CLI::App& app);
 Command RegisterCalibrateDetector(CLI::App& app);
 Command RegisterBench(CLI::App& app);
 Command RegisterTrainModel(CLI::App& app);
+Command RegisterTrainPrior(CLI::App& app);
 Command RegisterParams(CLI::App& app);
 Command RegisterEvalClosures(CLI::App& app);
 Command RegisterEvalTransfer(CLI::App& app);

@@ -23,6 +23,7 @@ int main(int argc, char** argv) {
   };
   add(avp::cli::RegisterTrack);
   add(avp::cli::RegisterTrainModel);
+  add(avp::cli::RegisterTrainPrior);
   add(avp::cli::RegisterParams);
   add(avp::cli::RegisterEvalClosures);
   add(avp::cli::RegisterEvalTransfer);

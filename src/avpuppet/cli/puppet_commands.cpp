@@ -14,6 +14,7 @@
 #include "avpuppet/cli/avatar_flags.h"
 #include "avpuppet/cli/commands.h"
 #include "avpuppet/cli/interrupt.h"
+#include "avpuppet/cli/model_flags.h"
 #include "avpuppet/cli/tracking_flags.h"
 #include "avpuppet/core/atomic_file.h"
 #include "avpuppet/pipeline/params_pipeline.h"
@@ -67,7 +68,7 @@ int RunRender(const RenderFlags& f) {
 struct PuppetFlags {
   std::string input;
   std::string output;
-  std::string model;
+  ModelFlags model;
   std::string appearance;
   std::string params_out;
   AvatarFlags avatar;
@@ -82,8 +83,8 @@ int RunPuppet(const PuppetFlags& f) {
     throw std::invalid_argument(f.input +
                                 ": puppet takes a video (or image folder); for a "
                                 "landmark or parameter table use params and render");
-  std::optional<articulatory::ArticulatoryModel> model;
-  if (!f.model.empty()) model = articulatory::LoadModel(f.model);
+  const ModelChoice choice = f.model.Load();
+  const articulatory::ArticulatoryModel* model = choice.speaker_model();
   std::optional<appearance::AppearanceModel> looks;
   if (!f.appearance.empty()) looks = appearance::LoadAppearanceModel(f.appearance);
   // The appearance model measures the eyelids; the model's own lip aperture calibrates a stream.
@@ -91,7 +92,8 @@ int RunPuppet(const PuppetFlags& f) {
   if (model) options.aperture = avatar::LipAperture::FromModel(*model);
   pipeline::ParamsOptions params_options;
   params_options.resample_fps = f.avatar.fps;
-  params_options.model = model ? &*model : nullptr;
+  params_options.model = model;
+  params_options.prior = choice.calibration();
   params_options.appearance = looks ? &*looks : nullptr;
   const auto appearance_notice = [](const std::string& notice) {
     if (!notice.empty()) std::fprintf(stderr, "avpuppet: notice: appearance: %s\n", notice.c_str());
@@ -180,8 +182,7 @@ Command RegisterPuppet(CLI::App& app) {
   c->add_option("input", f->input, "A video of a speaking face")->required();
   c->add_option("-o,--output", f->output, "MP4 to write (H.264, with the input's audio)")
       ->required();
-  c->add_option("--model", f->model,
-                "Speaker model from 'avpuppet train-model'; without it, calibrated on the input");
+  f->model.Add(*c, "calibrated on the input");
   c->add_option("--appearance", f->appearance,
                 "Appearance model from 'avpuppet train-appearance': eyelids and tongue from the "
                 "pixels (without it: eyelids from the lid landmarks, the tongue follows the jaw)");

@@ -10,6 +10,7 @@
 #include "avpuppet/appearance/appearance_model.h"
 #include "avpuppet/articulatory/model_file.h"
 #include "avpuppet/cli/commands.h"
+#include "avpuppet/cli/model_flags.h"
 #include "avpuppet/cli/tracking_flags.h"
 #include "avpuppet/stimuli/stimuli_job.h"
 
@@ -26,7 +27,7 @@ struct StimuliFlags {
   double peak_dbfs = -1.0;
   double pre_emphasis = 0.97;
   int audio_kbps = 256;
-  std::string model;
+  ModelFlags model;
   std::string appearance;
   std::string size = "720x576";
   std::string view = "front";
@@ -57,11 +58,11 @@ int RunStimuli(const StimuliFlags& f) {
   o.avatar.scene.view = puppet::ParseView(f.view);
   o.avatar.backend = f.backend;
   o.avatar.avatar = puppet::ChooseAvatar(f.avatar);
-  std::optional<articulatory::ArticulatoryModel> model;
-  if (!f.model.empty()) model = articulatory::LoadModel(f.model);
+  const ModelChoice choice = f.model.Load();
   std::optional<appearance::AppearanceModel> looks;
   if (!f.appearance.empty()) looks = appearance::LoadAppearanceModel(f.appearance);
-  o.model = model ? &*model : nullptr;
+  o.model = choice.speaker_model();
+  o.prior = choice.calibration();
   o.appearance = looks ? &*looks : nullptr;
   if (std::string error = o.Check(); !error.empty()) throw std::invalid_argument(error);
   if (!f.quiet) o.log = [](const std::string& m) { std::fprintf(stderr, "%s\n", m.c_str()); };
@@ -120,8 +121,7 @@ Command RegisterStimuli(CLI::App& app) {
   c->add_option("--audio-kbps", f->audio_kbps, "AAC bit rate of the outputs, kbit/s")
       ->check(CLI::Range(64, 512))
       ->capture_default_str();
-  c->add_option("--model", f->model,
-                "Speaker model from 'avpuppet train-model'; without it, calibrated per recording");
+  f->model.Add(*c, "one model per speaker, calibrated on all their recordings");
   c->add_option("--appearance", f->appearance,
                 "Appearance model from 'avpuppet train-appearance' (eyelids, tongue)");
   c->add_option("--avatar-size", f->size, "Avatar video size WIDTHxHEIGHT")->capture_default_str();

@@ -11,6 +11,7 @@
 #include "avpuppet/cli/avatar_flags.h"
 #include "avpuppet/cli/commands.h"
 #include "avpuppet/cli/interrupt.h"
+#include "avpuppet/cli/model_flags.h"
 #include "avpuppet/cli/tracking_flags.h"
 #include "avpuppet/core/atomic_file.h"
 #include "avpuppet/transfer/transfer_eval.h"
@@ -23,7 +24,7 @@ namespace fs = std::filesystem;
 
 struct TransferFlags {
   std::vector<std::string> clips;
-  std::string model;
+  ModelFlags model;
   std::string align_dir;
   std::string output;
   std::string sheet;
@@ -68,9 +69,10 @@ int RunEvalTransfer(const TransferFlags& f) {
     options.keep_renders = out->staging() / "renders";
     fs::create_directories(options.keep_renders);
   }
-  std::optional<articulatory::ArticulatoryModel> model;
-  if (!f.model.empty()) model = articulatory::LoadModel(f.model);
-  options.params.model = model ? &*model : nullptr;
+  const ModelChoice choice = f.model.Load();
+  const articulatory::ArticulatoryModel* model = choice.speaker_model();
+  options.params.model = model;
+  options.params.prior = choice.calibration();
   options.sheet = f.sheet;
   // Last (it loads the avatar): the avatar, its mapping and the manipulations.
   options.render = f.avatar.ToOptions();
@@ -114,9 +116,7 @@ Command RegisterEvalTransfer(CLI::App& app) {
       "frame by frame: lips, jaw, lids, b/p/m closures, and a lip-reading test");
   c->add_option("clips", f->clips, "Videos of a speaking face (GRID: NAME.align beside them)")
       ->required();
-  c->add_option("--model", f->model,
-                "Speaker model from 'avpuppet train-model'; without it, each clip is calibrated "
-                "on itself, as puppet does");
+  f->model.Add(*c, "each clip is calibrated on itself, as puppet does");
   c->add_option("--align", f->align_dir, "Folder of GRID .align files named as the clips");
   c->add_option("-o,--output", f->output,
                 "A new folder for one CSV per clip (both faces' measures per frame) and "

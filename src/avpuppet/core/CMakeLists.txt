@@ -1,5 +1,5 @@
 avp_library(core SOURCES geometry.cpp data_dir.cpp atomic_file.cpp statistics.cpp json_fields.cpp paths.cpp
-            conditions.cpp cache_dir.cpp
+            conditions.cpp cache_dir.cpp utc_time.cpp
             DEPS nlohmann_json::nlohmann_json)
 # main() of every test executable (avp_test): GoogleTest's, with skips reported as skips.
 add_library(avpuppet_gtest_main STATIC testing/gtest_main.cpp)

@@ -4,10 +4,10 @@
 
 #include <algorithm>
 #include <cctype>
-#include <chrono>
 #include <cstdio>
-#include <ctime>
 #include <random>
+
+#include "avpuppet/core/utc_time.h"
 
 namespace avp::experiment {
 namespace {
@@ -36,15 +36,6 @@ CREATE TABLE IF NOT EXISTS answers(
   answered_at TEXT NOT NULL, PRIMARY KEY(participant, seq),
   FOREIGN KEY(participant, seq) REFERENCES trials(participant, seq)) WITHOUT ROWID;
 )sql";
-
-std::string NowUtc() {
-  const std::time_t now = std::chrono::system_clock::to_time_t(std::chrono::system_clock::now());
-  std::tm tm{};
-  gmtime_r(&now, &tm);
-  char text[32];
-  std::strftime(text, sizeof(text), "%Y-%m-%dT%H:%M:%SZ", &tm);
-  return text;
-}
 
 json DesignJson(const DesignOptions& d) {
   json groups = json::array();
@@ -227,7 +218,7 @@ Registration ExperimentDb::Register(const std::optional<std::string>& requested_
       .Bind(2, std::string_view(registration.token))
       .Bind(3, std::string_view(group.name))
       .Bind(4, static_cast<std::int64_t>(seed))
-      .Bind(5, std::string_view(NowUtc()))
+      .Bind(5, std::string_view(UtcNow()))
       .Run();
   sql::Statement insert(*db_,
                         "INSERT INTO trials(participant, seq, block, block_vowel, trial, "
@@ -338,7 +329,7 @@ AnswerOutcome ExperimentDb::RecordAnswer(const std::string& participant, int seq
       .Bind(2, std::int64_t{seq})
       .Bind(3, answer.response)
       .Bind(4, answer.rt_ms)
-      .Bind(5, std::string_view(NowUtc()))
+      .Bind(5, std::string_view(UtcNow()))
       .Run();
   transaction.Commit();
   return AnswerOutcome::kRecorded;

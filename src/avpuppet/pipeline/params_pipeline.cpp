@@ -41,11 +41,12 @@ class FrameReader {
 };
 
 // A personal model with no annotation, named after the input.
-articulatory::ArticulatoryModel CalibrateOn(const articulatory::LandmarkInput& input) {
+articulatory::ArticulatoryModel CalibrateOn(const articulatory::LandmarkInput& input,
+                                            const articulatory::PriorChoice& prior) {
   articulatory::TrainingOptions training;
   training.speaker = std::filesystem::path(input.name).stem().string();
   training.inputs = {input.name};
-  return articulatory::TrainModel(articulatory::SuccessfulShapes({input}), training);
+  return articulatory::CalibrateSpeaker(articulatory::SuccessfulShapes({input}), training, prior);
 }
 
 }  // namespace
@@ -83,7 +84,7 @@ ParamsTrack ParamsForInput(const std::string& path, const ParamsOptions& options
   if (options.model) {
     out.model = *options.model;
   } else {
-    out.model = CalibrateOn(out.input);
+    out.model = CalibrateOn(out.input, options.prior);
     out.calibrated = true;
   }
   const articulatory::Camera camera =

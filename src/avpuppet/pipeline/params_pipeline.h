@@ -24,6 +24,7 @@
 #include "avpuppet/appearance/appearance_model.h"
 #include "avpuppet/articulatory/articulatory_model.h"
 #include "avpuppet/articulatory/calibration.h"
+#include "avpuppet/articulatory/generic_prior.h"
 #include "avpuppet/articulatory/head_pose.h"
 #include "avpuppet/articulatory/params_table.h"
 #include "avpuppet/core/types.h"
@@ -37,6 +38,9 @@ struct ParamsOptions {
   double resample_fps = 0.0;
   // The speaker's model (not owned); null: calibrated on the input itself (batch only).
   const articulatory::ArticulatoryModel* model = nullptr;
+  // How that calibration uses a generic prior (generic_prior.h): by default a short input
+  // adapts from the built-in one.
+  articulatory::PriorChoice prior;
   // Appearance maps (not owned; videos only) for the eyelids and tongue; null: the eyelids from
   // the lid landmarks, the tongue follows the jaw.
   const appearance::AppearanceModel* appearance = nullptr;

@@ -119,10 +119,11 @@ std::map<std::string, articulatory::ArticulatoryModel> SpeakerModels(
   }
   std::map<std::string, articulatory::ArticulatoryModel> models;
   for (const auto& [speaker, s] : shapes) {
-    if (s.size() < std::size_t(articulatory::kMinTrainingFrames))
-      throw std::runtime_error("speaker '" + speaker + "': only " + std::to_string(s.size()) +
-                               " frames with a face, too few to calibrate a speaker model");
-    models[speaker] = articulatory::TrainModel(s, {});
+    try {
+      models[speaker] = articulatory::CalibrateSpeaker(s, {}, options.prior);
+    } catch (const std::invalid_argument& e) {
+      throw std::runtime_error("speaker '" + speaker + "': " + e.what());
+    }
   }
   return models;
 }

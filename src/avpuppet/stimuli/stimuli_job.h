@@ -25,6 +25,7 @@
 
 #include "avpuppet/appearance/appearance_model.h"
 #include "avpuppet/articulatory/articulatory_model.h"
+#include "avpuppet/articulatory/generic_prior.h"
 #include "avpuppet/core/conditions.h"
 #include "avpuppet/puppet/render_job.h"
 #include "avpuppet/stimuli/segmentation.h"
@@ -51,6 +52,7 @@ struct StimuliOptions {
   tracking::TrackingOptions tracking;
   // Null: one model per speaker (the `speaker` column), calibrated on all their recordings.
   const articulatory::ArticulatoryModel* model = nullptr;
+  articulatory::PriorChoice prior;  // how those models use a generic prior (generic_prior.h)
   const appearance::AppearanceModel* appearance = nullptr;
   puppet::RenderJobOptions avatar;  // size, view, mapping, backend (audio and source unused)
   bool keep_signals = false;        // keep the speech and noise of every condition in the result

@@ -159,4 +159,10 @@ Parameters TrueSigns(const TrueArticulation& a) {
   return {a.jaw_drop, a.rounding, a.lower_lip_raise, a.upper_lip_raise, a.brow_raise};
 }
 
+std::vector<Shape68> Observed(const std::vector<SyntheticFrame>& frames) {
+  std::vector<Shape68> shapes;
+  for (const SyntheticFrame& f : frames) shapes.push_back(f.observed);
+  return shapes;
+}
+
 }  // namespace avp::articulatory::testing

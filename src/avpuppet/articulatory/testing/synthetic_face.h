@@ -48,6 +48,9 @@ struct SyntheticOptions {
 // deviations about 6, 3, 2, 1.6 and 2 head units), posed and noised.
 std::vector<SyntheticFrame> SyntheticSequence(const SyntheticOptions& options);
 
+// The frames' observed shapes, in order.
+std::vector<Shape68> Observed(const std::vector<SyntheticFrame>& frames);
+
 // The articulation as the model's parameter signs read it (open, round, close, raise, raise).
 Parameters TrueSigns(const TrueArticulation& articulation);
 
