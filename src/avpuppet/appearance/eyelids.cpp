@@ -1,6 +1,7 @@
 #include "avpuppet/appearance/eyelids.h"
 
 #include <algorithm>
+#include <cmath>
 
 #include "avpuppet/core/geometry.h"
 #include "avpuppet/core/statistics.h"
@@ -13,6 +14,19 @@ double EyeOpening(const Shape68& s, Region eye) {
   const double width = Distance(s[b], s[b + 3]);
   if (!(width > 1e-6)) return 0.0;
   return (Distance(s[b + 1], s[b + 5]) + Distance(s[b + 2], s[b + 4])) / (2.0 * width);
+}
+
+LidHeights LidHeightsOf(const Shape68& s, Region eye) {
+  const int b = eye == Region::kEyeLeft ? landmark::kLeftEyeFirst : landmark::kRightEyeFirst;
+  const Point2 axis = s[b + 3] - s[b];
+  const double width = std::hypot(axis.x, axis.y);
+  if (!(width > 1e-6)) return {};
+  // Distance from the corner line, as a fraction of the width.
+  const auto height = [&](int i) {
+    const Point2 d = s[i] - s[b];
+    return std::abs(d.x * axis.y - d.y * axis.x) / (width * width);
+  };
+  return {(height(b + 1) + height(b + 2)) / 2.0, (height(b + 4) + height(b + 5)) / 2.0};
 }
 
 Eyelids OpenEyeReference(const std::vector<Shape68>& shapes) {

@@ -16,6 +16,15 @@ namespace avp::appearance {
 // point distances over the corner-to-corner distance (about 0.3 open, 0 closed).
 double EyeOpening(const Shape68& shape, Region eye);
 
+// The upper and the lower lid's distance from the line through the eye's corners, each as a
+// fraction of the eye's width (an open eye: about 0.2 and 0.1). A blink brings the upper lid
+// down; a smile's cheeks push the lower lid up and leave the upper lid where it was. EyeOpening
+// falls in both; the upper lid tells them apart (docs/measurements.md, "Blinks and smiles").
+struct LidHeights {
+  double upper = 0.0, lower = 0.0;
+};
+LidHeights LidHeightsOf(const Shape68& shape, Region eye);
+
 // The speaker's open level for each eye: the median opening over frames, which blinks (a few
 // percent of frames) barely move. An opening per eye, not a closure.
 Eyelids OpenEyeReference(const std::vector<Shape68>& shapes);

@@ -6,7 +6,8 @@
 // - at b/p/m words (closure_eval's bilabial words, from one frame before the acoustic start to
 //   the word's end) in which the speaker's lips close, the mapped lips close too;
 // - the double blink of bbaf2n (lids shut at frames 43-44 and 50-53, appearance/testdata) peaks
-//   near 1 with the landmark EAR rule, and nothing else in the clip reads as a blink.
+//   near 1 with the landmark rule (the upper lid), and nothing else in the clip reads as a blink;
+// - on d18 a broad smile squints the eyes and does not shut them.
 // "Before" is today's mapping to the built-in head (controls.h), closed when the posed head's
 // lip gap is under 1.5 mm (head_test's bilabial tolerance). The speaker's lips are closed as
 // eval-closures says (closure_eval.h): the observed head-frame inner-lip opening under the clip's
@@ -171,6 +172,45 @@ TEST(ClosedRest, GridS1SilencesAndBilabialsCloseTheLipsAndBlinksReachOne) {
   EXPECT_GE(share(t.bilabial_after, t.bilabial_speaker), 0.9);
   EXPECT_GE(t.bilabial_speaker, 10);
   EXPECT_LE(share(t.other_after, t.other_words), share(t.other_speaker, t.other_words) + 0.15);
+}
+
+// d18 (talking_heads, silent): two blinks (lids shut at frames 94-97 and 186-187) and a broad
+// open smile (frames 120-150) in which the cheeks push the lower lids up. The eye aspect ratio
+// read the smile as a third of a blink and shut the avatar's eyes; the upper lid does not.
+TEST(ClosedRest, BlinksShutTheEyesAndSmilesOnlySquintThem) {
+  const auto data = FindDataDir();
+  if (!data || !fs::exists(*data / "talking_heads/d18.mp4"))
+    GTEST_SKIP() << "talking_heads/d18.mp4 not found (set AVP_DATA_DIR)";
+  auto tracker = tracking::CreateFaceTracker({});
+  const pipeline::ParamsTrack params =
+      pipeline::ParamsForInput((*data / "talking_heads/d18.mp4").string(), {}, tracker.get());
+  const std::vector<FaceState> states =
+      FaceStatesForTrack(params.track, {}, {}, LipAperture::FromModel(params.model));
+  ASSERT_GT(states.size(), 200u);
+  const auto both = [&](std::size_t i, B left, B right) {
+    return (states[i][left] + states[i][right]) / 2;
+  };
+  double blink1 = 0, blink2 = 0, smile_blink = 0, smile_squint = 0, open_blink = 0;
+  for (std::size_t i = 0; i < states.size(); ++i) {
+    const double blink = both(i, B::kEyeBlinkLeft, B::kEyeBlinkRight);
+    if (i >= 93 && i <= 98) blink1 = std::max(blink1, blink);
+    if (i >= 184 && i <= 189) blink2 = std::max(blink2, blink);
+    if (i >= 120 && i <= 150) {
+      smile_blink = std::max(smile_blink, blink);
+      smile_squint += both(i, B::kEyeSquintLeft, B::kEyeSquintRight) / 31.0;
+    }
+    if ((i >= 10 && i <= 85) || (i >= 105 && i <= 175) || (i >= 195))
+      open_blink = std::max(open_blink, blink);
+  }
+  std::printf(
+      "d18: eyeBlink peaks %.2f and %.2f at the blinks, at most %.2f in the smile (mean "
+      "eyeSquint %.2f there), at most %.2f elsewhere\n",
+      blink1, blink2, smile_blink, smile_squint, open_blink);
+  EXPECT_GE(blink1, 0.9);
+  EXPECT_GE(blink2, 0.9);
+  EXPECT_LT(smile_blink, 0.2);
+  EXPECT_LT(open_blink, 0.2);
+  EXPECT_GT(smile_squint, 0.4);
 }
 
 }  // namespace

@@ -29,8 +29,15 @@ double ObservedAperture(const ParamsRecord& r) {
   return articulatory::InnerLipOpening(articulatory::ToHeadFrame(r.landmarks, r.head_to_image));
 }
 
-double EyeOpeningOf(const ParamsRecord& r, appearance::Region eye) {
-  return appearance::EyeOpening(r.landmarks, eye);
+appearance::LidHeights LidsOf(const ParamsRecord& r, appearance::Region eye) {
+  return appearance::LidHeightsOf(r.landmarks, eye);
+}
+
+// The blink's closure: the upper lid's, less the part a squint brings (FaceMapping).
+double BlinkClosure(const appearance::LidHeights& lids, double open_upper, double open_lower,
+                    const FaceMapping& m) {
+  return appearance::LandmarkClosure(lids.upper, open_upper) -
+         m.blink_squint_share * appearance::LandmarkClosure(lids.lower, open_lower);
 }
 
 constexpr appearance::Region kEyes[] = {appearance::Region::kEyeLeft,
@@ -155,6 +162,10 @@ std::string FaceMapping::Check() const {
         blink_full <= blink_full_max && blink_full_max <= 1))
     return "face_state: need 0 <= blink_open < blink_full_min <= blink_full <= blink_full_max "
            "<= 1";
+  if (!(squint_open >= 0 && squint_open < squint_full && squint_full <= 1))
+    return "face_state: need 0 <= squint_open < squint_full <= 1";
+  if (!(blink_squint_share >= 0 && blink_squint_share <= 1))
+    return "face_state: blink_squint_share must be in [0, 1]";
   return {};
 }
 
@@ -173,7 +184,7 @@ RestCalibration CalibrateRest(const std::vector<ParamsRecord>& track, const LipA
                               const std::vector<articulatory::Parameters>& parameters) {
   RestCalibration rest = PriorRest(aperture, mapping);
   std::vector<double> apertures, jaw;
-  std::vector<double> ear[2];
+  std::vector<double> upper[2], lower[2];
   for (std::size_t i = 0; i < track.size(); ++i) {
     const ParamsRecord& r = track[i];
     if (!r.success) continue;
@@ -181,7 +192,11 @@ RestCalibration CalibrateRest(const std::vector<ParamsRecord>& track, const LipA
     apertures.push_back(aperture.OfRecord(r, p));
     jaw.push_back(p[articulatory::kJaw1]);
     if (r.has_landmarks)
-      for (int e = 0; e < 2; ++e) ear[e].push_back(EyeOpeningOf(r, kEyes[e]));
+      for (int e = 0; e < 2; ++e) {
+        const appearance::LidHeights lids = LidsOf(r, kEyes[e]);
+        upper[e].push_back(lids.upper);
+        lower[e].push_back(lids.lower);
+      }
   }
   if (apertures.empty()) return rest;
   rest.closed_aperture = Percentile(apertures, 100 * mapping.closed_quantile);
@@ -189,12 +204,19 @@ RestCalibration CalibrateRest(const std::vector<ParamsRecord>& track, const LipA
       std::max(Percentile(apertures, 100 * mapping.open_quantile), rest.closed_aperture + 1e-6);
   rest.closed_jaw1 = Percentile(jaw, 100 * mapping.closed_quantile);
   for (int e = 0; e < 2; ++e) {
-    if (ear[e].empty()) continue;
-    const double open = Median(ear[e]);
-    rest.open_ear.*appearance::EyelidOf(kEyes[e]) = open;
+    if (upper[e].empty()) continue;
+    const double open = Median(upper[e]);
+    rest.open_upper_lid.*appearance::EyelidOf(kEyes[e]) = open;
+    rest.open_lower_lid.*appearance::EyelidOf(kEyes[e]) = Median(lower[e]);
     std::vector<double> closure;
-    for (double o : ear[e]) closure.push_back(appearance::LandmarkClosure(o, open));
-    const double full = MedianBlinkPeak(closure, mapping.blink_detect).value_or(mapping.blink_full);
+    for (std::size_t i = 0; i < upper[e].size(); ++i)
+      closure.push_back(BlinkClosure({upper[e][i], lower[e][i]}, open,
+                                     rest.open_lower_lid.*appearance::EyelidOf(kEyes[e]), mapping));
+    // Nine tenths of the median peak: the tracker's lid points stop at a different height on
+    // each shut eye (d18: 0.73 and 0.60), and a blink a little short of the median is still
+    // a shut eye.
+    const std::optional<double> peak = MedianBlinkPeak(closure, mapping.blink_detect);
+    const double full = peak ? 0.9 * *peak : mapping.blink_full;
     rest.blink_full.*appearance::EyelidOf(kEyes[e]) =
         std::clamp(full, mapping.blink_full_min, mapping.blink_full_max);
   }
@@ -233,13 +255,19 @@ FaceState MapFaceState(const ParamsRecord& r, const articulatory::Parameters& p,
   s[B::kBrowDownLeft] = s[B::kBrowDownRight] = Weight(m.brow_down, eyebrow);
 
   const B blink_of[2] = {B::kEyeBlinkLeft, B::kEyeBlinkRight};
+  const B squint_of[2] = {B::kEyeSquintLeft, B::kEyeSquintRight};
   for (int e = 0; e < 2; ++e) {
     const auto member = appearance::EyelidOf(kEyes[e]);
     double blink = r.eyelid.*member;
     if (m.eyelids == EyelidSource::kLandmarks && r.has_landmarks) {
+      const appearance::LidHeights lids = LidsOf(r, kEyes[e]);
       const double c =
-          appearance::LandmarkClosure(EyeOpeningOf(r, kEyes[e]), rest.open_ear.*member);
+          BlinkClosure(lids, rest.open_upper_lid.*member, rest.open_lower_lid.*member, m);
       blink = (c - m.blink_open) / (rest.blink_full.*member - m.blink_open);
+      const double l = appearance::LandmarkClosure(lids.lower, rest.open_lower_lid.*member);
+      s[squint_of[e]] = Unit((l - m.squint_open) / (m.squint_full - m.squint_open));
+    } else {
+      s[squint_of[e]] = previous[squint_of[e]];
     }
     s[blink_of[e]] = std::isfinite(blink) ? Unit(blink) : previous[blink_of[e]];
   }
@@ -376,10 +404,15 @@ FaceState FaceStateStream::Next(const ParamsRecord& record) {
   } else if (!rest_.from_track && r.has_landmarks) {
     // Until the track calibrates, the open eye is the median of the frames so far.
     for (int e = 0; e < 2; ++e) {
-      std::vector<double> ear;
-      for (const ParamsRecord& s : seen_)
-        if (s.has_landmarks) ear.push_back(EyeOpeningOf(s, kEyes[e]));
-      rest_.open_ear.*appearance::EyelidOf(kEyes[e]) = Median(ear);
+      std::vector<double> upper, lower;
+      for (const ParamsRecord& s : seen_) {
+        if (!s.has_landmarks) continue;
+        const appearance::LidHeights lids = LidsOf(s, kEyes[e]);
+        upper.push_back(lids.upper);
+        lower.push_back(lids.lower);
+      }
+      rest_.open_upper_lid.*appearance::EyelidOf(kEyes[e]) = Median(upper);
+      rest_.open_lower_lid.*appearance::EyelidOf(kEyes[e]) = Median(lower);
     }
   }
   const FaceState previous = last_;
@@ -453,6 +486,9 @@ FaceMapping ParseFaceMapping(const std::string& json_text, const std::string& wh
                       : key == "blink_full"         ? &m.blink_full
                       : key == "blink_full_min"     ? &m.blink_full_min
                       : key == "blink_full_max"     ? &m.blink_full_max
+                      : key == "squint_open"        ? &m.squint_open
+                      : key == "blink_squint_share" ? &m.blink_squint_share
+                      : key == "squint_full"        ? &m.squint_full
                                                     : nullptr;
       if (!field) throw std::runtime_error(what + ": unknown field face_state." + key);
       *field = number(*it, key);
@@ -494,6 +530,9 @@ std::string FaceMappingToJson(const FaceMapping& mapping) {
   f["blink_full"] = mapping.blink_full;
   f["blink_full_min"] = mapping.blink_full_min;
   f["blink_full_max"] = mapping.blink_full_max;
+  f["squint_open"] = mapping.squint_open;
+  f["blink_squint_share"] = mapping.blink_squint_share;
+  f["squint_full"] = mapping.squint_full;
   return f.dump(2);
 }
 

@@ -19,12 +19,18 @@
 // prior (closed = aperture 0, the inner lip points touching; open = the model mean + 1.64 of its
 // SD) and are re-estimated from the frames so far every `recalibrate_every` frames once
 // `min_calibration_frames` faces have been seen.
-// Eyelids, without an appearance model (EyelidSource::kLandmarks): per eye the landmark closure
-// c = 1 - EAR / median EAR (appearance/eyelids.h), and
+// Eyelids, without an appearance model (EyelidSource::kLandmarks): per eye the upper lid's
+// closure c = 1 - u / median u, u its height above the line through the eye's corners
+// (appearance::LidHeights), and
 //   eyeBlink = clamp((c - blink_open) / (full - blink_open), 0, 1),
-// `full` = the median peak of the track's blinks (runs with c > blink_detect), within
-// [blink_full_min, blink_full_max], else blink_full (dlib's lid points stop about half way on a
-// shut eye, so a full blink reads c ~ 0.5, not 1).
+// `full` = 0.9 x the median peak of the track's blinks (runs with c > blink_detect), within
+// [blink_full_min, blink_full_max], else blink_full (dlib's lid points stop short of the corner
+// line on a shut eye: a full blink reads c ~ 0.8). The upper lid, not the eye aspect ratio: a
+// smile's cheeks push the lower lid up, which the aspect ratio reads as a third of a blink (d18:
+// the avatar's eyes shut in every broad smile). The lower lid's closure l = 1 - h / median h
+// gives eyeSquint = clamp((l - squint_open) / (squint_full - squint_open), 0, 1), and c above
+// is the upper lid's closure less blink_squint_share x l (the cheeks lower the upper lid a
+// little too).
 #pragma once
 
 #include <array>
@@ -125,12 +131,19 @@ struct FaceMapping {
   // (eval-transfer): 0.10 closed the avatar's lips at 93 % of the speaker's b/p/m closures with
   // false closures in 24 % of the other words, 0.15 98 % and 29 %, 0.20 98 % and 34 %.
   double retarget_dead_zone = 0.15;
-  // Blinks from the landmark closure c = 1 - EAR / median.
+  // Blinks from the upper lid's closure c = 1 - height / median height (appearance::LidHeights),
+  // squints from the lower lid's.
   EyelidSource eyelids = EyelidSource::kLandmarks;
   double blink_open = 0.10;  // c at or below: eyeBlink 0
-  double blink_detect = 0.25;
-  double blink_full = 0.50;  // c of a full blink when the track has none
-  double blink_full_min = 0.30, blink_full_max = 0.80;
+  // A smile's cheeks lower the upper lid too (d18's broad smile: c up to 0.27 with l 0.4-0.6):
+  // c less this share of the lower lid's closure l. 0.5 kept every smile frame open but cost
+  // 0.03 of lids r on GRID s1 (eval-transfer, 0.922 against 0.951 at 0); 0.25: 0.940.
+  double blink_squint_share = 0.25;
+  double blink_detect = 0.35;
+  double blink_full = 0.75;  // c of a full blink when the track has none
+  double blink_full_min = 0.40, blink_full_max = 0.95;
+  double squint_open = 0.20;  // lower lid closure at or below: eyeSquint 0
+  double squint_full = 0.60;  // and at or above: eyeSquint 1
 
   ChannelMap* Find(const std::string& name);  // "jaw_open", "pucker", ... as in the JSON
   std::string Check() const;                  // empty if valid, else a one-line reason
@@ -145,7 +158,8 @@ struct RestCalibration {
   LipAperture aperture;
   double closed_aperture = 0.0, open_aperture = 1.0;
   double closed_jaw1 = 0.0;
-  Eyelids open_ear{0.3, 0.3};  // median eye opening (EyeOpening), per eye
+  Eyelids open_upper_lid{0.2, 0.2};  // median upper lid height (appearance::LidHeights), per eye
+  Eyelids open_lower_lid{0.1, 0.1};  // and the lower lid's
   Eyelids blink_full{0.5, 0.5};
   bool from_track = false;  // false: still the prior
 };

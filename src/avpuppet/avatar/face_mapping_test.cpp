@@ -112,25 +112,29 @@ TEST(FaceMapping, TongueEyelidsAndHeadGoAcross) {
   EXPECT_NEAR(s[2].head.tz, 2.0 - 1.0, 1e-9);  // about the mean of 600 and 602
 }
 
-// Eye landmarks with the given opening (EyeOpening: lid distance / width).
-Shape68 Eyes(double opening) {
+// Eye landmarks 30 px wide whose upper and lower lids stand `upper` and `lower` eye widths
+// above and below the corner line (appearance::LidHeights).
+Shape68 Eyes(double upper, double lower) {
   Shape68 s;
   for (int first : {landmark::kRightEyeFirst, landmark::kLeftEyeFirst}) {
     const double x0 = first == landmark::kRightEyeFirst ? 100 : 200;
     s[first] = {x0, 100};
     s[first + 3] = {x0 + 30, 100};
-    s[first + 1] = {x0 + 10, 100 - 15 * opening};
-    s[first + 2] = {x0 + 20, 100 - 15 * opening};
-    s[first + 4] = {x0 + 20, 100 + 15 * opening};
-    s[first + 5] = {x0 + 10, 100 + 15 * opening};
+    s[first + 1] = {x0 + 10, 100 - 30 * upper};
+    s[first + 2] = {x0 + 20, 100 - 30 * upper};
+    s[first + 4] = {x0 + 20, 100 + 30 * lower};
+    s[first + 5] = {x0 + 10, 100 + 30 * lower};
   }
   // Lips and the rest where ToHeadFrame can take them.
   for (int i = 48; i < 68; ++i) s[i] = {150, 200};
   return s;
 }
 
-TEST(FaceMapping, AFullLandmarkBlinkReachesOne) {
-  // Open eyes at opening 0.3; blinks whose landmarks stop half way (0.15: closure 0.5).
+TEST(FaceMapping, AFullLandmarkBlinkReachesOneAndASmileOnlySquints) {
+  // Open eyes: upper lid 0.2, lower 0.1 eye widths from the corner line. Blinks bring the upper
+  // lid down to 0.05 (closure 0.75: the tracker's points stop short of the line) and the lower
+  // up a little; a smile (frames 50-59) pushes the lower lid up to 0.05 and lowers the upper
+  // lid to 0.16 (closure 0.2), which the eye aspect ratio would read as 30 % of a blink.
   std::vector<ParamsRecord> track = SpeechTrack(100);
   for (std::size_t i = 0; i < track.size(); ++i) {
     ParamsRecord& r = track[i];
@@ -138,14 +142,22 @@ TEST(FaceMapping, AFullLandmarkBlinkReachesOne) {
     r.head_to_image = {1.0, 0.0, 0.0, 0.0};
     const bool blink = (i >= 30 && i < 33) || (i >= 70 && i < 73);
     const bool peak = i == 31 || i == 71;
-    r.landmarks = Eyes(peak ? 0.15 : blink ? 0.2 : 0.3);
+    const bool smile = i >= 50 && i < 60;
+    r.landmarks = peak    ? Eyes(0.05, 0.09)
+                  : blink ? Eyes(0.1, 0.1)
+                  : smile ? Eyes(0.16, 0.05)
+                          : Eyes(0.2, 0.1);
     r.eyelid = {0.5, 0.5};  // the landmark estimate would have said half
   }
   const std::vector<FaceState> s = FaceStatesForTrack(track, {}, {}, TestAperture());
   EXPECT_NEAR(s[31][B::kEyeBlinkLeft], 1.0, 1e-9);
   EXPECT_NEAR(s[71][B::kEyeBlinkRight], 1.0, 1e-9);
   EXPECT_GT(s[30][B::kEyeBlinkLeft], 0.5);
-  EXPECT_EQ(s[50][B::kEyeBlinkLeft], 0.0);
+  EXPECT_EQ(s[40][B::kEyeBlinkLeft], 0.0);
+  EXPECT_EQ(s[40][B::kEyeSquintLeft], 0.0);
+  // The smile: a squint (lower lid closure 0.5), no blink.
+  EXPECT_EQ(s[55][B::kEyeBlinkLeft], 0.0);
+  EXPECT_NEAR(s[55][B::kEyeSquintRight], (0.5 - 0.2) / (0.6 - 0.2), 1e-9);
   // With an appearance model the record's eyelids win.
   FaceMapping from_record;
   from_record.eyelids = EyelidSource::kRecord;
