@@ -13,7 +13,13 @@ avp_library(render
 avp_test(render/renderer_test SOURCES renderer_test.cpp DEPS avpuppet::render)
 # The same tests with EGL hidden (libglvnd finds no vendor library): `auto` must fall back to
 # OSMesa, and `egl` must fail with a clear message (see AutoPrefersEglAndFallsBackToOsmesa).
-avp_script_test(render/renderer_test_without_egl COMMAND render_renderer_test)
+if(AVP_TEST_GROUPS)
+  avp_gtest_filter(renderer_filter renderer_test.cpp)
+  set(renderer_tests render_unit_tests --gtest_filter=${renderer_filter})
+else()
+  set(renderer_tests render_renderer_test)
+endif()
+avp_script_test(render/renderer_test_without_egl COMMAND ${renderer_tests})
 set_property(TEST render/renderer_test_without_egl APPEND PROPERTY ENVIRONMENT
   "__EGL_VENDOR_LIBRARY_FILENAMES=/nonexistent/egl_vendor.json;AVP_RENDER_TEST_WITHOUT_EGL=1")
 
