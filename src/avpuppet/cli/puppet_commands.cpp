@@ -146,8 +146,10 @@ int RunPuppet(const PuppetFlags& f) {
   if (!f.avatar.quiet) std::fprintf(stderr, "tracking %s\n", f.input.c_str());
   pipeline::ParamsTrack params = pipeline::ParamsForInput(f.input, params_options, tracker.get());
   if (params.calibrated && !f.avatar.quiet)
-    std::fprintf(stderr, "calibrated on %s (%lld frames with a face)\n", f.input.c_str(),
-                 params.faces);
+    std::fprintf(stderr, "calibrated on %s (%lld frames with a face%s%s)\n", f.input.c_str(),
+                 params.faces,
+                 params.model.provenance.adapted_from.empty() ? "" : ", adapted from ",
+                 params.model.provenance.adapted_from.c_str());
   std::vector<articulatory::ParamsRecord> track = std::move(params.track);
   if (!f.params_out.empty()) {
     articulatory::ParamsCsvWriter writer(f.params_out, articulatory::LandmarkColumns::kObserved);
