@@ -33,6 +33,16 @@ appearance::LidHeights LidsOf(const ParamsRecord& r, appearance::Region eye) {
   return appearance::LidHeightsOf(r.landmarks, eye);
 }
 
+// The open eye's lids: the median heights over frames, which blinks and smiles barely move.
+appearance::LidHeights OpenLids(const std::vector<appearance::LidHeights>& lids) {
+  std::vector<double> upper, lower;
+  for (const appearance::LidHeights& l : lids) {
+    upper.push_back(l.upper);
+    lower.push_back(l.lower);
+  }
+  return {Median(upper), Median(lower)};
+}
+
 // The blink's closure: the upper lid's, less the part a squint brings (FaceMapping).
 double BlinkClosure(const appearance::LidHeights& lids, double open_upper, double open_lower,
                     const FaceMapping& m) {
@@ -184,7 +194,7 @@ RestCalibration CalibrateRest(const std::vector<ParamsRecord>& track, const LipA
                               const std::vector<articulatory::Parameters>& parameters) {
   RestCalibration rest = PriorRest(aperture, mapping);
   std::vector<double> apertures, jaw;
-  std::vector<double> upper[2], lower[2];
+  std::vector<appearance::LidHeights> lids[2];
   for (std::size_t i = 0; i < track.size(); ++i) {
     const ParamsRecord& r = track[i];
     if (!r.success) continue;
@@ -192,11 +202,7 @@ RestCalibration CalibrateRest(const std::vector<ParamsRecord>& track, const LipA
     apertures.push_back(aperture.OfRecord(r, p));
     jaw.push_back(p[articulatory::kJaw1]);
     if (r.has_landmarks)
-      for (int e = 0; e < 2; ++e) {
-        const appearance::LidHeights lids = LidsOf(r, kEyes[e]);
-        upper[e].push_back(lids.upper);
-        lower[e].push_back(lids.lower);
-      }
+      for (int e = 0; e < 2; ++e) lids[e].push_back(LidsOf(r, kEyes[e]));
   }
   if (apertures.empty()) return rest;
   rest.closed_aperture = Percentile(apertures, 100 * mapping.closed_quantile);
@@ -204,14 +210,13 @@ RestCalibration CalibrateRest(const std::vector<ParamsRecord>& track, const LipA
       std::max(Percentile(apertures, 100 * mapping.open_quantile), rest.closed_aperture + 1e-6);
   rest.closed_jaw1 = Percentile(jaw, 100 * mapping.closed_quantile);
   for (int e = 0; e < 2; ++e) {
-    if (upper[e].empty()) continue;
-    const double open = Median(upper[e]);
-    rest.open_upper_lid.*appearance::EyelidOf(kEyes[e]) = open;
-    rest.open_lower_lid.*appearance::EyelidOf(kEyes[e]) = Median(lower[e]);
+    if (lids[e].empty()) continue;
+    const appearance::LidHeights open = OpenLids(lids[e]);
+    rest.open_upper_lid.*appearance::EyelidOf(kEyes[e]) = open.upper;
+    rest.open_lower_lid.*appearance::EyelidOf(kEyes[e]) = open.lower;
     std::vector<double> closure;
-    for (std::size_t i = 0; i < upper[e].size(); ++i)
-      closure.push_back(BlinkClosure({upper[e][i], lower[e][i]}, open,
-                                     rest.open_lower_lid.*appearance::EyelidOf(kEyes[e]), mapping));
+    for (const appearance::LidHeights& l : lids[e])
+      closure.push_back(BlinkClosure(l, open.upper, open.lower, mapping));
     // Nine tenths of the median peak: the tracker's lid points stop at a different height on
     // each shut eye (d18: 0.73 and 0.60), and a blink a little short of the median is still
     // a shut eye.
@@ -404,15 +409,12 @@ FaceState FaceStateStream::Next(const ParamsRecord& record) {
   } else if (!rest_.from_track && r.has_landmarks) {
     // Until the track calibrates, the open eye is the median of the frames so far.
     for (int e = 0; e < 2; ++e) {
-      std::vector<double> upper, lower;
-      for (const ParamsRecord& s : seen_) {
-        if (!s.has_landmarks) continue;
-        const appearance::LidHeights lids = LidsOf(s, kEyes[e]);
-        upper.push_back(lids.upper);
-        lower.push_back(lids.lower);
-      }
-      rest_.open_upper_lid.*appearance::EyelidOf(kEyes[e]) = Median(upper);
-      rest_.open_lower_lid.*appearance::EyelidOf(kEyes[e]) = Median(lower);
+      std::vector<appearance::LidHeights> lids;
+      for (const ParamsRecord& s : seen_)
+        if (s.has_landmarks) lids.push_back(LidsOf(s, kEyes[e]));
+      const appearance::LidHeights open = OpenLids(lids);
+      rest_.open_upper_lid.*appearance::EyelidOf(kEyes[e]) = open.upper;
+      rest_.open_lower_lid.*appearance::EyelidOf(kEyes[e]) = open.lower;
     }
   }
   const FaceState previous = last_;
@@ -487,8 +489,8 @@ FaceMapping ParseFaceMapping(const std::string& json_text, const std::string& wh
                       : key == "blink_full_min"     ? &m.blink_full_min
                       : key == "blink_full_max"     ? &m.blink_full_max
                       : key == "squint_open"        ? &m.squint_open
-                      : key == "blink_squint_share" ? &m.blink_squint_share
                       : key == "squint_full"        ? &m.squint_full
+                      : key == "blink_squint_share" ? &m.blink_squint_share
                                                     : nullptr;
       if (!field) throw std::runtime_error(what + ": unknown field face_state." + key);
       *field = number(*it, key);
@@ -531,8 +533,8 @@ std::string FaceMappingToJson(const FaceMapping& mapping) {
   f["blink_full_min"] = mapping.blink_full_min;
   f["blink_full_max"] = mapping.blink_full_max;
   f["squint_open"] = mapping.squint_open;
-  f["blink_squint_share"] = mapping.blink_squint_share;
   f["squint_full"] = mapping.squint_full;
+  f["blink_squint_share"] = mapping.blink_squint_share;
   return f.dump(2);
 }
 

@@ -3,8 +3,10 @@
 #include <algorithm>
 #include <cstdio>
 #include <filesystem>
+#include <iterator>
 #include <memory>
 #include <optional>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -56,6 +58,10 @@ struct InputLoader {
   }
 };
 
+// What a folder's videos are called (train-prior's talker folders, eval-closures' clips).
+constexpr const char* kVideoExtensions[] = {".mpg", ".mp4", ".avi", ".mov", ".mkv", ".webm"};
+constexpr const char* kTableExtensions[] = {".csv"};
+
 articulatory::FitOptions FitFlags(double bound, double prior) {
   articulatory::FitOptions options;
   options.bound = bound;
@@ -77,6 +83,8 @@ struct TrainModelFlags {
 };
 
 int RunTrainModel(const TrainModelFlags& f) {
+  if (f.no_prior && !f.prior.empty())
+    throw std::invalid_argument("--no-prior and --generic-prior contradict each other");
   CheckWritable(f.output);  // before any tracking
   InputLoader loader{f.tracking, f.fps, f.quiet, nullptr};
   std::vector<articulatory::LandmarkInput> inputs;
@@ -112,10 +120,8 @@ struct TrainPriorFlags {
 };
 
 bool IsVideoFile(const fs::path& path) {
-  static const std::vector<std::string> kExtensions = {".mpg", ".mp4", ".avi",
-                                                       ".mov", ".mkv", ".webm"};
-  return std::find(kExtensions.begin(), kExtensions.end(), path.extension().string()) !=
-         kExtensions.end();
+  return std::find(std::begin(kVideoExtensions), std::end(kVideoExtensions),
+                   path.extension().string()) != std::end(kVideoExtensions);
 }
 
 // A talker's inputs: a folder's videos (sorted), or the argument itself (a video, a landmark
@@ -174,7 +180,7 @@ struct ClosureFlags {
 };
 
 std::optional<fs::path> FindBeside(const fs::path& dir, const std::string& stem,
-                                   std::initializer_list<const char*> extensions) {
+                                   std::span<const char* const> extensions) {
   for (const char* ext : extensions)
     if (fs::path candidate = dir / (stem + ext); fs::exists(candidate)) return candidate;
   return std::nullopt;
@@ -193,9 +199,9 @@ int RunEvalClosures(const ClosureFlags& f) {
   Progress progress("eval-closures", f.quiet);
   for (const fs::path& align : aligns) {
     const std::string stem = align.stem().string();
-    std::optional<fs::path> source =
-        f.tracks.empty() ? FindBeside(f.dir, stem, {".mpg", ".mp4", ".avi", ".mov", ".mkv"})
-                         : FindBeside(f.tracks, stem, {".csv"});
+    std::optional<fs::path> source = f.tracks.empty()
+                                         ? FindBeside(f.dir, stem, kVideoExtensions)
+                                         : FindBeside(f.tracks, stem, kTableExtensions);
     if (!source) {
       if (!f.quiet)
         std::fprintf(stderr, "skipping %s: no %s beside it\n", align.c_str(),

@@ -11,6 +11,7 @@ expect_error "missing input" "no such file: $tmp/nope.mpg" "$bin" track "$tmp/no
 echo "not a video" >"$tmp/fake.mp4"
 expect_error "unreadable video" "cannot decode video" "$bin" track "$tmp/fake.mp4" -o "$tmp/a.csv" -q
 expect_error "--no-prior with --model" "--no-prior is for a model calibrated on the input" "$bin" params "$tmp/fake.mp4" --model "$tmp/m.json" --no-prior -o "$tmp/p.csv" -q
+expect_error "train-model with --no-prior and --generic-prior" "--no-prior and --generic-prior contradict" "$bin" train-model "$tmp/fake.mp4" --no-prior --generic-prior "$tmp/p.json" -o "$tmp/m.json" -q
 expect_error "train-prior of a missing talker" "$tmp/nobody: no such file or folder" "$bin" train-prior "$tmp/nobody" -o "$tmp/prior.json" -q
 expect_error "bad detector" "unknown detector" "$bin" track "$tmp/fake.mp4" -o "$tmp/a.csv" --detector mtcnn -q
 expect_error "bad face choice" "unknown face choice" "$bin" track "$tmp/fake.mp4" -o "$tmp/a.csv" --face biggest -q
