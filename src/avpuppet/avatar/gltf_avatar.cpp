@@ -8,6 +8,7 @@
 #include <string_view>
 #include <utility>
 
+#include "avpuppet/avatar/face_paint.h"
 #include "avpuppet/avatar/head.h"
 #include "avpuppet/avatar/tongue_rig.h"
 #include "avpuppet/gltf/gltf_loader.h"
@@ -215,9 +216,37 @@ GltfAvatar::GltfAvatar(gltf::AvatarAsset asset, const GltfAvatarOptions& options
   if (asset_.landmarks68.size() == 68) {
     for (int id = 0; id < 68; ++id) rest_landmarks_.push_back(Landmark(id).value_or(gltf::Vec3{}));
   }
+  if (options_.paint_face) PaintLipsAndBrows();
   ComputePivot();
   FindOpenings();
   RigTongue();
+}
+
+void GltfAvatar::PaintLipsAndBrows() {
+  if (rest_landmarks_.size() != 68) return;
+  const int primitive = asset_.landmarks68[0].primitive;
+  const gltf::Primitive& p = asset_.primitives[static_cast<std::size_t>(primitive)];
+  // A face that has colours of its own keeps them.
+  if (!p.colors.empty()) return;
+  if (p.material >= 0 &&
+      asset_.materials[static_cast<std::size_t>(p.material)].base_color_texture >= 0) {
+    return;
+  }
+  for (GltfPart& part : parts_) {
+    if (part.primitive != primitive) continue;
+    std::vector<gltf::Vec3> rest(part.mesh.vertices.size());
+    for (std::size_t v = 0; v < rest.size(); ++v) {
+      const float* x = part.mesh.vertices[v].position;
+      rest[v] = {x[0], x[1], x[2]};
+    }
+    const std::array<float, 3> skin = {part.material.base_color[0], part.material.base_color[1],
+                                       part.material.base_color[2]};
+    const std::vector<std::array<float, 3>> factor =
+        PaintFace(rest, rest_landmarks_, skin, 1.0 / units_per_mm(), options_.face_paint);
+    for (std::size_t v = 0; v < rest.size(); ++v) {
+      for (int c = 0; c < 3; ++c) part.mesh.vertices[v].color[c] = factor[v][c];
+    }
+  }
 }
 
 void GltfAvatar::FindOpenings() {

@@ -46,6 +46,7 @@
 #include <string>
 #include <vector>
 
+#include "avpuppet/avatar/face_paint.h"
 #include "avpuppet/core/face_state.h"
 #include "avpuppet/gltf/avatar_asset.h"
 #include "avpuppet/gltf/morph.h"
@@ -58,6 +59,10 @@ struct GltfAvatarOptions {
   bool draw_optional = true;
   // Gaze angle (radians) at which an eyeLook* target reaches weight 1.
   double eye_look_full_rad = 0.52;  // 30 degrees
+  // Lips and brows painted from the landmarks (face_paint.h) on a landmarked face that has no
+  // vertex colours or base-colour texture of its own (the ICT face).
+  bool paint_face = true;
+  FacePaintOptions face_paint;
 };
 
 // One primitive as the renderer draws it.
@@ -153,6 +158,7 @@ class GltfAvatar {
   };
   void MapBlendshapes();
   void ComputePivot();
+  void PaintLipsAndBrows();
   void FindOpenings();
   void RigTongue();
   void PoseTongue(const Tongue& tongue);

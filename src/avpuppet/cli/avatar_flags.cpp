@@ -21,9 +21,7 @@ void AvatarFlags::Add(CLI::App& c) {
 }
 
 void AvatarFlags::AddDriving(CLI::App& c) {
-  c.add_option("--avatar", avatar,
-               "builtin, ict, or a glTF / GLB / VRM file (default: the ICT face of the data "
-               "folder, else the built-in head)");
+  AddAvatarChoice(c, &avatar, &plain_face);
   c.add_option("--mapping", mapping,
                "Mapping JSON whose face_state section maps the parameters to the face state "
                "(see README)");
@@ -71,8 +69,23 @@ puppet::RenderJobOptions AvatarFlags::ToOptions() const {
   o.fps = fps;
   // Last: loading an avatar takes a moment, the checks above none. Its notice is printed with
   // the job's (AvatarNotice), so that an error stays the only line.
-  o.avatar = puppet::ChooseAvatar(avatar);
+  o.avatar = ChooseAvatar(avatar, plain_face);
   return o;
+}
+
+void AddAvatarChoice(CLI::App& c, std::string* avatar, bool* plain_face) {
+  c.add_option("--avatar", *avatar,
+               "builtin, ict, or a glTF / GLB / VRM file (default: the ICT face of the data "
+               "folder, else the built-in head)");
+  c.add_flag("--plain-face", *plain_face,
+             "Leave a glTF face in its own skin colour: no lips and brows painted from its "
+             "landmarks (they are painted only on a face without colours or a texture of its own)");
+}
+
+puppet::AvatarChoice ChooseAvatar(const std::string& avatar, bool plain_face) {
+  avatar::GltfAvatarOptions gltf;
+  gltf.paint_face = !plain_face;
+  return puppet::ChooseAvatar(avatar, gltf);
 }
 
 void AvatarNotice(const puppet::RenderJobOptions& options) {

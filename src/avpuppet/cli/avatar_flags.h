@@ -21,17 +21,23 @@ struct AvatarFlags {
   std::string backend = "auto";
   bool side_by_side = false;
   bool frame_like_speaker = false;
+  bool plain_face = false;
   double fps = 0.0;
   bool quiet = false;
   CLI::Option* size_option = nullptr;
 
   // Every flag: the look of the video and AddDriving's.
   void Add(CLI::App& c);
-  // --avatar, --mapping, --gain, --delay, --scale, --freeze, --backend and -q.
+  // --avatar, --plain-face, --mapping, --gain, --delay, --scale, --freeze, --backend and -q.
   void AddDriving(CLI::App& c);
   // Throws std::invalid_argument (one line) for bad values; loads the avatar last.
   puppet::RenderJobOptions ToOptions() const;
 };
+
+// --avatar and --plain-face, as render, puppet, eval-transfer and stimuli take them.
+void AddAvatarChoice(CLI::App& c, std::string* avatar, bool* plain_face);
+// puppet::ChooseAvatar for those two flags.
+puppet::AvatarChoice ChooseAvatar(const std::string& avatar, bool plain_face);
 
 // The avatar's notice (targets it lacks, the built-in head in place of a missing file), if any,
 // on stderr: printed after the job, so that an error stays the only line.

@@ -86,7 +86,15 @@ int RunBenchPuppet(const BenchFlags& f) {
   std::vector<puppet::AvatarChoice> avatars = {puppet::AvatarChoice{}};
   puppet::AvatarChoice other = puppet::ChooseAvatar(f.avatar);
   if (!other.notice.empty()) std::fprintf(stderr, "avpuppet: notice: %s\n", other.notice.c_str());
-  if (!other.builtin()) avatars.push_back(std::move(other));
+  if (!other.builtin()) {
+    // And the same face unpainted (face_paint.h), for what the painted lips and brows cost.
+    avatar::GltfAvatarOptions unpainted;
+    unpainted.paint_face = false;
+    puppet::AvatarChoice plain = puppet::ChooseAvatar(f.avatar, unpainted);
+    plain.name += " plain";
+    avatars.push_back(std::move(other));
+    avatars.push_back(std::move(plain));
+  }
   std::printf("%-24s %6s %9s %9s %8s  %-16s %9s %9s %10s %8s %12s\n", "clip", "frames", "size",
               "decode/s", "track/s", "avatar", "render/s", "job/s", "puppet/s", "x real",
               "states/track");

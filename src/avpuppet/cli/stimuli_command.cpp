@@ -9,6 +9,7 @@
 
 #include "avpuppet/appearance/appearance_model.h"
 #include "avpuppet/articulatory/model_file.h"
+#include "avpuppet/cli/avatar_flags.h"
 #include "avpuppet/cli/commands.h"
 #include "avpuppet/cli/model_flags.h"
 #include "avpuppet/cli/tracking_flags.h"
@@ -32,6 +33,7 @@ struct StimuliFlags {
   std::string size = "720x576";
   std::string view = "front";
   std::string avatar;
+  bool plain_face = false;
   std::string backend = "auto";
   bool quiet = false;
   TrackingFlags tracking;
@@ -57,7 +59,7 @@ int RunStimuli(const StimuliFlags& f) {
   o.avatar.height = h;
   o.avatar.scene.view = puppet::ParseView(f.view);
   o.avatar.backend = f.backend;
-  o.avatar.avatar = puppet::ChooseAvatar(f.avatar);
+  o.avatar.avatar = ChooseAvatar(f.avatar, f.plain_face);
   const ModelChoice choice = f.model.Load();
   std::optional<appearance::AppearanceModel> looks;
   if (!f.appearance.empty()) looks = appearance::LoadAppearanceModel(f.appearance);
@@ -126,9 +128,7 @@ Command RegisterStimuli(CLI::App& app) {
                 "Appearance model from 'avpuppet train-appearance' (eyelids, tongue)");
   c->add_option("--avatar-size", f->size, "Avatar video size WIDTHxHEIGHT")->capture_default_str();
   c->add_option("--view", f->view, "Avatar view: front, side, or xray")->capture_default_str();
-  c->add_option("--avatar", f->avatar,
-                "builtin, ict, or a glTF / GLB / VRM file (default: the ICT face of the data "
-                "folder, else the built-in head)");
+  AddAvatarChoice(*c, &f->avatar, &f->plain_face);
   c->add_option("--backend", f->backend, "Renderer: auto (EGL, then OSMesa), egl, osmesa")
       ->capture_default_str();
   c->add_flag("-q,--quiet", f->quiet, "No progress on stderr");

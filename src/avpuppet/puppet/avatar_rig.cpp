@@ -34,7 +34,8 @@ class BuiltinRig final : public AvatarRig {
 
 class GltfRig final : public AvatarRig {
  public:
-  explicit GltfRig(const gltf::AvatarAsset& asset) : avatar_(asset) {}
+  GltfRig(const gltf::AvatarAsset& asset, const avatar::GltfAvatarOptions& options)
+      : avatar_(asset, options) {}
   render::Scene Pose(const FaceState& state, const SceneOptions& options, int width,
                      int height) override {
     avatar_.Pose(state);
@@ -52,12 +53,13 @@ class GltfRig final : public AvatarRig {
   avatar::GltfAvatar avatar_;
 };
 
-AvatarChoice LoadChoice(const fs::path& file) {
+AvatarChoice LoadChoice(const fs::path& file, const avatar::GltfAvatarOptions& gltf) {
   AvatarChoice choice;
   choice.name = file.filename().string();
+  choice.gltf = gltf;
   // What the speaker's face state moves that this avatar cannot show, found once here by posing
   // each mapped blendshape alone: a blendshape that moves no target (or expression) is missing.
-  avatar::GltfAvatar probe(gltf::LoadAvatarAsset(file));
+  avatar::GltfAvatar probe(gltf::LoadAvatarAsset(file), gltf);
   std::string missing;
   int count = 0;
   for (const Blendshape b : avatar::kMappedBlendshapes) {
@@ -91,10 +93,10 @@ std::optional<fs::path> DefaultAvatarFile() {
   return file;
 }
 
-AvatarChoice ChooseAvatar(const std::string& flag) {
+AvatarChoice ChooseAvatar(const std::string& flag, const avatar::GltfAvatarOptions& gltf) {
   if (flag == "builtin") return {};
   if (flag.empty() || flag == "ict") {
-    if (const std::optional<fs::path> file = DefaultAvatarFile()) return LoadChoice(*file);
+    if (const std::optional<fs::path> file = DefaultAvatarFile()) return LoadChoice(*file, gltf);
     if (flag == "ict")
       throw std::runtime_error(
           "--avatar ict: no avatars/ict-face/ict-face.glb in the data folder ($AVP_DATA_DIR, "
@@ -106,13 +108,13 @@ AvatarChoice ChooseAvatar(const std::string& flag) {
     return builtin;
   }
   if (!fs::exists(flag)) throw std::runtime_error("--avatar " + flag + ": no such file");
-  return LoadChoice(flag);
+  return LoadChoice(flag, gltf);
 }
 
 std::unique_ptr<AvatarRig> AvatarRig::Create(const AvatarChoice& choice,
                                              const avatar::BuiltinHeadScale& builtin_scale) {
   if (choice.builtin()) return std::make_unique<BuiltinRig>(builtin_scale);
-  return std::make_unique<GltfRig>(*choice.asset);
+  return std::make_unique<GltfRig>(*choice.asset, choice.gltf);
 }
 
 }  // namespace avp::puppet

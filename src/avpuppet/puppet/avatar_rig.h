@@ -14,6 +14,7 @@
 #include <utility>
 
 #include "avpuppet/avatar/face_mapping.h"
+#include "avpuppet/avatar/gltf_avatar.h"
 #include "avpuppet/core/face_state.h"
 #include "avpuppet/gltf/avatar_asset.h"
 #include "avpuppet/puppet/avatar_scene.h"
@@ -29,6 +30,7 @@ struct AvatarChoice {
   // For a glTF avatar with landmarks: its landmark basis, to retarget the speaker's landmarks
   // onto (avatar/landmark_retarget.h); null otherwise.
   std::shared_ptr<const avatar::LandmarkRetarget> retarget;
+  avatar::GltfAvatarOptions gltf;  // how each thread's GltfAvatar is made
   bool builtin() const { return asset == nullptr; }
 };
 
@@ -38,7 +40,7 @@ std::optional<std::filesystem::path> DefaultAvatarFile();
 // `flag` as the --avatar option takes it: "" (the default), "builtin", "ict" or a file. Loads
 // the file. Throws std::runtime_error (one line, naming the file) for a file that is not a usable
 // avatar, and for "ict" where the data folder has none.
-AvatarChoice ChooseAvatar(const std::string& flag);
+AvatarChoice ChooseAvatar(const std::string& flag, const avatar::GltfAvatarOptions& gltf = {});
 
 // One avatar posed for one thread (not thread safe).
 class AvatarRig {

@@ -42,9 +42,18 @@ fs::path IctGlb() {
                     "../shared/data beside the source tree)";                               \
   }
 
-avatar::GltfAvatar& Ict() {
-  static const std::unique_ptr<avatar::GltfAvatar> avatar = avatar::GltfAvatar::Load(IctGlb());
-  return *avatar;
+// The rig's tests read the skin material's own colour (the lips' hue, the lids' skin): the face
+// unpainted (avatar/face_paint.h). IctRender.LipsAndBrowsArePaintedWhereItsLandmarksAre draws
+// the painted face, the default.
+avatar::GltfAvatar& Ict(bool painted = false) {
+  static const std::unique_ptr<avatar::GltfAvatar> plain = [] {
+    avatar::GltfAvatarOptions o;
+    o.paint_face = false;
+    return avatar::GltfAvatar::Load(IctGlb(), o);
+  }();
+  static const std::unique_ptr<avatar::GltfAvatar> default_face =
+      avatar::GltfAvatar::Load(IctGlb());
+  return painted ? *default_face : *plain;
 }
 
 render::Renderer& Renderer() {
@@ -79,14 +88,16 @@ struct Rendered {
   Point2 Landmark(int id) const { return Project(landmarks[static_cast<std::size_t>(id)]); }
 };
 
-Rendered Render(const FaceState& state, const std::string& name, View view = View::kFront) {
-  Ict().Pose(state);
+Rendered Render(const FaceState& state, const std::string& name, View view = View::kFront,
+                bool painted = false) {
+  avatar::GltfAvatar& ict = Ict(painted);
+  ict.Pose(state);
   SceneOptions options;
   options.view = view;
   Rendered r;
-  r.scene = GltfAvatarScene(Ict(), state.head, options, kWidth, kHeight);
+  r.scene = GltfAvatarScene(ict, state.head, options, kWidth, kHeight);
   r.image = Renderer().Render(r.scene);
-  for (int id = 0; id < 68; ++id) r.landmarks[static_cast<std::size_t>(id)] = *Ict().Landmark(id);
+  for (int id = 0; id < 68; ++id) r.landmarks[static_cast<std::size_t>(id)] = *ict.Landmark(id);
   if (const char* dir = std::getenv("AVP_RENDER_DIR")) {
     video::SaveImage(fs::path(dir) / ("ict-" + name + ".png"), r.image);
   }
@@ -180,6 +191,47 @@ TEST(IctRender, LipsOpenWithTheJawAndMeetWithMouthClose) {
   EXPECT_LE(n_closed, 2);
   // The jaw drops the chin.
   EXPECT_GT(open.Landmark(8).y - neutral.Landmark(8).y, 20.0);
+}
+
+TEST(IctRender, LipsAndBrowsArePaintedWhereItsLandmarksAre) {
+  AVP_REQUIRE_ICT();
+  const Rendered plain = Render({}, "neutral");
+  const Rendered painted = Render({}, "neutral-painted", View::kFront, true);
+  // Green over red: the skin's about 0.77, the painted lips' (188, 110, 106) about 0.59.
+  const auto hue = [](const Rendered& r, Point2 at) {
+    const std::array<double, 3> c = MeanColour(r.image, at, 2);
+    return c[1] / c[2];
+  };
+  const Point2 upper_lip = Mid(painted.Landmark(51), painted.Landmark(62));
+  const Point2 lower_lip = Mid(painted.Landmark(66), painted.Landmark(57));
+  const Point2 cheek = Mid(painted.Landmark(3), painted.Landmark(31));
+  std::printf("green / red: upper lip %.2f (plain %.2f), lower lip %.2f (plain %.2f), cheek %.2f\n",
+              hue(painted, upper_lip), hue(plain, upper_lip), hue(painted, lower_lip),
+              hue(plain, lower_lip), hue(painted, cheek));
+  EXPECT_LT(hue(painted, upper_lip), 0.66);
+  EXPECT_LT(hue(painted, lower_lip), 0.66);
+  EXPECT_GT(hue(plain, upper_lip), 0.70);
+  EXPECT_GT(hue(painted, cheek), 0.70);
+  EXPECT_NEAR(hue(painted, cheek), hue(plain, cheek), 0.01);
+  // The brows: a dark band under each brow's landmark line (5 to about 11 mm below it at the
+  // middle of the brow; the outer eye corners are 89.2 mm apart), the forehead above unpainted.
+  const double px_per_mm = std::hypot(painted.Landmark(45).x - painted.Landmark(36).x,
+                                      painted.Landmark(45).y - painted.Landmark(36).y) /
+                           89.2;
+  for (const int id : {19, 24}) {
+    const Point2 line = painted.Landmark(id);
+    const Point2 brow = {line.x, line.y + 8 * px_per_mm};
+    const Point2 forehead = {line.x, line.y - 12 * px_per_mm};
+    const auto light = [](const Rendered& r, Point2 at) {
+      const std::array<double, 3> c = MeanColour(r.image, at, 2);
+      return c[0] + c[1] + c[2];
+    };
+    std::printf("landmark %d: brow %.0f (plain %.0f), forehead %.0f (plain %.0f)\n", id,
+                light(painted, brow), light(plain, brow), light(painted, forehead),
+                light(plain, forehead));
+    EXPECT_LT(light(painted, brow), 0.6 * light(plain, brow)) << id;
+    EXPECT_NEAR(light(painted, forehead), light(plain, forehead), 3.0) << id;
+  }
 }
 
 TEST(IctRender, BlinkCoversTheEyesWithSkin) {

@@ -80,7 +80,11 @@ std::vector<Truth> Truths() {
 
 // The renders of `truths`, tracked; `focal_px` is the render camera's.
 std::vector<Sample> RenderAndTrack(const std::vector<Truth>& truths, double* focal_px) {
-  const std::unique_ptr<avatar::GltfAvatar> ict = avatar::GltfAvatar::Load(IctGlb());
+  // The face template was measured on the unpainted face (avatar/face_paint.h moves where the
+  // tracker puts the brows and lips by up to 3.4 mm); the angles read the same on either.
+  avatar::GltfAvatarOptions plain;
+  plain.paint_face = false;
+  const std::unique_ptr<avatar::GltfAvatar> ict = avatar::GltfAvatar::Load(IctGlb(), plain);
   render::KeepFreedMemoryInTheHeap();
   const std::unique_ptr<render::Renderer> renderer =
       render::Renderer::Create({.width = kWidth, .height = kHeight});

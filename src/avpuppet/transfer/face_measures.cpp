@@ -23,6 +23,15 @@ std::vector<FaceMeasures> MeasureFaces(const std::vector<articulatory::ParamsRec
     m.width = std::hypot(h[landmark::kLeftMouthCorner].x - h[landmark::kRightMouthCorner].x,
                          h[landmark::kLeftMouthCorner].y - h[landmark::kRightMouthCorner].y);
     m.jaw = h[landmark::kChin].y - h[landmark::kNasion].y;
+    // Head-frame y runs down.
+    m.corners = (h[landmark::kInnerUpperLipMiddle].y + h[landmark::kInnerLowerLipMiddle].y) / 2 -
+                (h[landmark::kRightMouthCorner].y + h[landmark::kLeftMouthCorner].y) / 2;
+    double brows = 0;
+    for (int id = landmark::kRightBrowFirst; id <= landmark::kLeftBrowLast; ++id) brows += h[id].y;
+    m.brows = (h[landmark::kRightEyeOuterCorner].y + h[landmark::kRightEyeInnerCorner].y +
+               h[landmark::kLeftEyeInnerCorner].y + h[landmark::kLeftEyeOuterCorner].y) /
+                  4 -
+              brows / (landmark::kLeftBrowLast - landmark::kRightBrowFirst + 1);
   }
   if (faces.empty()) return out;
   // The open level of each eye from the clip's own frames (blinks barely move the median).

@@ -217,6 +217,8 @@ ClipTransfer CompareFaces(std::string name, std::vector<FaceMeasures> speaker,
   for (auto [score, measure] : {std::pair{&ClipTransfer::opening, &FaceMeasures::opening},
                                 {&ClipTransfer::width, &FaceMeasures::width},
                                 {&ClipTransfer::jaw, &FaceMeasures::jaw},
+                                {&ClipTransfer::corners, &FaceMeasures::corners},
+                                {&ClipTransfer::brows, &FaceMeasures::brows},
                                 {&ClipTransfer::eyelid, &FaceMeasures::eyelid}})
     c.*score = ScoreLags(options.max_lag,
                          [&](int lag, auto& a, auto& b) { GatherClip(c, measure, lag, a, b); });
@@ -278,6 +280,8 @@ void PoolClips(TransferReport& report, const TransferOptions& options) {
   for (auto [score, measure] : {std::pair{&TransferReport::opening, &FaceMeasures::opening},
                                 {&TransferReport::width, &FaceMeasures::width},
                                 {&TransferReport::jaw, &FaceMeasures::jaw},
+                                {&TransferReport::corners, &FaceMeasures::corners},
+                                {&TransferReport::brows, &FaceMeasures::brows},
                                 {&TransferReport::eyelid, &FaceMeasures::eyelid}})
     report.*score = ScoreLags(options.max_lag, [&](int lag, auto& a, auto& b) {
       for (const ClipTransfer& c : report.clips) GatherClip(c, measure, lag, a, b);
@@ -285,6 +289,8 @@ void PoolClips(TransferReport& report, const TransferOptions& options) {
   report.mean_r_opening = FisherMean(report.clips, &ClipTransfer::opening);
   report.mean_r_width = FisherMean(report.clips, &ClipTransfer::width);
   report.mean_r_jaw = FisherMean(report.clips, &ClipTransfer::jaw);
+  report.mean_r_corners = FisherMean(report.clips, &ClipTransfer::corners);
+  report.mean_r_brows = FisherMean(report.clips, &ClipTransfer::brows);
   report.mean_r_eyelid = FisherMean(report.clips, &ClipTransfer::eyelid);
   report.closures = {};
   double s = 0, a = 0;
@@ -367,7 +373,8 @@ TransferReport EvaluateTransfer(const std::vector<TransferClip>& clips,
 std::string ClipCsv(const ClipTransfer& c) {
   std::string out =
       "frame,time_s,speaker_face,avatar_face,speaker_opening,avatar_opening,speaker_width,"
-      "avatar_width,speaker_jaw,avatar_jaw,speaker_eyelid,avatar_eyelid,word\n";
+      "avatar_width,speaker_jaw,avatar_jaw,speaker_eyelid,avatar_eyelid,speaker_corners,"
+      "avatar_corners,speaker_brows,avatar_brows,word\n";
   const auto cell = [](bool face, double v) {
     if (!face) return std::string();
     char buf[32];
@@ -386,7 +393,9 @@ std::string ClipCsv(const ClipTransfer& c) {
     out += head;
     out += cell(s.face, s.opening) + "," + cell(a.face, a.opening) + "," + cell(s.face, s.width) +
            "," + cell(a.face, a.width) + "," + cell(s.face, s.jaw) + "," + cell(a.face, a.jaw) +
-           "," + cell(s.face, s.eyelid) + "," + cell(a.face, a.eyelid) + "," + word + "\n";
+           "," + cell(s.face, s.eyelid) + "," + cell(a.face, a.eyelid) + "," +
+           cell(s.face, s.corners) + "," + cell(a.face, a.corners) + "," + cell(s.face, s.brows) +
+           "," + cell(a.face, a.brows) + "," + word + "\n";
   }
   return out;
 }
@@ -395,8 +404,9 @@ std::string FormatTransferReport(const TransferReport& report) {
   std::string out;
   char line[512];
   const auto percent = [](int a, int b) { return b ? 100.0 * a / b : kNaN; };
-  std::snprintf(line, sizeof line, "%-12s %6s %7s %7s %7s %7s %4s %11s %9s %9s\n", "clip", "faces",
-                "r_open", "r_width", "r_jaw", "r_lids", "lag", "closures", "false", "silence");
+  std::snprintf(line, sizeof line, "%-12s %6s %7s %7s %7s %7s %7s %7s %4s %11s %9s %9s\n", "clip",
+                "faces", "r_open", "r_width", "r_jaw", "r_corner", "r_brows", "r_lids", "lag",
+                "closures", "false", "silence");
   out += line;
   for (const ClipTransfer& c : report.clips) {
     char closures[32] = "", falses[32] = "", silence[32] = "";
@@ -407,18 +417,21 @@ std::string FormatTransferReport(const TransferReport& report) {
                     c.closures.other_words);
       std::snprintf(silence, sizeof silence, "%+.2f", c.silence_avatar - c.silence_speaker);
     }
-    std::snprintf(line, sizeof line, "%-12s %6d %7.3f %7.3f %7.3f %7.3f %+4d %11s %9s %9s\n",
-                  c.name.c_str(), c.faces_both, c.opening.r, c.width.r, c.jaw.r, c.eyelid.r,
-                  c.opening.best_lag, closures, falses, silence);
+    std::snprintf(line, sizeof line,
+                  "%-12s %6d %7.3f %7.3f %7.3f %7.3f %7.3f %7.3f %+4d %11s %9s %9s\n",
+                  c.name.c_str(), c.faces_both, c.opening.r, c.width.r, c.jaw.r, c.corners.r,
+                  c.brows.r, c.eyelid.r, c.opening.best_lag, closures, falses, silence);
     out += line;
   }
   std::snprintf(line, sizeof line,
                 "pooled over %zu clips (%s): inner-lip opening r = %.3f (best %.3f at lag %+d), "
-                "mouth width r = %.3f, jaw drop r = %.3f, eyelid closure r = %.3f; per-clip mean "
-                "r (Fisher z): %.3f, %.3f, %.3f, %.3f\n",
+                "mouth width r = %.3f, jaw drop r = %.3f, lip-corner lift r = %.3f, brow raise r = "
+                "%.3f, eyelid closure r = %.3f; per-clip mean r (Fisher z): %.3f, %.3f, %.3f, "
+                "%.3f, %.3f, %.3f\n",
                 report.clips.size(), report.avatar.c_str(), report.opening.r, report.opening.best_r,
-                report.opening.best_lag, report.width.r, report.jaw.r, report.eyelid.r,
-                report.mean_r_opening, report.mean_r_width, report.mean_r_jaw,
+                report.opening.best_lag, report.width.r, report.jaw.r, report.corners.r,
+                report.brows.r, report.eyelid.r, report.mean_r_opening, report.mean_r_width,
+                report.mean_r_jaw, report.mean_r_corners, report.mean_r_brows,
                 report.mean_r_eyelid);
   out += line;
   const ClosureCounts& k = report.closures;

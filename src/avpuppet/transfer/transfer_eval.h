@@ -3,7 +3,8 @@
 // framed like the speaker), track the render with the same tracker, and compare the two faces
 // frame by frame (face_measures.h).
 //
-// Per clip: Pearson's r of inner-lip opening, mouth width, jaw drop and eyelid closure, and the
+// Per clip: Pearson's r of inner-lip opening, mouth width, jaw drop, lip-corner lift, brow raise
+// and eyelid closure, and the
 // lag (avatar frames after the speaker's) at the best r of the opening. With a GRID word
 // alignment:
 //  - levels: each face's opening is read on its own scale in the clip, 0 at its 2nd percentile
@@ -82,7 +83,7 @@ struct ClipTransfer {
   std::vector<FaceMeasures> speaker, avatar;  // one per frame
   std::vector<io::AlignedWord> words;         // empty without an alignment
   int faces_both = 0;                         // frames where both faces were found
-  MeasureScore opening, width, jaw, eyelid;
+  MeasureScore opening, width, jaw, corners, brows, eyelid;
   ClosureCounts closures;
   // Each face's 2nd and 95th percentile opening: its levels 0 and 1.
   double speaker_p2 = kNaN, speaker_p95 = kNaN, avatar_p2 = kNaN, avatar_p95 = kNaN;
@@ -94,8 +95,9 @@ struct ClipTransfer {
 struct TransferReport {
   std::vector<ClipTransfer> clips;
   // r over the frames of all clips together, and the per-clip r averaged (Fisher z).
-  MeasureScore opening, width, jaw, eyelid;
-  double mean_r_opening = kNaN, mean_r_width = kNaN, mean_r_jaw = kNaN, mean_r_eyelid = kNaN;
+  MeasureScore opening, width, jaw, corners, brows, eyelid;
+  double mean_r_opening = kNaN, mean_r_width = kNaN, mean_r_jaw = kNaN, mean_r_corners = kNaN,
+         mean_r_brows = kNaN, mean_r_eyelid = kNaN;
   ClosureCounts closures;
   double silence_speaker = kNaN, silence_avatar = kNaN;  // means over clips with an alignment
   std::string avatar;                                    // the avatar's name

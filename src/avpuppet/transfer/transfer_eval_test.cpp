@@ -95,7 +95,8 @@ TEST(CompareFaces, PoolsClipsAndFormatsEveryClip) {
   EXPECT_EQ(std::count(csv.begin(), csv.end(), '\n'), 41);
   EXPECT_EQ(csv.substr(0, csv.find('\n')),
             "frame,time_s,speaker_face,avatar_face,speaker_opening,avatar_opening,speaker_width,"
-            "avatar_width,speaker_jaw,avatar_jaw,speaker_eyelid,avatar_eyelid,word");
+            "avatar_width,speaker_jaw,avatar_jaw,speaker_eyelid,avatar_eyelid,speaker_corners,"
+            "avatar_corners,speaker_brows,avatar_brows,word");
   EXPECT_NE(csv.find(",bin\n"), std::string::npos);
 }
 
