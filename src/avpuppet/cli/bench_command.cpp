@@ -95,7 +95,7 @@ int RunBenchPuppet(const BenchFlags& f) {
     avatars.push_back(std::move(other));
     avatars.push_back(std::move(plain));
   }
-  std::printf("%-24s %6s %9s %9s %8s  %-16s %9s %9s %10s %8s %12s\n", "clip", "frames", "size",
+  std::printf("%-24s %6s %9s %9s %8s  %-20s %9s %9s %10s %8s %12s\n", "clip", "frames", "size",
               "decode/s", "track/s", "avatar", "render/s", "job/s", "puppet/s", "x real",
               "states/track");
   const auto scratch = std::filesystem::temp_directory_path();
@@ -111,7 +111,7 @@ int RunBenchPuppet(const BenchFlags& f) {
                     b.frames, size.c_str(), b.decode_fps, b.track_fps);
       else
         std::printf("%-24s %6s %9s %9s %8s", "", "", "", "", "");
-      std::printf("  %-16s %9.1f %9.1f %10.1f %8.2f %11.2f%%\n", a.avatar.c_str(), a.render_fps,
+      std::printf("  %-20s %9.1f %9.1f %10.1f %8.2f %11.2f%%\n", a.avatar.c_str(), a.render_fps,
                   a.job_fps, a.puppet_fps, a.puppet_fps / b.fps, 100 * a.states_over_track);
     }
     backend = b.backend;
