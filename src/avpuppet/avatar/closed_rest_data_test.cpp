@@ -7,7 +7,9 @@
 //   the word's end) in which the speaker's lips close, the mapped lips close too;
 // - the double blink of bbaf2n (lids shut at frames 43-44 and 50-53, appearance/testdata) peaks
 //   near 1 with the landmark rule (the upper lid), and nothing else in the clip reads as a blink;
-// - on d18 a broad smile squints the eyes and does not shut them.
+// - on d18 a broad smile squints the eyes and does not shut them;
+// - driving the ICT face through its landmark retargeting, the lips meet in the leading silence
+//   where the speaker's are shut.
 // "Before" is today's mapping to the built-in head (controls.h), closed when the posed head's
 // lip gap is under 1.5 mm (head_test's bilabial tolerance). The speaker's lips are closed as
 // eval-closures says (closure_eval.h): the observed head-frame inner-lip opening under the clip's
@@ -19,6 +21,8 @@
 #include <filesystem>
 
 #include "avpuppet/avatar/face_mapping.h"
+#include "avpuppet/avatar/gltf_avatar.h"
+#include "avpuppet/avatar/landmark_retarget.h"
 #include "avpuppet/core/data_dir.h"
 #include "avpuppet/core/statistics.h"
 #include "avpuppet/eval/closure_eval.h"
@@ -177,6 +181,58 @@ TEST(ClosedRest, GridS1SilencesAndBilabialsCloseTheLipsAndBlinksReachOne) {
 // d18 (talking_heads, silent): two blinks (lids shut at frames 94-97 and 186-187) and a broad
 // open smile (frames 120-150) in which the cheeks push the lower lids up. The eye aspect ratio
 // read the smile as a third of a blink and shut the avatar's eyes; the upper lid does not.
+// The landmark retargeting (the ICT face's default) solves the mouth's blendshapes by least
+// squares, which left mouthClose short of jawOpen in silences (bbaf2n: jawOpen 0.12-0.19 with
+// mouthClose 0.06-0.12 once the lips were painted and a sliver of teeth showed); within the
+// retargeting's dead zone the lips now meet over whatever the jaw does (48 of the 62 frames below).
+TEST(ClosedRest, RetargetedIctLipsMeetInTheLeadingSilence) {
+  const auto data = FindDataDir();
+  const fs::path glb = data ? *data / "avatars/ict-face/ict-face.glb" : fs::path();
+  if (!data || !fs::exists(*data / "grid/s1/bbaf2n.mpg") || !fs::exists(glb))
+    GTEST_SKIP() << "GRID s1 or the ICT face not found (set AVP_DATA_DIR)";
+  const std::unique_ptr<GltfAvatar> ict = GltfAvatar::Load(glb);
+  std::optional<AvatarLandmarkBasis> basis = AvatarLandmarkBasis::Measure(*ict);
+  ASSERT_TRUE(basis.has_value());
+  const LandmarkRetarget retarget(std::move(*basis));
+  auto tracker = tracking::CreateFaceTracker({});
+  int shut = 0, meet = 0;
+  double gap = 0;
+  for (const char* name : {"bbaf2n", "bbal6n", "bbaz4n", "bbbm1s", "bbbs5s"}) {
+    const fs::path clip = *data / "grid/s1" / (std::string(name) + ".mpg");
+    const pipeline::ParamsTrack params = pipeline::ParamsForInput(clip.string(), {}, tracker.get());
+    const std::vector<ParamsRecord>& track = params.track;
+    const std::vector<FaceState> states =
+        FaceStatesForTrack(track, {}, {}, LipAperture::FromModel(params.model), &retarget);
+    std::vector<double> opening(track.size(), 1e9), all;
+    for (std::size_t i = 0; i < track.size(); ++i)
+      if (track[i].success) {
+        opening[i] = articulatory::InnerLipOpening(
+            articulatory::ToHeadFrame(track[i].landmarks, track[i].head_to_image));
+        all.push_back(opening[i]);
+      }
+    const double low = Percentile(all, 2);
+    const double speaker_closed = low + kSpeakerClosedFraction * (Percentile(all, 98) - low);
+    const std::vector<io::AlignedWord> words =
+        io::ReadGridAlign(fs::path(clip).replace_extension(".align"));
+    ASSERT_EQ(words.front().word, "sil") << name;
+    for (std::size_t i = 0; i < track.size() && i < std::size_t(words.front().end_s * 25); ++i) {
+      if (!track[i].success || opening[i] >= speaker_closed) continue;
+      ++shut;
+      meet += LipsMeet(states[i]);
+      gap += states[i][B::kJawOpen] - states[i][B::kMouthClose];
+    }
+  }
+  std::printf(
+      "ICT retargeted, leading silences: the speaker's lips shut on %d frames, the "
+      "avatar's meet on %d; mean jawOpen - mouthClose %.3f\n",
+      shut, meet, shut ? gap / shut : 0.0);
+  // Without the rule 22 of 62 met (mean gap 0.041). The speaker's lips are shut here by
+  // eval-closures' looser criterion; the rest lie beyond the retargeting's dead zone.
+  ASSERT_GE(shut, 30);
+  EXPECT_GE(meet, 0.7 * shut);
+  EXPECT_LT(gap / shut, 0.025);
+}
+
 TEST(ClosedRest, BlinksShutTheEyesAndSmilesOnlySquintThem) {
   const auto data = FindDataDir();
   if (!data || !fs::exists(*data / "talking_heads/d18.mp4"))

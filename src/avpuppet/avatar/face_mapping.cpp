@@ -329,7 +329,13 @@ void Retarget(const LandmarkRetarget& retarget, const SpeakerLandmarks& speaker,
     (*d)[upper].y = mid - half;
     (*d)[lower].y = mid + half;
   }
-  retarget.Solve(*d, previous, state);
+  // The descent starts from the previous frame with mouthClose at 0: started at mouthClose =
+  // jawOpen (which the rule below sets), the linked bounds hold the two together.
+  FaceState start = previous;
+  start[Blendshape::kMouthClose] = 0.0;
+  retarget.Solve(*d, start, state);
+  // Within the dead zone the lips meet over whatever the jaw does: mouthClose = jawOpen.
+  if (lips.apart <= 0.0) state[Blendshape::kMouthClose] = state[Blendshape::kJawOpen];
 }
 
 }  // namespace

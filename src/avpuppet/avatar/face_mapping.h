@@ -126,7 +126,9 @@ struct FaceMapping {
   // blendshapes from the speaker's landmarks (landmark_retarget.h) instead of the gains above.
   bool landmark_retarget = true;
   // Its dead zone (as dead_zone for the gains): the frames whose aperture lies within this
-  // fraction of the range above the closed level show inner lips that meet. Narrower than the
+  // fraction of the range above the closed level show inner lips that meet (the speaker's
+  // inner-lip gap taken out of the landmarks solved for, and mouthClose = jawOpen after the
+  // solve, which alone left the lips a sliver apart over the jaw it found). Narrower than the
   // gains' because the landmarks follow the lips' own shape. On the 60 GRID s1 clips
   // (eval-transfer): 0.10 closed the avatar's lips at 93 % of the speaker's b/p/m closures with
   // false closures in 24 % of the other words, 0.15 98 % and 29 %, 0.20 98 % and 34 %.
