@@ -124,6 +124,21 @@ if "$bin" puppet "$clip" -o "$tmp/avatar.mp4" --side-by-side --params-out "$tmp/
   a=$(ffprobe -v error -select_streams a:0 -show_entries stream=codec_name -of csv=p=0 "$tmp/avatar.mp4")
   [ "$n" = "h264,1440,75" ] && [ "$a" = "aac" ] && pass "puppet: H.264 side by side, 75 frames, AAC" || fail "puppet output: $n / $a"
   [ -s "$tmp/pp.csv" ] && pass "puppet --params-out" || fail "puppet --params-out"
+  # The ICT face's lips are painted (avatar/face_paint.h); --plain-face leaves its skin alone.
+  # Green over red of the lips' middle in the first frame (the avatar the right half above).
+  lips() {  # video, x offset -> "R G B"
+    ffmpeg -v error -i "$1" -vf "select=eq(n\,0),crop=60:16:$2:447,scale=1:1" -frames:v 1 \
+      -f rawvideo -pix_fmt rgb24 - | od -An -tu1
+  }
+  if "$bin" puppet "$clip" -o "$tmp/plain.mp4" --plain-face -q; then
+    painted=$(lips "$tmp/avatar.mp4" 1080 | awk '{printf "%.2f", $2 / $1}')
+    plain=$(lips "$tmp/plain.mp4" 360 | awk '{printf "%.2f", $2 / $1}')
+    awk -v a="$painted" -v b="$plain" 'BEGIN { exit !(a < 0.70 && b > 0.74) }' \
+      && pass "painted lips (green/red $painted), --plain-face skin ($plain)" \
+      || fail "lips' colour: painted $painted, plain $plain"
+  else
+    fail "puppet --plain-face"
+  fi
 else
   fail "puppet on $clip"
 fi
