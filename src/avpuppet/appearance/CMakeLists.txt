@@ -1,12 +1,13 @@
 avp_library(appearance
             SOURCES features.cpp dct.cpp eyelids.cpp frame_selection.cpp linear_map.cpp
-                    selection_file.cpp appearance_model.cpp select_job.cpp
+                    mouth_interior.cpp selection_file.cpp appearance_model.cpp select_job.cpp
             DEPS avpuppet::core avpuppet::video avpuppet::tracking Eigen3::Eigen
             PRIVATE_DEPS nlohmann_json::nlohmann_json)
 
 avp_test(appearance/lips_tal_test SOURCES lips_tal_test.cpp DEPS avpuppet::appearance avpuppet::io
          LABELS data)
 avp_test(appearance/dct_test SOURCES dct_test.cpp DEPS avpuppet::appearance)
+avp_test(appearance/mouth_interior_test SOURCES mouth_interior_test.cpp DEPS avpuppet::appearance)
 avp_test(appearance/features_test SOURCES features_test.cpp DEPS avpuppet::appearance)
 avp_test(appearance/frame_selection_test SOURCES frame_selection_test.cpp DEPS avpuppet::appearance)
 avp_test(appearance/linear_map_test SOURCES linear_map_test.cpp DEPS avpuppet::appearance)

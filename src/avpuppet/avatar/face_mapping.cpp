@@ -166,6 +166,8 @@ std::string FaceMapping::Check() const {
   if (!(dead_zone >= 0 && dead_zone < 1)) return "face_state: dead_zone must be in [0, 1)";
   if (!(retarget_dead_zone >= 0 && retarget_dead_zone < 1))
     return "face_state: retarget_dead_zone must be in [0, 1)";
+  if (!(shut_interior >= 0)) return "face_state: shut_interior must be at least 0";
+  if (!(shut_reach >= 0)) return "face_state: shut_reach must be at least 0";
   if (min_calibration_frames < 1 || recalibrate_every < 1)
     return "face_state: min_calibration_frames and recalibrate_every must be at least 1";
   if (!(blink_open >= 0 && blink_open < blink_full_min && blink_full_min <= blink_full &&
@@ -232,7 +234,14 @@ RestCalibration CalibrateRest(const std::vector<ParamsRecord>& track, const LipA
 LipsApartness LipsApart(const ParamsRecord& r, const articulatory::Parameters& p,
                         const FaceMapping& m, const RestCalibration& rest) {
   const double range = rest.open_aperture - rest.closed_aperture;
-  const double relative = (rest.aperture.OfRecord(r, p) - rest.closed_aperture) / range;
+  double relative = (rest.aperture.OfRecord(r, p) - rest.closed_aperture) / range;
+  // Lips the pixels show shut, and whose tracked points are not far apart, are at the closed
+  // level, moved only by what the manipulations changed.
+  const double observed =
+      r.has_landmarks ? (ObservedAperture(r) - rest.closed_aperture) / range : 1.0;
+  if (std::isfinite(r.mouth_interior) && r.mouth_interior <= m.shut_interior &&
+      observed <= m.shut_reach)
+    relative = std::min(relative, (rest.aperture.Of(p) - rest.aperture.Of(r.parameters)) / range);
   return {relative, Unit((relative - m.dead_zone) / (1.0 - m.dead_zone))};
 }
 
@@ -489,6 +498,8 @@ FaceMapping ParseFaceMapping(const std::string& json_text, const std::string& wh
                       : key == "open_quantile"      ? &m.open_quantile
                       : key == "dead_zone"          ? &m.dead_zone
                       : key == "retarget_dead_zone" ? &m.retarget_dead_zone
+                      : key == "shut_interior"      ? &m.shut_interior
+                      : key == "shut_reach"         ? &m.shut_reach
                       : key == "blink_open"         ? &m.blink_open
                       : key == "blink_detect"       ? &m.blink_detect
                       : key == "blink_full"         ? &m.blink_full
@@ -533,6 +544,8 @@ std::string FaceMappingToJson(const FaceMapping& mapping) {
   f["eyelids"] = mapping.eyelids == EyelidSource::kLandmarks ? "landmarks" : "record";
   f["retarget"] = mapping.landmark_retarget ? "landmarks" : "gains";
   f["retarget_dead_zone"] = mapping.retarget_dead_zone;
+  f["shut_interior"] = mapping.shut_interior;
+  f["shut_reach"] = mapping.shut_reach;
   f["blink_open"] = mapping.blink_open;
   f["blink_detect"] = mapping.blink_detect;
   f["blink_full"] = mapping.blink_full;

@@ -15,13 +15,14 @@
 //   jawOpen = clamp(jaw_open.gain * (jaw1 - jaw1 at its closed_quantile)),
 //   mouthClose = jawOpen * (1 - apart)   (ARKit: the lips meet when mouthClose == jawOpen).
 // So every frame whose aperture lies within `dead_zone` (a fifth) of the range above the speaker's
-// closed level shows lips that meet, whatever the jaw does. Streaming, the levels start from the
-// prior (closed = aperture 0, the inner lip points touching; open = the model mean + 1.64 of its
-// SD) and are re-estimated from the frames so far every `recalibrate_every` frames once
-// `min_calibration_frames` faces have been seen.
-// Eyelids, without an appearance model (EyelidSource::kLandmarks): per eye the upper lid's
-// closure c = 1 - u / median u, u its height above the line through the eye's corners
-// (appearance::LidHeights), and
+// closed level shows lips that meet, whatever the jaw does. A frame whose pixels show the lips
+// shut (ParamsRecord::mouth_interior at most `shut_interior`) counts as at the closed level where
+// its tracked aperture is within `shut_reach` of the range (see LipsApart). Streaming, the levels
+// start from the prior (closed = aperture 0, the inner lip points touching; open = the model mean
+// + 1.64 of its SD) and are re-estimated from the frames so far every `recalibrate_every` frames
+// once `min_calibration_frames` faces have been seen. Eyelids, without an appearance model
+// (EyelidSource::kLandmarks): per eye the upper lid's closure c = 1 - u / median u, u its height
+// above the line through the eye's corners (appearance::LidHeights), and
 //   eyeBlink = clamp((c - blink_open) / (full - blink_open), 0, 1),
 // `full` = 0.9 x the median peak of the track's blinks (runs with c > blink_detect), within
 // [blink_full_min, blink_full_max], else blink_full (dlib's lid points stop short of the corner
@@ -133,6 +134,15 @@ struct FaceMapping {
   // (eval-transfer): 0.10 closed the avatar's lips at 93 % of the speaker's b/p/m closures with
   // false closures in 24 % of the other words, 0.15 98 % and 29 %, 0.20 98 % and 34 %.
   double retarget_dead_zone = 0.15;
+  // A frame whose pixels show no more of the mouth's inside than this (ParamsRecord::
+  // mouth_interior, pixels per column between the inner lips) has shut lips: its aperture is
+  // taken as the closed level (plus what the manipulations changed). The tracked inner-lip points
+  // stay apart on a pressed /b/ (bbaf2n's "bin": as far apart as in its open vowels) where the
+  // pixels between them are lip.
+  double shut_interior = 0.05;
+  // ... where the tracked opening is at most this far up the closed..open range: a tongue tip
+  // between parted lips is as pink as they are.
+  double shut_reach = 0.40;
   // Blinks from the upper lid's closure c = 1 - height / median height (appearance::LidHeights),
   // squints from the lower lid's.
   EyelidSource eyelids = EyelidSource::kLandmarks;

@@ -5,6 +5,8 @@
 #include <filesystem>
 #include <stdexcept>
 
+#include "avpuppet/appearance/mouth_interior.h"
+
 namespace avp::pipeline {
 
 namespace {
@@ -40,6 +42,12 @@ class FrameReader {
   std::optional<appearance::AppearanceReader> reader_;
 };
 
+// Whether the frame's mouth shows its inside (appearance/mouth_interior.h); NaN without a face.
+double MouthInterior(const Frame& frame, const TrackRecord& record) {
+  return record.success ? appearance::MouthInteriorShown(frame.image, record.landmarks)
+                        : articulatory::ParamsRecord::kUnknown;
+}
+
 // A personal model with no annotation, named after the input.
 articulatory::ArticulatoryModel CalibrateOn(const articulatory::LandmarkInput& input,
                                             const articulatory::PriorChoice& prior) {
@@ -72,10 +80,12 @@ ParamsTrack ParamsForInput(const std::string& path, const ParamsOptions& options
   ParamsTrack out;
   FrameReader reader(options.appearance);
   std::vector<appearance::AppearanceReading> states;
+  std::vector<double> interior;  // per frame of a video
   out.input = articulatory::LoadLandmarkInput(path, video, tracker,
                                               [&](const Frame& frame, const TrackRecord& record) {
                                                 if (reader.active())
                                                   states.push_back(reader.Read(frame, record));
+                                                interior.push_back(MouthInterior(frame, record));
                                                 return on_frame ? on_frame(frame, record) : true;
                                               });
   out.faces = std::count_if(out.input.records.begin(), out.input.records.end(),
@@ -90,10 +100,12 @@ ParamsTrack ParamsForInput(const std::string& path, const ParamsOptions& options
   const articulatory::Camera camera =
       options.camera.value_or(articulatory::CameraFor(out.input, out.model));
   out.track.reserve(out.input.records.size());
-  for (std::size_t i = 0; i < out.input.records.size(); ++i)
+  for (std::size_t i = 0; i < out.input.records.size(); ++i) {
     out.track.push_back(articulatory::ComputeParams(out.model, out.input.records[i], camera,
                                                     options.fit,
                                                     reader.active() ? &states.at(i) : nullptr));
+    if (i < interior.size()) out.track.back().mouth_interior = interior[i];
+  }
   out.appearance_notice = reader.Notice();
   return out;
 }
@@ -122,9 +134,10 @@ StreamSummary ParamsStream::Run(const ParamsCallback& on_params) {
       camera = articulatory::WithFocalForFace(
           articulatory::Camera::ForImage(info.width, info.height), record.landmarks);
     const appearance::AppearanceReading state = reader.Read(frame, record);
-    const articulatory::ParamsRecord params = articulatory::ComputeParams(
+    articulatory::ParamsRecord params = articulatory::ComputeParams(
         *options_.model, record, camera.value_or(articulatory::Camera{}), options_.fit,
         reader.active() ? &state : nullptr);
+    params.mouth_interior = MouthInterior(frame, record);
     ++summary.frames;
     summary.faces += record.success;
     summary.stopped = !on_params(frame, params);

@@ -68,15 +68,7 @@ TEST(PuppetIct, GridClipRendersAFaceOurTrackerFindsWithLipsThatMeetWhereTheSpeak
   const fs::path clip = Clip();
   const std::vector<ParamsRecord>& speaker = Speaker();
   RenderJobOptions options;
-  // The face unpainted (avatar/face_paint.h). Painted, the lips show what the flat skin hides: at
-  // the pressed /b/ of "bin" the speaker's tracked inner-lip opening is 4.0 head units (1.4 in
-  // the leading silence), a third of the way up the speaker's range, beyond the closed-rest rule's
-  // dead zone, so the avatar's lips stop a sliver of teeth apart, and our tracker reads them open
-  // (4.0-5.3 against its closed level 3.3). This test holds the rule's closures on the plain face
-  // until the rule sees such closures (issue 16); eval-transfer measures the painted face.
-  avatar::GltfAvatarOptions plain;
-  plain.paint_face = false;
-  options.avatar = ChooseAvatar("", plain);
+  options.avatar = ChooseAvatar("");
   ASSERT_FALSE(options.avatar.builtin());
   EXPECT_EQ(options.avatar.name, "ict-face.glb");
   EXPECT_TRUE(options.avatar.notice.empty()) << options.avatar.notice;
@@ -96,7 +88,7 @@ TEST(PuppetIct, GridClipRendersAFaceOurTrackerFindsWithLipsThatMeetWhereTheSpeak
   // The tracked points against the mesh's landmark vertices, projected as the job drew them.
   const std::vector<FaceState> states =
       avatar::FaceStatesForTrack(speaker, options.mapping, options.manipulations);
-  avatar::GltfAvatar mesh(*options.avatar.asset, plain);
+  avatar::GltfAvatar mesh(*options.avatar.asset);
   double worst = 0.0;
   for (const std::size_t f : {0u, 15u, 26u, 40u, 60u}) {
     ASSERT_TRUE(avatar[f].success);

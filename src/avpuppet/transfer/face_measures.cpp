@@ -23,6 +23,7 @@ std::vector<FaceMeasures> MeasureFaces(const std::vector<articulatory::ParamsRec
     m.width = std::hypot(h[landmark::kLeftMouthCorner].x - h[landmark::kRightMouthCorner].x,
                          h[landmark::kLeftMouthCorner].y - h[landmark::kRightMouthCorner].y);
     m.jaw = h[landmark::kChin].y - h[landmark::kNasion].y;
+    m.interior = r.mouth_interior;
     // Head-frame y runs down.
     m.corners = (h[landmark::kInnerUpperLipMiddle].y + h[landmark::kInnerLowerLipMiddle].y) / 2 -
                 (h[landmark::kRightMouthCorner].y + h[landmark::kLeftMouthCorner].y) / 2;

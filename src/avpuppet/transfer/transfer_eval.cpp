@@ -8,6 +8,7 @@
 #include <cstdio>
 #include <map>
 #include <opencv2/imgproc.hpp>
+#include <optional>
 #include <stdexcept>
 #include <system_error>
 
@@ -44,6 +45,18 @@ long MostClosed(const std::vector<FaceMeasures>& m, Window w) {
         (best < 0 || m[std::size_t(i)].opening < m[std::size_t(best)].opening))
       best = i;
   return best;
+}
+
+// Whether the pixels show the face's lips shut in any frame of the window; nullopt where no
+// frame of it has a face with its interior measured.
+std::optional<bool> ShutByPixels(const std::vector<FaceMeasures>& m, Window w, double shut) {
+  std::optional<bool> out;
+  for (long i = w.first; i < w.last; ++i) {
+    const FaceMeasures& f = m[std::size_t(i)];
+    if (!f.face || !std::isfinite(f.interior)) continue;
+    out = out.value_or(false) || f.interior <= shut;
+  }
+  return out;
 }
 
 // The face's opening at percentile p over the clip's frames with a face.
@@ -258,6 +271,20 @@ ClipTransfer CompareFaces(std::string name, std::vector<FaceMeasures> speaker,
     }
     if (kind == eval::LabialClass::kLabiodental) continue;
     const Window win = WordWindow(w, kind, fps, n);
+    const std::optional<bool> s_px = ShutByPixels(c.speaker, win, options.shut_interior);
+    const std::optional<bool> a_px = ShutByPixels(c.avatar, win, options.shut_interior);
+    if (s_px && a_px) {
+      if (kind == eval::LabialClass::kBilabial) {
+        ++c.pixel_closures.bilabial_words;
+        if (*s_px) {
+          ++c.pixel_closures.speaker_closed;
+          c.pixel_closures.both_closed += *a_px;
+        }
+      } else if (!*s_px) {
+        ++c.pixel_closures.other_words;
+        c.pixel_closures.false_closed += *a_px;
+      }
+    }
     const long s_min = MostClosed(c.speaker, win), a_min = MostClosed(c.avatar, win);
     if (s_min < 0 || a_min < 0) continue;
     const bool s_shut = speaker_level(s_min) < options.closed_fraction;
@@ -293,10 +320,12 @@ void PoolClips(TransferReport& report, const TransferOptions& options) {
   report.mean_r_brows = FisherMean(report.clips, &ClipTransfer::brows);
   report.mean_r_eyelid = FisherMean(report.clips, &ClipTransfer::eyelid);
   report.closures = {};
+  report.pixel_closures = {};
   double s = 0, a = 0;
   int n = 0;
   for (const ClipTransfer& c : report.clips) {
     report.closures.Add(c.closures);
+    report.pixel_closures.Add(c.pixel_closures);
     if (std::isfinite(c.silence_speaker) && std::isfinite(c.silence_avatar))
       s += c.silence_speaker, a += c.silence_avatar, ++n;
   }
@@ -446,6 +475,17 @@ std::string FormatTransferReport(const TransferReport& report) {
         k.false_closed, k.other_words, percent(k.false_closed, k.other_words),
         report.silence_speaker, report.silence_avatar,
         report.silence_avatar - report.silence_speaker);
+    out += line;
+  }
+  const ClosureCounts& px = report.pixel_closures;
+  if (px.bilabial_words) {
+    std::snprintf(line, sizeof line,
+                  "judged by the pixels between the lips: the speaker's close in %d of %d b/p/m "
+                  "words; the avatar's in %d of those (%.0f %%); false closures in %d of %d other "
+                  "words (%.0f %%)\n",
+                  px.speaker_closed, px.bilabial_words, px.both_closed,
+                  percent(px.both_closed, px.speaker_closed), px.false_closed, px.other_words,
+                  percent(px.false_closed, px.other_words));
     out += line;
   }
   std::snprintf(line, sizeof line, "%.1f s\n", report.seconds);

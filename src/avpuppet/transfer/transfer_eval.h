@@ -17,7 +17,11 @@
 //    from one frame before its acoustic start, as in eval/closure_eval.h); of the other words
 //    (labiodentals aside), searched in their interior, in which the speaker's do not close, the
 //    share in which the avatar's do (false closures);
-//  - the leading silence: each face's mean level there.
+//  - the leading silence: each face's mean level there;
+//  - the same closures judged by the pixels instead (`pixel_closures`): a face's lips are shut
+//    in a frame whose mouth interior (face_measures.h) is at most `shut_interior`, and in a word
+//    where any frame of the window is, on both faces alike. The tracked inner-lip points stay
+//    apart on a pressed /b/ whose pixels show shut lips, on a speaker as on a painted avatar.
 #pragma once
 
 #include <filesystem>
@@ -51,6 +55,7 @@ struct TransferOptions {
   pipeline::ParamsOptions params;  // the speaker's model (null: calibrated on each clip)
   tracking::TrackingOptions tracking;
   double closed_fraction = 0.25;       // closed: level (see above) below this
+  double shut_interior = 0.05;         // pixel closures: interior at most this
   int max_lag = 4;                     // frames either side searched for the best r
   std::filesystem::path keep_renders;  // a folder to keep the avatar videos in; empty: none kept
   std::filesystem::path sheet;         // PNG contact sheet of mouths at the speaker's closures
@@ -84,7 +89,7 @@ struct ClipTransfer {
   std::vector<io::AlignedWord> words;         // empty without an alignment
   int faces_both = 0;                         // frames where both faces were found
   MeasureScore opening, width, jaw, corners, brows, eyelid;
-  ClosureCounts closures;
+  ClosureCounts closures, pixel_closures;
   // Each face's 2nd and 95th percentile opening: its levels 0 and 1.
   double speaker_p2 = kNaN, speaker_p95 = kNaN, avatar_p2 = kNaN, avatar_p95 = kNaN;
   // Mean level in the leading silence; NaN without an alignment.
@@ -98,7 +103,7 @@ struct TransferReport {
   MeasureScore opening, width, jaw, corners, brows, eyelid;
   double mean_r_opening = kNaN, mean_r_width = kNaN, mean_r_jaw = kNaN, mean_r_corners = kNaN,
          mean_r_brows = kNaN, mean_r_eyelid = kNaN;
-  ClosureCounts closures;
+  ClosureCounts closures, pixel_closures;
   double silence_speaker = kNaN, silence_avatar = kNaN;  // means over clips with an alignment
   std::string avatar;                                    // the avatar's name
   double seconds = 0.0;                                  // wall time

@@ -59,6 +59,10 @@ TEST(EvaluateTransfer, TheIctAvatarsMouthFollowsTheSpeakersOnGridClips) {
   ASSERT_GE(report.closures.speaker_closed, 3);
   EXPECT_GE(report.closures.HitRate(), 0.9);
   EXPECT_NEAR(report.silence_avatar, report.silence_speaker, 0.05);
+  // Judged by the pixels between the lips (which see a pressed /b/ shut where the tracked points
+  // stay apart), the avatar's lips meet where the speaker's do.
+  ASSERT_GE(report.pixel_closures.speaker_closed, 3);
+  EXPECT_GE(report.pixel_closures.HitRate(), 0.9);
   // The hand gains in place of the landmark retargeting lose most of the mouth's width and some of
   // its opening.
   TransferOptions gains = options;
