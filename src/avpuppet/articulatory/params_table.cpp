@@ -54,7 +54,7 @@ std::string Header(LandmarkColumns landmarks, bool face_state) {
   for (std::string_view name : kParameterNames) (h += ',') += name;
   for (const auto& channel : Eyelids::kChannels) (h += ',') += channel.name;
   for (const auto& channel : Tongue::kChannels) (h += ',') += channel.name;
-  h += ",fit_error";
+  h += ",fit_error,mouth_interior";
   const char* prefixes[2][2] = {{"x_", "y_"}, {"mx_", "my_"}};
   for (int set = 0; set < LandmarkSets(landmarks); ++set)
     for (const char* axis : prefixes[set])
@@ -114,7 +114,8 @@ void ParamsCsvWriter::Write(const ParamsRecord& r, const FaceState* state) {
   row += ',';
   AppendNumber(row, r.confidence, 4);
   row += r.success ? ",1" : ",0";
-  const int cells = kPoseColumnCount + kParameterCount + kAppearanceColumnCount + 1 +
+  // After the appearance columns: fit_error and mouth_interior.
+  const int cells = kPoseColumnCount + kParameterCount + kAppearanceColumnCount + 2 +
                     LandmarkSets(landmarks_) * 2 * kLandmarkCount +
                     (face_state_ ? kFaceStateColumnCount : 0);
   if (!r.success) {
@@ -144,6 +145,7 @@ void ParamsCsvWriter::Write(const ParamsRecord& r, const FaceState* state) {
     for (const auto& [member, name] : Tongue::kChannels) AppendOptional(row, r.tongue.*member, 4);
     row += ',';
     AppendNumber(row, r.fit_error, 4);
+    AppendOptional(row, r.mouth_interior, 3);
     switch (landmarks_) {
       case LandmarkColumns::kNone:
         break;
@@ -188,6 +190,7 @@ std::vector<ParamsRecord> ReadParamsCsv(const std::filesystem::path& path) {
   std::array<std::size_t, kParameterCount> parameters{};
   for (int k = 0; k < kParameterCount; ++k) parameters[k] = csv.Column(kParameterNames[k]);
   const std::optional<std::size_t> fit_error = csv.FindColumn("fit_error");
+  const std::optional<std::size_t> mouth_interior = csv.FindColumn("mouth_interior");
   const OptionalColumns eyelid_columns(csv, Eyelids::kChannels);
   const OptionalColumns tongue_columns(csv, Tongue::kChannels);
   // Landmark columns: all 136 of a set, or none.
@@ -231,6 +234,10 @@ std::vector<ParamsRecord> ReadParamsCsv(const std::filesystem::path& path) {
     eyelid_columns.Read(csv, &r.eyelid);
     tongue_columns.Read(csv, &r.tongue);
     if (fit_error) r.fit_error = csv.Number(*fit_error);
+    if (mouth_interior && !csv.Cell(*mouth_interior).empty()) {
+      r.mouth_interior = csv.Number(*mouth_interior);
+      if (!(r.mouth_interior >= 0)) throw csv.BadValue(*mouth_interior);
+    }
     if (observed) {
       r.has_landmarks = true;
       r.landmarks = read_shape(*observed);

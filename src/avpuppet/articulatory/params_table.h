@@ -47,7 +47,7 @@ struct ParamsRecord {
   double fit_error = 0.0;
   // Pixels per column between the inner lips that show the mouth's inside or teeth
   // (appearance::MouthInteriorShown, measured on the video's frames): 0 for shut lips. NaN: not
-  // measured (a landmark table, or no face). Not written to the table.
+  // measured (a landmark table, or no face); the table's mouth_interior column.
   double mouth_interior = kUnknown;
   bool has_landmarks = false;  // landmarks below were read or are to be written
   Shape68 landmarks;           // observed, image pixels

@@ -92,10 +92,17 @@ TEST(ParamsTable, AppearanceReadingsAndGapsRoundTrip) {
   state.tongue = {1.5, -0.5, 0.75, appearance::AppearanceReading::kUnknown};
   const TrackRecord& face =
       *std::find_if(f.track.begin(), f.track.end(), [](const TrackRecord& r) { return r.success; });
-  const ParamsRecord written = ComputeParams(f.model, face, {}, {}, &state);
+  ParamsRecord written = ComputeParams(f.model, face, {}, {}, &state);
+  written.mouth_interior = 1.25;
+  writer.Write(written);
+  written.mouth_interior = ParamsRecord::kUnknown;  // a landmark table's row: not measured
+  written.frame += 1;
   writer.Write(written);
   writer.Commit();
-  const ParamsRecord back = ReadParamsCsv(dir / "p.csv").at(0);
+  const std::vector<ParamsRecord> rows = ReadParamsCsv(dir / "p.csv");
+  EXPECT_EQ(rows.at(0).mouth_interior, 1.25);
+  EXPECT_TRUE(std::isnan(rows.at(1).mouth_interior));
+  const ParamsRecord back = rows.at(0);
   EXPECT_EQ(back.eyelid.left, 0.25);
   EXPECT_TRUE(std::isnan(back.eyelid.right));  // an empty cell, not a made-up value
   EXPECT_NEAR(back.tongue.jh, written.parameters[kJaw1], 5e-5);
@@ -118,7 +125,7 @@ TEST(ParamsTable, ParametersOnlyTableHasNoLandmarkColumns) {
       header,
       "frame,timestamp,confidence,success,pose_Tx,pose_Ty,pose_Tz,pose_Rx,pose_Ry,pose_Rz,head_x,"
       "head_y,head_scale,jaw1,lips1,lips2,lips3,eyebrow,eyelid_l,eyelid_r,tongue_jh,tongue_tb,"
-      "tongue_td,tongue_ttv,tongue_tth,fit_error");
+      "tongue_td,tongue_ttv,tongue_tth,fit_error,mouth_interior");
   EXPECT_FALSE(ReadParamsCsv(dir / "p.csv")[0].has_landmarks);
 }
 

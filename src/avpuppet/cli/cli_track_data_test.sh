@@ -70,7 +70,7 @@ else
   fail "train-model on 5 tracks"
 fi
 if "$bin" params "$clip" --model "$tmp/s1.json" -o "$tmp/p.csv" --landmarks none -q; then
-  head -1 "$tmp/p.csv" | grep -q '^frame,timestamp,confidence,success,pose_Tx,pose_Ty,pose_Tz,pose_Rx,pose_Ry,pose_Rz,head_x,head_y,head_scale,jaw1,lips1,lips2,lips3,eyebrow,eyelid_l,eyelid_r,tongue_jh,tongue_tb,tongue_td,tongue_ttv,tongue_tth,fit_error$' \
+  head -1 "$tmp/p.csv" | grep -q '^frame,timestamp,confidence,success,pose_Tx,pose_Ty,pose_Tz,pose_Rx,pose_Ry,pose_Rz,head_x,head_y,head_scale,jaw1,lips1,lips2,lips3,eyebrow,eyelid_l,eyelid_r,tongue_jh,tongue_tb,tongue_td,tongue_ttv,tongue_tth,fit_error,mouth_interior$' \
     && pass "params header" || fail "params header: $(head -1 "$tmp/p.csv")"
   rows=$(awk -F, 'NR > 1 && $4 == 1 && $14 != ""' "$tmp/p.csv" | wc -l)
   [ "$rows" -eq 75 ] && pass "params on every frame" || fail "params on $rows of 75 frames"
