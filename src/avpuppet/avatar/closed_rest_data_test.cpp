@@ -43,6 +43,27 @@ constexpr double kMeetTolerance = 0.02;  // mouthClose within this of jawOpen
 
 bool LipsMeet(const FaceState& s) { return s[B::kMouthClose] >= s[B::kJawOpen] - kMeetTolerance; }
 
+// Each frame's observed head-frame inner-lip opening (a large value without a face), and the
+// level under which closure_eval's per-speaker rule calls the lips closed: the clip's 2nd
+// percentile plus a quarter of its 2nd-98th percentile range.
+struct SpeakerOpening {
+  std::vector<double> opening;
+  double closed = 0.0;
+};
+SpeakerOpening SpeakerOpeningOf(const std::vector<ParamsRecord>& track) {
+  SpeakerOpening out{std::vector<double>(track.size(), 1e9), 0.0};
+  std::vector<double> all;
+  for (std::size_t i = 0; i < track.size(); ++i)
+    if (track[i].success) {
+      out.opening[i] = articulatory::InnerLipOpening(
+          articulatory::ToHeadFrame(track[i].landmarks, track[i].head_to_image));
+      all.push_back(out.opening[i]);
+    }
+  const double low = Percentile(all, 2);
+  out.closed = low + kSpeakerClosedFraction * (Percentile(all, 98) - low);
+  return out;
+}
+
 struct Tally {
   int silence_frames = 0, silence_after = 0, silence_before = 0, silence_speaker = 0;
   int silence_closed_after = 0, silence_closed_before = 0;  // where the speaker's are closed
@@ -72,16 +93,7 @@ TEST(ClosedRest, GridS1SilencesAndBilabialsCloseTheLipsAndBlinksReachOne) {
     const std::vector<FaceState> states =
         FaceStatesForTrack(track, {}, {}, LipAperture::FromModel(params.model));
     const std::vector<AvatarControls> before = ControlsForTrack(track, {});
-    std::vector<double> opening(track.size(), 1e9), all;
-    for (std::size_t i = 0; i < track.size(); ++i)
-      if (track[i].success) {
-        opening[i] = articulatory::InnerLipOpening(
-            articulatory::ToHeadFrame(track[i].landmarks, track[i].head_to_image));
-        all.push_back(opening[i]);
-      }
-    // closure_eval's per-speaker rule: the closed level plus a quarter of the range.
-    const double low = Percentile(all, 2);
-    const double speaker_closed = low + kSpeakerClosedFraction * (Percentile(all, 98) - low);
+    const auto [opening, speaker_closed] = SpeakerOpeningOf(track);
     const auto closed_before = [&](std::size_t i) {
       return head.Measure(before[i]).lip_gap_mm < kBuiltinClosedMm;
     };
@@ -184,7 +196,8 @@ TEST(ClosedRest, GridS1SilencesAndBilabialsCloseTheLipsAndBlinksReachOne) {
 // The landmark retargeting (the ICT face's default) solves the mouth's blendshapes by least
 // squares, which left mouthClose short of jawOpen in silences (bbaf2n: jawOpen 0.12-0.19 with
 // mouthClose 0.06-0.12 once the lips were painted and a sliver of teeth showed); within the
-// retargeting's dead zone the lips now meet over whatever the jaw does (48 of the 62 frames below).
+// retargeting's dead zone the lips now meet over whatever the jaw does (48 of the 62 frames below;
+// 59 once the pixels between the lips count too, mouth_interior).
 TEST(ClosedRest, RetargetedIctLipsMeetInTheLeadingSilence) {
   const auto data = FindDataDir();
   const fs::path glb = data ? *data / "avatars/ict-face/ict-face.glb" : fs::path();
@@ -203,15 +216,7 @@ TEST(ClosedRest, RetargetedIctLipsMeetInTheLeadingSilence) {
     const std::vector<ParamsRecord>& track = params.track;
     const std::vector<FaceState> states =
         FaceStatesForTrack(track, {}, {}, LipAperture::FromModel(params.model), &retarget);
-    std::vector<double> opening(track.size(), 1e9), all;
-    for (std::size_t i = 0; i < track.size(); ++i)
-      if (track[i].success) {
-        opening[i] = articulatory::InnerLipOpening(
-            articulatory::ToHeadFrame(track[i].landmarks, track[i].head_to_image));
-        all.push_back(opening[i]);
-      }
-    const double low = Percentile(all, 2);
-    const double speaker_closed = low + kSpeakerClosedFraction * (Percentile(all, 98) - low);
+    const auto [opening, speaker_closed] = SpeakerOpeningOf(track);
     const std::vector<io::AlignedWord> words =
         io::ReadGridAlign(fs::path(clip).replace_extension(".align"));
     ASSERT_EQ(words.front().word, "sil") << name;
@@ -226,7 +231,8 @@ TEST(ClosedRest, RetargetedIctLipsMeetInTheLeadingSilence) {
       "ICT retargeted, leading silences: the speaker's lips shut on %d frames, the "
       "avatar's meet on %d; mean jawOpen - mouthClose %.3f\n",
       shut, meet, shut ? gap / shut : 0.0);
-  // Without the rule 22 of 62 met (mean gap 0.041). The speaker's lips are shut here by
+  // Without the rule 22 of 62 met (mean gap 0.041); with it 48 (0.017), and with the pixels too 59
+  // (0.003). The speaker's lips are shut here by
   // eval-closures' looser criterion; the rest lie beyond the retargeting's dead zone.
   ASSERT_GE(shut, 30);
   EXPECT_GE(meet, 0.7 * shut);

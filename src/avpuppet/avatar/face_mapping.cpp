@@ -234,14 +234,15 @@ RestCalibration CalibrateRest(const std::vector<ParamsRecord>& track, const LipA
 LipsApartness LipsApart(const ParamsRecord& r, const articulatory::Parameters& p,
                         const FaceMapping& m, const RestCalibration& rest) {
   const double range = rest.open_aperture - rest.closed_aperture;
-  double relative = (rest.aperture.OfRecord(r, p) - rest.closed_aperture) / range;
+  // The frame's own opening and what the manipulations changed (LipAperture::OfRecord's terms).
+  const double tracked = (rest.aperture.OfRecord(r, r.parameters) - rest.closed_aperture) / range;
+  const double moved = (rest.aperture.Of(p) - rest.aperture.Of(r.parameters)) / range;
+  double relative = tracked + moved;
   // Lips the pixels show shut, and whose tracked points are not far apart, are at the closed
   // level, moved only by what the manipulations changed.
-  const double observed =
-      r.has_landmarks ? (ObservedAperture(r) - rest.closed_aperture) / range : 1.0;
-  if (std::isfinite(r.mouth_interior) && r.mouth_interior <= m.shut_interior &&
-      observed <= m.shut_reach)
-    relative = std::min(relative, (rest.aperture.Of(p) - rest.aperture.Of(r.parameters)) / range);
+  if (r.has_landmarks && std::isfinite(r.mouth_interior) && r.mouth_interior <= m.shut_interior &&
+      tracked <= m.shut_reach)
+    relative = std::min(relative, moved);
   return {relative, Unit((relative - m.dead_zone) / (1.0 - m.dead_zone))};
 }
 

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <utility>
 
 #include "avpuppet/core/types.h"
 #include "avpuppet/render/renderer.h"
@@ -38,21 +39,29 @@ double SignedDistance(const std::vector<Point>& polygon, const Point& q) {
   return inside ? -best : best;
 }
 
-// Where q lies against a brow's line (tail first): the arc length of its foot on the line,
-// extended straight beyond both ends (negative before the tail, above the length after the inner
-// end), and its offset from the line, positive upwards.
-struct BrowCoordinates {
-  double along = 0, offset = 0, length = 0;
-};
-BrowCoordinates AgainstBrow(const std::vector<Point>& line, const Point& q) {
-  BrowCoordinates out;
-  std::vector<double> start(line.size(), 0.0);
-  for (std::size_t k = 1; k < line.size(); ++k) {
-    start[k] = start[k - 1] + std::hypot(line[k].x - line[k - 1].x, line[k].y - line[k - 1].y);
+// A brow's landmark line, tail first, with each point's arc length along it.
+struct BrowLine {
+  std::vector<Point> points;
+  std::vector<double> start;
+  double up = 1.0;  // upwards is +y: the line runs towards +x (the subject's right brow) or -x
+  explicit BrowLine(std::vector<Point> line) : points(std::move(line)), start(points.size(), 0.0) {
+    for (std::size_t k = 1; k < points.size(); ++k)
+      start[k] =
+          start[k - 1] + std::hypot(points[k].x - points[k - 1].x, points[k].y - points[k - 1].y);
+    up = points.back().x > points.front().x ? 1.0 : -1.0;
   }
-  out.length = start.back();
-  // Upwards is the side of +y: the line runs towards +x (the subject's right brow) or -x.
-  const double up = line.back().x > line.front().x ? 1.0 : -1.0;
+  double length() const { return start.back(); }
+};
+
+// Where q lies against a brow's line: the arc length of its foot on the line, extended straight
+// beyond both ends (negative before the tail, above the length after the inner end), and its
+// offset from the line, positive upwards.
+struct BrowCoordinates {
+  double along = 0, offset = 0;
+};
+BrowCoordinates AgainstBrow(const BrowLine& brow, const Point& q) {
+  BrowCoordinates out;
+  const std::vector<Point>& line = brow.points;
   double best = std::numeric_limits<double>::infinity();
   for (std::size_t k = 0; k + 1 < line.size(); ++k) {
     const Point& a = line[k];
@@ -68,21 +77,22 @@ BrowCoordinates AgainstBrow(const std::vector<Point>& line, const Point& q) {
     const double distance = std::hypot(q.x - fx, q.y - fy);
     if (distance < best) {
       best = distance;
-      out.along = start[k] + t * length;
-      out.offset = up * ((q.y - a.y) * dx - (q.x - a.x) * dy) / length;
+      out.along = brow.start[k] + t * length;
+      out.offset = brow.up * ((q.y - a.y) * dx - (q.x - a.x) * dy) / length;
     }
   }
   return out;
 }
 
-double BrowCover(const std::vector<Point>& line, const Point& q, const FacePaintOptions& o) {
+double BrowCover(const BrowLine& line, const Point& q, const FacePaintOptions& o) {
+  const double length = line.length();
+  if (length <= 0) return 0.0;
   const BrowCoordinates c = AgainstBrow(line, q);
-  if (c.length <= 0) return 0.0;
   const double half = o.brow_feather_mm / 2;
   const double thickness = o.brow_lateral_mm + (o.brow_medial_mm - o.brow_lateral_mm) *
-                                                   std::clamp(c.along / c.length, 0.0, 1.0);
+                                                   std::clamp(c.along / length, 0.0, 1.0);
   const double along = SmoothStep(0.0, o.brow_tail_mm, c.along) *
-                       (1 - SmoothStep(c.length - half, c.length + half, c.along));
+                       (1 - SmoothStep(length - half, length + half, c.along));
   const double across =
       (1 - SmoothStep(o.brow_top_mm - half, o.brow_top_mm + half, c.offset)) *
       SmoothStep(o.brow_top_mm - thickness - half, o.brow_top_mm - thickness + half, c.offset);
@@ -119,6 +129,7 @@ std::vector<std::array<float, 3>> PaintFace(const std::vector<gltf::Vec3>& posit
   for (int id = landmark::kLeftBrowLast; id >= landmark::kLeftBrowFirst; --id) {
     left_brow.push_back(to_point(landmarks[static_cast<std::size_t>(id)]));
   }
+  const BrowLine right(std::move(right_brow)), left(std::move(left_brow));
   const double lips_front = front_of(landmark::kOuterLipFirst, landmark::kOuterLipLast);
   const double brows_front = front_of(landmark::kRightBrowFirst, landmark::kLeftBrowLast);
 
@@ -139,7 +150,7 @@ std::vector<std::array<float, 3>> PaintFace(const std::vector<gltf::Vec3>& posit
     double lip_share = 0, brow_share = 0;
     if (z >= lips_front) lip_share = 1 - SmoothStep(-half, half, SignedDistance(lips, q));
     if (z >= brows_front) {
-      brow_share = std::max(BrowCover(right_brow, q, options), BrowCover(left_brow, q, options));
+      brow_share = std::max(BrowCover(right, q, options), BrowCover(left, q, options));
     }
     if (lip_share <= 0 && brow_share <= 0) continue;
     for (int c = 0; c < 3; ++c) {
