@@ -42,6 +42,9 @@ set(AVP_UNITY_BATCH 6 CACHE STRING "Sources per unity batch")
 option(AVP_TEST_PCH "Precompile gtest.h for the test executables" OFF)
 
 option(AVP_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+# Off: the tests labelled "unit" alone are not built (scripts/test's default runs them in the
+# sanitizer build instead: each test once, where it checks most).
+option(AVP_UNIT_TESTS "Build the unit tests" ON)
 option(AVP_WERROR "Treat warnings as errors" OFF)
 
 # -Wno-missing-field-initializers: GCC warns on C++20 designated initializers that leave

@@ -33,13 +33,17 @@ endfunction()
 
 # Sets ARG_LABELS to "unit" when none were given, and returns from the calling function when a
 # test with these labels does not belong in this build (under the sanitizers: unit and asan
-# tests only, no browser tests).
+# tests only, no browser tests; with AVP_UNIT_TESTS off: no test labelled "unit" alone, which
+# are the ones the sanitizer build runs).
 macro(avp_test_labels_or_return)
   if(NOT ARG_LABELS)
     set(ARG_LABELS unit)
   endif()
   if(AVP_SANITIZE AND (NOT ("unit" IN_LIST ARG_LABELS OR "asan" IN_LIST ARG_LABELS)
                        OR "browser" IN_LIST ARG_LABELS))
+    return()
+  endif()
+  if(NOT AVP_UNIT_TESTS AND ARG_LABELS STREQUAL "unit")
     return()
   endif()
 endmacro()

@@ -20,8 +20,10 @@ else()
   set(renderer_tests render_renderer_test)
 endif()
 avp_script_test(render/renderer_test_without_egl COMMAND ${renderer_tests})
-set_property(TEST render/renderer_test_without_egl APPEND PROPERTY ENVIRONMENT
-  "__EGL_VENDOR_LIBRARY_FILENAMES=/nonexistent/egl_vendor.json;AVP_RENDER_TEST_WITHOUT_EGL=1")
+if(TEST render/renderer_test_without_egl)  # a unit test: not in a build without them
+  set_property(TEST render/renderer_test_without_egl APPEND PROPERTY ENVIRONMENT
+    "__EGL_VENDOR_LIBRARY_FILENAMES=/nonexistent/egl_vendor.json;AVP_RENDER_TEST_WITHOUT_EGL=1")
+endif()
 
 # Frames per second of each backend on a deforming 15k-triangle mesh: not a test.
 add_executable(render_bench render_bench.cpp)
