@@ -220,6 +220,44 @@ GltfAvatar::GltfAvatar(gltf::AvatarAsset asset, const GltfAvatarOptions& options
   ComputePivot();
   FindOpenings();
   RigTongue();
+  for (std::size_t o = 0; o < openings_.size(); ++o) {
+    if (openings_[o].aperture.empty()) continue;
+    for (std::size_t p = 0; p < parts_.size(); ++p) {
+      if (parts_[p].opening != static_cast<int>(o)) continue;
+      MouthPart mouth{p, {}};
+      for (const render::Vertex& v : parts_[p].mesh.vertices)
+        mouth.color.push_back({v.color[0], v.color[1], v.color[2]});
+      mouth_parts_.push_back(std::move(mouth));
+    }
+  }
+  ShadeMouth(true);
+}
+
+void GltfAvatar::ShadeMouth(bool shade) {
+  if (mouth_parts_.empty()) return;
+  shade = shade && options_.shade_mouth;
+  // Posed positions in millimetres (the shade's lengths).
+  const float mm = static_cast<float>(1.0 / units_per_mm());
+  const auto in_mm = [mm](const render::Vertex& v) {
+    return gltf::Vec3{v.position[0] * mm, v.position[1] * mm, v.position[2] * mm};
+  };
+  MouthAperture aperture;
+  if (shade) {
+    std::vector<gltf::Vec3> edge;
+    for (const GltfOpening& opening : openings_)
+      for (const GltfOpening::PartVertex& pv : opening.aperture)
+        edge.push_back(in_mm(parts_[pv.part].mesh.vertices[pv.vertex]));
+    aperture = ApertureOf(edge);
+  }
+  for (const MouthPart& mouth : mouth_parts_) {
+    std::vector<render::Vertex>& vertices = parts_[mouth.part].mesh.vertices;
+    for (std::size_t v = 0; v < vertices.size(); ++v) {
+      const float light =
+          shade ? static_cast<float>(MouthLight(in_mm(vertices[v]), aperture, options_.mouth_shade))
+                : 1.0f;
+      for (int ch = 0; ch < 3; ++ch) vertices[v].color[ch] = mouth.color[v][ch] * light;
+    }
+  }
 }
 
 void GltfAvatar::PaintLipsAndBrows() {
@@ -929,7 +967,7 @@ std::optional<gltf::Vec3> GltfAvatar::Landmark(int id) const {
   return std::nullopt;
 }
 
-const std::vector<GltfPart>& GltfAvatar::Pose(const FaceState& state) {
+const std::vector<GltfPart>& GltfAvatar::Pose(const FaceState& state, bool shade_mouth) {
   std::fill(weights_.begin(), weights_.end(), 0.0f);
   for (std::size_t t = 0; t < asset_.targets.size(); ++t) {
     weights_[t] = asset_.targets[t].default_weight;
@@ -971,6 +1009,7 @@ const std::vector<GltfPart>& GltfAvatar::Pose(const FaceState& state) {
     }
   }
   PoseTongue(state.tongue);
+  ShadeMouth(shade_mouth);
   return parts_;
 }
 

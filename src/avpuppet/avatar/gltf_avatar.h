@@ -47,6 +47,7 @@
 #include <vector>
 
 #include "avpuppet/avatar/face_paint.h"
+#include "avpuppet/avatar/mouth_shade.h"
 #include "avpuppet/core/face_state.h"
 #include "avpuppet/gltf/avatar_asset.h"
 #include "avpuppet/gltf/morph.h"
@@ -63,6 +64,11 @@ struct GltfAvatarOptions {
   // vertex colours or base-colour texture of its own (the ICT face).
   bool paint_face = true;
   FacePaintOptions face_paint;
+  // What lies in the mouth (the parts of the opening the lips bound: socket, gums and tongue,
+  // teeth) darkened by its depth behind the lips as posed (mouth_shade.h), as light reaches a
+  // real mouth; Pose(state, false) leaves it lit (the x-ray view, which shows the tongue).
+  bool shade_mouth = true;
+  MouthShadeOptions mouth_shade;
 };
 
 // One primitive as the renderer draws it.
@@ -119,7 +125,9 @@ class GltfAvatar {
   GltfAvatar& operator=(const GltfAvatar&) = delete;
 
   // Morphs and poses every drawn part for `state` (head motion aside). Valid until next call.
-  const std::vector<GltfPart>& Pose(const FaceState& state);
+  // `shade_mouth`: the mouth's inside darkened as options' shade_mouth says; false: lit as the
+  // face.
+  const std::vector<GltfPart>& Pose(const FaceState& state, bool shade_mouth = true);
   const std::vector<GltfPart>& parts() const { return parts_; }
   const std::vector<GltfOpening>& openings() const { return openings_; }
   // The rigged tongue; nullopt when the avatar has none.
@@ -162,6 +170,7 @@ class GltfAvatar {
   void FindOpenings();
   void RigTongue();
   void PoseTongue(const Tongue& tongue);
+  void ShadeMouth(bool shade);
   void WriteVertices(std::size_t part_index, const std::array<float, 9>* eye_rotation,
                      const gltf::Vec3& eye_centre);
 
@@ -172,6 +181,12 @@ class GltfAvatar {
   std::vector<float> weights_;
   std::vector<GltfPart> parts_;
   std::vector<GltfOpening> openings_;
+  // The mouth's parts (those of the opening with an aperture) and their vertices' own colours.
+  struct MouthPart {
+    std::size_t part = 0;
+    std::vector<std::array<float, 3>> color;
+  };
+  std::vector<MouthPart> mouth_parts_;
   std::optional<GltfTongue> tongue_;
   struct TongueRig;  // gltf_avatar.cpp
   std::shared_ptr<const TongueRig> tongue_rig_;

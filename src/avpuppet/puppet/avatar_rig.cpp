@@ -38,7 +38,8 @@ class GltfRig final : public AvatarRig {
       : avatar_(asset, options) {}
   render::Scene Pose(const FaceState& state, const SceneOptions& options, int width,
                      int height) override {
-    avatar_.Pose(state);
+    // The x-ray view shows the tongue through the skin: the mouth lit as the face.
+    avatar_.Pose(state, options.view != View::kSideTranslucent);
     return GltfAvatarScene(avatar_, state.head, options, width, height);
   }
   std::optional<std::pair<render::Vec3, render::Vec3>> RestOuterEyeCorners() const override {

@@ -56,6 +56,7 @@ render::Scene AvatarScene(const avatar::HeadMeshes& meshes, const HeadMotion& mo
     scene.camera.eye = {-640.0f, 0.0f, 30.0f};
     scene.camera.target = {0.0f, -4.0f, 30.0f};
   }
+  if (options.camera) scene.camera = *options.camera;
   scene.light = ViewLight(options.view);
   return scene;
 }

@@ -2,6 +2,7 @@
 // the translucent skin of the side view that shows the tongue (the paper's Figure 7).
 #pragma once
 
+#include <optional>
 #include <string>
 
 #include "avpuppet/avatar/head.h"
@@ -16,6 +17,10 @@ View ParseView(const std::string& name);
 struct SceneOptions {
   View view = View::kFront;
   render::Vec3 background = {0.05f, 0.06f, 0.08f};  // linear RGB
+  // Draw with this camera instead of the view's own (framing like the speaker): the scene is
+  // built for it, so what is cut to an opening's image box (the mouth's and eyes' insides) is cut
+  // where that camera sees the opening.
+  std::optional<render::Camera> camera;
 };
 
 // The light every avatar is lit with in `view`: from the upper left in front, from behind the

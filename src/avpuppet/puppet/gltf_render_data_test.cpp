@@ -91,7 +91,7 @@ struct Rendered {
 Rendered Render(const FaceState& state, const std::string& name, View view = View::kFront,
                 bool painted = false) {
   avatar::GltfAvatar& ict = Ict(painted);
-  ict.Pose(state);
+  ict.Pose(state, view != View::kSideTranslucent);  // as the rig poses it
   SceneOptions options;
   options.view = view;
   Rendered r;
@@ -191,6 +191,56 @@ TEST(IctRender, LipsOpenWithTheJawAndMeetWithMouthClose) {
   EXPECT_LE(n_closed, 2);
   // The jaw drops the chin.
   EXPECT_GT(open.Landmark(8).y - neutral.Landmark(8).y, 20.0);
+}
+
+// As light reaches a real mouth (avatar/mouth_shade.h): between parted lips the mouth is dark,
+// the front teeth in it lit, not the bright tongue a rasteriser without shadows shows; the x-ray
+// view (posed unshaded) still shows the tongue lit.
+TEST(IctRender, TheOpenMouthIsDarkInsideWithTheFrontTeethLit) {
+  AVP_REQUIRE_ICT();
+  const FaceState state = With({{Blendshape::kJawOpen, 0.35}});
+  const Rendered shaded = Render(state, "jawOpen0.35-shaded");
+  Ict().Pose(state, false);
+  const Image lit = Renderer().Render(GltfAvatarScene(Ict(), state.head, {}, kWidth, kHeight));
+  // The gap's middle third, between the inner lips' middles (landmarks 62, 66).
+  const Point2 top = shaded.Landmark(62), bottom = shaded.Landmark(66);
+  const Point2 centre = Mid(top, bottom);
+  const int half_w =
+      static_cast<int>(0.3 * std::abs(shaded.Landmark(64).x - shaded.Landmark(60).x));
+  const int half_h = static_cast<int>(0.3 * std::abs(bottom.y - top.y));
+  ASSERT_GE(half_h, 3);
+  const auto very_dark = [](int b, int g, int r) { return r < 60 && g < 45 && b < 45; };
+  const auto bright = [](int b, int g, int r) { return r > 170 && g > 160 && b > 150; };
+  const int area = (2 * half_w + 1) * (2 * half_h + 1);
+  const int dark_shaded = CountPixels(shaded.image, centre, half_w, half_h, very_dark);
+  const int dark_lit = CountPixels(lit, centre, half_w, half_h, very_dark);
+  // The upper front teeth, just under the upper lip's inner edge, as lit as without the shade.
+  const Point2 teeth = {top.x, top.y + 2};
+  const int teeth_shaded = CountPixels(shaded.image, teeth, half_w, 2, bright);
+  const int teeth_lit = CountPixels(lit, teeth, half_w, 2, bright);
+  std::printf(
+      "mouth's gap (%d px): very dark %d shaded, %d lit; bright teeth under the lip %d shaded, "
+      "%d lit\n",
+      area, dark_shaded, dark_lit, teeth_shaded, teeth_lit);
+  EXPECT_GT(dark_shaded, area / 2);
+  EXPECT_LT(dark_lit, area / 10);
+  EXPECT_GT(teeth_lit, 10);
+  EXPECT_GE(teeth_shaded, 0.6 * teeth_lit);
+  // The x-ray view's mouth is lit: its rig poses the avatar unshaded.
+  const Rendered xray = Render(state, "jawOpen0.35-xray", View::kSideTranslucent);
+  const Rendered xray_lit = [&] {
+    Ict().Pose(state, false);
+    SceneOptions o;
+    o.view = View::kSideTranslucent;
+    Rendered r;
+    r.image = Renderer().Render(GltfAvatarScene(Ict(), state.head, o, kWidth, kHeight));
+    return r;
+  }();
+  int differing = 0;
+  for (int y = 0; y < kHeight; ++y)
+    for (int x = 0; x < 3 * kWidth; ++x)
+      differing += xray.image.row(y)[x] != xray_lit.image.row(y)[x];
+  EXPECT_EQ(differing, 0);
 }
 
 TEST(IctRender, LipsAndBrowsArePaintedWhereItsLandmarksAre) {

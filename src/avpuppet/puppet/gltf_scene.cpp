@@ -78,6 +78,7 @@ render::Scene GltfAvatarScene(const avatar::GltfAvatar& avatar, const HeadMotion
     scene.camera.eye = {centre_x - distance, centre_y, centre_z};
     scene.camera.target = {centre_x, centre_y, centre_z};
   }
+  if (options.camera) scene.camera = *options.camera;
   scene.light = ViewLight(options.view);
 
   // With the skin opaque, what lies in a socket shows only within its opening's outline: the

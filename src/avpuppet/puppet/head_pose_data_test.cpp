@@ -80,10 +80,12 @@ std::vector<Truth> Truths() {
 
 // The renders of `truths`, tracked; `focal_px` is the render camera's.
 std::vector<Sample> RenderAndTrack(const std::vector<Truth>& truths, double* focal_px) {
-  // The face template was measured on the unpainted face (avatar/face_paint.h moves where the
-  // tracker puts the brows and lips by up to 3.4 mm); the angles read the same on either.
+  // The face template was measured on the unpainted face with its mouth lit as the face
+  // (avatar/face_paint.h moves where the tracker puts the brows and lips by up to 3.4 mm, the
+  // mouth's shade of avatar/mouth_shade.h its lips by up to 1.2 mm); the angles read the same.
   avatar::GltfAvatarOptions plain;
   plain.paint_face = false;
+  plain.shade_mouth = false;
   const std::unique_ptr<avatar::GltfAvatar> ict = avatar::GltfAvatar::Load(IctGlb(), plain);
   render::KeepFreedMemoryInTheHeap();
   const std::unique_ptr<render::Renderer> renderer =

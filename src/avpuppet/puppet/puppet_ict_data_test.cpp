@@ -19,6 +19,7 @@
 #include "avpuppet/puppet/gltf_scene.h"
 #include "avpuppet/puppet/render_job.h"
 #include "avpuppet/render/renderer.h"
+#include "avpuppet/video/video_source.h"
 
 namespace avp::puppet {
 namespace {
@@ -178,6 +179,45 @@ TEST(PuppetIct, FramedLikeTheSpeakerTheAvatarsEyesAreWhereTheSpeakersAre) {
   EXPECT_NEAR(got->eye_mid.x, want->eye_mid.x, 0.08 * want->eye_distance);
   EXPECT_NEAR(got->eye_mid.y, want->eye_mid.y, 0.08 * want->eye_distance);
   EXPECT_NEAR(got->eye_distance, want->eye_distance, 0.05 * want->eye_distance);
+
+  // Framed like the speaker, the mouth shows its inside (teeth, tongue, lining: all warm) where
+  // the lips part, not the bluish background: what lies in the mouth is cut to the opening as
+  // the framed camera sees it. Judged inside the tracked inner-lip contour of the most open
+  // frames.
+  std::vector<double> opening;
+  for (const ParamsRecord& r : avatar)
+    if (r.success && r.has_landmarks) opening.push_back(Opening(r));
+  ASSERT_FALSE(opening.empty());
+  const double open = Percentile(opening, 80);
+  video::SourceOptions source;
+  source.path = dir / "framed.mp4";
+  const std::unique_ptr<video::VideoSource> video = video::VideoSource::Open(source);
+  Frame frame;
+  int inside = 0, background = 0, frames = 0;
+  for (std::size_t i = 0; i < avatar.size() && video->Read(&frame); ++i) {
+    const ParamsRecord& r = avatar[i];
+    if (!r.success || !r.has_landmarks || Opening(r) < open) continue;
+    ++frames;
+    const Shape68& p = r.landmarks;
+    for (int y = 0; y < frame.image.height(); ++y)
+      for (int x = 0; x < frame.image.width(); ++x) {
+        // Even-odd rule over the inner contour 60-67.
+        bool in = false;
+        for (int a = landmark::kInnerLipFirst, b = landmark::kInnerLipLast;
+             a <= landmark::kInnerLipLast; b = a++)
+          if ((p[a].y > y) != (p[b].y > y) &&
+              x < p[a].x + (y - p[a].y) * (p[b].x - p[a].x) / (p[b].y - p[a].y))
+            in = !in;
+        if (!in) continue;
+        const std::uint8_t* bgr = frame.image.row(y) + 3 * x;
+        ++inside;
+        background += bgr[0] > bgr[2] + 4;
+      }
+  }
+  std::printf("framed: %d px inside the open lips of %d frames, %d of them the background's\n",
+              inside, frames, background);
+  ASSERT_GT(inside, 10 * frames);
+  EXPECT_LT(background, inside / 20);
 }
 
 }  // namespace

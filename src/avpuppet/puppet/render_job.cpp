@@ -198,23 +198,23 @@ RenderJobResult RenderFaceStates(const std::vector<FaceState>& states, double fi
   std::thread render_thread([&] {
     try {
       const std::unique_ptr<AvatarRig> rig = AvatarRig::Create(options.avatar);
-      std::optional<render::Camera> camera;  // framed like the speaker, once
+      // Framed like the speaker: the view's own camera moved once, and every scene built for it.
+      SceneOptions scene_options = options.scene;
+      if (framing) {
+        const auto corners = rig->RestOuterEyeCorners();
+        if (!corners)
+          throw std::runtime_error(options.avatar.name +
+                                   " has no landmarks: it cannot be framed like the speaker");
+        const render::Camera own =
+            rig->Pose(states.front(), options.scene, options.width, options.height).camera;
+        scene_options.camera =
+            FrameLike(own, corners->first, corners->second, *framing, options.height);
+      }
       Frame source_frame;
       for (const FaceState& state : states) {
         if (options.cancelled && options.cancelled()) break;
         const auto t0 = Clock::now();
-        render::Scene scene = rig->Pose(state, options.scene, options.width, options.height);
-        if (framing) {
-          if (!camera) {
-            const auto corners = rig->RestOuterEyeCorners();
-            if (!corners)
-              throw std::runtime_error(options.avatar.name +
-                                       " has no landmarks: it cannot be framed like the speaker");
-            camera =
-                FrameLike(scene.camera, corners->first, corners->second, *framing, options.height);
-          }
-          scene.camera = *camera;
-        }
+        render::Scene scene = rig->Pose(state, scene_options, options.width, options.height);
         Image image = renderer->Render(scene);
         render_busy += Since(t0);
         if (speaker) {
