@@ -9,7 +9,7 @@ avp_test(puppet/avatar_rig_test SOURCES avatar_rig_test.cpp DEPS avpuppet::puppe
 avp_test(puppet/framing_test SOURCES framing_test.cpp DEPS avpuppet::puppet)
 avp_test(puppet/puppet_data_test SOURCES puppet_data_test.cpp DEPS avpuppet::puppet LABELS data)
 avp_test(puppet/puppet_ict_data_test SOURCES puppet_ict_data_test.cpp
-         DEPS avpuppet::puppet avpuppet::pipeline avpuppet::io LABELS data COST 15)
+         DEPS avpuppet::puppet avpuppet::pipeline avpuppet::io LABELS data COST 22)
 avp_test(puppet/head_pose_data_test SOURCES head_pose_data_test.cpp
          DEPS avpuppet::puppet avpuppet::tracking avpuppet::video LABELS data COST 8)
 avp_test(puppet/gltf_render_data_test SOURCES gltf_render_data_test.cpp

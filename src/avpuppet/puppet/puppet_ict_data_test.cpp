@@ -155,6 +155,62 @@ TEST(PuppetIct, GridClipRendersAFaceOurTrackerFindsWithLipsThatMeetWhereTheSpeak
   EXPECT_GT(r, 0.6);
 }
 
+// Lip-corner lift in head units: the mouth corners (48, 54) above the inner lips' middle.
+double CornerLift(const ParamsRecord& r) {
+  const Shape68 h = articulatory::ToHeadFrame(r.landmarks, r.head_to_image);
+  return (h[62].y + h[66].y) / 2 - (h[48].y + h[54].y) / 2;
+}
+
+// A frown (GRID has none): the speaker's mouth corners lowered by a twentieth of the eye distance
+// in the open frames of 30-59 (speech, past the leading silence; the most closed fifth of the
+// clip, where the closed rest comes from, is left alone), the neighbouring lip points by half as
+// much. The avatar's corners, as our tracker sees them on the render, drop with the speaker's:
+// the landmark retargeting carries the depression (mouthFrown*).
+TEST(PuppetIct, ASpeakersLoweredMouthCornersFrownTheAvatar) {
+  AVP_REQUIRE_CLIP_AND_ICT();
+  std::vector<double> opening;
+  for (const ParamsRecord& r : Speaker()) opening.push_back(Opening(r));
+  const double closed = Percentile(opening, 20);
+  std::vector<ParamsRecord> frowning = Speaker();
+  std::vector<std::size_t> frowned;
+  for (std::size_t f = 30; f < 60; ++f) {
+    if (opening[f] <= closed) continue;
+    frowned.push_back(f);
+    Shape68& p = frowning[f].landmarks;
+    const double d = 0.05 * std::hypot(p[45].x - p[36].x, p[45].y - p[36].y);
+    for (const int id : {48, 54, 60, 64}) p[id].y += d;
+    for (const int id : {49, 53, 55, 59}) p[id].y += d / 2;
+  }
+  RenderJobOptions options;
+  options.avatar = ChooseAvatar("ict");
+  testing::TempDir dir;
+  RenderAvatarVideo(Speaker(), dir / "plain.mp4", options);
+  RenderAvatarVideo(frowning, dir / "frown.mp4", options);
+  const std::vector<ParamsRecord> plain = Track(dir / "plain.mp4");
+  const std::vector<ParamsRecord> frown = Track(dir / "frown.mp4");
+  ASSERT_EQ(frown.size(), Speaker().size());
+  double speaker_drop = 0, avatar_drop = 0, before = 0;
+  int n = 0;
+  for (const std::size_t f : frowned) {
+    if (!plain[f].success || !frown[f].success) continue;
+    speaker_drop += CornerLift(frowning[f]) - CornerLift(Speaker()[f]);
+    avatar_drop += CornerLift(frown[f]) - CornerLift(plain[f]);
+    ++n;
+  }
+  for (std::size_t f = 5; f < 25; ++f) before += CornerLift(frown[f]) - CornerLift(plain[f]);
+  ASSERT_GE(n, 15);
+  speaker_drop /= n;
+  avatar_drop /= n;
+  before /= 20;
+  std::printf(
+      "lowered corners: the speaker's lift changes by %.1f head units, the avatar's by %.1f "
+      "(%.1f in the leading silence, untouched)\n",
+      speaker_drop, avatar_drop, before);
+  ASSERT_LT(speaker_drop, -4.0);
+  EXPECT_LT(avatar_drop, 0.25 * speaker_drop);
+  EXPECT_LT(std::abs(before), 0.5);
+}
+
 TEST(PuppetIct, FramedLikeTheSpeakerTheAvatarsEyesAreWhereTheSpeakersAre) {
   AVP_REQUIRE_CLIP_AND_ICT();
   const std::vector<ParamsRecord>& speaker = Speaker();
