@@ -383,7 +383,11 @@ TransferReport EvaluateTransfer(const std::vector<TransferClip>& clips,
     if (options.keep_renders.empty()) fs::remove(video);
     ClipTransfer c = CompareFaces(name, MeasureFaces(speaker.track), MeasureFaces(avatar.track),
                                   words[k], fps, options);
-    for (const int f : c.closure_frames) {
+    // One picture per frame: two b/p/m words next to each other can close on the same one.
+    std::vector<int> frames = c.closure_frames;
+    std::sort(frames.begin(), frames.end());
+    frames.erase(std::unique(frames.begin(), frames.end()), frames.end());
+    for (const int f : frames) {
       const auto s = speaker_crops.find(f), a = avatar_crops.find(f);
       char label[160];
       std::snprintf(label, sizeof label, "%s frame %d", name.c_str(), f);

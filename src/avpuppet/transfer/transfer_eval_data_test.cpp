@@ -4,6 +4,7 @@
 // sheet is written. The landmark retargeting is what makes the mouth's width follow.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cstdio>
 
 #include "avpuppet/core/data_dir.h"
@@ -74,10 +75,19 @@ TEST(EvaluateTransfer, TheIctAvatarsMouthFollowsTheSpeakersOnGridClips) {
               by_gains.width.r);
   EXPECT_GT(report.width.r, by_gains.width.r + 0.2);
   EXPECT_GT(report.opening.r, by_gains.opening.r);
-  // One speaker | avatar pair per closure, three to a row.
+  // One speaker | avatar pair per closure frame (two words closing on one frame share it), three
+  // to a row.
+  std::size_t pictures = 0;
+  for (const ClipTransfer& c : report.clips) {
+    std::vector<int> frames = c.closure_frames;
+    std::sort(frames.begin(), frames.end());
+    pictures +=
+        static_cast<std::size_t>(std::unique(frames.begin(), frames.end()) - frames.begin());
+  }
+  ASSERT_GT(pictures, 0u);
   const Image sheet = video::LoadImage(options.sheet);
   EXPECT_EQ(sheet.width(), 3 * (2 * 144 + 8));
-  EXPECT_GE(sheet.height(), 18 + (report.closures.speaker_closed + 2) / 3 * (96 + 18));
+  EXPECT_EQ(sheet.height(), 18 + static_cast<int>((pictures + 2) / 3) * (96 + 18));
 }
 
 }  // namespace
