@@ -5,6 +5,7 @@ avp_library(cli
                     puppet_commands.cpp annotate_command.cpp appearance_commands.cpp
                     landmark_model_commands.cpp stimuli_command.cpp experiment_command.cpp
                     analyze_command.cpp avatar_flags.cpp transfer_command.cpp model_flags.cpp
+                    output_guard.cpp
             DEPS avpuppet::tracking avpuppet::articulatory avpuppet::pipeline avpuppet::puppet
                  avpuppet::eval avpuppet::io avpuppet::annotate avpuppet::appearance
                  avpuppet::personal avpuppet::stimuli avpuppet::experiment avpuppet::analysis
@@ -15,6 +16,7 @@ target_link_libraries(avpuppet PRIVATE avpuppet::cli)
 set_target_properties(avpuppet PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})
 
 avp_test(cli/interrupt_test SOURCES interrupt_test.cpp DEPS avpuppet::cli)
+avp_test(cli/output_guard_test SOURCES output_guard_test.cpp DEPS avpuppet::cli)
 avp_test(cli/articulatory_commands_test SOURCES articulatory_commands_test.cpp
          DEPS avpuppet::cli avpuppet::pipeline_testing)
 

@@ -28,6 +28,19 @@ if command -v ffmpeg >/dev/null; then
   [ ! -e "$tmp/tr_out" ] && [ -z "$(ls "$tmp" | grep tr_out)" ] && pass "eval-transfer: no output folder after an error" || fail "eval-transfer left: $(ls "$tmp")"
 fi
 
+# An output that names an input (or another output) is refused before any work; the input is
+# left as it was.
+printf 'frame,jaw1\n0,0\n' >"$tmp/in.csv"
+before=$(md5sum <"$tmp/in.csv")
+expect_error "track over its input" "would destroy the input" "$bin" track "$tmp/in.csv" -o "$tmp/in.csv" -q
+expect_error "render over its input" "would destroy the input" "$bin" render "$tmp/in.csv" -o "$tmp/./in.csv" -q
+expect_error "params over its input" "would destroy the input" "$bin" params "$tmp/in.csv" -o "$tmp/in.csv" -q
+expect_error "puppet --params-out over its input" "--params-out $tmp/in.csv is the input" "$bin" puppet "$tmp/in.csv" -o "$tmp/a.mp4" --params-out "$tmp/in.csv" -q
+expect_error "puppet -o and --params-out alike" "both name" "$bin" puppet "$tmp/in.csv" -o "$tmp/a.mp4" --params-out "$tmp/a.mp4" -q
+ln -s "$tmp/in.csv" "$tmp/link.csv"
+expect_error "params over its input through a link" "would destroy the input" "$bin" params "$tmp/in.csv" -o "$tmp/link.csv" -q
+[ "$(md5sum <"$tmp/in.csv")" = "$before" ] && [ ! -e "$tmp/a.mp4" ] && pass "inputs untouched" || fail "an input changed or an output was written"
+
 # eval-transfer: bad arguments fail on one line before any work.
 expect_error "eval-transfer: missing clip" "nope.mpg: no such video" "$bin" eval-transfer "$tmp/nope.mpg" -q
 expect_error "eval-transfer: renders without a folder" "keep-renders writes into the -o folder" "$bin" eval-transfer "$tmp/nope.mpg" --keep-renders -q

@@ -3,9 +3,11 @@
 
 #include <cstdio>
 #include <exception>
+#include <string>
 #include <vector>
 
 #include "avpuppet/cli/commands.h"
+#include "avpuppet/cli/output_guard.h"
 #include "avpuppet/render/renderer.h"
 
 int main(int argc, char** argv) {
@@ -49,8 +51,14 @@ int main(int argc, char** argv) {
     return app.exit(e);
   }
   try {
-    for (auto& [sub, run] : commands)
-      if (sub->parsed()) return run();
+    for (auto& [sub, run] : commands) {
+      if (!sub->parsed()) continue;
+      if (const std::string error = avp::cli::OutputOverInput(*sub); !error.empty()) {
+        std::fprintf(stderr, "avpuppet: error: %s\n", error.c_str());
+        return 1;
+      }
+      return run();
+    }
   } catch (const std::exception& e) {
     std::fprintf(stderr, "avpuppet: error: %s\n", e.what());
     return 1;
