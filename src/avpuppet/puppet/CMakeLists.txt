@@ -4,6 +4,7 @@ avp_library(puppet SOURCES avatar_scene.cpp avatar_rig.cpp framing.cpp gltf_scen
                  avpuppet::video
             PRIVATE_DEPS avpuppet::pipeline)
 avp_test(puppet/avatar_render_test SOURCES avatar_render_test.cpp DEPS avpuppet::puppet)
+avp_test(puppet/render_job_test SOURCES render_job_test.cpp DEPS avpuppet::puppet)
 avp_test(puppet/avatar_rig_test SOURCES avatar_rig_test.cpp DEPS avpuppet::puppet
          nlohmann_json::nlohmann_json)
 avp_test(puppet/framing_test SOURCES framing_test.cpp DEPS avpuppet::puppet)

@@ -75,8 +75,10 @@ TEST(Puppet, GridClipEndToEnd) {
   ASSERT_TRUE(audio);
   EXPECT_EQ(audio->codec, "aac");
   const double video_s = 75 / 25.0;
-  // The source's own audio runs 2.95 s for 3.0 s of video; the mux keeps it, in sync from 0.
-  EXPECT_NEAR(audio->duration_s, video::ProbeAudio(clip)->duration_s, 0.06);
+  // The source's own audio runs 2.95 s for 3.0 s of video; the mux pads it with silence to the
+  // video's end, in sync from 0, and says nothing of 0.05 s.
+  EXPECT_NEAR(audio->duration_s, video_s, 0.06);
+  EXPECT_TRUE(result.audio_notice.empty()) << result.audio_notice;
   EXPECT_NEAR(video::ProbeVideoDuration(dir / "avatar.mp4"), video_s, 0.1);
   EXPECT_FALSE(fs::exists(dir / "avatar.partial.mp4"));
   int leftovers = 0;

@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <chrono>
 #include <condition_variable>
+#include <cstdio>
 #include <deque>
 #include <exception>
 #include <mutex>
@@ -188,6 +189,21 @@ RenderJobResult RenderFaceStates(const std::vector<FaceState>& states, double fi
     encoder_options.audio = options.audio;
     encoder_options.audio_codec = audio->codec;
     encoder_options.audio_start_s = std::max(0.0, first_timestamp_s);
+    // A sound that ends before the last frame (or of unknown length) is padded with silence to
+    // the video's end; the video keeps every frame. Said when it is short by a tenth of a second
+    // or more (GRID's own sound ends 0.05 s early).
+    const double video_s = static_cast<double>(states.size()) / result.fps;
+    const double sound_s = audio->duration_s - encoder_options.audio_start_s;
+    encoder_options.pad_audio = !(audio->duration_s > 0) || sound_s < video_s - 0.5 / result.fps;
+    if (audio->duration_s > 0 && sound_s < video_s - 0.1) {
+      char notice[256];
+      std::snprintf(notice, sizeof notice,
+                    "the sound of %s ends %.2f s before the video (%.2f of %.2f s): padded with "
+                    "silence",
+                    options.audio.string().c_str(), video_s - std::max(0.0, sound_s),
+                    std::max(0.0, sound_s), video_s);
+      result.audio_notice = notice;
+    }
   }
   auto writer = std::make_unique<video::FfmpegEncoder>(output, encoder_options);
 

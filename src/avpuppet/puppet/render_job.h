@@ -52,7 +52,7 @@ struct RenderJobResult {
   int frames = 0;
   double fps = 0.0;
   bool audio = false;           // muxed
-  std::string audio_notice;     // why not, when not
+  std::string audio_notice;     // why not, when not; or that the sound was padded to the video
   std::string backend;          // renderer backend and GL renderer
   double seconds = 0.0;         // wall time of the whole job
   double render_seconds = 0.0;  // posing + rendering only (render thread busy time)

@@ -22,5 +22,6 @@ avp_test(video/prefetching_source_test SOURCES prefetching_source_test.cpp DEPS 
 avp_test(video/image_folder_test SOURCES image_folder_test.cpp DEPS avpuppet::video)
 avp_test(video/camera_test SOURCES camera_test.cpp DEPS avpuppet::video)
 avp_test(video/video_writer_test SOURCES video_writer_test.cpp DEPS avpuppet::video)
+avp_test(video/ffmpeg_encoder_test SOURCES ffmpeg_encoder_test.cpp DEPS avpuppet::video)
 avp_test(video/video_source_test SOURCES video_source_test.cpp DEPS avpuppet::video
          LABELS data)

@@ -21,6 +21,7 @@ struct FfmpegEncoder::Impl {
   EncoderOptions options;
   std::unique_ptr<ChildProcess> ffmpeg;  // stdin: the frames; stderr: its messages
   bool running = false;
+  bool committed = false;
   std::string stderr_text;
   std::thread reader;  // drains stderr so ffmpeg never blocks on it
 
@@ -63,10 +64,13 @@ FfmpegEncoder::FfmpegEncoder(fs::path path, const EncoderOptions& o) : impl_(new
   if (!o.audio.empty()) {
     if (o.audio_start_s > 0) args.insert(args.end(), {"-ss", std::to_string(o.audio_start_s)});
     args.insert(args.end(), {"-i", o.audio.string(), "-map", "0:v:0", "-map", "1:a:0"});
-    if (o.audio_codec == "aac")
+    if (o.pad_audio)
+      args.insert(args.end(), {"-af", "apad", "-c:a", "aac", "-b:a", "160k"});
+    else if (o.audio_codec == "aac")
       args.insert(args.end(), {"-c:a", "copy"});
     else
       args.insert(args.end(), {"-c:a", "aac", "-b:a", "160k"});
+    // The video's end ends the file (apad's silence would go on for ever).
     args.push_back("-shortest");
   }
   args.insert(args.end(),
@@ -94,6 +98,10 @@ FfmpegEncoder::FfmpegEncoder(fs::path path, const EncoderOptions& o) : impl_(new
 FfmpegEncoder::~FfmpegEncoder() {
   if (impl_->running) impl_->Abandon();
   if (impl_->reader.joinable()) impl_->reader.join();
+  if (!impl_->committed) {
+    std::error_code ignored;
+    fs::remove(impl_->partial, ignored);
+  }
 }
 
 void FfmpegEncoder::Write(const Image& image) {
@@ -104,8 +112,15 @@ void FfmpegEncoder::Write(const Image& image) {
   if (!impl_->ffmpeg->WriteInput(image.data(),
                                  image.stride() * static_cast<std::size_t>(image.height()))) {
     const int status = impl_->Wait();
-    throw std::runtime_error(impl_->path.string() + ": ffmpeg stopped (status " +
-                             std::to_string(status) + "): " + impl_->LastError());
+    std::error_code ignored;
+    fs::remove(impl_->partial, ignored);
+    const std::string why = impl_->LastError();
+    throw std::runtime_error(
+        impl_->path.string() + ": ffmpeg stopped (status " + std::to_string(status) + ")" +
+        (why.empty() ? status == 0 && !o.audio.empty() && !o.pad_audio
+                           ? ": the audio ended before the video (pad_audio pads it)"
+                           : ""
+                     : ": " + why));
   }
 }
 
@@ -118,6 +133,7 @@ void FfmpegEncoder::Commit() {
                              std::to_string(status) + "): " + impl_->LastError());
   }
   CommitPartial(impl_->partial, impl_->path);
+  impl_->committed = true;
 }
 
 }  // namespace avp::video

@@ -20,6 +20,10 @@ struct EncoderOptions {
   std::filesystem::path audio;       // empty: no audio
   std::string audio_codec;           // the audio stream's codec ("aac": copied)
   double audio_start_s = 0.0;        // where in `audio` the video's first frame is
+  // The audio may end before the video (a recording's sound cut short): padded with silence to
+  // the video's end, so re-encoded (AAC) even when it is AAC. Without it the sound's end ends the
+  // stream, and Write() then fails.
+  bool pad_audio = false;
 };
 
 class FfmpegEncoder {
@@ -34,7 +38,8 @@ class FfmpegEncoder {
   // A BGR image of the configured size. Throws std::runtime_error if ffmpeg has stopped.
   void Write(const Image& image);
   // Ends the stream, waits for ffmpeg and renames the file into place. Throws with ffmpeg's
-  // last message on failure.
+  // last message on failure. Without a Commit that succeeded, the temporary file is removed,
+  // whatever failed (the destructor removes it).
   void Commit();
 
  private:
