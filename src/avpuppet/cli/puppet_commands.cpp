@@ -4,6 +4,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -151,13 +152,17 @@ int RunPuppet(const PuppetFlags& f) {
                  params.model.provenance.adapted_from.empty() ? "" : ", adapted from ",
                  params.model.provenance.adapted_from.c_str());
   std::vector<articulatory::ParamsRecord> track = std::move(params.track);
+  // The parameter table is written under its temporary name now and appears only with the
+  // video: a failed or interrupted render leaves neither.
+  std::optional<articulatory::ParamsCsvWriter> table;
   if (!f.params_out.empty()) {
-    articulatory::ParamsCsvWriter writer(f.params_out, articulatory::LandmarkColumns::kObserved);
-    for (const articulatory::ParamsRecord& r : track) writer.Write(r);
-    writer.Commit();
+    table.emplace(f.params_out, articulatory::LandmarkColumns::kObserved);
+    for (const articulatory::ParamsRecord& r : track) table->Write(r);
   }
   appearance_notice(params.appearance_notice);
-  return RunRenderJob(std::move(track), f.output, options, f.avatar.quiet, "puppet");
+  const int status = RunRenderJob(std::move(track), f.output, options, f.avatar.quiet, "puppet");
+  if (table) table->Commit();
+  return status;
 }
 
 }  // namespace

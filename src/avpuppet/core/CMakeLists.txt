@@ -12,4 +12,5 @@ endif()
 avp_test(core/geometry_test SOURCES geometry_test.cpp DEPS avpuppet::core)
 avp_test(core/face_controls_test SOURCES face_controls_test.cpp DEPS avpuppet::core)
 avp_test(core/face_state_test SOURCES face_state_test.cpp DEPS avpuppet::core)
+avp_test(core/atomic_file_test SOURCES atomic_file_test.cpp DEPS avpuppet::core)
 

@@ -1,6 +1,10 @@
 #include "avpuppet/core/atomic_file.h"
 
+#include <signal.h>
 #include <unistd.h>
+
+#include <cerrno>
+#include <charconv>
 
 #include <cstdio>
 #include <stdexcept>
@@ -12,7 +16,39 @@ namespace avp {
 
 namespace fs = std::filesystem;
 
+namespace {
+
+// Removes `path`'s temporaries of processes that no longer run.
+void RemoveStalePartials(const fs::path& path) {
+  const std::string prefix = path.stem().string() + ".partial-";
+  const std::string extension = path.extension().string();
+  std::error_code error;
+  fs::directory_iterator entries(path.parent_path().empty() ? fs::path(".") : path.parent_path(),
+                                 error);
+  if (error) return;
+  for (const fs::directory_entry& entry : entries) {
+    const std::string name = entry.path().filename().string();
+    if (name.size() <= prefix.size() + extension.size() || !name.starts_with(prefix) ||
+        !name.ends_with(extension))
+      continue;
+    const std::string_view digits(name.data() + prefix.size(),
+                                  name.size() - prefix.size() - extension.size());
+    long pid = 0;
+    const auto [end, parsed] = std::from_chars(digits.data(), digits.data() + digits.size(), pid);
+    if (parsed != std::errc() || end != digits.data() + digits.size() || pid <= 0 ||
+        pid == ::getpid())
+      continue;
+    if (::kill(static_cast<pid_t>(pid), 0) == -1 && errno == ESRCH) {
+      std::error_code ignored;
+      fs::remove(entry.path(), ignored);
+    }
+  }
+}
+
+}  // namespace
+
 fs::path PartialPath(const fs::path& path) {
+  RemoveStalePartials(path);
   fs::path name = path.stem();
   name += ".partial-" + std::to_string(::getpid());
   name += path.extension();

@@ -12,6 +12,9 @@ namespace avp {
 
 // "dir/out.mp4" -> "dir/out.partial-<pid>.mp4". The extension stays last because FFmpeg and
 // OpenCV's imgcodecs choose the container/format from it; the pid keeps two processes apart.
+// Every writer asks for its temporary name here, so this also removes the stale temporaries of
+// the same output that a process killed before it could clean up left ("out.partial-<pid>.mp4"
+// of a pid that no longer runs; those of running processes are theirs).
 std::filesystem::path PartialPath(const std::filesystem::path& path);
 
 // Renames `partial` to `path`; on failure removes `partial` and throws std::runtime_error
