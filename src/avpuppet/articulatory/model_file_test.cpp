@@ -57,6 +57,9 @@ TEST(ModelFile, BadFilesGiveClearErrors) {
     return ErrorOf([&] { ModelFromJson(text, "m.json"); });
   };
   EXPECT_NE(error_for("{not json").find("not valid JSON"), std::string::npos);
+  // A number JSON cannot hold is the file's fault too, named as such.
+  EXPECT_NE(error_for("{\"n_points\": 1e400}").find("m.json: not valid JSON"), std::string::npos)
+      << error_for("{\"n_points\": 1e400}");
   EXPECT_NE(error_for("{}").find("not an articulatory model"), std::string::npos);
   std::string other_version = good;
   other_version.replace(other_version.find("\"version\": 1"), 12, "\"version\": 9");

@@ -109,7 +109,7 @@ AvatarMapping LoadMapping(const std::filesystem::path& path) {
   json j;
   try {
     j = json::parse(text.str());
-  } catch (const json::parse_error& e) {
+  } catch (const json::exception& e) {  // parse_error, and out_of_range for a number like 1e400
     throw std::runtime_error(path.string() + ": not valid JSON (" + e.what() + ")");
   }
   if (!j.is_object() || j.value("format", "") != kFormat)

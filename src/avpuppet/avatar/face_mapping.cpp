@@ -446,7 +446,7 @@ FaceMapping ParseFaceMapping(const std::string& json_text, const std::string& wh
   json j;
   try {
     j = json::parse(json_text);
-  } catch (const json::parse_error& e) {
+  } catch (const json::exception& e) {  // parse_error, and out_of_range for a number like 1e400
     throw std::runtime_error(what + ": not valid JSON (" + e.what() + ")");
   }
   FaceMapping m;

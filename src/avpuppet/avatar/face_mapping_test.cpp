@@ -227,6 +227,14 @@ TEST(FaceMapping, FileSectionRoundTripOldFilesAndErrors) {
       << R"({"format": "avpuppet-avatar-mapping", "face_state": {"dead_zone": 1.5}})";
   EXPECT_NE(testing::ErrorOf([&] { LoadFaceMapping(dir / "zone.json"); }).find("dead_zone"),
             std::string::npos);
+  // A number JSON cannot hold: the error names the file, for both readers of a mapping.
+  std::ofstream(dir / "huge.json")
+      << R"({"format": "avpuppet-avatar-mapping", "face_state": {"dead_zone": 1e400}})";
+  for (const std::string& error : {testing::ErrorOf([&] { LoadFaceMapping(dir / "huge.json"); }),
+                                   testing::ErrorOf([&] { LoadMapping(dir / "huge.json"); })}) {
+    EXPECT_NE(error.find("huge.json"), std::string::npos) << error;
+    EXPECT_NE(error.find("not valid JSON"), std::string::npos) << error;
+  }
 }
 
 TEST(BuiltinHeadControls, ClosedLipsOpenJawAndTheRest) {

@@ -21,7 +21,7 @@ json ParseFile(const std::string& path) { return ParseText(ReadText(path), path)
 json ParseText(const std::string& text, const std::string& source) {
   try {
     return json::parse(text);
-  } catch (const json::parse_error& e) {
+  } catch (const json::exception& e) {  // parse_error, and out_of_range for a number like 1e400
     Fail(source, std::string("not valid JSON (") + e.what() + ")");
   }
 }
