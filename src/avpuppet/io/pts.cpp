@@ -2,6 +2,9 @@
 
 #include "avpuppet/core/atomic_file.h"
 
+#include <algorithm>
+#include <cmath>
+#include <cstddef>
 #include <optional>
 #include <stdexcept>
 #include <string>
@@ -31,6 +34,8 @@ bool SplitPair(std::string_view line, std::string_view& first, std::string_view&
 
 }  // namespace
 
+constexpr double kMaxCoordinate = 1e6;
+
 std::vector<Point2> ReadPtsPoints(const fs::path& path) {
   const std::string text = internal::ReadFileText(path);
 
@@ -50,6 +55,17 @@ std::vector<Point2> ReadPtsPoints(const fs::path& path) {
     if (state == State::kHeader) {
       if (line == "{") {
         if (!declared) throw std::runtime_error(AtLine(path, line_number, "'{' before n_points"));
+        // One point per line: a count the file cannot hold is refused before anything is
+        // allocated for it.
+        const auto lines_left = static_cast<long long>(
+            std::count(text.begin() + static_cast<std::ptrdiff_t>(std::min(pos, text.size())),
+                       text.end(), '\n') +
+            1);
+        if (*declared > lines_left)
+          throw std::runtime_error(AtLine(path, line_number,
+                                          "n_points is " + std::to_string(*declared) +
+                                              " but the file has only " +
+                                              std::to_string(lines_left) + " more lines"));
         points.reserve(static_cast<std::size_t>(*declared));
         state = State::kPoints;
         continue;
@@ -82,6 +98,13 @@ std::vector<Point2> ReadPtsPoints(const fs::path& path) {
     if (!y) {
       throw std::runtime_error(
           AtLine(path, line_number, "expected a point 'x y', got '" + std::string(line) + "'"));
+    }
+    // Image coordinates: finite, and within a million pixels of the image.
+    if (!std::isfinite(*x) || !std::isfinite(*y) || std::abs(*x) > kMaxCoordinate ||
+        std::abs(*y) > kMaxCoordinate) {
+      throw std::runtime_error(AtLine(
+          path, line_number,
+          "point '" + std::string(line) + "' is not an image position (finite, within 1e6 px)"));
     }
     // .pts coordinates are 1-based (Matlab); avpuppet's are 0-based.
     points.push_back({*x - 1.0, *y - 1.0});

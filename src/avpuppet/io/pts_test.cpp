@@ -116,6 +116,12 @@ TEST(Pts, MalformedFilesThrowNamingTheFileAndLine) {
       {"no_closing_brace", "version: 1\nn_points: 1\n{\n1 1\n", "'}'"},
       {"no_n_points", "version: 1\n{\n1 1\n}\n", "n_points"},
       {"bad_n_points", "version: 1\nn_points: many\n{\n}\n", "bad.pts:2:"},
+      // A count no file of this size can hold is refused, not allocated.
+      {"huge_n_points", "version: 1\nn_points: 99999999999\n{\n1 2\n}\n",
+       "bad.pts:3: n_points is 99999999999 but the file has only"},
+      {"nan", PtsText(2, "1 1\nnan 2\n"), "bad.pts:5: point 'nan 2' is not an image position"},
+      {"inf", PtsText(2, "inf 1\n1 2\n"), "bad.pts:4:"},
+      {"absurd", PtsText(2, "1 1\n1e300 2\n"), "bad.pts:5:"},
       {"not_pts", "hello world\n", "bad.pts:1:"},
       {"empty", "", "bad.pts"},
   };
