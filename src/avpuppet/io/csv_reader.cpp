@@ -84,8 +84,8 @@ std::runtime_error CsvReader::Error(std::string_view message) const {
 }
 
 std::runtime_error CsvReader::BadValue(std::size_t column) const {
-  return Error("bad value '" + std::string(cells_[column]) + "' in column '" +
-               std::string(names_[column]) + "'");
+  return Error("bad value " + internal::Quoted(cells_[column]) + " in column " +
+               internal::Quoted(names_[column]));
 }
 
 }  // namespace avp::io

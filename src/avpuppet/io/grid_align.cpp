@@ -24,14 +24,14 @@ std::vector<AlignedWord> ReadGridAlign(const std::filesystem::path& path) {
     const std::size_t c = b == std::string_view::npos ? b : line.find_first_of(" \t", b);
     if (c == std::string_view::npos)
       throw std::runtime_error(internal::AtLine(
-          path, line_number, "expected 'start end word', got '" + std::string(line) + "'"));
+          path, line_number, "expected 'start end word', got " + internal::Quoted(line)));
     const auto start = internal::ParseInt(line.substr(0, a));
     const auto stop = internal::ParseInt(line.substr(b, c - b));
     const std::string_view word = internal::Trim(line.substr(c));
     if (!start || !stop || *stop < *start || word.empty() ||
         word.find_first_of(" \t") != std::string_view::npos)
       throw std::runtime_error(internal::AtLine(
-          path, line_number, "expected 'start end word', got '" + std::string(line) + "'"));
+          path, line_number, "expected 'start end word', got " + internal::Quoted(line)));
     if (!words.empty() && *start * 1.0 / kUnitsPerSecond < words.back().end_s - 1e-9)
       throw std::runtime_error(
           internal::AtLine(path, line_number, "word starts before the previous one ends"));

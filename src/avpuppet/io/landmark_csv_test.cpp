@@ -346,12 +346,15 @@ TEST(LandmarkCsv, MalformedRowsAreErrorsNamingFileAndLine) {
       {with_cell(4 + 140, "guessed"), "'box_source'"},
       {good[0] + "\n" + good[1] + "\n1,2,3\n", "t.csv:3:"},
       {"", "t.csv"},
+      // Control bytes in a bad cell are shown escaped, so the message stays one line.
+      {with_cell(4 + 10, "1\r2\x01\x1b[31m"), "bad value '1\\r2\\x01\\x1b[31m' in column 'x_10'"},
   };
   for (const Case& c : cases) {
     WriteText(dir / "t.csv", c.text);
     const std::string message = ErrorOf([&] { ReadLandmarkCsv(dir / "t.csv"); });
     EXPECT_NE(message.find("t.csv"), std::string::npos) << c.fragment << ": " << message;
     EXPECT_NE(message.find(c.fragment), std::string::npos) << c.fragment << ": " << message;
+    for (const char ch : message) EXPECT_GE(static_cast<unsigned char>(ch), 0x20) << message;
   }
 }
 

@@ -18,6 +18,7 @@ namespace fs = std::filesystem;
 using internal::AtLine;
 using internal::ParseDouble;
 using internal::ParseInt;
+using internal::Quoted;
 using internal::Trim;
 
 namespace {
@@ -73,14 +74,12 @@ std::vector<Point2> ReadPtsPoints(const fs::path& path) {
       const std::size_t colon = line.find(':');
       if (colon == std::string_view::npos) {
         throw std::runtime_error(
-            AtLine(path, line_number,
-                   "expected a 'key: value' header line, got '" + std::string(line) + "'"));
+            AtLine(path, line_number, "expected a 'key: value' header line, got " + Quoted(line)));
       }
       if (Trim(line.substr(0, colon)) == "n_points") {
         declared = ParseInt(Trim(line.substr(colon + 1)));
         if (!declared || *declared < 0) {
-          throw std::runtime_error(
-              AtLine(path, line_number, "bad n_points '" + std::string(line) + "'"));
+          throw std::runtime_error(AtLine(path, line_number, "bad n_points " + Quoted(line)));
         }
       }
       // Other keys ("version") carry nothing avpuppet needs.
@@ -97,14 +96,14 @@ std::vector<Point2> ReadPtsPoints(const fs::path& path) {
     const std::optional<double> y = x ? ParseDouble(ys) : std::nullopt;
     if (!y) {
       throw std::runtime_error(
-          AtLine(path, line_number, "expected a point 'x y', got '" + std::string(line) + "'"));
+          AtLine(path, line_number, "expected a point 'x y', got " + Quoted(line)));
     }
     // Image coordinates: finite, and within a million pixels of the image.
     if (!std::isfinite(*x) || !std::isfinite(*y) || std::abs(*x) > kMaxCoordinate ||
         std::abs(*y) > kMaxCoordinate) {
-      throw std::runtime_error(AtLine(
-          path, line_number,
-          "point '" + std::string(line) + "' is not an image position (finite, within 1e6 px)"));
+      throw std::runtime_error(
+          AtLine(path, line_number,
+                 "point " + Quoted(line) + " is not an image position (finite, within 1e6 px)"));
     }
     // .pts coordinates are 1-based (Matlab); avpuppet's are 0-based.
     points.push_back({*x - 1.0, *y - 1.0});

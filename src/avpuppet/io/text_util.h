@@ -30,6 +30,37 @@ inline void AppendInt(std::string& out, long long value) {
   out.append(buf, result.ptr);
 }
 
+// `text` between single quotes for a one-line message: control bytes, quotes and backslashes
+// escaped (\r, \n, \t, \xNN), at most `limit` bytes of it shown (then "...").
+inline std::string Quoted(std::string_view text, std::size_t limit = 60) {
+  constexpr char kHex[] = "0123456789abcdef";
+  std::string out = "'";
+  for (std::size_t i = 0; i < text.size(); ++i) {
+    if (i == limit) {
+      out += "...";
+      break;
+    }
+    const auto c = static_cast<unsigned char>(text[i]);
+    if (c == '\\' || c == '\'') {
+      out += '\\';
+      out += static_cast<char>(c);
+    } else if (c == '\r') {
+      out += "\\r";
+    } else if (c == '\n') {
+      out += "\\n";
+    } else if (c == '\t') {
+      out += "\\t";
+    } else if (c < 0x20 || c == 0x7f) {
+      out += "\\x";
+      out += kHex[c >> 4];
+      out += kHex[c & 15];
+    } else {
+      out += static_cast<char>(c);
+    }
+  }
+  return out + "'";
+}
+
 inline std::string_view Trim(std::string_view s) {
   constexpr std::string_view kSpace = " \t\r\n";
   const std::size_t first = s.find_first_not_of(kSpace);
