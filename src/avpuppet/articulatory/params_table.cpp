@@ -3,6 +3,7 @@
 #include <array>
 #include <charconv>
 #include <cmath>
+#include <cstdio>
 #include <optional>
 #include <string>
 
@@ -77,6 +78,31 @@ void AppendShape(std::string& row, const Shape68& shape) {
   }
 }
 
+// The bounds a value read from a table must keep: beyond them it is no measurement of a face in
+// a video (a corrupted or hand-edited table), and is refused with its line and column.
+struct Range {
+  double lo, hi;
+  const char* what;  // "|jaw1| <= 100 (speaker SDs)": the valid range, said in the error
+};
+constexpr Range kFrameRange = {0, 1e7, "0 to 10,000,000"};
+constexpr Range kTimeRange = {0, 1e6, "0 to 1,000,000 s"};
+constexpr Range kTranslationRange = {-1e5, 1e5, "within +-100,000 mm"};
+constexpr Range kRotationRange = {-6.3, 6.3, "within +-2 pi rad"};
+constexpr Range kPixelRange = {-1e6, 1e6, "within +-1,000,000 px"};
+constexpr Range kScaleRange = {1e-6, 1e4, "above 0, at most 10,000 px per head unit"};
+constexpr Range kControlRange = {-100, 100, "within +-100 (speaker SDs; eyelids and tongue alike)"};
+
+double InRange(const io::CsvReader& csv, std::size_t column, const Range& range) {
+  const double v = csv.Number(column);
+  if (v < range.lo || v > range.hi) {
+    char value[32];
+    std::snprintf(value, sizeof value, "%g", v);
+    throw csv.Error(std::string(csv.header()[column]) + " = " + value + " is out of range (" +
+                    range.what + ")");
+  }
+  return v;
+}
+
 // The columns of a struct's channels that a table has; an absent column or an empty cell reads
 // as not measured.
 template <class Controls, std::size_t N>
@@ -88,8 +114,9 @@ class OptionalColumns {
   }
   void Read(const io::CsvReader& csv, Controls* out) const {
     for (std::size_t k = 0; k < N; ++k)
-      out->*channels_[k].member = columns_[k] && !csv.Empty(*columns_[k]) ? csv.Number(*columns_[k])
-                                                                          : ParamsRecord::kUnknown;
+      out->*channels_[k].member = columns_[k] && !csv.Empty(*columns_[k])
+                                      ? InRange(csv, *columns_[k], kControlRange)
+                                      : ParamsRecord::kUnknown;
   }
 
  private:
@@ -209,28 +236,33 @@ std::vector<ParamsRecord> ReadParamsCsv(const std::filesystem::path& path) {
   const auto read_shape = [&](const std::array<std::size_t, 2 * kLandmarkCount>& columns) {
     Shape68 shape;
     for (int i = 0; i < kLandmarkCount; ++i)
-      shape[i] = {csv.Number(columns[2 * i]), csv.Number(columns[2 * i + 1])};
+      shape[i] = {InRange(csv, columns[2 * i], kPixelRange),
+                  InRange(csv, columns[2 * i + 1], kPixelRange)};
     return shape;
   };
 
   std::vector<ParamsRecord> records;
   while (csv.Next()) {
     ParamsRecord& r = records.emplace_back();
-    r.frame = static_cast<int>(csv.Integer(frame));
-    if (r.frame < 0) throw csv.BadValue(frame);
+    const long long frame_number = csv.Integer(frame);
+    if (frame_number < kFrameRange.lo || frame_number > kFrameRange.hi)
+      throw csv.Error("frame = " + std::to_string(frame_number) + " is out of range (" +
+                      kFrameRange.what + ")");
+    r.frame = static_cast<int>(frame_number);
     if (records.size() > 1 && r.frame <= records[records.size() - 2].frame)
       throw csv.Error("frame " + std::to_string(r.frame) + " does not follow frame " +
                       std::to_string(records[records.size() - 2].frame));
-    r.timestamp_s = csv.Number(timestamp);
+    r.timestamp_s = InRange(csv, timestamp, kTimeRange);
     if (confidence) r.confidence = csv.Number(*confidence);
     r.success = csv.Flag(success);
     if (!r.success) continue;
-    r.pose = {csv.Number(pose[0]), csv.Number(pose[1]), csv.Number(pose[2]),
-              csv.Number(pose[3]), csv.Number(pose[4]), csv.Number(pose[5])};
-    r.head_to_image = {csv.Number(pose[8]), r.pose.rz_rad, csv.Number(pose[6]),
-                       csv.Number(pose[7])};
-    if (!(r.head_to_image.scale > 0.0)) throw csv.BadValue(pose[8]);
-    for (int k = 0; k < kParameterCount; ++k) r.parameters[k] = csv.Number(parameters[k]);
+    r.pose = {InRange(csv, pose[0], kTranslationRange), InRange(csv, pose[1], kTranslationRange),
+              InRange(csv, pose[2], kTranslationRange), InRange(csv, pose[3], kRotationRange),
+              InRange(csv, pose[4], kRotationRange),    InRange(csv, pose[5], kRotationRange)};
+    r.head_to_image = {InRange(csv, pose[8], kScaleRange), r.pose.rz_rad,
+                       InRange(csv, pose[6], kPixelRange), InRange(csv, pose[7], kPixelRange)};
+    for (int k = 0; k < kParameterCount; ++k)
+      r.parameters[k] = InRange(csv, parameters[k], kControlRange);
     eyelid_columns.Read(csv, &r.eyelid);
     tongue_columns.Read(csv, &r.tongue);
     if (fit_error) r.fit_error = csv.Number(*fit_error);

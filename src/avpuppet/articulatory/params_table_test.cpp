@@ -199,7 +199,32 @@ TEST(ParamsTable, BadTablesNameTheLine) {
   EXPECT_NE(error_for(header + text_row).find("column 'lips1'"), std::string::npos);
   EXPECT_NE(error_for(header + row + row).find(":3: frame 0 does not follow frame 0"),
             std::string::npos);
-  EXPECT_NE(error_for(header + "-1" + row.substr(1)).find("column 'frame'"), std::string::npos);
+  EXPECT_NE(error_for(header + "-1" + row.substr(1)).find("frame = -1 is out of range"),
+            std::string::npos);
+  // Finite but no measurement of a face: refused with the line, the column and the range.
+  std::string huge_jaw = row;
+  huge_jaw.replace(huge_jaw.find("0.5"), 3, "1e308");
+  EXPECT_NE(error_for(header + huge_jaw).find(":2: jaw1 = 1e+308 is out of range (within +-100"),
+            std::string::npos)
+      << error_for(header + huge_jaw);
+  std::string huge_scale = row;
+  huge_scale.replace(huge_scale.find(",2,0.5"), 2, ",1e308");
+  EXPECT_NE(error_for(header + huge_scale).find(":2: head_scale = 1e+308 is out of range"),
+            std::string::npos)
+      << error_for(header + huge_scale);
+  std::string zero_scale = row;
+  zero_scale.replace(zero_scale.find(",2,0.5"), 2, ",0");
+  EXPECT_NE(error_for(header + zero_scale).find("head_scale = 0 is out of range (above 0"),
+            std::string::npos);
+  std::string far_frame = row;
+  far_frame.replace(0, 1, "99999999");
+  EXPECT_NE(error_for(header + row + far_frame)
+                .find(":3: frame = 99999999 is out of range (0 to 10,000,000)"),
+            std::string::npos)
+      << error_for(header + row + far_frame);
+  std::string turned = row;
+  turned.replace(turned.find("0.02"), 4, "1e9");
+  EXPECT_NE(error_for(header + turned).find("pose_Rx = 1e+09 is out of range"), std::string::npos);
 }
 
 }  // namespace
