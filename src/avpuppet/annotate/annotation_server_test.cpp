@@ -81,6 +81,21 @@ TEST_F(AnnotationServerTest, ServesThePage) {
   EXPECT_NE(reply->body.find("/api/selection"), std::string::npos);
 }
 
+// As the experiment server: a page on another domain pointed at 127.0.0.1 (DNS rebinding) sends
+// its own Host and is refused, so it can neither read the selection (with its absolute paths)
+// nor write labels; a request with two Host headers is refused too.
+TEST_F(AnnotationServerTest, RefusesAForeignOrADoubleHost) {
+  const std::string own = "127.0.0.1:" + std::to_string(port_);
+  EXPECT_EQ(Status(client_->Get("/api/selection", {{"Host", own}})), 200);
+  EXPECT_EQ(
+      Status(client_->Get("/api/selection", {{"Host", "evil.example:" + std::to_string(port_)}})),
+      403);
+  EXPECT_EQ(
+      Status(client_->Post("/api/labels", {{"Host", "evil.example"}}, "{}", "application/json")),
+      403);
+  EXPECT_EQ(Status(client_->Get("/api/selection", {{"Host", own}, {"Host", "evil.example"}})), 400);
+}
+
 TEST_F(AnnotationServerTest, ListsTheSelectionWithItsLabels) {
   const auto reply = client_->Get("/api/selection");
   ASSERT_EQ(Status(reply), 200);

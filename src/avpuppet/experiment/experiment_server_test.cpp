@@ -201,6 +201,10 @@ TEST_F(ExperimentServerTest, ParticipantsReachOnlyTheirOwnTrials) {
                               {{"Host", "evil.example"}, {"Authorization", "Bearer " + a.token}})),
             403);
   EXPECT_EQ(Status(a.http.Get("/", {{"Host", "localhost:" + std::to_string(port_)}})), 200);
+  // Two Host headers, the loopback one first: refused, whichever a proxy would have read.
+  EXPECT_EQ(Status(a.http.Get(
+                "/", {{"Host", "localhost:" + std::to_string(port_)}, {"Host", "evil.example"}})),
+            400);
   EXPECT_EQ(Status(a.Register({{"participant", "../etc"}})), 400);
 }
 

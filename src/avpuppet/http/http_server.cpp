@@ -111,6 +111,11 @@ bool IsLoopbackHost(std::string_view host) {
 void RequireLoopbackHostHeader(httplib::Server& server, const std::atomic<int>& port) {
   server.set_pre_routing_handler([&port](const httplib::Request& request,
                                          httplib::Response& response) {
+    // Two Host headers: which one a proxy or cache in between read is anyone's guess.
+    if (request.get_header_value_count("Host") != 1) {
+      ReplyError(response, 400, "a request names exactly one Host");
+      return httplib::Server::HandlerResponse::Handled;
+    }
     const std::string host = request.get_header_value("Host");
     const std::string suffix = ":" + std::to_string(port.load());
     if (host == "127.0.0.1" + suffix || host == "localhost" + suffix || host == "[::1]" + suffix)

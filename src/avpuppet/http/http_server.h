@@ -80,7 +80,8 @@ void StopServing(httplib::Server& server, ServeState& state);
 
 // 127.0.0.1, localhost or ::1.
 bool IsLoopbackHost(std::string_view host);
-// Refuses (403) every request whose Host header is not 127.0.0.1:PORT, localhost:PORT or
+// Refuses a request with more than one Host header (400), and (403) every request whose Host
+// header is not 127.0.0.1:PORT, localhost:PORT or
 // [::1]:PORT, PORT read from `port` at each request (it is known only after Bind): a web page
 // that re-points its own domain at 127.0.0.1 (DNS rebinding) sends its own Host. `port` must
 // outlive the server.
