@@ -94,6 +94,11 @@ TEST_F(AnnotationServerTest, RefusesAForeignOrADoubleHost) {
       Status(client_->Post("/api/labels", {{"Host", "evil.example"}}, "{}", "application/json")),
       403);
   EXPECT_EQ(Status(client_->Get("/api/selection", {{"Host", own}, {"Host", "evil.example"}})), 400);
+  // A body that is not UTF-8: 400 with a JSON error, not an empty 500.
+  const httplib::Result bad = client_->Post("/api/labels", "{\"\xff\": 1}", "application/json");
+  ASSERT_TRUE(bad);
+  EXPECT_EQ(bad->status, 400);
+  EXPECT_NE(bad->body.find("\"error\""), std::string::npos) << bad->body;
 }
 
 TEST_F(AnnotationServerTest, ListsTheSelectionWithItsLabels) {

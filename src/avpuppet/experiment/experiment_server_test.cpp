@@ -201,6 +201,14 @@ TEST_F(ExperimentServerTest, ParticipantsReachOnlyTheirOwnTrials) {
                               {{"Host", "evil.example"}, {"Authorization", "Bearer " + a.token}})),
             403);
   EXPECT_EQ(Status(a.http.Get("/", {{"Host", "localhost:" + std::to_string(port_)}})), 200);
+  // A body that is not UTF-8: 400 with a JSON error that says so, not an empty 500.
+  for (const char* path : {"/api/register", "/api/answer"}) {
+    const httplib::Result bad =
+        a.http.Post(path, Bearer(a.token), "{\"participant\": \"\xff\xfe\"}", "application/json");
+    ASSERT_TRUE(bad) << path;
+    EXPECT_EQ(bad->status, 400) << path;
+    EXPECT_NE(bad->body.find("\"error\""), std::string::npos) << path << ": " << bad->body;
+  }
   // Two Host headers, the loopback one first: refused, whichever a proxy would have read.
   EXPECT_EQ(Status(a.http.Get(
                 "/", {{"Host", "localhost:" + std::to_string(port_)}, {"Host", "evil.example"}})),

@@ -24,7 +24,10 @@ std::string ContentTypeOf(const std::filesystem::path& file) {
 
 void ReplyJson(httplib::Response& response, const nlohmann::json& body, int status) {
   response.status = status;
-  response.set_content(body.dump(), kJsonType);
+  // Invalid UTF-8 (a client's bytes echoed in an error message) is replaced, not a throw that
+  // would turn the reply into an empty 500.
+  response.set_content(body.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace),
+                       kJsonType);
 }
 
 void ReplyError(httplib::Response& response, int status, const std::string& message) {
