@@ -12,7 +12,7 @@ namespace {
 namespace fs = std::filesystem;
 
 struct Named {
-  std::string flag;  // as the user knows it: "-o", "--params-out", "input"
+  std::string flag;  // as the user knows it: "--output", "--params-out", "input"
   std::string path;
 };
 
@@ -33,7 +33,9 @@ fs::path Resolved(const std::string& path) {
   return error ? fs::path(path).lexically_normal() : p;
 }
 
-std::string Check(const CLI::App& command) {
+}  // namespace
+
+std::string OutputOverInput(const CLI::App& command) {
   std::vector<Named> outputs, inputs;
   for (const CLI::Option* option : command.get_options()) {
     if (option->count() == 0) continue;
@@ -61,12 +63,8 @@ std::string Check(const CLI::App& command) {
                ": one output would overwrite the other";
   }
   for (const CLI::App* sub : command.get_subcommands())
-    if (std::string error = Check(*sub); !error.empty()) return error;
+    if (std::string error = OutputOverInput(*sub); !error.empty()) return error;
   return "";
 }
-
-}  // namespace
-
-std::string OutputOverInput(const CLI::App& command) { return Check(command); }
 
 }  // namespace avp::cli

@@ -294,7 +294,9 @@ ClipTransfer CompareFaces(std::string name, std::vector<FaceMeasures> speaker,
       if (!s_shut) continue;
       ++c.closures.speaker_closed;
       c.closures.both_closed += a_shut;
-      c.closure_frames.push_back(int(s_min));
+      // Two b/p/m words next to each other can close on one frame: it is listed once.
+      if (c.closure_frames.empty() || c.closure_frames.back() != int(s_min))
+        c.closure_frames.push_back(int(s_min));
     } else if (!s_shut) {
       ++c.closures.other_words;
       c.closures.false_closed += a_shut;
@@ -383,11 +385,7 @@ TransferReport EvaluateTransfer(const std::vector<TransferClip>& clips,
     if (options.keep_renders.empty()) fs::remove(video);
     ClipTransfer c = CompareFaces(name, MeasureFaces(speaker.track), MeasureFaces(avatar.track),
                                   words[k], fps, options);
-    // One picture per frame: two b/p/m words next to each other can close on the same one.
-    std::vector<int> frames = c.closure_frames;
-    std::sort(frames.begin(), frames.end());
-    frames.erase(std::unique(frames.begin(), frames.end()), frames.end());
-    for (const int f : frames) {
+    for (const int f : c.closure_frames) {
       const auto s = speaker_crops.find(f), a = avatar_crops.find(f);
       char label[160];
       std::snprintf(label, sizeof label, "%s frame %d", name.c_str(), f);

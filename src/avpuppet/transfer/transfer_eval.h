@@ -94,7 +94,8 @@ struct ClipTransfer {
   double speaker_p2 = kNaN, speaker_p95 = kNaN, avatar_p2 = kNaN, avatar_p95 = kNaN;
   // Mean level in the leading silence; NaN without an alignment.
   double silence_speaker = kNaN, silence_avatar = kNaN;
-  std::vector<int> closure_frames;  // per b/p/m word the speaker closes in: its most closed frame
+  // Per b/p/m word the speaker closes in, its most closed frame (a frame two words share, once).
+  std::vector<int> closure_frames;
 };
 
 struct TransferReport {

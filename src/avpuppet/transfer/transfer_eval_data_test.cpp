@@ -4,7 +4,6 @@
 // sheet is written. The landmark retargeting is what makes the mouth's width follow.
 #include <gtest/gtest.h>
 
-#include <algorithm>
 #include <cstdio>
 
 #include "avpuppet/core/data_dir.h"
@@ -78,12 +77,7 @@ TEST(EvaluateTransfer, TheIctAvatarsMouthFollowsTheSpeakersOnGridClips) {
   // One speaker | avatar pair per closure frame (two words closing on one frame share it), three
   // to a row.
   std::size_t pictures = 0;
-  for (const ClipTransfer& c : report.clips) {
-    std::vector<int> frames = c.closure_frames;
-    std::sort(frames.begin(), frames.end());
-    pictures +=
-        static_cast<std::size_t>(std::unique(frames.begin(), frames.end()) - frames.begin());
-  }
+  for (const ClipTransfer& c : report.clips) pictures += c.closure_frames.size();
   ASSERT_GT(pictures, 0u);
   const Image sheet = video::LoadImage(options.sheet);
   EXPECT_EQ(sheet.width(), 3 * (2 * 144 + 8));

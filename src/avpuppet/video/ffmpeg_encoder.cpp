@@ -111,16 +111,14 @@ void FfmpegEncoder::Write(const Image& image) {
   // A write to a pipe whose reader died is an error here, not a SIGPIPE death.
   if (!impl_->ffmpeg->WriteInput(image.data(),
                                  image.stride() * static_cast<std::size_t>(image.height()))) {
+    // The temporary file goes with the encoder (the destructor removes it without a commit).
     const int status = impl_->Wait();
-    std::error_code ignored;
-    fs::remove(impl_->partial, ignored);
-    const std::string why = impl_->LastError();
-    throw std::runtime_error(
-        impl_->path.string() + ": ffmpeg stopped (status " + std::to_string(status) + ")" +
-        (why.empty() ? status == 0 && !o.audio.empty() && !o.pad_audio
-                           ? ": the audio ended before the video (pad_audio pads it)"
-                           : ""
-                     : ": " + why));
+    std::string why = impl_->LastError();
+    // ffmpeg ends quietly (status 0) where the sound ends the stream (-shortest).
+    if (why.empty() && status == 0 && !o.audio.empty() && !o.pad_audio)
+      why = "the audio ended before the video (pad_audio pads it)";
+    throw std::runtime_error(impl_->path.string() + ": ffmpeg stopped (status " +
+                             std::to_string(status) + ")" + (why.empty() ? "" : ": " + why));
   }
 }
 
