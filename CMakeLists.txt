@@ -22,10 +22,15 @@ if(AVP_CCACHE AND AVP_CCACHE_PROGRAM AND NOT CMAKE_CXX_COMPILER_LAUNCHER)
       CCACHE_NOHASHDIR=1 ${AVP_CCACHE_PROGRAM})
 endif()
 
-# GNU gold (binutils) links the many test executables faster than the default ld.bfd.
+# LLVM's lld (scripts/setup installs it) links the test executables about 2.5 times faster than
+# GNU gold and gold faster than the default ld.bfd (docs/measurements.md, "CI time"); the first
+# of them the compiler can use is taken.
 include(CheckLinkerFlag)
+check_linker_flag(CXX -fuse-ld=lld AVP_HAVE_LLD)
 check_linker_flag(CXX -fuse-ld=gold AVP_HAVE_GOLD)
-if(AVP_HAVE_GOLD)
+if(AVP_HAVE_LLD)
+  add_link_options(-fuse-ld=lld)
+elseif(AVP_HAVE_GOLD)
   add_link_options(-fuse-ld=gold)
 endif()
 
