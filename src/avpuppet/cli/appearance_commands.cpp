@@ -40,7 +40,9 @@ int RunSelectFrames(const SelectFlags& f) {
                                   " does not fit the " + std::to_string(r->patch_width) + "x" +
                                   std::to_string(r->patch_height) + " patch");
   if (!f.quiet) options.log = [](const std::string& m) { std::fprintf(stderr, "%s\n", m.c_str()); };
-  CreateParent(f.output + "/x");
+  // The folder's parent: the folder itself appears only when the selection is complete.
+  const std::filesystem::path output(f.output);
+  CreateParent(output.has_filename() ? output : output.parent_path());
   auto tracker = tracking::CreateFaceTracker(f.tracking.ToOptions());
   const appearance::SelectJobResult r =
       appearance::SelectFramesForAnnotation(f.inputs, *tracker, f.output, options);

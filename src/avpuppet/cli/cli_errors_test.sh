@@ -26,6 +26,37 @@ if command -v ffmpeg >/dev/null; then
   [ -z "$(ls "$tmp" | grep nf)" ] && pass "no csv for a faceless video" || fail "faceless video left $(ls "$tmp")"
   expect_error "eval-transfer: no face" "no face" "$bin" eval-transfer "$tmp/noface.mp4" --avatar builtin -o "$tmp/tr_out" -q
   [ ! -e "$tmp/tr_out" ] && [ -z "$(ls "$tmp" | grep tr_out)" ] && pass "eval-transfer: no output folder after an error" || fail "eval-transfer left: $(ls "$tmp")"
+
+  # A signal mid-job leaves nothing behind: SIGTERM (timeout, kill, Slurm) to a job that stops
+  # cleanly (render), SIGHUP (a closed terminal) to one that the signal ends (select-frames).
+  # Each is signalled once its temporary exists.
+  wait_for() {  # PATTERN: until a file in $tmp matches it (20 s at most)
+    for _ in $(seq 200); do ls "$tmp" | grep -q -- "$1" && return 0; sleep 0.1; done
+    return 1
+  }
+  awk 'BEGIN { print "frame,timestamp,confidence,success,pose_Tx,pose_Ty,pose_Tz,pose_Rx,pose_Ry,pose_Rz,head_x,head_y,head_scale,jaw1,lips1,lips2,lips3,eyebrow,eyelid_l,eyelid_r,tongue_jh,tongue_tb,tongue_td,tongue_ttv,tongue_tth,fit_error,mouth_interior"
+    for (i = 0; i < 3000; i++) printf "%d,%.2f,1,1,0,0,400,0,0,0,80,60,1,%.1f,0,0,0,0,0,0,0,0,0,0,0,0,\n", i, i * 0.04, (i % 10) / 5 - 1 }' >"$tmp/long.csv"
+  "$bin" render "$tmp/long.csv" -o "$tmp/sig.mp4" --avatar builtin --size 160x120 -q 2>"$tmp/err_sig" &
+  pid=$!
+  started=no
+  wait_for '^sig\.partial-' && started=yes
+  kill -TERM "$pid"
+  wait "$pid"
+  rc=$?
+  [ $started = yes ] && [ $rc -eq 1 ] && grep -qx "avpuppet: error: interrupted; nothing written" "$tmp/err_sig" \
+    && [ -z "$(ls "$tmp" | grep '^sig\.')" ] && pass "render: SIGTERM stops it, nothing written (exit $rc)" \
+    || fail "render after SIGTERM: started $started, exit $rc, $(cat "$tmp/err_sig"), left $(ls "$tmp" | grep '^sig\.')"
+  ffmpeg -loglevel error -f lavfi -i testsrc=size=160x120:rate=25 -t 40 -pix_fmt yuv420p "$tmp/long.mp4"
+  "$bin" select-frames "$tmp/long.mp4" -o "$tmp/sel" -q 2>"$tmp/err_hup" &
+  pid=$!
+  started=no
+  wait_for '^sel\.partial-' && started=yes
+  kill -HUP "$pid"
+  wait "$pid" 2>/dev/null
+  rc=$?
+  [ $started = yes ] && [ $rc -eq $((128 + 1)) ] && [ -z "$(ls "$tmp" | grep '^sel')" ] \
+    && pass "select-frames: SIGHUP ends it, its staging folder removed (exit $rc)" \
+    || fail "select-frames after SIGHUP: started $started, exit $rc, $(cat "$tmp/err_hup"), left $(ls "$tmp" | grep '^sel')"
 fi
 
 # An output that names an input (or another output) is refused before any work; the input is

@@ -3,6 +3,8 @@
 #include <atomic>
 #include <csignal>
 
+#include "avpuppet/core/temporaries.h"
+
 namespace avp::cli {
 namespace {
 
@@ -11,7 +13,12 @@ constexpr int kSignals[] = {SIGINT, SIGTERM, SIGHUP};
 std::atomic<bool> g_interrupted{false};
 static_assert(std::atomic<bool>::is_always_lock_free, "set from a signal handler");
 
-extern "C" void OnInterruptSignal(int) { g_interrupted = true; }
+// The first signal asks the job to stop; a second, while it has not yet, ends the process as
+// the signal would (removing the temporaries first), so a job stuck between its checks can
+// still be stopped without SIGKILL.
+extern "C" void OnInterruptSignal(int signal) {
+  if (g_interrupted.exchange(true)) EndWithSignal(signal);
+}
 
 }  // namespace
 

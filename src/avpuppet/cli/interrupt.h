@@ -1,6 +1,9 @@
 // Ctrl-C for the commands: while an Interrupt lives, SIGINT, SIGTERM and SIGHUP only set a
 // flag, which a long job polls between frames to stop cleanly (and write nothing partial, or
-// for `track` what it has). The handlers found on construction come back on destruction.
+// for `track` what it has); a second signal before it stops ends the process as the signal
+// would, its temporaries removed (core/temporaries.h). The handlers found on construction come
+// back on destruction: in the binary, those that remove the temporaries of a command that does
+// not poll.
 //
 // One Interrupt at a time: the flag is process-wide (a signal handler can only reach globals).
 #pragma once

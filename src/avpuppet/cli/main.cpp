@@ -8,10 +8,12 @@
 
 #include "avpuppet/cli/commands.h"
 #include "avpuppet/cli/output_guard.h"
+#include "avpuppet/core/temporaries.h"
 #include "avpuppet/render/renderer.h"
 
 int main(int argc, char** argv) {
   avp::render::KeepFreedMemoryInTheHeap();  // process-wide, so here and not in the library
+  avp::RemoveTemporariesOnSignal();         // a signal that ends a command leaves nothing
   CLI::App app{
       "avpuppet: measure the speech movements of a face in video and drive an avatar with "
       "them"};

@@ -12,6 +12,8 @@
 #include <system_error>
 #include <utility>
 
+#include "avpuppet/core/temporaries.h"
+
 namespace avp {
 
 namespace fs = std::filesystem;
@@ -52,28 +54,38 @@ fs::path PartialPath(const fs::path& path) {
   fs::path name = path.stem();
   name += ".partial-" + std::to_string(::getpid());
   name += path.extension();
-  return path.parent_path() / name;
+  fs::path partial = path.parent_path() / name;
+  RegisterTemporary(partial);
+  return partial;
+}
+
+void DiscardPartial(const fs::path& partial) {
+  std::error_code ignored;
+  fs::remove(partial, ignored);
+  UnregisterTemporary(partial);
 }
 
 void CommitPartial(const fs::path& partial, const fs::path& path) {
   std::error_code ec;
   fs::rename(partial, path, ec);
   if (ec) {
-    std::error_code ignored;
-    fs::remove(partial, ignored);
+    DiscardPartial(partial);
     throw std::runtime_error(path.string() + ": cannot rename temporary file: " + ec.message());
   }
+  UnregisterTemporary(partial);
 }
 
 void WriteFileAtomically(const fs::path& path, std::string_view text) {
   const fs::path partial = PartialPath(path);
   std::FILE* file = std::fopen(partial.c_str(), "wb");
-  if (!file) throw std::runtime_error(path.string() + ": cannot create " + partial.string());
+  if (!file) {
+    UnregisterTemporary(partial);
+    throw std::runtime_error(path.string() + ": cannot create " + partial.string());
+  }
   const bool written = std::fwrite(text.data(), 1, text.size(), file) == text.size();
   const bool closed = std::fclose(file) == 0;
   if (!written || !closed) {
-    std::error_code ignored;
-    fs::remove(partial, ignored);
+    DiscardPartial(partial);
     throw std::runtime_error(path.string() + ": write error");
   }
   CommitPartial(partial, path);
@@ -82,7 +94,10 @@ void WriteFileAtomically(const fs::path& path, std::string_view text) {
 AtomicFileWriter::AtomicFileWriter(fs::path path)
     : path_(std::move(path)), partial_(PartialPath(path_)) {
   file_ = std::fopen(partial_.c_str(), "wb");
-  if (!file_) throw std::runtime_error(path_.string() + ": cannot create " + partial_.string());
+  if (!file_) {
+    UnregisterTemporary(partial_);
+    throw std::runtime_error(path_.string() + ": cannot create " + partial_.string());
+  }
   std::setvbuf(file_, nullptr, _IOFBF, 1 << 16);
 }
 
@@ -92,8 +107,7 @@ void AtomicFileWriter::Abandon() {
   if (!file_) return;
   std::fclose(file_);
   file_ = nullptr;
-  std::error_code ignored;
-  fs::remove(partial_, ignored);
+  DiscardPartial(partial_);
 }
 
 void AtomicFileWriter::Write(std::string_view text) {
@@ -108,8 +122,7 @@ void AtomicFileWriter::Commit() {
   const bool closed = std::fclose(file_) == 0;
   file_ = nullptr;
   if (!ok || !closed) {
-    std::error_code ignored;
-    fs::remove(partial_, ignored);
+    DiscardPartial(partial_);
     throw std::runtime_error(path_.string() + ": write error");
   }
   CommitPartial(partial_, path_);
@@ -127,14 +140,23 @@ StagingFolder::StagingFolder(fs::path path, const std::string& refusal)
   staging_ += ".partial-" + std::to_string(::getpid());
   std::error_code ec;
   fs::remove_all(staging_, ec);
+  RegisterTemporary(staging_);
   fs::create_directories(staging_, ec);
-  if (ec) throw std::runtime_error(path_.string() + ": cannot create " + staging_.string());
+  if (ec) {
+    UnregisterTemporary(staging_);
+    throw std::runtime_error(path_.string() + ": cannot create " + staging_.string());
+  }
 }
 
 StagingFolder::~StagingFolder() {
   if (committed_) return;
+  Discard();
+}
+
+void StagingFolder::Discard() {
   std::error_code ignored;
   fs::remove_all(staging_, ignored);
+  UnregisterTemporary(staging_);
 }
 
 void StagingFolder::Commit() {
@@ -142,17 +164,17 @@ void StagingFolder::Commit() {
   try {
     CheckFolderFree(path_, refusal_);
   } catch (...) {
-    fs::remove_all(staging_, ec);
+    Discard();
     throw;
   }
   if (fs::exists(path_)) fs::remove(path_, ec);  // empty, checked above
   fs::rename(staging_, path_, ec);
   if (ec) {
-    std::error_code ignored;
-    fs::remove_all(staging_, ignored);
+    Discard();
     throw std::runtime_error(path_.string() + ": cannot rename " + staging_.string() + ": " +
                              ec.message());
   }
+  UnregisterTemporary(staging_);
   committed_ = true;
 }
 

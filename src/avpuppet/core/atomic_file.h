@@ -14,8 +14,13 @@ namespace avp {
 // OpenCV's imgcodecs choose the container/format from it; the pid keeps two processes apart.
 // Every writer asks for its temporary name here, so this also removes the stale temporaries of
 // the same output that a process killed before it could clean up left ("out.partial-<pid>.mp4"
-// of a pid that no longer runs; those of running processes are theirs).
+// of a pid that no longer runs; those of running processes are theirs). The name is also recorded
+// (temporaries.h), so that a signal that ends the process removes the file, until CommitPartial or
+// DiscardPartial.
 std::filesystem::path PartialPath(const std::filesystem::path& path);
+
+// Removes a temporary of PartialPath's (if it exists) and forgets it.
+void DiscardPartial(const std::filesystem::path& partial);
 
 // Renames `partial` to `path`; on failure removes `partial` and throws std::runtime_error
 // naming `path`.
@@ -55,7 +60,8 @@ void CheckFolderFree(const std::filesystem::path& path, const std::string& refus
 
 // A folder of outputs that appears complete or not at all: built under
 // "<path>.partial-<pid>" beside it and renamed to `path` on Commit(); "out/" names the folder
-// "out". Destroyed without Commit(), it removes the staging folder. A folder of results may be
+// "out". Destroyed without Commit(), it removes the staging folder, which is also recorded for
+// a signal that ends the process to remove (temporaries.h). A folder of results may be
 // a person's work, so `path` must be free (CheckFolderFree).
 class StagingFolder {
  public:
@@ -73,6 +79,8 @@ class StagingFolder {
   void Commit();
 
  private:
+  void Discard();
+
   std::filesystem::path path_;
   std::filesystem::path staging_;
   std::string refusal_;

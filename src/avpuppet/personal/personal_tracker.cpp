@@ -76,7 +76,12 @@ void TrainErt(const std::vector<Sample>& samples, const std::filesystem::path& o
   trainer.set_num_threads(2);
   const dlib::shape_predictor predictor = trainer.train(images, objects);
   const std::filesystem::path partial = PartialPath(output);
-  dlib::serialize(partial.string()) << predictor;
+  try {
+    dlib::serialize(partial.string()) << predictor;
+  } catch (...) {
+    DiscardPartial(partial);
+    throw;
+  }
   CommitPartial(partial, output);
 }
 

@@ -140,8 +140,7 @@ void MuxAudio(const fs::path& video, const fs::path& audio, int audio_sample_rat
                                       "mp4",
                                       partial.string()});
   if (r.status != 0) {
-    std::error_code ignored;
-    fs::remove(partial, ignored);
+    DiscardPartial(partial);
     throw std::runtime_error(output.string() + ": ffmpeg failed to mux the audio (" +
                              r.last_error_line + ")");
   }

@@ -13,6 +13,8 @@
 #include <ctime>
 #include <stdexcept>
 
+#include "avpuppet/core/temporaries.h"
+
 extern char** environ;
 
 namespace avp::video {
@@ -88,6 +90,7 @@ ChildProcess::ChildProcess(const std::vector<std::string>& args, ChildStreams st
     throw std::runtime_error("cannot run " + args[0] + ": " + std::strerror(spawned) +
                              " (scripts/setup installs it)");
   }
+  RegisterChild(pid_);  // a signal that ends this process stops it first (temporaries.h)
 }
 
 ChildProcess::~ChildProcess() {
@@ -155,6 +158,7 @@ int ChildProcess::Wait() {
     int status = 0;
     while (waitpid(pid_, &status, 0) < 0 && errno == EINTR) {
     }
+    UnregisterChild(pid_);
     pid_ = -1;
     status_ = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
   }

@@ -39,8 +39,7 @@ struct FfmpegEncoder::Impl {
     ffmpeg->Kill();
     if (reader.joinable()) reader.join();
     running = false;
-    std::error_code ignored;
-    fs::remove(partial, ignored);
+    DiscardPartial(partial);
   }
 };
 
@@ -82,8 +81,7 @@ FfmpegEncoder::FfmpegEncoder(fs::path path, const EncoderOptions& o) : impl_(new
                                                                       .out = ChildStream::kInherit,
                                                                       .err = ChildStream::kPipe});
   } catch (...) {
-    std::error_code ignored;
-    fs::remove(impl_->partial, ignored);
+    DiscardPartial(impl_->partial);
     throw;
   }
   impl_->running = true;
@@ -98,10 +96,7 @@ FfmpegEncoder::FfmpegEncoder(fs::path path, const EncoderOptions& o) : impl_(new
 FfmpegEncoder::~FfmpegEncoder() {
   if (impl_->running) impl_->Abandon();
   if (impl_->reader.joinable()) impl_->reader.join();
-  if (!impl_->committed) {
-    std::error_code ignored;
-    fs::remove(impl_->partial, ignored);
-  }
+  if (!impl_->committed) DiscardPartial(impl_->partial);
 }
 
 void FfmpegEncoder::Write(const Image& image) {
@@ -125,8 +120,7 @@ void FfmpegEncoder::Write(const Image& image) {
 void FfmpegEncoder::Commit() {
   const int status = impl_->Wait();
   if (status != 0) {
-    std::error_code ignored;
-    fs::remove(impl_->partial, ignored);
+    DiscardPartial(impl_->partial);
     throw std::runtime_error(impl_->path.string() + ": ffmpeg failed (status " +
                              std::to_string(status) + "): " + impl_->LastError());
   }
