@@ -8,7 +8,7 @@ avp_test(stimuli/segmentation_test SOURCES segmentation_test.cpp DEPS avpuppet::
 avp_test(stimuli/noise_test SOURCES noise_test.cpp DEPS avpuppet::stimuli)
 avp_test(stimuli/stimulus_list_test SOURCES stimulus_list_test.cpp DEPS avpuppet::stimuli)
 avp_test(stimuli/grid_segmentation_data_test SOURCES grid_segmentation_data_test.cpp
-         DEPS avpuppet::stimuli LABELS data COST 16)
+         DEPS avpuppet::stimuli LABELS data)
 avp_test(stimuli/stimuli_job_data_test SOURCES stimuli_job_data_test.cpp DEPS avpuppet::stimuli
          LABELS data COST 24)
 avp_test(stimuli/stimuli_job_test SOURCES stimuli_job_test.cpp DEPS avpuppet::stimuli)

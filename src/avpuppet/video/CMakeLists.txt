@@ -6,7 +6,8 @@
 # every command ~0.3 s of dynamic linking before main()). libavdevice (cameras) is opened with
 # dlopen when a camera is: only its header is needed here.
 find_package(PkgConfig REQUIRED)
-pkg_check_modules(AVP_LIBAV REQUIRED IMPORTED_TARGET libavformat libavcodec libswscale libavutil)
+pkg_check_modules(AVP_LIBAV REQUIRED IMPORTED_TARGET libavformat libavcodec libswscale libswresample
+                  libavutil)
 pkg_check_modules(AVP_LIBAVDEVICE REQUIRED libavdevice)
 pkg_check_modules(AVP_IMAGE_CODECS REQUIRED IMPORTED_TARGET libpng libjpeg)
 avp_library(video
@@ -23,5 +24,6 @@ avp_test(video/image_folder_test SOURCES image_folder_test.cpp DEPS avpuppet::vi
 avp_test(video/camera_test SOURCES camera_test.cpp DEPS avpuppet::video)
 avp_test(video/video_writer_test SOURCES video_writer_test.cpp DEPS avpuppet::video)
 avp_test(video/ffmpeg_encoder_test SOURCES ffmpeg_encoder_test.cpp DEPS avpuppet::video)
+avp_test(video/audio_io_test SOURCES audio_io_test.cpp DEPS avpuppet::video)
 avp_test(video/video_source_test SOURCES video_source_test.cpp DEPS avpuppet::video
          LABELS data)

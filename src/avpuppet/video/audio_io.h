@@ -1,6 +1,8 @@
-// Sound as samples, through Debian's `ffmpeg` program (the same shell-free runner as ffprobe.h):
-// decode a file's first audio stream to mono float PCM at its own sample rate, write a float
-// WAV, and put a sound track under an already encoded video without touching its frames.
+// Sound as samples: decode a file's first audio stream to mono float PCM at its own sample rate
+// (in the process, with FFmpeg's libraries: the same samples as `ffmpeg -ac 1 -f f32le`, without
+// the two program starts that cost about 0.3 s a file), write a float WAV, and put a sound track
+// under an already encoded video without touching its frames (Debian's `ffmpeg` program, through
+// ffprobe.h's shell-free runner).
 #pragma once
 
 #include <filesystem>

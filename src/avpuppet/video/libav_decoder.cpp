@@ -11,6 +11,8 @@
 #include <stdexcept>
 #include <thread>
 
+#include "avpuppet/video/libav_handles.h"
+
 extern "C" {
 #include <libavcodec/avcodec.h>
 #include <libavdevice/version_major.h>
@@ -25,31 +27,11 @@ namespace avp::video {
 
 namespace {
 
-// RAII for every FFmpeg object: each owner frees with the function FFmpeg pairs with its
-// allocation.
-struct FormatCloser {
-  void operator()(AVFormatContext* c) const { avformat_close_input(&c); }
-};
-struct CodecFreer {
-  void operator()(AVCodecContext* c) const { avcodec_free_context(&c); }
-};
-struct FrameFreer {
-  void operator()(AVFrame* f) const { av_frame_free(&f); }
-};
-struct PacketFreer {
-  void operator()(AVPacket* p) const { av_packet_free(&p); }
-};
-struct SwsFreer {
-  void operator()(SwsContext* c) const { sws_freeContext(c); }
-};
-struct DictionaryFreer {
-  void operator()(AVDictionary* d) const { av_dict_free(&d); }
-};
-using FormatPtr = std::unique_ptr<AVFormatContext, FormatCloser>;
-using CodecPtr = std::unique_ptr<AVCodecContext, CodecFreer>;
-using FramePtr = std::unique_ptr<AVFrame, FrameFreer>;
-using PacketPtr = std::unique_ptr<AVPacket, PacketFreer>;
-using SwsPtr = std::unique_ptr<SwsContext, SwsFreer>;
+using libav::CodecPtr;
+using libav::FormatPtr;
+using libav::FramePtr;
+using libav::PacketPtr;
+using libav::SwsPtr;
 
 // OpenCV's thresholds (cap_ffmpeg_impl.hpp): a rate below eps_zero is "none"; a stream whose
 // frames fail to decode this many times in a row has ended.

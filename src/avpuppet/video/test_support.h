@@ -1,11 +1,16 @@
-// Test-only helpers shared by the video stage's tests: temporary folders, synthetic images and
-// an in-memory VideoSource.
+// Test-only helpers shared by the video stage's tests: temporary folders, synthetic images, an
+// in-memory VideoSource, and the ffmpeg program's decoding to compare ours with.
 #pragma once
 
 #include <unistd.h>
 
+#include <gtest/gtest.h>
+
+#include <algorithm>
 #include <atomic>
+#include <cmath>
 #include <cstdint>
+#include <cstring>
 #include <filesystem>
 #include <functional>
 #include <optional>
@@ -17,6 +22,7 @@
 
 #include "avpuppet/core/testing/temp_dir.h"
 #include "avpuppet/core/types.h"
+#include "avpuppet/video/audio_io.h"
 #include "avpuppet/video/ffprobe.h"
 #include "avpuppet/video/video_source.h"
 
@@ -48,6 +54,45 @@ inline void Ffmpeg(std::vector<std::string> args) {
   args.insert(args.begin(), {"ffmpeg", "-nostdin", "-v", "error", "-y"});
   const ProgramResult result = RunProgram(args);
   if (result.status != 0) throw std::runtime_error("ffmpeg failed: " + result.last_error_line);
+}
+
+// The start time ffprobe reads for a stream ("a:0", "v:0"), in seconds.
+inline double ProbedStart(const std::filesystem::path& path, const char* stream) {
+  const ProgramResult r =
+      RunProgram({"ffprobe", "-v", "error", "-select_streams", stream, "-show_entries",
+                  "stream=start_time", "-of", "csv=p=0", path.string()});
+  return std::stod(r.out);
+}
+
+// DecodeAudio gives exactly the samples of the ffmpeg program's `-ac 1 -f f32le` (its mono
+// downmix, the way DecodeAudio once ran it), of a real signal, and its start offset is
+// ffprobe's audio start minus video start.
+inline void ExpectDecodedLikeTheFfmpegProgram(const std::filesystem::path& path) {
+  SCOPED_TRACE(path.filename().string());
+  const std::optional<AudioTrack> track = DecodeAudio(path);
+  ASSERT_TRUE(track.has_value());
+  const ProgramResult r =
+      RunProgram({"ffmpeg", "-nostdin", "-v", "error", "-i", path.string(), "-map", "0:a:0", "-ac",
+                  "1", "-f", "f32le", "-acodec", "pcm_f32le", "pipe:1"});
+  ASSERT_EQ(r.status, 0) << r.last_error_line;
+  std::vector<float> expected(r.out.size() / sizeof(float));
+  std::memcpy(expected.data(), r.out.data(), expected.size() * sizeof(float));
+  ASSERT_GT(expected.size(), std::size_t(track->sample_rate / 2));
+  ASSERT_EQ(track->samples.size(), expected.size());
+  double worst = 0.0, power = 0.0;
+  for (std::size_t i = 0; i < expected.size(); ++i) {
+    worst = std::max(worst, double(std::fabs(track->samples[i] - expected[i])));
+    power += double(expected[i]) * expected[i];
+  }
+  EXPECT_EQ(worst, 0.0);
+  EXPECT_GT(power / double(expected.size()), 1e-5);  // a real signal, not silence
+  const bool has_video =
+      !RunProgram({"ffprobe", "-v", "error", "-select_streams", "v:0", "-show_entries",
+                   "stream=index", "-of", "csv=p=0", path.string()})
+           .out.empty();
+  if (has_video) {
+    EXPECT_NEAR(track->start_s, ProbedStart(path, "a:0") - ProbedStart(path, "v:0"), 1e-6);
+  }
 }
 
 // Frames with the given timestamps. Source frame j is a (j + 1) x 1 grey image, so which source

@@ -165,6 +165,12 @@ TEST_F(VideoDataTest, TalkingHeadClip) {
   EXPECT_EQ(n, 200);
 }
 
+TEST_F(VideoDataTest, SoundIsDecodedInTheProcessAsTheFfmpegProgramDecodesIt) {
+  for (const char* clip : {"grid/s1/bbaf2n.mpg", "grid/s1/sran9s.mpg",
+                           "talking_heads/WDA_KatieHill_000.mp4", "talking_heads/face_2.mp4"})
+    test_support::ExpectDecodedLikeTheFfmpegProgram(Require(clip));
+}
+
 TEST_F(VideoDataTest, ThirtyFpsClipResampledTo25) {
   const fs::path clip = Require("talking_heads/d18.mp4");
   auto native = OpenPath(clip);
