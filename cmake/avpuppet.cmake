@@ -48,6 +48,17 @@ macro(avp_test_labels_or_return)
   endif()
 endmacro()
 
+# Under the sanitizers, a test executable's own code is compiled without UBSan (AddressSanitizer
+# stays: it defines __SANITIZE_ADDRESS__, which changes inline library code such as Eigen's
+# allocator, so code with and without it must not be mixed). The libraries under test keep both;
+# UBSan's checks on GoogleTest's macros and the tests' own arithmetic cost about a sixth of the
+# tests' compile time and check no product code (docs/measurements.md, "CI time").
+function(avp_test_compile_options target)
+  if(AVP_SANITIZE)
+    target_compile_options(${target} PRIVATE -fno-sanitize=undefined)
+  endif()
+endfunction()
+
 function(avp_test_properties name labels cost)
   set_tests_properties(${name} PROPERTIES LABELS "${labels}" SKIP_RETURN_CODE 77
     ENVIRONMENT "AVP_SOURCE_DIR=${PROJECT_SOURCE_DIR}")
@@ -72,6 +83,7 @@ function(avp_test name)
   string(REPLACE "/" "_" target ${name})
   add_executable(${target} ${ARG_SOURCES})
   target_link_libraries(${target} PRIVATE ${ARG_DEPS} avpuppet_gtest_main)
+  avp_test_compile_options(${target})
   if(AVP_TEST_PCH)
     target_precompile_headers(${target} REUSE_FROM avpuppet_gtest_main)
     if(NOT AVP_SANITIZE)
@@ -142,6 +154,7 @@ function(avp_unit_group)
   list(REMOVE_DUPLICATES deps)
   add_executable(${target} ${sources})
   target_link_libraries(${target} PRIVATE ${deps} avpuppet_gtest_main)
+  avp_test_compile_options(${target})
   set_target_properties(${target} PROPERTIES UNITY_BUILD ${AVP_UNITY}
                         UNITY_BUILD_BATCH_SIZE ${AVP_UNITY_BATCH})
   if(AVP_UNITY)

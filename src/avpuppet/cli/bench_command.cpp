@@ -1,5 +1,7 @@
 // avpuppet bench track: frames per second of decode, dlib's documented use and avpuppet's
 // tracker on the same clips in one process, with their ratios and the landmark agreement.
+#include <unistd.h>
+
 #include <algorithm>
 #include <cstdio>
 #include <filesystem>
@@ -9,6 +11,7 @@
 #include "avpuppet/cli/tracking_flags.h"
 #include "avpuppet/eval/params_bench.h"
 #include "avpuppet/eval/track_bench.h"
+#include "avpuppet/experiment/server_bench.h"
 #include "avpuppet/puppet/puppet_bench.h"
 
 namespace avp::cli {
@@ -17,7 +20,11 @@ namespace {
 struct BenchFlags {
   std::vector<std::string> clips;
   int repeats = 3;
-  std::string avatar;  // bench puppet: beside the built-in head
+  std::string avatar;      // bench puppet: beside the built-in head
+  int participants = 200;  // bench experiment
+  int workers = 256;
+  int think_ms = 1500;
+  int arrival_ms = 5000;
   TrackingFlags tracking;
 };
 
@@ -124,6 +131,42 @@ int RunBenchPuppet(const BenchFlags& f) {
   return 0;
 }
 
+int RunBenchExperiment(const BenchFlags& f) {
+  const std::filesystem::path scratch =
+      std::filesystem::temp_directory_path() / ("avpuppet-bench-" + std::to_string(::getpid()));
+  std::filesystem::create_directories(scratch);
+  experiment::ServerBenchOptions options;
+  options.participants = {1, f.participants};
+  options.workers = f.workers;
+  options.think_ms = f.think_ms;
+  options.arrival_ms = f.arrival_ms;
+  options.scratch = scratch;
+  std::vector<experiment::ServerBenchRow> rows;
+  try {
+    rows = experiment::BenchExperimentServer(options);
+  } catch (...) {
+    std::filesystem::remove_all(scratch);
+    throw;
+  }
+  std::filesystem::remove_all(scratch);
+  std::printf(
+      "each participant on one kept-alive connection, registering within the first %d ms; per "
+      "trial the stimulus (%zu kB), about %d ms to watch and choose, the answer; %d workers; "
+      "latencies of the sessions' requests, the registrations' apart:\n",
+      options.arrival_ms, options.stimulus_bytes / 1000, options.think_ms, options.workers);
+  std::printf("%12s %9s %9s %9s %9s %10s %9s %8s %13s %18s\n", "participants", "p50 ms", "p95 ms",
+              "p99 ms", "max ms", "answers/s", "requests", "failed", "p95 / alone",
+              "register p95/max");
+  for (const experiment::ServerBenchRow& r : rows) {
+    std::printf("%12d %9.1f %9.1f %9.1f %9.1f %10.0f %9lld %8d %13.2f %9.0f/%.0f ms\n",
+                r.participants, r.p50_ms, r.p95_ms, r.p99_ms, r.max_ms, r.answers_per_s, r.requests,
+                r.failed_participants, r.p95_ms / rows.front().p95_ms, r.registration_p95_ms,
+                r.registration_max_ms);
+    if (!r.first_error.empty()) std::printf("  first failure: %s\n", r.first_error.c_str());
+  }
+  return 0;
+}
+
 }  // namespace
 
 Command RegisterBench(CLI::App& app) {
@@ -152,7 +195,27 @@ Command RegisterBench(CLI::App& app) {
   pp->add_option("--avatar", f->avatar,
                  "glTF / VRM avatar to run beside the built-in head (default: the ICT face)");
   f->tracking.Add(*pp);
-  return [f, p, pp] {
+  CLI::App* e = bench->add_subcommand(
+      "experiment",
+      "The experiment server under a class at once: request latency with its worker pool and "
+      "with httplib's default, one process");
+  e->add_option("--participants", f->participants, "Participants at once")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 2000));
+  e->add_option("--workers", f->workers, "The server's worker threads (experiment serve --workers)")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 4096));
+  e->add_option("--think", f->think_ms,
+                "Milliseconds each participant takes per trial (drawn from half to 1.5 times)")
+      ->capture_default_str()
+      ->check(CLI::Range(0, 60000));
+  e->add_option("--arrival", f->arrival_ms,
+                "Milliseconds over which the class registers (0: all at once, then all start "
+                "together)")
+      ->capture_default_str()
+      ->check(CLI::Range(0, 600000));
+  return [f, p, pp, e] {
+    if (e->parsed()) return RunBenchExperiment(*f);
     if (pp->parsed()) return RunBenchPuppet(*f);
     return p->parsed() ? RunBenchParams(*f) : RunBench(*f);
   };

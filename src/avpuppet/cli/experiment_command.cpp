@@ -110,6 +110,15 @@ Command RegisterExperiment(CLI::App& app) {
   s->add_option("--admin-token", serve->server.admin_token,
                 "Token for the status and export routes (16+ characters); generated if omitted")
       ->envname("AVP_EXPERIMENT_ADMIN_TOKEN");
+  s->add_option("--workers", serve->server.workers,
+                "Participants served at once (one worker thread per open browser connection)")
+      ->capture_default_str();
+  s->add_option("--max-participants", serve->server.max_registrations,
+                "Registrations this run accepts; more are refused (503)")
+      ->capture_default_str();
+  s->add_option("--registrations-per-minute", serve->server.registrations_per_minute,
+                "Registrations per client address per minute (0: no limit); more get 429")
+      ->capture_default_str();
   s->add_option("--group", serve->groups,
                 "Between-subjects group NAME=MODALITY,... (repeatable); default "
                 "--group human=HAO,HAV --group avatar=AAO,AAV");

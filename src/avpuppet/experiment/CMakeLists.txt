@@ -11,20 +11,18 @@ configure_file(experiment_page.cpp.in ${CMAKE_CURRENT_BINARY_DIR}/experiment_pag
 
 avp_library(experiment
             SOURCES manifest.cpp design.cpp sqlite.cpp experiment_db.cpp answers_csv.cpp
-                    experiment_server.cpp ${CMAKE_CURRENT_BINARY_DIR}/experiment_page.cpp
+                    experiment_server.cpp class_load.cpp placeholder_manifest.cpp server_bench.cpp
+                    ${CMAKE_CURRENT_BINARY_DIR}/experiment_page.cpp
             DEPS avpuppet::core avpuppet::io avpuppet::http
             PRIVATE_DEPS PkgConfig::AVP_EXPERIMENT_HTTPLIB PkgConfig::AVP_SQLITE3
                          nlohmann_json::nlohmann_json Threads::Threads)
 
-add_library(avpuppet_experiment_testing STATIC testing/fixture_manifest.cpp)
-target_include_directories(avpuppet_experiment_testing PUBLIC ${PROJECT_SOURCE_DIR}/src)
-
 avp_test(experiment/design_test SOURCES design_test.cpp
-         DEPS avpuppet::experiment avpuppet_experiment_testing)
+         DEPS avpuppet::experiment)
 avp_test(experiment/experiment_db_test SOURCES experiment_db_test.cpp
-         DEPS avpuppet::experiment avpuppet_experiment_testing)
+         DEPS avpuppet::experiment)
 avp_test(experiment/experiment_server_test SOURCES experiment_server_test.cpp
-         DEPS avpuppet::experiment avpuppet_experiment_testing PkgConfig::AVP_EXPERIMENT_HTTPLIB
+         DEPS avpuppet::experiment PkgConfig::AVP_EXPERIMENT_HTTPLIB
               nlohmann_json::nlohmann_json Threads::Threads)
 
 # A whole session in a real headless browser (Debian's chromium driven by playwright-core from

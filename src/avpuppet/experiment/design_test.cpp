@@ -13,7 +13,7 @@
 #include "avpuppet/core/testing/error_of.h"
 #include "avpuppet/core/testing/temp_dir.h"
 #include "avpuppet/experiment/manifest.h"
-#include "avpuppet/experiment/testing/fixture_manifest.h"
+#include "avpuppet/experiment/placeholder_manifest.h"
 
 namespace avp::experiment {
 namespace {
@@ -21,7 +21,7 @@ namespace {
 using avp::testing::ErrorOf;
 
 // The paper's design: 3 vowels x 5 consonants x 2 items x 4 SNRs x 4 modalities.
-testing::FixtureDesign PaperDesign() {
+PlaceholderDesign PaperDesign() {
   return {{"a", "i", "u"},
           {"b", "d", "g", "v", "z"},
           {"1", "2"},
@@ -31,8 +31,8 @@ testing::FixtureDesign PaperDesign() {
 
 class DesignTest : public ::testing::Test {
  protected:
-  Manifest Read(const testing::FixtureDesign& design) {
-    return ReadManifest(testing::WriteFixtureManifest(dir_.path(), design));
+  Manifest Read(const PlaceholderDesign& design) {
+    return ReadManifest(WritePlaceholderManifest(dir_.path(), design));
   }
   avp::testing::TempDir dir_;
 };
@@ -175,7 +175,7 @@ TEST_F(DesignTest, TheSeedReproducesTheSession) {
 }
 
 TEST_F(DesignTest, CountsFollowTheOptions) {
-  testing::FixtureDesign small{{"a", "i"}, {"b", "d", "g"}, {"1"}, {"", "-6"}, {"HAV", "AAV"}};
+  PlaceholderDesign small{{"a", "i"}, {"b", "d", "g"}, {"1"}, {"", "-6"}, {"HAV", "AAV"}};
   const Manifest m = Read(small);
   DesignOptions options{
       .groups = {{"av", {Modality::kHAV, Modality::kAAV}}}, .repetitions = 3, .practice = 0};

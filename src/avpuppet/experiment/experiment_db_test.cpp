@@ -11,7 +11,7 @@
 #include "avpuppet/core/testing/error_of.h"
 #include "avpuppet/core/testing/temp_dir.h"
 #include "avpuppet/experiment/answers_csv.h"
-#include "avpuppet/experiment/testing/fixture_manifest.h"
+#include "avpuppet/experiment/placeholder_manifest.h"
 
 namespace avp::experiment {
 namespace {
@@ -21,7 +21,7 @@ using avp::testing::ErrorOf;
 class ExperimentDbTest : public ::testing::Test {
  protected:
   ExperimentDbTest()
-      : manifest_(ReadManifest(testing::WriteFixtureManifest(dir_ / "stimuli"))),
+      : manifest_(ReadManifest(WritePlaceholderManifest(dir_ / "stimuli"))),
         path_(dir_ / "results.sqlite") {}
   ExperimentDb Create() { return ExperimentDb::Create(path_, manifest_, design_); }
 

@@ -3,6 +3,7 @@
 #include <httplib.h>
 #include <nlohmann/json.hpp>
 
+#include <algorithm>
 #include <cstdio>
 #include <stdexcept>
 #include <utility>
@@ -68,6 +69,10 @@ std::string ExperimentServerOptions::Check() const {
   if (port < 0 || port > 65535) return "port must be in 0..65535, not " + std::to_string(port);
   if (admin_token.size() < 16) return "the admin token must have at least 16 characters";
   if (host.empty()) return "no host to listen on";
+  if (workers < 1 || workers > 4096)
+    return "workers must be in 1..4096, not " + std::to_string(workers);
+  if (max_registrations < 1) return "the registrations per run must be at least 1";
+  if (registrations_per_minute < 0) return "registrations per minute must be >= 0 (0: no limit)";
   return "";
 }
 
@@ -116,8 +121,13 @@ std::string ExperimentServer::StateJson(const Participant& participant) {
 }
 
 void ExperimentServer::AddRoutes() {
-  http::Configure(*http_,
-                  {.max_body_bytes = 1 << 16, .log_name = "experiment", .log_from_status = 500});
+  // Idle connections are closed after 2 s: a participant watching a stimulus gives their
+  // worker back, and the page's next request opens a new connection.
+  http::Configure(*http_, {.max_body_bytes = 1 << 16,
+                           .log_name = "experiment",
+                           .log_from_status = 500,
+                           .workers = options_.workers,
+                           .keep_alive_s = 2});
   if (http::IsLoopbackHost(options_.host)) http::RequireLoopbackHostHeader(*http_, port_);
   http_->Get("/", [](const httplib::Request&, httplib::Response& response) {
     http::ReplyPage(response, ExperimentPage());
@@ -156,7 +166,28 @@ void ExperimentServer::Register(const httplib::Request& request, httplib::Respon
     const std::string text = body["participant"].get<std::string>();
     if (!text.empty()) id = text;
   }
+  // Counted, and bounded, under one lock: a burst of registrations cannot overshoot the cap.
+  const std::lock_guard<std::mutex> lock(registrations_mutex_);
+  if (registrations_ >= options_.max_registrations)
+    return ReplyError(response, 503,
+                      "this server run takes no more participants (" +
+                          std::to_string(options_.max_registrations) + " registered)");
+  std::deque<std::chrono::steady_clock::time_point>& recent =
+      recent_registrations_[request.remote_addr];
+  const auto now = std::chrono::steady_clock::now();
+  while (!recent.empty() && now - recent.front() >= std::chrono::minutes(1)) recent.pop_front();
+  if (options_.registrations_per_minute > 0 &&
+      int(recent.size()) >= options_.registrations_per_minute) {
+    const auto wait =
+        std::chrono::ceil<std::chrono::seconds>(recent.front() + std::chrono::minutes(1) - now);
+    response.set_header("Retry-After", std::to_string(std::max<long long>(1, wait.count())));
+    return ReplyError(response, 429,
+                      "too many registrations from " + request.remote_addr + ": at most " +
+                          std::to_string(options_.registrations_per_minute) + " a minute");
+  }
   const Registration r = db_.Register(id);
+  ++registrations_;
+  recent.push_back(now);
   std::fprintf(stderr, "experiment: registered %s (group %s)\n", r.participant.id.c_str(),
                r.participant.group.c_str());
   http::ReplyJson(

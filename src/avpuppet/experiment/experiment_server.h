@@ -6,7 +6,9 @@
 // Routes (JSON bodies; errors are 4xx/5xx with {"error": "..."}):
 //   GET  /                     the page
 //   POST /api/register         {"participant": "ID"} or {} for a generated id ->
-//                              201 {"participant", "group", "token"}; 409 if the id is taken
+//                              201 {"participant", "group", "token"}; 409 if the id is taken;
+//                              429 past the address's registrations per minute, 503 past the
+//                              run's (ExperimentServerOptions)
 //   GET  /api/state            the participant's next trial, or done            [participant]
 //   GET  /api/stimulus/SEQ     the video of trial SEQ, only while it is the next one [participant]
 //   POST /api/answer           {"seq", "response": "d" | null, "rt_ms": 812 | null} -> the next
@@ -28,8 +30,12 @@
 #pragma once
 
 #include <atomic>
+#include <chrono>
+#include <deque>
 #include <filesystem>
+#include <map>
 #include <memory>
+#include <mutex>
 #include <string>
 
 #include "avpuppet/experiment/experiment_db.h"
@@ -48,6 +54,14 @@ struct ExperimentServerOptions {
   std::string host = "127.0.0.1";  // address to listen on
   int port = 8080;                 // 0 picks a free one
   std::string admin_token;         // guards /api/admin/*; at least 16 characters
+  // Participants served at once: each browser's kept-alive connection holds one worker thread
+  // (http::ServerOptions), so a class up to this size never waits for another's connection.
+  int workers = 256;
+  // Registrations one run of the server accepts (a class, not a crowd); more get 503.
+  int max_registrations = 1000;
+  // Registrations per client address per minute (0: no limit); more get 429 with Retry-After.
+  // A lab's browsers each have their own address; one address registering faster is a script.
+  int registrations_per_minute = 30;
 
   std::string Check() const;
 };
@@ -86,6 +100,10 @@ class ExperimentServer {
   const ExperimentServerOptions options_;
   std::unique_ptr<httplib::Server> http_;
   std::atomic<int> port_{0};  // the port bound
+  // Registrations of this run: how many, and when, per client address (the last minute's).
+  std::mutex registrations_mutex_;
+  int registrations_ = 0;
+  std::map<std::string, std::deque<std::chrono::steady_clock::time_point>> recent_registrations_;
   http::ServeState serve_state_;
 };
 

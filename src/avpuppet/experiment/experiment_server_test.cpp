@@ -10,6 +10,7 @@
 #include <nlohmann/json.hpp>
 
 #include <atomic>
+#include <chrono>
 #include <cstdio>
 #include <fstream>
 #include <iterator>
@@ -18,7 +19,8 @@
 #include <thread>
 
 #include "avpuppet/core/testing/temp_dir.h"
-#include "avpuppet/experiment/testing/fixture_manifest.h"
+#include "avpuppet/experiment/class_load.h"
+#include "avpuppet/experiment/placeholder_manifest.h"
 
 namespace avp::experiment {
 namespace {
@@ -66,10 +68,10 @@ ExperimentServerOptions Options(int port = 0) { return {.port = port, .admin_tok
 
 class ExperimentServerTest : public ::testing::Test {
  protected:
-  void Start(const DesignOptions& design = {}) {
-    manifest_ = ReadManifest(testing::WriteFixtureManifest(dir_ / "stimuli"));
+  void Start(const DesignOptions& design = {}, const ExperimentServerOptions& options = Options()) {
+    manifest_ = ReadManifest(WritePlaceholderManifest(dir_ / "stimuli"));
     server_ = std::make_unique<ExperimentServer>(
-        manifest_, ExperimentDb::Create(dir_ / "results.sqlite", manifest_, design), Options());
+        manifest_, ExperimentDb::Create(dir_ / "results.sqlite", manifest_, design), options);
     port_ = server_->Bind();
     thread_ = std::thread([this] { server_->Serve(); });
   }
@@ -258,11 +260,48 @@ TEST_F(ExperimentServerTest, ConcurrentParticipantsAreEachRecordedOnce) {
   EXPECT_EQ(groups["avatar"], kParticipants / 2);
 }
 
+TEST_F(ExperimentServerTest, RegistrationsAreBoundedPerAddressAndPerRun) {
+  ExperimentServerOptions options = Options();
+  options.max_registrations = 3;
+  options.registrations_per_minute = 2;
+  Start({}, options);
+  Client a(port_), b(port_), c(port_), d(port_);
+  EXPECT_EQ(Status(a.Register()), 201);
+  EXPECT_EQ(Status(b.Register()), 201);
+  const httplib::Result third = c.Register();
+  ASSERT_EQ(Status(third), 429);  // a third from 127.0.0.1 within the minute
+  EXPECT_NE(json::parse(third->body)["error"].get<std::string>().find("at most 2 a minute"),
+            std::string::npos);
+  const int retry = std::stoi(third->get_header_value("Retry-After"));
+  EXPECT_GE(retry, 1);
+  EXPECT_LE(retry, 60);
+  EXPECT_EQ(server_->db().ListProgress().size(), 2u);
+}
+
+TEST_F(ExperimentServerTest, ARunTakesNoMoreThanItsParticipants) {
+  ExperimentServerOptions options = Options();
+  options.max_registrations = 3;
+  options.registrations_per_minute = 0;
+  Start({}, options);
+  for (int i = 0; i < 3; ++i) EXPECT_EQ(Status(Client(port_).Register()), 201);
+  Client late(port_);
+  const httplib::Result refused = late.Register();
+  ASSERT_EQ(Status(refused), 503);
+  EXPECT_NE(refused->body.find("no more participants (3 registered)"), std::string::npos);
+  EXPECT_EQ(server_->db().ListProgress().size(), 3u);
+  ExperimentServerOptions no_workers = Options(), no_participants = Options();
+  no_workers.workers = 0;
+  no_participants.max_registrations = 0;
+  EXPECT_NE(no_workers.Check(), "");
+  EXPECT_NE(no_participants.Check(), "");
+}
+
 // A server in a child process, killed with SIGKILL while a participant answers as fast as it
 // can, then started again on the same database.
 class ServerProcess {
  public:
-  ServerProcess(const fs::path& manifest, const fs::path& db, const DesignOptions& design) {
+  ServerProcess(const fs::path& manifest, const fs::path& db, const DesignOptions& design,
+                const ExperimentServerOptions& options = Options()) {
     int fds[2];
     if (::pipe(fds) != 0) throw std::runtime_error("pipe");
     pid_ = ::fork();
@@ -270,7 +309,7 @@ class ServerProcess {
       ::close(fds[0]);
       try {
         Manifest m = ReadManifest(manifest);
-        ExperimentServer server(m, ExperimentDb::Create(db, m, design), Options());
+        ExperimentServer server(m, ExperimentDb::Create(db, m, design), options);
         const int port = server.Bind();
         if (::write(fds[1], &port, sizeof(port)) != sizeof(port)) ::_exit(3);
         server.Serve();
@@ -300,7 +339,7 @@ class ServerProcess {
 
 TEST(ExperimentServerKillTest, NoAcknowledgedAnswerIsLost) {
   avp::testing::TempDir dir;
-  const fs::path manifest = testing::WriteFixtureManifest(dir / "stimuli");
+  const fs::path manifest = WritePlaceholderManifest(dir / "stimuli");
   const fs::path db = dir / "results.sqlite";
   const DesignOptions design{.repetitions = 20};  // 3 + 2 x 80 trials: longer than the kill
   constexpr int kTrials = 3 + 160;
@@ -369,6 +408,81 @@ TEST(ExperimentServerKillTest, NoAcknowledgedAnswerIsLost) {
   ASSERT_EQ(rows.size(), static_cast<std::size_t>(kTrials));
   for (std::size_t i = 0; i < acknowledged.size(); ++i)
     EXPECT_TRUE(rows[i].response.has_value()) << "acknowledged answer " << i + 1 << " lost";
+}
+
+// A class at once: 200 participants, each on its own kept-alive connection (as browsers keep
+// them), registering together and answering as fast as the server replies; the server killed
+// with SIGKILL part-way, started again on the same database, and every session resumed with its
+// token. Nothing fails while the server runs, no acknowledged answer is lost, none is recorded
+// twice. (The latency of this load is `avpuppet bench experiment`'s.)
+TEST(ExperimentServerKillTest, AClassOfTwoHundredOnKeptAliveConnectionsLosesNothing) {
+  avp::testing::TempDir dir;
+  const fs::path manifest = WritePlaceholderManifest(dir / "stimuli");
+  const fs::path db = dir / "results.sqlite";
+  const DesignOptions design{.repetitions = 1};
+  constexpr int kTrials = 3 + 2 * 4, kParticipants = 200;  // 2 blocks of 4 stimuli, once each
+  ExperimentServerOptions options = Options();
+  options.registrations_per_minute = 0;  // one address registers the whole class
+
+  ClassLoad first;
+  {
+    ServerProcess server(manifest, db, design, options);
+    ASSERT_GT(server.port(), 0);
+    std::atomic<bool> stop{false};
+    std::atomic<long long> acks{0};
+    std::thread load([&] {
+      first = RunClass({.port = server.port(), .participants = kParticipants}, &stop, &acks);
+    });
+    const auto deadline = std::chrono::steady_clock::now() + std::chrono::minutes(2);
+    while (acks < kParticipants * kTrials / 3 && std::chrono::steady_clock::now() < deadline)
+      std::this_thread::sleep_for(std::chrono::milliseconds(1));
+    stop = true;
+    server.Kill();
+    load.join();
+  }
+  std::size_t acknowledged = 0;
+  std::map<std::string, std::size_t> acked_by;
+  for (const ClassParticipant& p : first.participants) {
+    EXPECT_EQ(p.error, "") << "while the server ran";
+    ASSERT_FALSE(p.token.empty()) << "every participant registered";
+    acknowledged += p.acknowledged.size();
+    acked_by[p.id] = p.acknowledged.size();
+  }
+  ASSERT_GE(acknowledged, std::size_t(kParticipants * kTrials / 3));
+  ASSERT_LT(acknowledged, std::size_t(kParticipants * kTrials)) << "the kill came too late";
+  {
+    // Each participant's acknowledged answers are there (answers are in order), and at most
+    // the one whose reply the kill cut off besides.
+    ExperimentDb check = ExperimentDb::Open(db);
+    std::map<std::string, std::size_t> rows_by;
+    for (const AnswerRow& r : check.Answers()) ++rows_by[r.participant];
+    for (const auto& [id, acked] : acked_by) {
+      EXPECT_GE(rows_by[id], acked) << id << ": an acknowledged answer was lost";
+      EXPECT_LE(rows_by[id], acked + 1) << id;
+    }
+  }
+
+  ServerProcess restarted(manifest, db, design, options);
+  ASSERT_GT(restarted.port(), 0);
+  const ClassLoad second = ResumeClass({.port = restarted.port()}, first.participants);
+  restarted.Kill();
+  for (const ClassParticipant& p : second.participants) {
+    EXPECT_EQ(p.error, "");
+    EXPECT_TRUE(p.done) << p.id;
+  }
+  ExperimentDb check = ExperimentDb::Open(db);
+  std::map<std::string, std::set<std::pair<int, int>>> trials_by;
+  std::size_t rows = 0;
+  for (const AnswerRow& r : check.Answers()) {
+    ++rows;
+    EXPECT_TRUE(trials_by[r.participant].insert({r.block, r.trial}).second)
+        << r.participant << " answered block " << r.block << " trial " << r.trial << " twice";
+    EXPECT_TRUE(r.response.has_value());
+  }
+  EXPECT_EQ(rows, std::size_t(kParticipants * kTrials));
+  EXPECT_EQ(trials_by.size(), std::size_t(kParticipants));
+  std::printf("killed after %zu of %d answers; %.0f requests/s before the kill\n", acknowledged,
+              kParticipants * kTrials, double(first.latencies_ms.size()) / first.seconds);
 }
 
 }  // namespace

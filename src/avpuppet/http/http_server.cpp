@@ -10,6 +10,23 @@
 
 namespace avp::http {
 
+namespace {
+
+// The socket bind_to_port last made on this thread: Configure's socket-options callback runs
+// inside it, on the binding thread, for each socket it tries.
+thread_local int t_bound_socket = -1;
+
+// cpp-httplib listens with a backlog of 5 (compiled into Debian's library): a class whose
+// browsers connect at once would overflow it, and Linux then drops their handshakes, which the
+// clients see as one to three seconds of latency or a connection reset. Listening again on the
+// bound socket raises the backlog to the system's maximum.
+void RaiseListenBacklog() {
+  if (t_bound_socket >= 0) ::listen(t_bound_socket, SOMAXCONN);
+  t_bound_socket = -1;
+}
+
+}  // namespace
+
 std::string ContentTypeOf(const std::filesystem::path& file) {
   const std::string ext = file.extension().string();
   if (ext == ".png") return kPngType;
@@ -72,8 +89,18 @@ void Configure(httplib::Server& server, const ServerOptions& options) {
   server.set_socket_options([](socket_t sock) {
     const int yes = 1;
     ::setsockopt(sock, SOL_SOCKET, SO_REUSEADDR, &yes, sizeof(yes));
+    t_bound_socket = sock;
   });
+  // Replies go out whole at once: without it, Nagle's algorithm holds a reply's second write
+  // until the client's delayed acknowledgement, 40 ms later.
+  server.set_tcp_nodelay(true);
   server.set_payload_max_length(options.max_body_bytes);
+  if (options.workers > 0)
+    server.new_task_queue = [n = std::size_t(options.workers)] {
+      return new httplib::ThreadPool(n);
+    };
+  server.set_keep_alive_timeout(options.keep_alive_s);
+  server.set_keep_alive_max_count(std::size_t(options.keep_alive_requests));
   server.set_logger([options](const httplib::Request& request, const httplib::Response& response) {
     if (response.status >= options.log_from_status)
       std::fprintf(stderr, "%s: %s %s: %d %s\n", options.log_name.c_str(), request.method.c_str(),
@@ -83,13 +110,16 @@ void Configure(httplib::Server& server, const ServerOptions& options) {
 
 int Bind(httplib::Server& server, const std::string& host, int port) {
   const std::string where = host + ":" + std::to_string(port);
+  t_bound_socket = -1;
   if (port == 0) {
     const int chosen = server.bind_to_any_port(host);
     if (chosen <= 0) throw std::runtime_error("cannot listen on " + where);
+    RaiseListenBacklog();
     return chosen;
   }
   if (!server.bind_to_port(host, port))
     throw std::runtime_error("cannot listen on " + where + " (in use? --port 0 picks a free port)");
+  RaiseListenBacklog();
   return port;
 }
 

@@ -58,9 +58,18 @@ struct ServerOptions {
   std::size_t max_body_bytes = 1 << 16;  // larger request bodies are refused (413)
   std::string log_name;                  // "annotate: GET /x: 404 ..." on stderr
   int log_from_status = 400;             // replies with this status or above are logged
+  // Worker threads. A browser keeps its connection open between requests (keep-alive) and
+  // cpp-httplib gives each open connection a worker while it lasts, so this is how many
+  // clients are served at once; the others wait for a worker. 0: httplib's default (8 here).
+  int workers = 0;
+  // A kept-alive connection idle this long is closed, and its worker freed; it also ends after
+  // this many requests (the browser opens another).
+  int keep_alive_s = 5;
+  int keep_alive_requests = 100;
 };
 // SO_REUSEADDR without httplib's SO_REUSEPORT (a quick restart works, a second server on the
-// same port does not: it would take half the requests), the body limit and the error log.
+// same port does not: it would take half the requests), the workers and keep-alive, the body
+// limit and the error log.
 void Configure(httplib::Server& server, const ServerOptions& options);
 // Binds host:port (port 0: any free port) and returns the port. Throws std::runtime_error
 // "cannot listen on HOST:PORT ...".

@@ -1,12 +1,13 @@
-#include "avpuppet/experiment/testing/fixture_manifest.h"
+#include "avpuppet/experiment/placeholder_manifest.h"
 
 #include <fstream>
 #include <stdexcept>
+#include <string>
 
-namespace avp::experiment::testing {
+namespace avp::experiment {
 
-std::filesystem::path WriteFixtureManifest(const std::filesystem::path& dir,
-                                           const FixtureDesign& design) {
+std::filesystem::path WritePlaceholderManifest(const std::filesystem::path& dir,
+                                               const PlaceholderDesign& design) {
   std::filesystem::create_directories(dir / "videos");
   const std::filesystem::path path = dir / "manifest.csv";
   std::ofstream csv(path);
@@ -19,11 +20,13 @@ std::filesystem::path WriteFixtureManifest(const std::filesystem::path& dir,
             const std::string id = v + c + v + "_" + item;
             const std::string file =
                 "videos/" + id + "_" + m + "_" + (snr.empty() ? "clear" : snr) + ".mp4";
-            std::ofstream(dir / file) << "placeholder video " << file;
+            std::string bytes = "placeholder video " + file;
+            if (bytes.size() < design.file_bytes) bytes.resize(design.file_bytes, '.');
+            std::ofstream(dir / file, std::ios::binary) << bytes;
             csv << file << "," << id << "," << c << "," << v << "," << m << "," << snr << ",s1\n";
           }
   if (!csv) throw std::runtime_error(path.string() + ": cannot write");
   return path;
 }
 
-}  // namespace avp::experiment::testing
+}  // namespace avp::experiment
