@@ -66,9 +66,8 @@ std::string ParamsOptions::Check() const {
   return "";
 }
 
-ParamsTrack ParamsForInput(const std::string& path, const ParamsOptions& options,
-                           tracking::FaceTracker* tracker,
-                           const tracking::FrameCallback& on_frame) {
+TrackedInput TrackInput(const std::string& path, const ParamsOptions& options,
+                        tracking::FaceTracker* tracker, const tracking::FrameCallback& on_frame) {
   CheckOrThrow(options);
   tracking::TrackVideoOptions video;
   if (articulatory::ClassifyInput(path) == articulatory::InputKind::kVideo) {
@@ -77,37 +76,52 @@ ParamsTrack ParamsForInput(const std::string& path, const ParamsOptions& options
   } else if (options.appearance) {
     throw std::invalid_argument("the appearance maps read the pixels: give the video, not " + path);
   }
-  ParamsTrack out;
+  TrackedInput out;
   FrameReader reader(options.appearance);
-  std::vector<appearance::AppearanceReading> states;
-  std::vector<double> interior;  // per frame of a video
-  out.input = articulatory::LoadLandmarkInput(path, video, tracker,
-                                              [&](const Frame& frame, const TrackRecord& record) {
-                                                if (reader.active())
-                                                  states.push_back(reader.Read(frame, record));
-                                                interior.push_back(MouthInterior(frame, record));
-                                                return on_frame ? on_frame(frame, record) : true;
-                                              });
+  out.input = articulatory::LoadLandmarkInput(
+      path, video, tracker, [&](const Frame& frame, const TrackRecord& record) {
+        if (reader.active()) out.readings.push_back(reader.Read(frame, record));
+        out.interior.push_back(MouthInterior(frame, record));
+        return on_frame ? on_frame(frame, record) : true;
+      });
+  out.appearance_notice = reader.Notice();
+  return out;
+}
+
+ParamsTrack FitInput(TrackedInput tracked, const ParamsOptions& options) {
+  CheckOrThrow(options);
+  ParamsTrack out;
+  out.input = std::move(tracked.input);
   out.faces = std::count_if(out.input.records.begin(), out.input.records.end(),
                             [](const TrackRecord& r) { return r.success; });
-  if (out.faces == 0) throw std::runtime_error("no face in any frame of " + path);
+  if (out.faces == 0) throw std::runtime_error("no face in any frame of " + out.input.name);
   if (options.model) {
     out.model = *options.model;
   } else {
     out.model = CalibrateOn(out.input, options.prior);
     out.calibrated = true;
   }
+  const bool read = options.appearance != nullptr;
+  if (read && tracked.readings.size() != out.input.records.size())
+    throw std::invalid_argument("the appearance readings do not cover the frames of " +
+                                out.input.name + " (TrackInput without the maps?)");
   const articulatory::Camera camera =
       options.camera.value_or(articulatory::CameraFor(out.input, out.model));
   out.track.reserve(out.input.records.size());
   for (std::size_t i = 0; i < out.input.records.size(); ++i) {
     out.track.push_back(articulatory::ComputeParams(out.model, out.input.records[i], camera,
                                                     options.fit,
-                                                    reader.active() ? &states.at(i) : nullptr));
-    if (i < interior.size()) out.track.back().mouth_interior = interior[i];
+                                                    read ? &tracked.readings[i] : nullptr));
+    if (i < tracked.interior.size()) out.track.back().mouth_interior = tracked.interior[i];
   }
-  out.appearance_notice = reader.Notice();
+  out.appearance_notice = std::move(tracked.appearance_notice);
   return out;
+}
+
+ParamsTrack ParamsForInput(const std::string& path, const ParamsOptions& options,
+                           tracking::FaceTracker* tracker,
+                           const tracking::FrameCallback& on_frame) {
+  return FitInput(TrackInput(path, options, tracker, on_frame), options);
 }
 
 ParamsStream::ParamsStream(const std::string& path, const ParamsOptions& options,

@@ -66,6 +66,28 @@ struct ParamsTrack {
   std::string appearance_notice;                  // frames the maps could not read; "" if none
 };
 
+// What a batch needs of an input's pixels, read in one pass: the landmarks of every frame and,
+// for a video, what the appearance maps read and the mouth's inside (appearance/
+// mouth_interior.h). Fitting needs only this, so a job that calibrates on several inputs first
+// (stimuli: one model per speaker) tracks each input once.
+struct TrackedInput {
+  articulatory::LandmarkInput input;                    // the input's frames, in order
+  std::vector<appearance::AppearanceReading> readings;  // per frame, with options.appearance
+  std::vector<double> interior;                         // per frame of a video
+  std::string appearance_notice;                        // frames the maps could not read
+};
+
+// The first half of ParamsForInput: reads or tracks the input (same requirements and errors,
+// but no face at all is not an error here).
+TrackedInput TrackInput(const std::string& path, const ParamsOptions& options,
+                        tracking::FaceTracker* tracker,
+                        const tracking::FrameCallback& on_frame = {});
+
+// The second half: calibrates a model on the input unless options.model is given, and fits
+// every frame. options.appearance must be what TrackInput was given. Throws
+// std::runtime_error (naming the input) if no frame has a face.
+ParamsTrack FitInput(TrackedInput tracked, const ParamsOptions& options);
+
 // Batch: reads (landmark table, .pts folder) or tracks (video, with `tracker`) the input,
 // calibrates a model on it unless options.model is given, and fits every frame. `on_frame` sees
 // every decoded frame of a video with its tracking result before the fit, and stops the tracking
@@ -73,6 +95,7 @@ struct ParamsTrack {
 // Requires: `tracker` for a video. Throws std::invalid_argument for bad options, appearance maps
 // on a landmark table, or a video without a tracker; std::runtime_error (one line, naming the
 // input) for an input that cannot be read or has no face in any frame.
+// FitInput(TrackInput(...)).
 ParamsTrack ParamsForInput(const std::string& path, const ParamsOptions& options,
                            tracking::FaceTracker* tracker,
                            const tracking::FrameCallback& on_frame = {});

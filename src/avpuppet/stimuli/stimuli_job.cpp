@@ -6,7 +6,9 @@
 #include <cstdio>
 #include <limits>
 #include <map>
+#include <memory>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <stdexcept>
 
 #include "avpuppet/avatar/face_mapping.h"
@@ -104,17 +106,20 @@ struct PendingItem {
 // calibrated on all of that speaker's recordings together: a single VCV recording of a second or
 // two holds too few frames, and too little of the repertoire, to find the speaker's jaw and lip
 // components (on GRID, a model calibrated on one 3 s clip followed the chin with jaw1 but
-// correlated only 0.11 with the inner-lip opening).
+// correlated only 0.11 with the inner-lip opening). Each recording's track (with what the
+// appearance maps read) is kept in `tracked`, so that it is tracked once.
 std::map<std::string, articulatory::ArticulatoryModel> SpeakerModels(
-    const std::vector<Recording>& recordings, const StimuliOptions& options) {
+    const std::vector<Recording>& recordings, const StimuliOptions& options,
+    std::vector<pipeline::TrackedInput>& tracked) {
   std::map<std::string, std::vector<Shape68>> shapes;
+  pipeline::ParamsOptions params_options;
+  params_options.appearance = options.appearance;
   for (const Recording& rec : recordings) {
-    if (options.log) options.log(rec.item + ": tracking for the speaker model");
-    tracking::TrackVideoOptions video;
-    video.source.path = rec.video;
-    video.tracking = options.tracking;
+    if (options.log) options.log(rec.item + ": tracking " + rec.video.string());
+    auto tracker = tracking::CreateFaceTracker(options.tracking);  // as for a recording alone
+    tracked.push_back(pipeline::TrackInput(rec.video.string(), params_options, tracker.get()));
     std::vector<Shape68>& s = shapes[rec.speaker];
-    for (const TrackRecord& r : tracking::TrackVideo(video).records)
+    for (const TrackRecord& r : tracked.back().input.records)
       if (r.success) s.push_back(r.landmarks);
   }
   std::map<std::string, articulatory::ArticulatoryModel> models;
@@ -132,19 +137,20 @@ void Log(const StimuliOptions& options, const std::string& message) {
   if (options.log) options.log(message);
 }
 
-// Tracks and fits the whole recording, keeping the frames of the cut (the speech and its
-// margins, within the sound), and sets the cut's frames and samples in `out`.
+// Tracks (unless `tracked` holds the recording's track already) and fits the whole recording,
+// keeping the frames of the cut (the speech and its margins, within the sound), and sets the
+// cut's frames and samples in `out`.
 pipeline::ParamsTrack TrackCut(const RecordingAudio& audio, const StimuliOptions& options,
-                               ItemResult& out, std::map<int, Image>& frames) {
+                               std::optional<pipeline::TrackedInput> tracked, ItemResult& out,
+                               std::map<int, Image>& frames) {
   const Recording& rec = out.recording;
   const std::vector<float>& samples = audio.track.samples;
   const int sr = audio.track.sample_rate;
   const Segmentation& seg = out.segmentation;
-  // Track the whole recording, keeping the frames that the cut may need.
   video::SourceOptions source;
   source.path = rec.video;
-  const auto source_info = video::VideoSource::Open(source)->Info();
-  out.fps = source_info.output_fps;
+  std::unique_ptr<video::VideoSource> video = video::VideoSource::Open(source);
+  out.fps = video->Info().output_fps;
   const double fps = out.fps;
   if (!(fps > 0))
     throw std::runtime_error(rec.Where() + ": " + rec.video.string() + ": no frame rate");
@@ -155,18 +161,28 @@ pipeline::ParamsTrack TrackCut(const RecordingAudio& audio, const StimuliOptions
   // The last frame must still have sound under it all.
   int f1 = std::min(static_cast<int>(std::ceil(keep_end * fps - 1e-6)),
                     static_cast<int>(std::floor(audio_end * fps + 1e-6)));
-  auto tracker = tracking::CreateFaceTracker(options.tracking);
-  Log(options, rec.item + ": tracking " + rec.video.string());
+  const auto keep = [&](const Frame& frame) {
+    if (frame.index >= f0 && frame.index < f1) frames[frame.index] = EvenSized(frame.image);
+  };
   pipeline::ParamsOptions params_options;
   params_options.model = options.model;
   params_options.appearance = options.appearance;
-  pipeline::ParamsTrack params =
-      pipeline::ParamsForInput(rec.video.string(), params_options, tracker.get(),
-                               [&](const Frame& frame, const TrackRecord&) {
-                                 if (frame.index >= f0 && frame.index < f1)
-                                   frames[frame.index] = EvenSized(frame.image);
-                                 return true;
-                               });
+  pipeline::ParamsTrack params;
+  if (tracked) {
+    // Tracked already (for the speaker's model): only the cut's frames are decoded again.
+    Frame frame;
+    while (video->Read(&frame) && frame.index < f1) keep(frame);
+    params = pipeline::FitInput(std::move(*tracked), params_options);
+  } else {
+    video.reset();
+    auto tracker = tracking::CreateFaceTracker(options.tracking);
+    Log(options, rec.item + ": tracking " + rec.video.string());
+    params = pipeline::ParamsForInput(rec.video.string(), params_options, tracker.get(),
+                                      [&](const Frame& frame, const TrackRecord&) {
+                                        keep(frame);
+                                        return true;
+                                      });
+  }
   f1 = std::min(f1, static_cast<int>(params.track.size()));
   if (f1 - f0 < 2 || int(frames.size()) < f1 - f0)
     throw std::runtime_error(rec.Where() + ": " + rec.video.string() +
@@ -272,7 +288,8 @@ void MakeNoises(const std::vector<float>& samples, const StimuliOptions& options
 }
 
 // An item up to its sound: cut, rest frame, the four silent videos and the noises.
-PendingItem PrepareItem(const Recording& rec, const fs::path& work, const StimuliOptions& options) {
+PendingItem PrepareItem(const Recording& rec, std::optional<pipeline::TrackedInput> tracked,
+                        const fs::path& work, const StimuliOptions& options) {
   PendingItem pending;
   ItemResult& out = pending.result;
   out.recording = rec;
@@ -280,7 +297,7 @@ PendingItem PrepareItem(const Recording& rec, const fs::path& work, const Stimul
   out.sample_rate = audio.track.sample_rate;
   out.segmentation = audio.segmentation;
   std::map<int, Image> frames;
-  const pipeline::ParamsTrack params = TrackCut(audio, options, out, frames);
+  const pipeline::ParamsTrack params = TrackCut(audio, options, std::move(tracked), out, frames);
   FindRestFrame(params.input.records, out);
   MakeSilentVideos(frames, params.track, work, options, pending);
   MakeNoises(audio.track.samples, options, pending);
@@ -443,7 +460,8 @@ StimuliResult MakeStimuli(const fs::path& list, const fs::path& output,
                : std::runtime_error(recordings[i].Where() + ": " + message);
   };
   std::map<std::string, articulatory::ArticulatoryModel> models;
-  if (options.model == nullptr) models = SpeakerModels(recordings, options);
+  std::vector<pipeline::TrackedInput> tracked;
+  if (options.model == nullptr) models = SpeakerModels(recordings, options, tracked);
   std::vector<PendingItem> pending;
   for (std::size_t i = 0; i < recordings.size(); ++i) {
     if (options.log)
@@ -452,7 +470,9 @@ StimuliResult MakeStimuli(const fs::path& list, const fs::path& output,
     try {
       StimuliOptions item_options = options;
       if (options.model == nullptr) item_options.model = &models.at(recordings[i].speaker);
-      pending.push_back(PrepareItem(recordings[i], work, item_options));
+      std::optional<pipeline::TrackedInput> track;
+      if (i < tracked.size()) track = std::move(tracked[i]);
+      pending.push_back(PrepareItem(recordings[i], std::move(track), work, item_options));
     } catch (const std::runtime_error& e) {
       throw where(i, e);
     }

@@ -41,6 +41,8 @@ class GridStimuli : public ::testing::Test {
     options.keep_signals = true;
     options.avatar.width = 320;
     options.avatar.height = 256;
+    log_ = new std::vector<std::string>;
+    options.log = [](const std::string& message) { log_->push_back(message); };
     result_ = new StimuliResult(MakeStimuli(list, *dir_ / "out", options));
     std::printf("made %d files for %zu recordings in %.1f s\n", result_->files,
                 result_->items.size(), result_->seconds);
@@ -48,8 +50,10 @@ class GridStimuli : public ::testing::Test {
   static void TearDownTestSuite() {
     delete result_;
     delete dir_;
+    delete log_;
     result_ = nullptr;
     dir_ = nullptr;
+    log_ = nullptr;
   }
   void SetUp() override {
     if (!result_) GTEST_SKIP() << "no ../shared/data/grid/s1 (set AVP_DATA_DIR)";
@@ -63,9 +67,23 @@ class GridStimuli : public ::testing::Test {
 
   static avp::testing::TempDir* dir_;
   static StimuliResult* result_;
+  static std::vector<std::string>* log_;  // the job's progress messages
 };
 avp::testing::TempDir* GridStimuli::dir_ = nullptr;
 StimuliResult* GridStimuli::result_ = nullptr;
+std::vector<std::string>* GridStimuli::log_ = nullptr;
+
+// Without a model, the speaker's model is calibrated on both recordings' tracks, and the same
+// tracks are then fitted: each recording is tracked once (it was twice).
+TEST_F(GridStimuli, EachRecordingIsTrackedOnce) {
+  for (const char* item : {"bbaf2n", "bbal6n"}) {
+    const std::string prefix = std::string(item) + ": tracking ";
+    EXPECT_EQ(std::count_if(log_->begin(), log_->end(),
+                            [&](const std::string& m) { return m.rfind(prefix, 0) == 0; }),
+              1)
+        << item;
+  }
+}
 
 TEST_F(GridStimuli, ManifestListsEveryFile) {
   io::CsvReader csv(Out("manifest.csv"));
