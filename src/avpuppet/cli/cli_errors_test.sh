@@ -16,6 +16,16 @@ expect_error "train-prior of a missing talker" "$tmp/nobody: no such file or fol
 expect_error "bad detector" "unknown detector" "$bin" track "$tmp/fake.mp4" -o "$tmp/a.csv" --detector mtcnn -q
 expect_error "bad face choice" "unknown face choice" "$bin" track "$tmp/fake.mp4" -o "$tmp/a.csv" --face biggest -q
 "$bin" track -o "$tmp/a.csv" >/dev/null 2>&1 && fail "no input accepted" || pass "no input rejected"
+# A bare avpuppet prints the commands grouped by what they are for, and exits 0; the shared
+# tracking flags are one section of a command's help.
+if "$bin" >"$tmp/help.txt" 2>&1; then
+  groups=$(grep -c -E '^(The job|Its steps|Training|Perception experiments|Evaluation|Developers. tools)' "$tmp/help.txt")
+  [ "$groups" -eq 6 ] && grep -q '^  puppet ' "$tmp/help.txt" && pass "bare avpuppet: grouped help, exit 0" || fail "bare avpuppet help: $(cat "$tmp/help.txt")"
+else
+  fail "bare avpuppet exits non-zero"
+fi
+"$bin" params --help | sed -n '/^Face tracking/,/^$/p' | grep -q -- '--redetect-every' && pass "params --help: the tracking flags in their section" || fail "params --help has no tracking section"
+"$bin" nosuchcommand >/dev/null 2>&1 && fail "an unknown command accepted" || pass "an unknown command refused"
 [ ! -e "$tmp/a.csv" ] && [ -z "$(ls "$tmp" | grep -E 'a\.csv')" ] && pass "no csv after errors" || fail "csv left after errors"
 
 if command -v ffmpeg >/dev/null; then

@@ -10,32 +10,44 @@
 namespace avp::cli {
 
 void TrackingFlags::Add(CLI::App& c) {
+  // One section of each command's --help, the same in every command that tracks.
+  constexpr const char* kGroup = "Face tracking (the same in every command that tracks)";
   c.add_option("--detector", detector, "Face detector: hog, haar or hog+haar (HOG, Haar fallback)")
-      ->capture_default_str();
+      ->capture_default_str()
+      ->group(kGroup);
   c.add_option("--face", face,
                "Which face to follow: largest, leftmost, rightmost, or X,Y (nearest that pixel)")
-      ->capture_default_str();
+      ->capture_default_str()
+      ->group(kGroup);
   c.add_option("--haar-cascade", haar_cascade, "OpenCV Haar cascade file for the haar detector")
-      ->capture_default_str();
+      ->capture_default_str()
+      ->group(kGroup);
   c.add_option(
        "--tracker", tracker,
        "Landmark tracker backend: ert (dlib's model) or asm (needs --tracker-model from train-asm)")
-      ->capture_default_str();
-  c.add_option("--tracker-model", tracker_model, "Landmark model file")->capture_default_str();
+      ->capture_default_str()
+      ->group(kGroup);
+  c.add_option("--tracker-model", tracker_model, "Landmark model file")
+      ->capture_default_str()
+      ->group(kGroup);
   c.add_option("--hog-upsample", hog_upsample, "Double the image N times before HOG (small faces)")
       ->capture_default_str()
+      ->group(kGroup)
       ->check(CLI::Range(0, 3));
   c.add_option("--redetect-every", redetect_every,
                "Run the detector every N frames even while tracking (0: only on loss)")
       ->capture_default_str()
+      ->group(kGroup)
       ->check(CLI::NonNegativeNumber);
   c.add_option("--verify-every", verify_every,
                "Run the appearance (loss) test every N tracked frames")
       ->capture_default_str()
+      ->group(kGroup)
       ->check(CLI::PositiveNumber);
   c.add_option("--loss-score", loss_score,
                "Verifier SVM margin below which the face counts as lost")
-      ->capture_default_str();
+      ->capture_default_str()
+      ->group(kGroup);
 }
 
 tracking::TrackingOptions TrackingFlags::ToOptions() const {
