@@ -26,6 +26,12 @@ else
 fi
 "$bin" params --help | sed -n '/^Face tracking/,/^$/p' | grep -q -- '--redetect-every' && pass "params --help: the tracking flags in their section" || fail "params --help has no tracking section"
 "$bin" nosuchcommand >/dev/null 2>&1 && fail "an unknown command accepted" || pass "an unknown command refused"
+# A video output is written in the container its name says, or refused before any work.
+printf 'frame,jaw1\n0,0\n' >"$tmp/p1.csv"
+expect_error "render to .avi" "x.avi: avpuppet writes H.264 video with AAC sound, in MP4, MOV or Matroska" "$bin" render "$tmp/p1.csv" -o "$tmp/x.avi" -q
+expect_error "puppet to .webm" "x.webm: avpuppet writes H.264" "$bin" puppet "$tmp/p1.csv" -o "$tmp/x.webm" -q
+expect_error "track --overlay to .gif" "o.gif: avpuppet writes H.264" "$bin" track "$tmp/p1.csv" -o "$tmp/t.csv" --overlay "$tmp/o.gif" -q
+[ -z "$(ls "$tmp" | grep -E '^(x\.|o\.gif|t\.csv)')" ] && pass "nothing written for a refused video name" || fail "left: $(ls "$tmp")"
 [ ! -e "$tmp/a.csv" ] && [ -z "$(ls "$tmp" | grep -E 'a\.csv')" ] && pass "no csv after errors" || fail "csv left after errors"
 
 if command -v ffmpeg >/dev/null; then

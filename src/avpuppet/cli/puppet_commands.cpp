@@ -58,6 +58,7 @@ struct RenderFlags {
 
 int RunRender(const RenderFlags& f) {
   puppet::RenderJobOptions options = f.avatar.ToOptions();
+  CheckVideoOutput(f.output);
   CheckWritable(f.output);
   std::vector<articulatory::ParamsRecord> track = articulatory::ReadParamsCsv(f.params);
   if (track.empty()) throw std::runtime_error(f.params + ": no frames");
@@ -78,6 +79,7 @@ struct PuppetFlags {
 
 int RunPuppet(const PuppetFlags& f) {
   puppet::RenderJobOptions options = f.avatar.ToOptions();
+  CheckVideoOutput(f.output);
   CheckWritable(f.output);
   if (!f.params_out.empty()) CheckWritable(f.params_out);
   if (articulatory::ClassifyInput(f.input) != articulatory::InputKind::kVideo)

@@ -85,6 +85,7 @@ void RunJob(const Job& job, const TrackFlags& f, tracking::FaceTracker& tracker,
 }
 
 std::vector<Job> PlanJobs(const TrackFlags& f) {
+  if (!f.overlay.empty() && (f.camera || f.inputs.size() == 1)) CheckVideoOutput(f.overlay);
   video::SourceOptions base;
   base.resample_fps = f.fps;
   base.folder_fps = f.folder_fps;

@@ -1,6 +1,7 @@
 #include "avpuppet/cli/tracking_flags.h"
 
 #include "avpuppet/core/atomic_file.h"
+#include "avpuppet/video/ffmpeg_encoder.h"
 
 #include <unistd.h>
 
@@ -91,6 +92,11 @@ void Progress::Finish() {
 void CreateParent(const std::filesystem::path& path) {
   if (!path.empty() && !path.parent_path().empty())
     std::filesystem::create_directories(path.parent_path());
+}
+
+void CheckVideoOutput(const std::filesystem::path& path) {
+  if (const std::string error = video::CheckVideoOutputName(path); !error.empty())
+    throw std::invalid_argument(error);
 }
 
 void CheckWritable(const std::filesystem::path& path) {

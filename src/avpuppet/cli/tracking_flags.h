@@ -31,6 +31,9 @@ void CreateParent(const std::filesystem::path& path);
 // CreateParent, then creates and removes the output's temporary file: an output that cannot be
 // written fails here, before any work, with the file's name.
 void CheckWritable(const std::filesystem::path& path);
+// Throws std::invalid_argument (one line) unless the video output's name is one the encoder
+// writes (video::CheckVideoOutputName: .mp4, .mov, .mkv): before any work, not after it.
+void CheckVideoOutput(const std::filesystem::path& path);
 
 // Progress to stderr, rewritten in place, at most every 0.2 s; silent when quiet or when stderr
 // is not a terminal.

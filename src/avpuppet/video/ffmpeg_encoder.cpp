@@ -2,6 +2,7 @@
 
 #include <unistd.h>
 
+#include <cctype>
 #include <cstdio>
 #include <fstream>
 #include <memory>
@@ -43,9 +44,27 @@ struct FfmpegEncoder::Impl {
   }
 };
 
+std::optional<std::string> ContainerFor(const fs::path& output) {
+  std::string extension = output.extension().string();
+  for (char& c : extension) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  if (extension == ".mp4" || extension == ".m4v") return "mp4";
+  if (extension == ".mov") return "mov";
+  if (extension == ".mkv") return "matroska";
+  return std::nullopt;
+}
+
+std::string CheckVideoOutputName(const fs::path& output) {
+  if (ContainerFor(output)) return "";
+  return output.string() +
+         ": avpuppet writes H.264 video with AAC sound, in MP4, MOV or Matroska: name the file "
+         ".mp4, .mov or .mkv";
+}
+
 FfmpegEncoder::FfmpegEncoder(fs::path path, const EncoderOptions& o) : impl_(new Impl) {
   if (o.width <= 0 || o.height <= 0 || o.width % 2 || o.height % 2 || !(o.fps > 0))
     throw std::invalid_argument("encoder: bad frame size or rate");
+  const std::optional<std::string> container = ContainerFor(path);
+  if (!container) throw std::invalid_argument(CheckVideoOutputName(path));
   impl_->path = std::move(path);
   impl_->partial = PartialPath(impl_->path);
   impl_->options = o;
@@ -72,9 +91,11 @@ FfmpegEncoder::FfmpegEncoder(fs::path path, const EncoderOptions& o) : impl_(new
     // The video's end ends the file (apad's silence would go on for ever).
     args.push_back("-shortest");
   }
-  args.insert(args.end(),
-              {"-c:v", "libx264", "-preset", o.preset, "-crf", std::to_string(o.crf), "-pix_fmt",
-               "yuv420p", "-movflags", "+faststart", "-f", "mp4", impl_->partial.string()});
+  args.insert(args.end(), {"-c:v", "libx264", "-preset", o.preset, "-crf", std::to_string(o.crf),
+                           "-pix_fmt", "yuv420p"});
+  // The index first, so that a player (and the experiment page) can start before the end.
+  if (*container != "matroska") args.insert(args.end(), {"-movflags", "+faststart"});
+  args.insert(args.end(), {"-f", *container, impl_->partial.string()});
 
   try {
     impl_->ffmpeg = std::make_unique<ChildProcess>(args, ChildStreams{.in = ChildStream::kPipe,

@@ -6,6 +6,7 @@
 
 #include <filesystem>
 #include <memory>
+#include <optional>
 #include <string>
 
 #include "avpuppet/core/types.h"
@@ -26,10 +27,18 @@ struct EncoderOptions {
   bool pad_audio = false;
 };
 
+// The container an output's name asks for, by its extension (any case): "mp4" (.mp4, .m4v),
+// "mov" (.mov) or "matroska" (.mkv), the ones that hold what avpuppet writes (H.264 and AAC);
+// nullopt for any other name.
+std::optional<std::string> ContainerFor(const std::filesystem::path& output);
+// "" if ContainerFor(output) has one, else a one-line reason naming `output`.
+std::string CheckVideoOutputName(const std::filesystem::path& output);
+
 class FfmpegEncoder {
  public:
-  // Starts ffmpeg writing to a temporary name beside `path`. Throws std::runtime_error if it
-  // cannot start or the folder is not writable.
+  // Starts ffmpeg writing to a temporary name beside `path`, in the container its name asks for.
+  // Throws std::invalid_argument for a name CheckVideoOutputName refuses, std::runtime_error if
+  // ffmpeg cannot start or the folder is not writable.
   FfmpegEncoder(std::filesystem::path path, const EncoderOptions& options);
   ~FfmpegEncoder();
   FfmpegEncoder(const FfmpegEncoder&) = delete;

@@ -7,6 +7,7 @@
 #include <stdexcept>
 #include <string>
 
+#include "avpuppet/video/child_process.h"
 #include "avpuppet/video/ffprobe.h"
 #include "avpuppet/video/test_support.h"
 
@@ -79,6 +80,42 @@ TEST(FfmpegEncoder, ASoundThatEndsTheStreamLeavesNoFile) {
     EXPECT_EQ(entry.path(), sound) << "left behind";
   }
   EXPECT_EQ(files, 1);
+}
+
+// The output's name chooses the container; a name of one it does not write is refused before
+// anything is written.
+TEST(FfmpegEncoder, WritesTheContainerTheNameAsksFor) {
+  TempDir dir;
+  const fs::path sound = OneSecondOfSound(dir);
+  for (const auto& [name, format] : {std::pair{"a.mp4", "mov,mp4,m4a,3gp,3g2,mj2"},
+                                     {"b.MOV", "mov,mp4,m4a,3gp,3g2,mj2"},
+                                     {"c.mkv", "matroska,webm"}}) {
+    const fs::path out = dir / name;
+    {
+      FfmpegEncoder encoder(out, Small(sound));
+      for (int i = 0; i < 10; ++i) encoder.Write(Pattern(64, 48, i));
+      encoder.Commit();
+    }
+    const ProgramResult probe = RunProgram({"ffprobe", "-v", "error", "-show_entries",
+                                            "format=format_name:stream=codec_name", "-of",
+                                            "default=nw=1:nk=1", out.string()});
+    EXPECT_NE(probe.out.find(format), std::string::npos) << name << ": " << probe.out;
+    EXPECT_NE(probe.out.find("h264"), std::string::npos) << name << ": " << probe.out;
+  }
+  // MOV and MP4 share ffmpeg's demuxer; the brand tells them apart.
+  const ProgramResult brand =
+      RunProgram({"ffprobe", "-v", "error", "-show_entries", "format_tags=major_brand", "-of",
+                  "default=nw=1:nk=1", (dir / "b.MOV").string()});
+  EXPECT_EQ(LastLine(brand.out), "qt  ");  // QuickTime's brand, padded to four characters
+  for (const char* name : {"d.avi", "e.webm", "f"}) {
+    EXPECT_THROW(FfmpegEncoder(dir / name, Small(sound)), std::invalid_argument) << name;
+    EXPECT_FALSE(ContainerFor(dir / name).has_value());
+  }
+  EXPECT_EQ(CheckVideoOutputName(dir / "ok.m4v"), "");
+  EXPECT_FALSE(fs::exists(dir / "d.avi"));
+  int files = 0;
+  for (const auto& entry : fs::directory_iterator(dir.path())) files += entry.is_regular_file();
+  EXPECT_EQ(files, 4);  // the tone and the three videos: no temporary left
 }
 
 }  // namespace
