@@ -197,8 +197,8 @@ Command RegisterBench(CLI::App& app) {
   f->tracking.Add(*pp);
   CLI::App* e = bench->add_subcommand(
       "experiment",
-      "The experiment server under a class at once: request latency with its worker pool and "
-      "with httplib's default, one process");
+      "The experiment server under a class at once: request latency against one participant "
+      "alone, one process");
   e->add_option("--participants", f->participants, "Participants at once")
       ->capture_default_str()
       ->check(CLI::Range(1, 2000));

@@ -29,8 +29,10 @@ std::vector<ServerBenchRow> BenchExperimentServer(const ServerBenchOptions& opti
                             server_options);
     const int port = server.Bind();
     std::thread serving([&] { server.Serve(); });
-    const ClassLoad load =
-        RunClass({.port = port, .participants = participants, .think_ms = options.think_ms});
+    const ClassLoad load = RunClass({.port = port,
+                                     .participants = participants,
+                                     .think_ms = options.think_ms,
+                                     .arrival_ms = options.arrival_ms});
     server.Stop();
     serving.join();
     ServerBenchRow row;

@@ -7,7 +7,6 @@
 extern "C" {
 #include <libavcodec/avcodec.h>
 #include <libavformat/avformat.h>
-#include <libavutil/dict.h>
 #include <libavutil/frame.h>
 #include <libswresample/swresample.h>
 #include <libswscale/swscale.h>
@@ -33,15 +32,11 @@ struct SwsFreer {
 struct SwrFreer {
   void operator()(SwrContext* c) const { swr_free(&c); }
 };
-struct DictionaryFreer {
-  void operator()(AVDictionary* d) const { av_dict_free(&d); }
-};
 using FormatPtr = std::unique_ptr<AVFormatContext, FormatCloser>;
 using CodecPtr = std::unique_ptr<AVCodecContext, CodecFreer>;
 using FramePtr = std::unique_ptr<AVFrame, FrameFreer>;
 using PacketPtr = std::unique_ptr<AVPacket, PacketFreer>;
 using SwsPtr = std::unique_ptr<SwsContext, SwsFreer>;
 using SwrPtr = std::unique_ptr<SwrContext, SwrFreer>;
-using DictionaryPtr = std::unique_ptr<AVDictionary, DictionaryFreer>;
 
 }  // namespace avp::video::libav
