@@ -51,6 +51,10 @@ option(AVP_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer"
 # sanitizer build instead: each test once, where it checks most).
 option(AVP_UNIT_TESTS "Build the unit tests" ON)
 option(AVP_WERROR "Treat warnings as errors" OFF)
+# The libFuzzer harnesses alone (the "fuzz" preset, scripts/fuzz): clang, with AVP_SANITIZE. Every
+# library is compiled with -fsanitize=fuzzer-no-link (coverage for the fuzzer) and only what the
+# harnesses link is built; no other test is.
+option(AVP_FUZZ "Build the libFuzzer harnesses (clang) instead of the tests" OFF)
 
 # -Wno-missing-field-initializers: GCC warns on C++20 designated initializers that leave
 # members to their default member initializers, which is what they are for.
@@ -61,6 +65,14 @@ endif()
 if(AVP_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)
+endif()
+if(AVP_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang" OR NOT AVP_SANITIZE)
+    message(FATAL_ERROR "AVP_FUZZ needs clang (CXX=clang++-14) and AVP_SANITIZE: use the fuzz preset")
+  endif()
+  add_compile_options(-fsanitize=fuzzer-no-link)
+  # Every harness, so that the preset's build builds them and nothing else.
+  add_custom_target(avp_fuzzers)
 endif()
 
 # OpenCV: only the modules avpuppet uses, as the targets opencv_core, opencv_imgproc and
@@ -102,3 +114,6 @@ add_subdirectory(src/avpuppet/stimuli)
 add_subdirectory(src/avpuppet/experiment)
 add_subdirectory(src/avpuppet/analysis)
 add_subdirectory(src/avpuppet/cli)
+if(AVP_FUZZ)
+  avp_write_fuzzer_list()
+endif()

@@ -6,7 +6,7 @@ function(avp_library name)
   add_library(avpuppet::${name} ALIAS avpuppet_${name})
   set_target_properties(avpuppet_${name} PROPERTIES UNITY_BUILD ${AVP_UNITY}
                         UNITY_BUILD_BATCH_SIZE ${AVP_UNITY_BATCH})
-  if(AVP_UNITY)
+  if(AVP_UNITY AND CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
     # A class of one source file with a member of that file's anonymous namespace is fine; in a
     # batch GCC takes the file for a header and warns.
     target_compile_options(avpuppet_${name} PRIVATE -Wno-subobject-linkage)
@@ -38,6 +38,9 @@ endfunction()
 macro(avp_test_labels_or_return)
   if(NOT ARG_LABELS)
     set(ARG_LABELS unit)
+  endif()
+  if(AVP_FUZZ)  # the fuzz build has the harnesses alone
+    return()
   endif()
   if(AVP_SANITIZE AND (NOT ("unit" IN_LIST ARG_LABELS OR "asan" IN_LIST ARG_LABELS)
                        OR "browser" IN_LIST ARG_LABELS))
@@ -157,7 +160,7 @@ function(avp_unit_group)
   avp_test_compile_options(${target})
   set_target_properties(${target} PROPERTIES UNITY_BUILD ${AVP_UNITY}
                         UNITY_BUILD_BATCH_SIZE ${AVP_UNITY_BATCH})
-  if(AVP_UNITY)
+  if(AVP_UNITY AND CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
     target_compile_options(${target} PRIVATE -Wno-subobject-linkage)
   endif()
   foreach(name IN LISTS tests)
@@ -179,4 +182,47 @@ function(avp_script_test name)
   if(ARG_TIMEOUT)
     set_tests_properties(${name} PROPERTIES TIMEOUT ${ARG_TIMEOUT})
   endif()
+endfunction()
+
+# avp_fuzzer(stage/foo_fuzz SOURCES foo_fuzz.cpp DEPS lib ...)
+#   A libFuzzer harness (AVP_FUZZ builds only: clang, the libraries compiled with
+#   -fsanitize=fuzzer-no-link beside ASan and UBSan). Its seeds are testdata/fuzz/foo/ in the
+#   stage's folder (small files made for the purpose, in the repository) and its regressions
+#   testdata/fuzz/foo-regressions/ (every input a fuzzer ever found, fixed). The CTest test
+#   stage/foo_fuzz (label "fuzz") runs each seed and regression once; scripts/fuzz mutates them
+#   for a while. The executable is build/fuzz/fuzzers/foo_fuzz.
+function(avp_fuzzer name)
+  cmake_parse_arguments(ARG "" "" "SOURCES;DEPS" ${ARGN})
+  if(NOT AVP_FUZZ)
+    return()
+  endif()
+  get_filename_component(harness ${name} NAME)
+  string(REGEX REPLACE "_fuzz$" "" stem ${harness})
+  set(seeds ${CMAKE_CURRENT_SOURCE_DIR}/testdata/fuzz/${stem})
+  set(regressions ${CMAKE_CURRENT_SOURCE_DIR}/testdata/fuzz/${stem}-regressions)
+  if(NOT IS_DIRECTORY ${seeds})
+    message(FATAL_ERROR "avp_fuzzer(${name}): no seed folder ${seeds}")
+  endif()
+  add_executable(${harness} ${ARG_SOURCES})
+  target_link_libraries(${harness} PRIVATE ${ARG_DEPS} avpuppet_fuzz_support)
+  target_link_options(${harness} PRIVATE -fsanitize=fuzzer)
+  set_target_properties(${harness} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/fuzzers)
+  add_dependencies(avp_fuzzers ${harness})
+  set(inputs ${seeds})
+  if(IS_DIRECTORY ${regressions})
+    list(APPEND inputs ${regressions})
+  endif()
+  # -runs=0: each input of the folders once, no mutation.
+  add_test(NAME ${name} COMMAND ${harness} -runs=0 ${inputs})
+  set_tests_properties(${name} PROPERTIES LABELS fuzz
+    ENVIRONMENT "ASAN_OPTIONS=detect_leaks=1;UBSAN_OPTIONS=print_stacktrace=1")
+  # For scripts/fuzz: fuzzers/fuzzers.txt, a line "harness seeds regressions" each (written at
+  # the end of the configure, avp_write_fuzzer_list).
+  set_property(GLOBAL APPEND PROPERTY AVP_FUZZERS "${harness} ${seeds} ${regressions}")
+endfunction()
+
+function(avp_write_fuzzer_list)
+  get_property(fuzzers GLOBAL PROPERTY AVP_FUZZERS)
+  list(JOIN fuzzers "\n" text)
+  file(WRITE ${PROJECT_BINARY_DIR}/fuzzers/fuzzers.txt "${text}\n")
 endfunction()

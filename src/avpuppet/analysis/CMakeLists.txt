@@ -21,3 +21,5 @@ avp_script_test(analysis/analyze_cli_test
 avp_script_test(analysis/anova_reference_test
                 COMMAND ${AVP_SYSTEM_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/anova_reference_test.py
                         $<TARGET_FILE:avpuppet>)
+# libFuzzer harnesses (the fuzz preset; seeds in testdata/fuzz/)
+avp_fuzzer(analysis/answers_csv_fuzz SOURCES answers_csv_fuzz.cpp DEPS avpuppet::analysis)

@@ -15,3 +15,6 @@ avp_test(appearance/appearance_model_test SOURCES appearance_model_test.cpp DEPS
          COST 9)
 avp_test(appearance/eyelid_data_test SOURCES eyelid_data_test.cpp DEPS avpuppet::appearance avpuppet::io
          LABELS data COST 12)
+# libFuzzer harnesses (the fuzz preset; seeds in testdata/fuzz/)
+avp_fuzzer(appearance/selection_json_fuzz SOURCES selection_json_fuzz.cpp DEPS avpuppet::appearance)
+avp_fuzzer(appearance/annotations_json_fuzz SOURCES annotations_json_fuzz.cpp DEPS avpuppet::appearance)

@@ -8,6 +8,7 @@
 
 #include "avpuppet/appearance/json_fields.h"
 #include "avpuppet/core/atomic_file.h"
+#include "avpuppet/core/message_text.h"
 
 namespace avp::appearance {
 namespace {
@@ -73,44 +74,47 @@ const SelectionItem* Selection::Find(const std::string& id) const {
 }
 
 Selection ReadSelection(const std::filesystem::path& dir) {
-  const std::filesystem::path path = dir / "selection.json";
-  const std::string source = path.string();
-  const std::string text = ReadText(path);
-  const json j = json_fields::ParseText(text, source);
-  json_fields::CheckFormat(j, kSelectionFormat, kVersion, source);
-  Selection s;
-  s.features = FeatureOptionsFromJson(Field(j, "features", source), source);
-  for (const json& input : Field(j, "inputs", source))
-    s.inputs.push_back(String(input, source, "inputs"));
-  s.frames_considered = Integer(Field(j, "frames_considered", source), source, "frames_considered");
-  std::set<std::string> ids;
-  for (const json& e : Field(j, "items", source)) {
-    SelectionItem item;
-    item.id = String(Field(e, "id", source), source, "id");
-    const std::string where = source + ": item " + item.id;
-    if (!ids.insert(item.id).second) Fail(source, "duplicate item id " + item.id);
-    try {
-      item.region = ParseRegion(String(Field(e, "region", source), source, "region"));
-    } catch (const std::invalid_argument& error) {
-      Fail(where, error.what());
+  return WithFileErrors(dir / "selection.json", [&] {
+    const std::filesystem::path path = dir / "selection.json";
+    const std::string source = path.string();
+    const std::string text = ReadText(path);
+    const json j = json_fields::ParseText(text, source);
+    json_fields::CheckFormat(j, kSelectionFormat, kVersion, source);
+    Selection s;
+    s.features = FeatureOptionsFromJson(Field(j, "features", source), source);
+    for (const json& input : Field(j, "inputs", source))
+      s.inputs.push_back(String(input, source, "inputs"));
+    s.frames_considered =
+        Integer(Field(j, "frames_considered", source), source, "frames_considered");
+    std::set<std::string> ids;
+    for (const json& e : Field(j, "items", source)) {
+      SelectionItem item;
+      item.id = String(Field(e, "id", source), source, "id");
+      const std::string where = source + ": item " + item.id;
+      if (!ids.insert(item.id).second) Fail(source, "duplicate item id " + item.id);
+      try {
+        item.region = ParseRegion(String(Field(e, "region", source), source, "region"));
+      } catch (const std::invalid_argument& error) {
+        Fail(where, error.what());
+      }
+      item.input = String(Field(e, "input", source), source, "input");
+      item.frame = Integer(Field(e, "frame", source), source, "frame");
+      item.timestamp_s = Number(Field(e, "timestamp", source), source, "timestamp");
+      item.crop = String(Field(e, "crop", source), source, "crop");
+      const json& coefficients = Field(e, "coefficients", source);
+      const int expected = s.features.For(item.region).Coefficients();
+      if (!coefficients.is_array() || static_cast<int>(coefficients.size()) != expected)
+        Fail(where, "has " + std::to_string(coefficients.size()) +
+                        " coefficients, the features need " + std::to_string(expected));
+      for (const json& c : coefficients)
+        item.coefficients.push_back(static_cast<float>(Number(c, where, "coefficient")));
+      if (e.contains("landmark_eyelid") && !e["landmark_eyelid"].is_null())
+        item.landmark_eyelid = Number(e["landmark_eyelid"], where, "landmark_eyelid");
+      s.items.push_back(std::move(item));
     }
-    item.input = String(Field(e, "input", source), source, "input");
-    item.frame = Integer(Field(e, "frame", source), source, "frame");
-    item.timestamp_s = Number(Field(e, "timestamp", source), source, "timestamp");
-    item.crop = String(Field(e, "crop", source), source, "crop");
-    const json& coefficients = Field(e, "coefficients", source);
-    const int expected = s.features.For(item.region).Coefficients();
-    if (!coefficients.is_array() || static_cast<int>(coefficients.size()) != expected)
-      Fail(where, "has " + std::to_string(coefficients.size()) +
-                      " coefficients, the features need " + std::to_string(expected));
-    for (const json& c : coefficients)
-      item.coefficients.push_back(static_cast<float>(Number(c, where, "coefficient")));
-    if (e.contains("landmark_eyelid") && !e["landmark_eyelid"].is_null())
-      item.landmark_eyelid = Number(e["landmark_eyelid"], where, "landmark_eyelid");
-    s.items.push_back(std::move(item));
-  }
-  s.digest = Digest(text);
-  return s;
+    s.digest = Digest(text);
+    return s;
+  });
 }
 
 void WriteSelection(const std::filesystem::path& dir, Selection* s) {
@@ -159,32 +163,36 @@ void CheckLabel(const std::string& source, const Selection& selection, const std
 }  // namespace
 
 Annotations ReadAnnotations(const std::filesystem::path& dir, const Selection& selection) {
-  const std::string source = (dir / "annotations.json").string();
-  const json j = json_fields::ParseFile(source);
-  json_fields::CheckFormat(j, kAnnotationsFormat, kVersion, source);
-  Annotations a;
-  a.selection_digest = String(Field(j, "selection", source), source, "selection");
-  if (a.selection_digest != selection.digest)
-    Fail(source, "belongs to another selection (digest " + a.selection_digest +
-                     ", selection.json " + selection.digest + ")");
-  const json& labels = Field(j, "labels", source);
-  if (!labels.is_object()) Fail(source, "labels must be an object keyed by item id");
-  for (const auto& [id, e] : labels.items()) {
-    Label label;
-    const std::string where = source + ": " + id;
-    if (e.contains("eyelid")) label.eyelid = Number(e["eyelid"], where, "eyelid");
-    const auto& tongue = TongueShape::kChannels;
-    if (std::any_of(tongue.begin(), tongue.end(),
-                    [&](const auto& channel) { return e.contains(channel.name); })) {
-      TongueShape& t = label.tongue.emplace();
-      for (const auto& [member, name] : tongue)
-        t.*member = Number(Field(e, name, where), where, name);
+  return WithFileErrors(dir / "annotations.json", [&] {
+    const std::string source = (dir / "annotations.json").string();
+    const json j = json_fields::ParseFile(source);
+    json_fields::CheckFormat(j, kAnnotationsFormat, kVersion, source);
+    Annotations a;
+    a.selection_digest = String(Field(j, "selection", source), source, "selection");
+    if (a.selection_digest != selection.digest)
+      Fail(source, "belongs to another selection (digest " + a.selection_digest +
+                       ", selection.json " + selection.digest + ")");
+    const json& labels = Field(j, "labels", source);
+    if (!labels.is_object()) Fail(source, "labels must be an object keyed by item id");
+    for (const auto& item : labels.items()) {
+      const std::string& id = item.key();
+      const json& e = item.value();
+      Label label;
+      const std::string where = source + ": " + id;
+      if (e.contains("eyelid")) label.eyelid = Number(e["eyelid"], where, "eyelid");
+      const auto& tongue = TongueShape::kChannels;
+      if (std::any_of(tongue.begin(), tongue.end(),
+                      [&](const auto& channel) { return e.contains(channel.name); })) {
+        TongueShape& t = label.tongue.emplace();
+        for (const auto& [member, name] : tongue)
+          t.*member = Number(Field(e, name, where), where, name);
+      }
+      label.source = e.contains("source") ? String(e["source"], where, "source") : "";
+      CheckLabel(source, selection, id, label);
+      a.labels[id] = label;
     }
-    label.source = e.contains("source") ? String(e["source"], where, "source") : "";
-    CheckLabel(source, selection, id, label);
-    a.labels[id] = label;
-  }
-  return a;
+    return a;
+  });
 }
 
 void WriteAnnotations(const std::filesystem::path& dir, const Selection& selection,

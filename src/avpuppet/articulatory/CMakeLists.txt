@@ -46,3 +46,6 @@ avp_test(articulatory/params_table_test SOURCES params_table_test.cpp
          DEPS avpuppet::articulatory_testing)
 avp_test(articulatory/grid_model_test SOURCES grid_model_test.cpp
          DEPS avpuppet::articulatory avpuppet::eval LABELS data COST 7)
+# libFuzzer harnesses (the fuzz preset; seeds in testdata/fuzz/)
+avp_fuzzer(articulatory/params_csv_fuzz SOURCES params_csv_fuzz.cpp DEPS avpuppet::articulatory)
+avp_fuzzer(articulatory/model_json_fuzz SOURCES model_json_fuzz.cpp DEPS avpuppet::articulatory)

@@ -10,6 +10,7 @@
 #include <stdexcept>
 
 #include "avpuppet/core/atomic_file.h"
+#include "avpuppet/core/message_text.h"
 
 namespace avp::articulatory {
 namespace {
@@ -59,7 +60,7 @@ json ParseJson(const std::string& text, const std::string& source) {
   try {
     return json::parse(text);
   } catch (const json::exception& e) {  // parse_error, and out_of_range for a number like 1e400
-    Fail(source, std::string("not valid JSON (") + e.what() + ")");
+    Fail(source, "not valid JSON (" + OneLine(e.what()) + ")");
   }
 }
 
@@ -194,7 +195,8 @@ void SaveModel(const std::filesystem::path& path, const ArticulatoryModel& model
 }
 
 ArticulatoryModel LoadModel(const std::filesystem::path& path) {
-  return ModelFromJson(ReadText(path, "model"), path.string());
+  return WithFileErrors(path,
+                        [&] { return ModelFromJson(ReadText(path, "model"), path.string()); });
 }
 
 std::string PriorToJson(const GenericPrior& prior) {
@@ -282,7 +284,8 @@ void SavePrior(const std::filesystem::path& path, const GenericPrior& prior) {
 }
 
 GenericPrior LoadPrior(const std::filesystem::path& path) {
-  return PriorFromJson(ReadText(path, "prior"), path.string());
+  return WithFileErrors(path,
+                        [&] { return PriorFromJson(ReadText(path, "prior"), path.string()); });
 }
 
 bool IsPriorFile(const std::filesystem::path& path) {

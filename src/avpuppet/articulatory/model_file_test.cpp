@@ -60,6 +60,11 @@ TEST(ModelFile, BadFilesGiveClearErrors) {
   // A number JSON cannot hold is the file's fault too, named as such.
   EXPECT_NE(error_for("{\"n_points\": 1e400}").find("m.json: not valid JSON"), std::string::npos)
       << error_for("{\"n_points\": 1e400}");
+  // Found by the model_json fuzzer: the JSON parser's message echoes the bytes it stopped at
+  // (a DEL here), which the one-line error must not carry raw.
+  const std::string echoed = error_for("{\"mean\": [85.85]\x7f}");
+  EXPECT_EQ(echoed.find('\x7f'), std::string::npos) << echoed;
+  EXPECT_NE(echoed.find("\\x7f"), std::string::npos) << echoed;
   EXPECT_NE(error_for("{}").find("not an articulatory model"), std::string::npos);
   std::string other_version = good;
   other_version.replace(other_version.find("\"version\": 1"), 12, "\"version\": 9");

@@ -13,3 +13,5 @@ avp_test(avatar/mouth_shade_test SOURCES mouth_shade_test.cpp DEPS avpuppet::ava
 avp_test(avatar/face_mapping_test SOURCES face_mapping_test.cpp DEPS avpuppet::avatar)
 avp_test(avatar/closed_rest_data_test SOURCES closed_rest_data_test.cpp
          DEPS avpuppet::avatar avpuppet::pipeline avpuppet::eval avpuppet::io LABELS data COST 2)
+# libFuzzer harnesses (the fuzz preset; seeds in testdata/fuzz/)
+avp_fuzzer(avatar/mapping_json_fuzz SOURCES mapping_json_fuzz.cpp DEPS avpuppet::avatar)

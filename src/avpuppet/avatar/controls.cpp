@@ -9,6 +9,7 @@
 #include <stdexcept>
 
 #include "avpuppet/avatar/channel_map_json.h"
+#include "avpuppet/core/message_text.h"
 
 namespace avp::avatar {
 namespace {
@@ -102,39 +103,41 @@ ChannelMap* AvatarMapping::Find(const std::string& parameter) {
 }
 
 AvatarMapping LoadMapping(const std::filesystem::path& path) {
-  std::ifstream in(path);
-  if (!in) throw std::runtime_error("cannot read mapping " + path.string());
-  std::ostringstream text;
-  text << in.rdbuf();
-  json j;
-  try {
-    j = json::parse(text.str());
-  } catch (const json::exception& e) {  // parse_error, and out_of_range for a number like 1e400
-    throw std::runtime_error(path.string() + ": not valid JSON (" + e.what() + ")");
-  }
-  if (!j.is_object() || j.value("format", "") != kFormat)
-    throw std::runtime_error(path.string() + ": not an avatar mapping (format is not \"" + kFormat +
-                             "\")");
-  AvatarMapping mapping;
-  const auto number = [&](const json& v, const std::string& field) {
-    if (!v.is_number() || !std::isfinite(v.get<double>()))
-      throw std::runtime_error(path.string() + ": " + field + " must be a finite number");
-    return v.get<double>();
-  };
-  for (auto it = j.begin(); it != j.end(); ++it) {
-    const std::string& key = it.key();
-    if (key == "format" || key == "version" || key == "face_state") continue;
-    if (key == "head_rotation") {
-      mapping.head_rotation = number(*it, key);
-    } else if (key == "head_translation") {
-      mapping.head_translation = number(*it, key);
-    } else if (ChannelMap* channel = mapping.Find(key)) {
-      internal::ReadChannelMap(*it, path.string(), key, *channel);
-    } else {
-      throw std::runtime_error(path.string() + ": unknown field " + key);
+  return WithFileErrors(path, [&] {
+    std::ifstream in(path);
+    if (!in) throw std::runtime_error("cannot read mapping " + path.string());
+    std::ostringstream text;
+    text << in.rdbuf();
+    json j;
+    try {
+      j = json::parse(text.str());
+    } catch (const json::exception& e) {  // parse_error, and out_of_range for a number like 1e400
+      throw std::runtime_error(path.string() + ": not valid JSON (" + OneLine(e.what()) + ")");
     }
-  }
-  return mapping;
+    if (!j.is_object() || !j.contains("format") || j["format"] != kFormat)
+      throw std::runtime_error(path.string() + ": not an avatar mapping (format is not \"" +
+                               kFormat + "\")");
+    AvatarMapping mapping;
+    const auto number = [&](const json& v, const std::string& field) {
+      if (!v.is_number() || !std::isfinite(v.get<double>()))
+        throw std::runtime_error(path.string() + ": " + field + " must be a finite number");
+      return v.get<double>();
+    };
+    for (auto it = j.begin(); it != j.end(); ++it) {
+      const std::string& key = it.key();
+      if (key == "format" || key == "version" || key == "face_state") continue;
+      if (key == "head_rotation") {
+        mapping.head_rotation = number(*it, key);
+      } else if (key == "head_translation") {
+        mapping.head_translation = number(*it, key);
+      } else if (ChannelMap* channel = mapping.Find(key)) {
+        internal::ReadChannelMap(*it, path.string(), key, *channel);
+      } else {
+        throw std::runtime_error(path.string() + ": unknown field " + key);
+      }
+    }
+    return mapping;
+  });
 }
 
 std::string MappingToJson(const AvatarMapping& mapping) {

@@ -11,6 +11,7 @@
 
 #include "avpuppet/appearance/eyelids.h"
 #include "avpuppet/avatar/channel_map_json.h"
+#include "avpuppet/core/message_text.h"
 #include "avpuppet/core/statistics.h"
 
 namespace avp::avatar {
@@ -447,7 +448,7 @@ FaceMapping ParseFaceMapping(const std::string& json_text, const std::string& wh
   try {
     j = json::parse(json_text);
   } catch (const json::exception& e) {  // parse_error, and out_of_range for a number like 1e400
-    throw std::runtime_error(what + ": not valid JSON (" + e.what() + ")");
+    throw std::runtime_error(what + ": not valid JSON (" + OneLine(e.what()) + ")");
   }
   FaceMapping m;
   if (!j.is_object() || !j.contains("face_state")) return m;
@@ -520,11 +521,13 @@ FaceMapping ParseFaceMapping(const std::string& json_text, const std::string& wh
 }
 
 FaceMapping LoadFaceMapping(const std::filesystem::path& path) {
-  std::ifstream in(path);
-  if (!in) throw std::runtime_error("cannot read mapping " + path.string());
-  std::ostringstream text;
-  text << in.rdbuf();
-  return ParseFaceMapping(text.str(), path.string());
+  return WithFileErrors(path, [&] {
+    std::ifstream in(path);
+    if (!in) throw std::runtime_error("cannot read mapping " + path.string());
+    std::ostringstream text;
+    text << in.rdbuf();
+    return ParseFaceMapping(text.str(), path.string());
+  });
 }
 
 std::string FaceMappingToJson(const FaceMapping& mapping) {

@@ -102,7 +102,7 @@ constexpr double kTongueJawShareMin = 0.5, kTongueJawShareMax = 1.2;
 constexpr double kTongueLiftMmPerJh = 1.0;
 
 const Rgb kSkin{0.87, 0.67, 0.56};
-const Rgb kLip{0.70, 0.34, 0.34};
+const Rgb kLipColour{0.70, 0.34, 0.34};
 const Rgb kHair{0.24, 0.16, 0.11};
 const Rgb kMouthInside{0.22, 0.05, 0.06};
 
@@ -350,7 +350,7 @@ Head::Head(const Options& options) {
           const double a = a0 + (kPi - a0) * 0.93 * depth;
           v.p = kCavityCentre + V3{rx * std::sin(a) * std::cos(phi),
                                    ry * std::sin(a) * std::sin(phi), rz * std::cos(a)};
-          v.colour = Mix(kLip, kMouthInside, Smooth(0.0, 0.35, depth));
+          v.colour = Mix(kLipColour, kMouthInside, Smooth(0.0, 0.35, depth));
           v.jaw = 1.0 - upper;
           const double near_lips = 1.0 - Smooth(0.1, 0.3, depth);
           v.lower_lip = (1.0 - upper) * near_lips;
@@ -364,7 +364,7 @@ Head::Head(const Options& options) {
           const auto [x, y] = lip_point(k, phi);
           const double fuller = side < 0 ? 1.2 : 1.0;
           v.p = {x, y, FaceDepth(x, y) + kLipBulge[k] * fuller};
-          v.colour = k <= 2 ? kLip : (k == 3 ? Mix(kLip, kSkin, 0.45) : kSkin);
+          v.colour = k <= 2 ? kLipColour : (k == 3 ? Mix(kLipColour, kSkin, 0.45) : kSkin);
           v.jaw = 1.0 - upper;
           v.lower_lip = 1.0 - upper;
           v.upper_lip = upper;

@@ -5,6 +5,8 @@
 #include <fstream>
 #include <sstream>
 
+#include "avpuppet/core/message_text.h"
+
 namespace avp::json_fields {
 
 std::string ReadText(const std::filesystem::path& path) {
@@ -22,7 +24,7 @@ json ParseText(const std::string& text, const std::string& source) {
   try {
     return json::parse(text);
   } catch (const json::exception& e) {  // parse_error, and out_of_range for a number like 1e400
-    Fail(source, std::string("not valid JSON (") + e.what() + ")");
+    Fail(source, "not valid JSON (" + OneLine(e.what()) + ")");
   }
 }
 

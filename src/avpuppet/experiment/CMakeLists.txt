@@ -32,3 +32,5 @@ avp_script_test(experiment/experiment_browser_test
                 COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/experiment_browser_test.sh
                         $<TARGET_FILE:avpuppet> ${PROJECT_SOURCE_DIR}
                 LABELS unit browser COST 19 TIMEOUT 180)
+# libFuzzer harnesses (the fuzz preset; seeds in testdata/fuzz/)
+avp_fuzzer(experiment/manifest_fuzz SOURCES manifest_fuzz.cpp DEPS avpuppet::experiment)

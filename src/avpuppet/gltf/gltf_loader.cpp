@@ -17,6 +17,7 @@
 #include <utility>
 #include <vector>
 
+#include "avpuppet/core/message_text.h"
 #include "avpuppet/gltf/image_decode.h"
 #include "avpuppet/gltf/vrm.h"
 
@@ -1058,7 +1059,7 @@ class Loader {
 }  // namespace
 
 AvatarAsset LoadAvatarAsset(const std::filesystem::path& path, const LoadOptions& options) {
-  return Loader(path, options).Load();
+  return WithFileErrors(path, [&] { return Loader(path, options).Load(); });
 }
 
 }  // namespace avp::gltf

@@ -2,12 +2,16 @@
 
 #include <dlib/data_io/image_dataset_metadata.h>
 
+#include <algorithm>
 #include <array>
 #include <charconv>
+#include <cstddef>
 #include <exception>
 #include <optional>
 #include <stdexcept>
 #include <string>
+
+#include "avpuppet/io/text_util.h"
 
 namespace avp::io {
 
@@ -47,15 +51,21 @@ std::vector<ImglabImage> ReadImglabXml(const fs::path& path) {
   if (!fs::is_regular_file(path, ec)) {
     throw std::runtime_error(path.string() + ": no such imglab XML file");
   }
+  // dlib's XML parser reads past the end of a processing instruction with nothing in it,
+  // "<?>" (found by the imglab_xml fuzzer): such a file is refused before dlib sees it.
+  const std::string text = internal::ReadFileText(path);
+  if (const std::size_t at = text.find("<?>"); at != std::string::npos) {
+    const auto line = 1 + std::count(text.begin(), text.begin() + std::ptrdiff_t(at), '\n');
+    throw std::runtime_error(internal::AtLine(path, std::size_t(line),
+                                              "cannot parse imglab XML: '<?>' is not a "
+                                              "processing instruction"));
+  }
   meta::dataset dataset;
   try {
     meta::load_image_dataset_metadata(dataset, path.string());
   } catch (const std::exception& e) {
-    std::string message = e.what();
-    while (!message.empty() && (message.back() == '\n' || message.back() == ' ')) {
-      message.pop_back();
-    }
-    throw std::runtime_error(path.string() + ": cannot parse imglab XML: " + message);
+    throw std::runtime_error(path.string() +
+                             ": cannot parse imglab XML: " + internal::OneLine(e.what()));
   }
 
   const fs::path folder = path.parent_path();

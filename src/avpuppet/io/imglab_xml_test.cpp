@@ -126,5 +126,27 @@ TEST(ImglabXml, MalformedXmlThrowsNamingTheFile) {
   }
 }
 
+// Found by the imglab_xml fuzzer (testdata/fuzz/imglab_xml-regressions/): dlib's parser echoes
+// the bad attribute, control bytes and all, and the message was copied whole.
+TEST(ImglabXml, AParseErrorIsOneLineWhateverTheFileHolds) {
+  TempDir dir;
+  WriteText(dir / "bad.xml",
+            "<dataset><images><image file='a.jpg'><box top='1\x15\n0' left='2' width='3' "
+            "height='4'/></image></images></dataset>");
+  const std::string message = ErrorOf(dir / "bad.xml");
+  EXPECT_NE(message.find("bad.xml"), std::string::npos) << message;
+  EXPECT_EQ(message.find_first_of("\x15\n\r"), std::string::npos) << message;
+  EXPECT_NE(message.find("\\x15"), std::string::npos) << message;
+}
+
+// Found by the imglab_xml fuzzer: dlib's parser reads out of bounds on an empty processing
+// instruction; the file is refused before it gets there.
+TEST(ImglabXml, AnEmptyProcessingInstructionIsRefused) {
+  TempDir dir;
+  WriteText(dir / "pi.xml", "<dataset>\n<images>\n<?>\n</images></dataset>");
+  const std::string message = ErrorOf(dir / "pi.xml");
+  EXPECT_NE(message.find("pi.xml:3: cannot parse imglab XML: '<?>'"), std::string::npos) << message;
+}
+
 }  // namespace
 }  // namespace avp::io

@@ -28,7 +28,9 @@ std::string AtLine(const fs::path& path, std::size_t line, std::string_view mess
   out += ':';
   AppendInt(out, static_cast<long long>(line));
   out += ": ";
-  out += message;
+  // The messages quote cells and tokens: whatever bytes the file holds, the error stays one
+  // printable line.
+  AppendEscaped(out, message, 600, false);
   return out;
 }
 

@@ -10,7 +10,12 @@
 #include <string_view>
 #include <system_error>
 
+#include "avpuppet/core/message_text.h"
+
 namespace avp::io::internal {
+
+using ::avp::AppendEscaped;
+using ::avp::OneLine;
 
 // std::to_chars and std::from_chars never consult the C locale, unlike printf/strtod, so a
 // process running under e.g. de_DE never writes or expects "12,5".
@@ -31,33 +36,10 @@ inline void AppendInt(std::string& out, long long value) {
 }
 
 // `text` between single quotes for a one-line message: control bytes, quotes and backslashes
-// escaped (\r, \n, \t, \xNN), at most `limit` bytes of it shown (then "...").
+// escaped, at most `limit` bytes of it shown (then "...").
 inline std::string Quoted(std::string_view text, std::size_t limit = 60) {
-  constexpr char kHex[] = "0123456789abcdef";
   std::string out = "'";
-  for (std::size_t i = 0; i < text.size(); ++i) {
-    if (i == limit) {
-      out += "...";
-      break;
-    }
-    const auto c = static_cast<unsigned char>(text[i]);
-    if (c == '\\' || c == '\'') {
-      out += '\\';
-      out += static_cast<char>(c);
-    } else if (c == '\r') {
-      out += "\\r";
-    } else if (c == '\n') {
-      out += "\\n";
-    } else if (c == '\t') {
-      out += "\\t";
-    } else if (c < 0x20 || c == 0x7f) {
-      out += "\\x";
-      out += kHex[c >> 4];
-      out += kHex[c & 15];
-    } else {
-      out += static_cast<char>(c);
-    }
-  }
+  AppendEscaped(out, text, limit, true);
   return out + "'";
 }
 
@@ -89,7 +71,8 @@ inline std::optional<long long> ParseInt(std::string_view s) {
 // Reads a whole file. Throws std::runtime_error naming the file when it cannot be read.
 std::string ReadFileText(const std::filesystem::path& path);
 
-// "<path>:<line>: <message>", the form compilers use, so editors can jump to it.
+// "<path>:<line>: <message>", the form compilers use, so editors can jump to it; control bytes
+// in `message` are escaped (OneLine).
 std::string AtLine(const std::filesystem::path& path, std::size_t line, std::string_view message);
 
 }  // namespace avp::io::internal

@@ -14,6 +14,7 @@
 
 #include "avpuppet/core/atomic_file.h"
 #include "avpuppet/core/geometry.h"
+#include "avpuppet/core/message_text.h"
 #include "avpuppet/video/opencv_interop.h"
 
 namespace avp::landmarks {
@@ -514,6 +515,7 @@ class Reader {
     return value;
   }
   void Take(void* out, std::size_t n) {
+    if (n == 0) return;  // an empty array's data() may be null, which memcpy must not get
     if (pos_ + n > text_.size()) throw std::runtime_error(source_ + ": truncated ASM model file");
     std::memcpy(out, text_.data() + pos_, n);
     pos_ += n;
@@ -527,9 +529,20 @@ class Reader {
   }
   Eigen::MatrixXf Matrix() {
     const int rows = Count(4096, "rows"), cols = Count(4096, "columns");
+    // The file must hold the values before anything is allocated for them.
+    if (std::size_t(rows) * std::size_t(cols) * sizeof(float) > text_.size() - pos_)
+      throw std::runtime_error(source_ + ": truncated ASM model file");
     Eigen::MatrixXf m(rows, cols);
     Take(m.data(), std::size_t(m.size()) * sizeof(float));
     return m;
+  }
+  // A matrix that must be one column (Eigen assigns another shape to a vector without a check
+  // in a release build).
+  Eigen::VectorXf Vector(const char* what) {
+    Eigen::MatrixXf m = Matrix();
+    if (m.cols() != 1)
+      throw std::runtime_error(source_ + ": corrupt ASM model (" + what + " is not a column)");
+    return m.col(0);
   }
   bool AtEnd() const { return pos_ == text_.size(); }
 
@@ -566,62 +579,65 @@ void SaveAsmModel(const std::filesystem::path& path, const AsmModel& m) {
 }
 
 AsmModel LoadAsmModel(const std::filesystem::path& path) {
-  const std::string source = path.string();
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw std::runtime_error(source + ": cannot open");
-  std::ostringstream text;
-  text << in.rdbuf();
-  Reader r(text.str(), source);
-  char magic[sizeof kMagic];
-  try {
-    r.Take(magic, sizeof magic);
-  } catch (const std::runtime_error&) {
-    throw std::runtime_error(source + ": not an avpuppet ASM model");
-  }
-  if (std::memcmp(magic, kMagic, sizeof kMagic) != 0)
-    throw std::runtime_error(source + ": not an avpuppet ASM model");
-  const int version = r.Get<std::int32_t>();
-  if (version < 1 || version > AsmModel::kFormatVersion)
-    throw std::runtime_error(
-        source + ": ASM model version " + std::to_string(version) +
-        " is not supported (newest: " + std::to_string(AsmModel::kFormatVersion) + ")");
-  AsmModel m;
-  const int kind = r.Get<std::int32_t>();
-  if (kind != 1 && kind != 2)
-    throw std::runtime_error(source + ": corrupt ASM model (profile kind)");
-  m.profile = kind == 1 ? ProfileKind::k1D : ProfileKind::k2D;
-  m.levels = r.Count(5, "levels");
-  m.profile_half = r.Count(20, "profile size");
-  m.search_half = r.Count(20, "search range");
-  m.bound = r.Get<double>();
-  m.max_iterations = r.Count(100, "iterations");
-  m.training_shapes = r.Count(1 << 28, "shapes");
-  const int modes = r.Count(2 * kLandmarkCount, "modes");
-  m.mean.resize(2 * kLandmarkCount);
-  r.Take(m.mean.data(), sizeof(double) * 2 * kLandmarkCount);
-  m.modes.resize(2 * kLandmarkCount, modes);
-  r.Take(m.modes.data(), sizeof(double) * std::size_t(m.modes.size()));
-  m.variances.resize(modes);
-  r.Take(m.variances.data(), sizeof(double) * std::size_t(modes));
-  for (Point2& p : m.box_mean) p.x = r.Get<double>(), p.y = r.Get<double>();
-  const int size = m.ProfileSize();
-  m.profiles.assign(std::size_t(m.levels), std::vector<ProfileModel>(kLandmarkCount));
-  for (auto& level : m.profiles)
-    for (ProfileModel& pm : level) {
-      pm.mean = r.Matrix();
-      pm.inverse_covariance = r.Matrix();
-      pm.eigenvectors = r.Matrix();
-      pm.eigenvalues = r.Matrix();
-      pm.rest_variance = r.Get<float>();
-      const bool ok =
-          pm.mean.size() == size &&
-          (m.profile == ProfileKind::k1D
-               ? pm.inverse_covariance.rows() == size && pm.inverse_covariance.cols() == size
-               : pm.eigenvectors.cols() == size && pm.eigenvalues.size() == pm.eigenvectors.rows());
-      if (!ok) throw std::runtime_error(source + ": corrupt ASM model (profile sizes)");
+  return WithFileErrors(path, [&] {
+    const std::string source = path.string();
+    std::ifstream in(path, std::ios::binary);
+    if (!in) throw std::runtime_error(source + ": cannot open");
+    std::ostringstream text;
+    text << in.rdbuf();
+    Reader r(text.str(), source);
+    char magic[sizeof kMagic];
+    try {
+      r.Take(magic, sizeof magic);
+    } catch (const std::runtime_error&) {
+      throw std::runtime_error(source + ": not an avpuppet ASM model");
     }
-  if (!r.AtEnd()) throw std::runtime_error(source + ": corrupt ASM model (trailing bytes)");
-  return m;
+    if (std::memcmp(magic, kMagic, sizeof kMagic) != 0)
+      throw std::runtime_error(source + ": not an avpuppet ASM model");
+    const int version = r.Get<std::int32_t>();
+    if (version < 1 || version > AsmModel::kFormatVersion)
+      throw std::runtime_error(
+          source + ": ASM model version " + std::to_string(version) +
+          " is not supported (newest: " + std::to_string(AsmModel::kFormatVersion) + ")");
+    AsmModel m;
+    const int kind = r.Get<std::int32_t>();
+    if (kind != 1 && kind != 2)
+      throw std::runtime_error(source + ": corrupt ASM model (profile kind)");
+    m.profile = kind == 1 ? ProfileKind::k1D : ProfileKind::k2D;
+    m.levels = r.Count(5, "levels");
+    m.profile_half = r.Count(20, "profile size");
+    m.search_half = r.Count(20, "search range");
+    m.bound = r.Get<double>();
+    m.max_iterations = r.Count(100, "iterations");
+    m.training_shapes = r.Count(1 << 28, "shapes");
+    const int modes = r.Count(2 * kLandmarkCount, "modes");
+    m.mean.resize(2 * kLandmarkCount);
+    r.Take(m.mean.data(), sizeof(double) * 2 * kLandmarkCount);
+    m.modes.resize(2 * kLandmarkCount, modes);
+    r.Take(m.modes.data(), sizeof(double) * std::size_t(m.modes.size()));
+    m.variances.resize(modes);
+    r.Take(m.variances.data(), sizeof(double) * std::size_t(modes));
+    for (Point2& p : m.box_mean) p.x = r.Get<double>(), p.y = r.Get<double>();
+    const int size = m.ProfileSize();
+    m.profiles.assign(std::size_t(m.levels), std::vector<ProfileModel>(kLandmarkCount));
+    for (auto& level : m.profiles)
+      for (ProfileModel& pm : level) {
+        pm.mean = r.Vector("profile mean");
+        pm.inverse_covariance = r.Matrix();
+        pm.eigenvectors = r.Matrix();
+        pm.eigenvalues = r.Vector("eigenvalues");
+        pm.rest_variance = r.Get<float>();
+        const bool ok =
+            pm.mean.size() == size &&
+            (m.profile == ProfileKind::k1D
+                 ? pm.inverse_covariance.rows() == size && pm.inverse_covariance.cols() == size
+                 : pm.eigenvectors.cols() == size &&
+                       pm.eigenvalues.size() == pm.eigenvectors.rows());
+        if (!ok) throw std::runtime_error(source + ": corrupt ASM model (profile sizes)");
+      }
+    if (!r.AtEnd()) throw std::runtime_error(source + ": corrupt ASM model (trailing bytes)");
+    return m;
+  });
 }
 
 }  // namespace avp::landmarks

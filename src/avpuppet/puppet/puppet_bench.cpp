@@ -14,9 +14,9 @@ PuppetBench BenchPuppet(const std::filesystem::path& clip,
                         const tracking::TrackingOptions& tracking, const RenderJobOptions& options,
                         const std::vector<AvatarChoice>& avatars,
                         const std::filesystem::path& scratch) {
-  using Clock = std::chrono::steady_clock;
-  const auto since = [](Clock::time_point t) {
-    return std::chrono::duration<double>(Clock::now() - t).count();
+  using SteadyClock = std::chrono::steady_clock;
+  const auto since = [](SteadyClock::time_point t) {
+    return std::chrono::duration<double>(SteadyClock::now() - t).count();
   };
   PuppetBench bench;
 
@@ -28,7 +28,7 @@ PuppetBench BenchPuppet(const std::filesystem::path& clip,
     bench.width = stream->Info().width;
     bench.height = stream->Info().height;
     Frame frame;
-    const auto t = Clock::now();
+    const auto t = SteadyClock::now();
     int n = 0;
     while (stream->Read(&frame)) ++n;
     bench.decode_fps = n / since(t);
@@ -36,7 +36,7 @@ PuppetBench BenchPuppet(const std::filesystem::path& clip,
 
   // Track, calibrate, fit: what puppet does before rendering.
   auto tracker = tracking::CreateFaceTracker(tracking);
-  const auto t_track = Clock::now();
+  const auto t_track = SteadyClock::now();
   const std::vector<articulatory::ParamsRecord> track =
       pipeline::ParamsForInput(clip.string(), {}, tracker.get()).track;
   const double track_seconds = since(t_track);
@@ -50,7 +50,7 @@ PuppetBench BenchPuppet(const std::filesystem::path& clip,
     // The face states, timed over a few repeats (one is a few milliseconds).
     constexpr int kRepeats = 5;
     std::vector<FaceState> states;
-    const auto t_states = Clock::now();
+    const auto t_states = SteadyClock::now();
     for (int k = 0; k < kRepeats; ++k)
       states = avatar::FaceStatesForTrack(track, options.mapping, options.manipulations,
                                           options.aperture, choice.retarget.get());
@@ -67,7 +67,7 @@ PuppetBench BenchPuppet(const std::filesystem::path& clip,
       const std::unique_ptr<AvatarRig> rig = AvatarRig::Create(choice);
       renderer->Render(rig->Pose(states.front(), options.scene, options.width,
                                  options.height));  // warm-up
-      const auto t = Clock::now();
+      const auto t = SteadyClock::now();
       for (const FaceState& state : states)
         renderer->Render(rig->Pose(state, options.scene, options.width, options.height));
       row.render_fps = bench.frames / since(t);

@@ -12,3 +12,5 @@ avp_test(stimuli/grid_segmentation_data_test SOURCES grid_segmentation_data_test
 avp_test(stimuli/stimuli_job_data_test SOURCES stimuli_job_data_test.cpp DEPS avpuppet::stimuli
          LABELS data COST 24)
 avp_test(stimuli/stimuli_job_test SOURCES stimuli_job_test.cpp DEPS avpuppet::stimuli)
+# libFuzzer harnesses (the fuzz preset; seeds in testdata/fuzz/)
+avp_fuzzer(stimuli/stimulus_list_fuzz SOURCES stimulus_list_fuzz.cpp DEPS avpuppet::stimuli)

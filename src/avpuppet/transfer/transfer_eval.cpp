@@ -233,8 +233,9 @@ ClipTransfer CompareFaces(std::string name, std::vector<FaceMeasures> speaker,
                                 {&ClipTransfer::corners, &FaceMeasures::corners},
                                 {&ClipTransfer::brows, &FaceMeasures::brows},
                                 {&ClipTransfer::eyelid, &FaceMeasures::eyelid}})
-    c.*score = ScoreLags(options.max_lag,
-                         [&](int lag, auto& a, auto& b) { GatherClip(c, measure, lag, a, b); });
+    c.*score = ScoreLags(options.max_lag, [&, measure = measure](int lag, auto& a, auto& b) {
+      GatherClip(c, measure, lag, a, b);
+    });
   c.speaker_p2 = OpeningPercentile(c.speaker, 2);
   c.speaker_p95 = OpeningPercentile(c.speaker, 95);
   c.avatar_p2 = OpeningPercentile(c.avatar, 2);
@@ -312,7 +313,7 @@ void PoolClips(TransferReport& report, const TransferOptions& options) {
                                 {&TransferReport::corners, &FaceMeasures::corners},
                                 {&TransferReport::brows, &FaceMeasures::brows},
                                 {&TransferReport::eyelid, &FaceMeasures::eyelid}})
-    report.*score = ScoreLags(options.max_lag, [&](int lag, auto& a, auto& b) {
+    report.*score = ScoreLags(options.max_lag, [&, measure = measure](int lag, auto& a, auto& b) {
       for (const ClipTransfer& c : report.clips) GatherClip(c, measure, lag, a, b);
     });
   report.mean_r_opening = FisherMean(report.clips, &ClipTransfer::opening);
