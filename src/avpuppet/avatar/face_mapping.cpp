@@ -298,12 +298,8 @@ FaceState MapFaceState(const ParamsRecord& r, const articulatory::Parameters& p,
   return s;
 }
 
-namespace {
-
-// The speaker's side of the landmark retargeting: their closed rest from the frames whose
-// tracked opening is among the most closed (at or below the closed quantile).
-std::optional<SpeakerLandmarks> SpeakerRest(const std::vector<ParamsRecord>& track,
-                                            const FaceMapping& mapping) {
+std::optional<SpeakerLandmarks> SpeakerClosedRest(const std::vector<ParamsRecord>& track,
+                                                  const FaceMapping& mapping) {
   std::vector<double> opening(track.size(), 0.0), faces;
   for (std::size_t i = 0; i < track.size(); ++i)
     if (track[i].success && track[i].has_landmarks)
@@ -315,6 +311,8 @@ std::optional<SpeakerLandmarks> SpeakerRest(const std::vector<ParamsRecord>& tra
     is_closed[i] = track[i].success && track[i].has_landmarks && opening[i] <= closed;
   return SpeakerLandmarks::FromTrack(track, is_closed);
 }
+
+namespace {
 
 // The closed-rest rule with the landmarks' dead zone.
 FaceMapping RetargetRule(const FaceMapping& mapping) {
@@ -367,7 +365,7 @@ std::vector<FaceState> FaceStatesForTrack(const std::vector<ParamsRecord>& track
       CalibrateRest(track, aperture.value_or(LipAperture::Generic()), mapping, parameters);
   const articulatory::HeadPose mean = MeanHeadPosition(track);
   std::optional<SpeakerLandmarks> speaker;
-  if (retarget && mapping.landmark_retarget) speaker = SpeakerRest(track, mapping);
+  if (retarget && mapping.landmark_retarget) speaker = SpeakerClosedRest(track, mapping);
   const FaceMapping narrow = RetargetRule(mapping);
   std::vector<FaceState> states;
   states.reserve(track.size());
@@ -422,7 +420,7 @@ FaceState FaceStateStream::Next(const ParamsRecord& record) {
   if (n >= mapping_.min_calibration_frames &&
       (n - mapping_.min_calibration_frames) % mapping_.recalibrate_every == 0) {
     rest_ = CalibrateRest(seen_, rest_.aperture, mapping_, seen_parameters_);
-    if (retarget_ && mapping_.landmark_retarget) speaker_ = SpeakerRest(seen_, mapping_);
+    if (retarget_ && mapping_.landmark_retarget) speaker_ = SpeakerClosedRest(seen_, mapping_);
   } else if (!rest_.from_track && r.has_landmarks) {
     // Until the track calibrates, the open eye is the median of the frames so far.
     for (int e = 0; e < 2; ++e) {

@@ -215,6 +215,12 @@ std::vector<FaceState> FaceStatesForTrack(const std::vector<articulatory::Params
                                           std::optional<LipAperture> aperture = std::nullopt,
                                           const LandmarkRetarget* retarget = nullptr);
 
+// The speaker's side of the landmark retargeting: their closed rest (SpeakerLandmarks::rest())
+// from the frames whose tracked inner-lip opening is among the most closed (at or below
+// mapping.closed_quantile). nullopt as SpeakerLandmarks::FromTrack.
+std::optional<SpeakerLandmarks> SpeakerClosedRest(
+    const std::vector<articulatory::ParamsRecord>& track, const FaceMapping& mapping);
+
 // A still rest image of `frame` (the stimuli's AAO: "resting position, closed mouth"): its head
 // motion, gaze and eye blendshapes (eyeBlink, eyeLook, eyeSquint, eyeWide), every other
 // blendshape 0 (jaw shut, lips together, brows and cheeks neutral), the tongue at rest.

@@ -22,6 +22,9 @@ void AvatarFlags::Add(CLI::App& c) {
 
 void AvatarFlags::AddDriving(CLI::App& c) {
   AddAvatarChoice(c, &avatar, &plain_face);
+  c.add_flag("--likeness", likeness,
+             "Give the avatar the speaker's face proportions: its identity modes fitted to the "
+             "speaker's landmarks at rest (the ICT face: ict-face-identity.glb beside it)");
   c.add_option("--mapping", mapping,
                "Mapping JSON whose face_state section maps the parameters to the face state "
                "(see README)");
@@ -61,6 +64,7 @@ puppet::RenderJobOptions AvatarFlags::ToOptions() const {
   o.backend = backend;
   o.side_by_side = side_by_side;
   o.frame_like_speaker = frame_like_speaker;
+  o.likeness = likeness;
   if (frame_like_speaker && o.scene.view != puppet::View::kFront)
     throw std::invalid_argument("--frame-like-speaker needs --view front");
   if (frame_like_speaker && size_option && size_option->count() > 0)

@@ -21,6 +21,7 @@ struct AvatarFlags {
   std::string backend = "auto";
   bool side_by_side = false;
   bool frame_like_speaker = false;
+  bool likeness = false;
   bool plain_face = false;
   double fps = 0.0;
   bool quiet = false;
@@ -28,7 +29,8 @@ struct AvatarFlags {
 
   // Every flag: the look of the video and AddDriving's.
   void Add(CLI::App& c);
-  // --avatar, --plain-face, --mapping, --gain, --delay, --scale, --freeze, --backend and -q.
+  // --avatar, --plain-face, --likeness, --mapping, --gain, --delay, --scale, --freeze,
+  // --backend and -q.
   void AddDriving(CLI::App& c);
   // Throws std::invalid_argument (one line) for bad values; loads the avatar last.
   puppet::RenderJobOptions ToOptions() const;

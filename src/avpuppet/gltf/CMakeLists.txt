@@ -6,6 +6,7 @@ pkg_check_modules(AVP_STB REQUIRED IMPORTED_TARGET stb)
 
 avp_library(gltf
             SOURCES avatar_asset.cpp gltf_loader.cpp morph.cpp mesh_topology.cpp vrm.cpp image_decode.cpp tinygltf_impl.cpp
+                    identity.cpp
             DEPS avpuppet::core
             PRIVATE_DEPS nlohmann_json::nlohmann_json PkgConfig::AVP_STB)
 # Every file including tiny_gltf.h must see the same TinyGLTF class: no stb in tinygltf.
@@ -17,6 +18,7 @@ avp_test(gltf/gltf_errors_test SOURCES gltf_errors_test.cpp DEPS avpuppet::gltf
          nlohmann_json::nlohmann_json)
 avp_test(gltf/morph_test SOURCES morph_test.cpp DEPS avpuppet::gltf nlohmann_json::nlohmann_json)
 avp_test(gltf/mesh_topology_test SOURCES mesh_topology_test.cpp DEPS avpuppet::gltf)
+avp_test(gltf/identity_test SOURCES identity_test.cpp DEPS avpuppet::gltf nlohmann_json::nlohmann_json)
 avp_test(gltf/ict_face_data_test SOURCES ict_face_data_test.cpp DEPS avpuppet::gltf LABELS data)
 
 # Milliseconds per CPU morph of the ICT head, a few targets and all 53: not a test.

@@ -2,7 +2,7 @@ avp_library(puppet SOURCES avatar_scene.cpp avatar_rig.cpp framing.cpp gltf_scen
                     render_job.cpp puppet_bench.cpp
             DEPS avpuppet::core avpuppet::avatar avpuppet::render avpuppet::articulatory
                  avpuppet::video
-            PRIVATE_DEPS avpuppet::pipeline)
+            PRIVATE_DEPS avpuppet::pipeline avpuppet::tracking)
 avp_test(puppet/avatar_render_test SOURCES avatar_render_test.cpp DEPS avpuppet::puppet)
 avp_test(puppet/render_job_test SOURCES render_job_test.cpp DEPS avpuppet::puppet)
 avp_test(puppet/avatar_rig_test SOURCES avatar_rig_test.cpp DEPS avpuppet::puppet

@@ -1,14 +1,18 @@
 #include "avpuppet/puppet/avatar_rig.h"
 
 #include <algorithm>
+#include <cstdio>
 #include <stdexcept>
 #include <vector>
 
 #include "avpuppet/avatar/gltf_avatar.h"
 #include "avpuppet/avatar/head.h"
+#include "avpuppet/avatar/likeness.h"
 #include "avpuppet/core/data_dir.h"
 #include "avpuppet/gltf/gltf_loader.h"
+#include "avpuppet/gltf/identity.h"
 #include "avpuppet/puppet/gltf_scene.h"
+#include "avpuppet/tracking/track_video.h"
 
 namespace avp::puppet {
 namespace fs = std::filesystem;
@@ -54,13 +58,14 @@ class GltfRig final : public AvatarRig {
   avatar::GltfAvatar avatar_;
 };
 
-AvatarChoice LoadChoice(const fs::path& file, const avatar::GltfAvatarOptions& gltf) {
+// The choice for `asset` (loaded from `file`): its notice and landmark basis.
+AvatarChoice ChoiceOf(gltf::AvatarAsset asset, const avatar::GltfAvatarOptions& gltf) {
   AvatarChoice choice;
-  choice.name = file.filename().string();
+  choice.name = asset.source.filename().string();
   choice.gltf = gltf;
   // What the speaker's face state moves that this avatar cannot show, found once here by posing
   // each mapped blendshape alone: a blendshape that moves no target (or expression) is missing.
-  avatar::GltfAvatar probe(gltf::LoadAvatarAsset(file), gltf);
+  avatar::GltfAvatar probe(std::move(asset), gltf);
   std::string missing;
   int count = 0;
   for (const Blendshape b : avatar::kMappedBlendshapes) {
@@ -82,6 +87,10 @@ AvatarChoice LoadChoice(const fs::path& file, const avatar::GltfAvatarOptions& g
     choice.retarget = std::make_shared<const avatar::LandmarkRetarget>(std::move(*basis));
   choice.asset = std::make_shared<const gltf::AvatarAsset>(probe.asset());
   return choice;
+}
+
+AvatarChoice LoadChoice(const fs::path& file, const avatar::GltfAvatarOptions& gltf) {
+  return ChoiceOf(gltf::LoadAvatarAsset(file), gltf);
 }
 
 }  // namespace
@@ -110,6 +119,73 @@ AvatarChoice ChooseAvatar(const std::string& flag, const avatar::GltfAvatarOptio
   }
   if (!fs::exists(flag)) throw std::runtime_error("--avatar " + flag + ": no such file");
   return LoadChoice(flag, gltf);
+}
+
+std::optional<fs::path> IdentityFileFor(const AvatarChoice& choice) {
+  if (choice.builtin() || choice.asset->source.empty()) return std::nullopt;
+  const fs::path& source = choice.asset->source;
+  fs::path file = source.parent_path() / (source.stem().string() + "-identity.glb");
+  if (!fs::is_regular_file(file)) return std::nullopt;
+  return file;
+}
+
+namespace {
+
+constexpr int kLikenessRounds = 1;
+
+}  // namespace
+
+std::optional<Shape68> TrackedRestLandmarks(const AvatarChoice& choice) {
+  render::RendererOptions renderer_options;
+  renderer_options.width = 720;
+  renderer_options.height = 576;
+  const std::unique_ptr<render::Renderer> renderer = render::Renderer::Create(renderer_options);
+  const std::unique_ptr<AvatarRig> rig = AvatarRig::Create(choice);
+  Frame frame;
+  frame.image = renderer->Render(
+      rig->Pose(FaceState{}, SceneOptions{}, renderer_options.width, renderer_options.height));
+  const TrackRecord record = tracking::CreateFaceTracker({})->Track(frame);
+  if (!record.success) return std::nullopt;
+  return record.landmarks;
+}
+
+AvatarChoice WithLikeness(const AvatarChoice& choice, const Shape68& speaker_rest,
+                          std::string* summary) {
+  if (choice.builtin())
+    throw std::runtime_error(
+        "--likeness needs a glTF avatar with identity modes, not the built-in head");
+  const std::optional<fs::path> file = IdentityFileFor(choice);
+  if (!file)
+    throw std::runtime_error("--likeness: " + choice.name + " has no identity modes (" +
+                             choice.asset->source.stem().string() + "-identity.glb beside it)");
+  const gltf::AvatarAsset identity = gltf::LoadAvatarAsset(*file);
+  // Fitted to the vertices as the tracker sees them at rest (kLikenessRounds: fitting again to a
+  // render at the weights found moved the tracked renders of 8 speakers no closer to them, mean
+  // 3.03 -> 3.04 head units; docs/measurements.md).
+  avatar::LikenessOptions options;
+  avatar::LikenessFit fit;
+  AvatarChoice shaped = choice;
+  for (int round = 0; round < kLikenessRounds; ++round) {
+    options.seen = TrackedRestLandmarks(shaped);
+    options.seen_weights = fit.weights;
+    try {
+      fit = avatar::FitLikeness(*choice.asset, identity, speaker_rest, options);
+    } catch (const std::invalid_argument& e) {
+      throw std::runtime_error("--likeness: " + std::string(e.what()));
+    }
+    shaped = ChoiceOf(gltf::WithIdentity(*choice.asset, identity, fit.weights), choice.gltf);
+  }
+  shaped.notice = choice.notice;
+  if (summary) {
+    char line[256];
+    std::snprintf(line, sizeof line,
+                  "likeness: %zu identity modes of %s fitted to the speaker's face (landmarks "
+                  "%.1f mm RMS apart at rest, %.1f mm fitted)",
+                  fit.weights.size(), file->filename().string().c_str(), fit.rms_before_mm,
+                  fit.rms_after_mm);
+    *summary = line;
+  }
+  return shaped;
 }
 
 std::unique_ptr<AvatarRig> AvatarRig::Create(const AvatarChoice& choice,

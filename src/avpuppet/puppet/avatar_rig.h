@@ -16,6 +16,7 @@
 #include "avpuppet/avatar/face_mapping.h"
 #include "avpuppet/avatar/gltf_avatar.h"
 #include "avpuppet/core/face_state.h"
+#include "avpuppet/core/types.h"
 #include "avpuppet/gltf/avatar_asset.h"
 #include "avpuppet/puppet/avatar_scene.h"
 #include "avpuppet/render/renderer.h"
@@ -41,6 +42,21 @@ std::optional<std::filesystem::path> DefaultAvatarFile();
 // the file. Throws std::runtime_error (one line, naming the file) for a file that is not a usable
 // avatar, and for "ict" where the data folder has none.
 AvatarChoice ChooseAvatar(const std::string& flag, const avatar::GltfAvatarOptions& gltf = {});
+
+// The identity modes (gltf/identity.h) of a glTF avatar: NAME-identity.glb beside NAME.glb
+// (the ICT face's ict-face-identity.glb); nullopt for the built-in head or when there is none.
+std::optional<std::filesystem::path> IdentityFileFor(const AvatarChoice& choice);
+
+// The avatar's landmarks as the default tracker (tracking::TrackingOptions{}) finds them on a
+// front-view render of it at rest (720x576, pixels); nullopt when it finds no face there.
+std::optional<Shape68> TrackedRestLandmarks(const AvatarChoice& choice);
+
+// `choice` with the avatar's identity modes fitted to the speaker's closed rest (head units,
+// avatar::SpeakerClosedRest) and baked in (avatar/likeness.h), its landmark basis measured
+// again; `summary` (when given) gets one line on what was fitted. Throws std::runtime_error (one
+// line) for the built-in head or an avatar without identity modes or landmarks.
+AvatarChoice WithLikeness(const AvatarChoice& choice, const Shape68& speaker_rest,
+                          std::string* summary = nullptr);
 
 // One avatar posed for one thread (not thread safe).
 class AvatarRig {

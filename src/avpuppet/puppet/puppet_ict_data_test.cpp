@@ -6,9 +6,11 @@
 
 #include <algorithm>
 #include <cmath>
+#include <complex>
 #include <cstdio>
 #include <cstdlib>
 
+#include "avpuppet/avatar/face_mapping.h"
 #include "avpuppet/avatar/gltf_avatar.h"
 #include "avpuppet/core/data_dir.h"
 #include "avpuppet/core/statistics.h"
@@ -209,6 +211,70 @@ TEST(PuppetIct, ASpeakersLoweredMouthCornersFrownTheAvatar) {
   ASSERT_LT(speaker_drop, -4.0);
   EXPECT_LT(avatar_drop, 0.25 * speaker_drop);
   EXPECT_LT(std::abs(before), 0.5);
+}
+
+// Weighted RMS distance (head units of `to`: its outer eye corners 100 apart) between `from`,
+// brought onto `to` by the best similarity, and `to`, over the points likeness fits (the inner
+// lips left out, the brows at half weight).
+double ShapeDistance(const Shape68& from, const Shape68& to) {
+  using C = std::complex<double>;
+  std::vector<C> a, b;
+  std::vector<double> w;
+  for (int i = 0; i < 60; ++i) {
+    a.emplace_back(from[i].x, from[i].y);
+    b.emplace_back(to[i].x, to[i].y);
+    w.push_back(i >= 17 && i <= 26 ? 0.5 : 1.0);
+  }
+  C ma, mb;
+  double total = 0;
+  for (std::size_t i = 0; i < a.size(); ++i) ma += w[i] * a[i], mb += w[i] * b[i], total += w[i];
+  ma /= total, mb /= total;
+  C cross;
+  double norm = 0;
+  for (std::size_t i = 0; i < a.size(); ++i)
+    cross += w[i] * (b[i] - mb) * std::conj(a[i] - ma), norm += w[i] * std::norm(a[i] - ma);
+  const C z = cross / norm;
+  double sum = 0;
+  for (std::size_t i = 0; i < a.size(); ++i) sum += w[i] * std::norm(mb + z * (a[i] - ma) - b[i]);
+  const double unit = 100.0 / std::hypot(to[45].x - to[36].x, to[45].y - to[36].y);
+  return unit * std::sqrt(sum / total);
+}
+
+// --likeness: the ICT face's identity modes fitted to bbaf2n's closed rest. Tracked on a render
+// at rest, the shaped face is nearer the speaker's than the default face, and the job renders it.
+TEST(PuppetIct, LikenessBringsTheTrackedAvatarNearerTheSpeakersFace) {
+  AVP_REQUIRE_CLIP_AND_ICT();
+  const std::optional<avatar::SpeakerLandmarks> speaker =
+      avatar::SpeakerClosedRest(Speaker(), avatar::FaceMapping{});
+  ASSERT_TRUE(speaker.has_value());
+  const AvatarChoice plain = ChooseAvatar("ict");
+  ASSERT_TRUE(IdentityFileFor(plain).has_value());
+  std::string summary;
+  const AvatarChoice shaped = WithLikeness(plain, speaker->rest(), &summary);
+  EXPECT_NE(summary.find("10 identity modes of ict-face-identity.glb"), std::string::npos)
+      << summary;
+  ASSERT_NE(shaped.retarget, nullptr);
+  const std::optional<Shape68> seen_plain = TrackedRestLandmarks(plain);
+  const std::optional<Shape68> seen_shaped = TrackedRestLandmarks(shaped);
+  ASSERT_TRUE(seen_plain && seen_shaped);
+  const double before = ShapeDistance(*seen_plain, speaker->rest());
+  const double after = ShapeDistance(*seen_shaped, speaker->rest());
+  std::printf(
+      "likeness on bbaf2n: %s; the tracked avatar at rest %.2f -> %.2f head units from "
+      "the speaker's closed rest\n",
+      summary.c_str(), before, after);
+  EXPECT_LT(after, 0.8 * before);
+
+  RenderJobOptions options;
+  options.avatar = plain;
+  options.likeness = true;
+  testing::TempDir dir;
+  const RenderJobResult result = RenderAvatarVideo(Speaker(), dir / "likeness.mp4", options);
+  EXPECT_EQ(result.frames, int(Speaker().size()));
+  EXPECT_NE(result.likeness.find("identity modes"), std::string::npos);
+  // The built-in head has no identity modes: a clear error.
+  options.avatar = {};
+  EXPECT_THROW(RenderAvatarVideo(Speaker(), dir / "builtin.mp4", options), std::runtime_error);
 }
 
 TEST(PuppetIct, FramedLikeTheSpeakerTheAvatarsEyesAreWhereTheSpeakersAre) {

@@ -146,10 +146,21 @@ RenderJobResult RenderAvatarVideo(const std::vector<articulatory::ParamsRecord>&
     job.width = info.width - info.width % 2;
     job.height = info.height - info.height % 2;
   }
-  return RenderFaceStates(
-      avatar::FaceStatesForTrack(track, options.mapping, options.manipulations, options.aperture,
-                                 options.avatar.retarget.get()),
-      track.front().timestamp_s, output, job, framing);
+  std::string likeness;
+  if (options.likeness) {
+    const std::optional<avatar::SpeakerLandmarks> rest =
+        avatar::SpeakerClosedRest(track, options.mapping);
+    if (!rest)
+      throw std::runtime_error(
+          "--likeness: the track has too few frames with landmarks for the speaker's rest (20)");
+    job.avatar = WithLikeness(options.avatar, rest->rest(), &likeness);
+  }
+  RenderJobResult result =
+      RenderFaceStates(avatar::FaceStatesForTrack(track, options.mapping, options.manipulations,
+                                                  options.aperture, job.avatar.retarget.get()),
+                       track.front().timestamp_s, output, job, framing);
+  result.likeness = likeness;
+  return result;
 }
 
 RenderJobResult RenderFaceStates(const std::vector<FaceState>& states, double first_timestamp_s,

@@ -38,6 +38,10 @@ struct RenderJobOptions {
   // glTF avatars with landmarks and the built-in head; RenderAvatarVideo only (it needs the
   // track); width and height are then ignored.
   bool frame_like_speaker = false;
+  // The avatar's identity modes fitted to the speaker's face (puppet::WithLikeness) from the
+  // track's closed rest: RenderAvatarVideo only (it needs the track); glTF avatars with identity
+  // modes (the ICT face).
+  bool likeness = false;
   // The speaker's video: with side_by_side, each output frame is speaker | avatar (frame i of
   // the source beside row i of the track, so the track must come from this source).
   std::filesystem::path source;
@@ -57,6 +61,7 @@ struct RenderJobResult {
   double seconds = 0.0;         // wall time of the whole job
   double render_seconds = 0.0;  // posing + rendering only (render thread busy time)
   double encode_seconds = 0.0;  // handing frames to the encoder (encode thread busy time)
+  std::string likeness;         // with options.likeness: one line on what was fitted
 };
 
 // Throws std::runtime_error (one line) on an unwritable output, a renderer that cannot start,
