@@ -3,6 +3,7 @@
 #include <httplib.h>
 #include <nlohmann/json.hpp>
 
+#include <algorithm>
 #include <chrono>
 #include <functional>
 #include <latch>
@@ -137,14 +138,18 @@ ClassLoad RunClass(const ClassLoadOptions& options, const std::atomic<bool>* sto
   std::latch registered(options.participants);
   std::mutex mutex;
   std::vector<double> registration_ms;
+  // When each participant opens the page, uniform over the arrival window, drawn up front from
+  // one generator. (Seeding a minstd_rand with each index instead put every first draw within
+  // the first 0.5 % of the window: all 200 registered in the same 20 ms.)
+  std::vector<int> arrival_ms(std::size_t(options.participants), 0);
+  std::mt19937 arrivals(20261220);
+  std::uniform_int_distribution<int> arrival(0, std::max(0, options.arrival_ms));
+  for (int& a : arrival_ms) a = arrival(arrivals);
   ClassLoad load = RunAll(
       options, std::vector<ClassParticipant>(std::size_t(options.participants)), stop,
       [&](Browser& browser, ClassParticipant& session, std::size_t index) -> long long {
-        if (options.arrival_ms > 0) {
-          std::minstd_rand random(unsigned(index) + 1);
-          std::uniform_int_distribution<int> arrival(0, options.arrival_ms);
-          std::this_thread::sleep_for(std::chrono::milliseconds(arrival(random)));
-        }
+        if (options.arrival_ms > 0)
+          std::this_thread::sleep_for(std::chrono::milliseconds(arrival_ms[index]));
         const json none = json::object();
         const std::optional<json> reg =
             browser.Request(session, "POST", "/api/register", &none, 201);

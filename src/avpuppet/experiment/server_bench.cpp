@@ -1,5 +1,8 @@
 #include "avpuppet/experiment/server_bench.h"
 
+#include <httplib.h>
+
+#include <chrono>
 #include <thread>
 
 #include "avpuppet/core/statistics.h"
@@ -29,6 +32,11 @@ std::vector<ServerBenchRow> BenchExperimentServer(const ServerBenchOptions& opti
                             server_options);
     const int port = server.Bind();
     std::thread serving([&] { server.Serve(); });
+    // The class starts once the server accepts: its worker threads are made first (256 of them
+    // take tens of milliseconds), and a registration sent before would count that wait.
+    httplib::Client probe("127.0.0.1", port);
+    for (int attempt = 0; attempt < 500 && !probe.Get("/"); ++attempt)
+      std::this_thread::sleep_for(std::chrono::milliseconds(10));
     const ClassLoad load = RunClass({.port = port,
                                      .participants = participants,
                                      .think_ms = options.think_ms,
