@@ -34,6 +34,11 @@ void AvatarFlags::AddDriving(CLI::App& c) {
   c.add_option("--freeze", freezes, "Hold a parameter at the speaker's mean, e.g. --freeze lips1");
   c.add_option("--backend", backend, "Renderer: auto (EGL, then OSMesa), egl, osmesa")
       ->capture_default_str();
+  c.add_option("--msaa", msaa,
+               "Antialiasing by multisampling: 0 (FXAA on the rendered image instead, about half "
+               "the render time on a CPU), 2, 4 or 8 samples")
+      ->check(CLI::IsMember({0, 2, 4, 8}))
+      ->capture_default_str();
   c.add_flag("-q,--quiet", quiet, "No progress or summary on stderr");
 }
 
@@ -62,6 +67,7 @@ puppet::RenderJobOptions AvatarFlags::ToOptions() const {
   for (const std::string& s : scales) avatar::AddScale(o.manipulations, s);
   for (const std::string& f : freezes) avatar::AddFreeze(o.manipulations, f);
   o.backend = backend;
+  o.msaa = msaa;
   o.side_by_side = side_by_side;
   o.frame_like_speaker = frame_like_speaker;
   o.likeness = likeness;

@@ -19,6 +19,7 @@ struct AvatarFlags {
   std::string mapping;
   std::vector<std::string> gains, delays, scales, freezes;
   std::string backend = "auto";
+  int msaa = 0;
   bool side_by_side = false;
   bool frame_like_speaker = false;
   bool likeness = false;
@@ -30,7 +31,7 @@ struct AvatarFlags {
   // Every flag: the look of the video and AddDriving's.
   void Add(CLI::App& c);
   // --avatar, --plain-face, --likeness, --mapping, --gain, --delay, --scale, --freeze,
-  // --backend and -q.
+  // --backend, --msaa and -q.
   void AddDriving(CLI::App& c);
   // Throws std::invalid_argument (one line) for bad values; loads the avatar last.
   puppet::RenderJobOptions ToOptions() const;

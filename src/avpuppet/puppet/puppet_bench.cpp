@@ -5,6 +5,7 @@
 
 #include "avpuppet/avatar/face_mapping.h"
 #include "avpuppet/pipeline/params_pipeline.h"
+#include "avpuppet/render/fxaa.h"
 #include "avpuppet/render/renderer.h"
 #include "avpuppet/video/video_source.h"
 
@@ -68,8 +69,11 @@ PuppetBench BenchPuppet(const std::filesystem::path& clip,
       renderer->Render(rig->Pose(states.front(), options.scene, options.width,
                                  options.height));  // warm-up
       const auto t = SteadyClock::now();
-      for (const FaceState& state : states)
-        renderer->Render(rig->Pose(state, options.scene, options.width, options.height));
+      for (const FaceState& state : states) {
+        Image image =
+            renderer->Render(rig->Pose(state, options.scene, options.width, options.height));
+        if (options.msaa == 0 && options.fxaa) render::Fxaa(image);
+      }
       row.render_fps = bench.frames / since(t);
     }
 

@@ -16,6 +16,7 @@
 #include <thread>
 
 #include "avpuppet/core/statistics.h"
+#include "avpuppet/render/fxaa.h"
 #include "avpuppet/render/renderer.h"
 #include "avpuppet/video/ffmpeg_encoder.h"
 #include "avpuppet/video/ffprobe.h"
@@ -243,6 +244,7 @@ RenderJobResult RenderFaceStates(const std::vector<FaceState>& states, double fi
         const auto t0 = Clock::now();
         render::Scene scene = rig->Pose(state, scene_options, options.width, options.height);
         Image image = renderer->Render(scene);
+        if (options.msaa == 0 && options.fxaa) render::Fxaa(image);
         render_busy += Since(t0);
         if (speaker) {
           // A source shorter than the track (it should not be) repeats its last frame.
@@ -331,6 +333,7 @@ RenderJobResult RenderAvatarStream(const ParamsProducer& produce, double fps,
         const FaceState state = stream.Next(item->record);
         Image image =
             renderer->Render(rig->Pose(state, options.scene, options.width, options.height));
+        if (options.msaa == 0 && options.fxaa) render::Fxaa(image);
         render_busy += Since(t0);
         if (options.side_by_side && !item->frame.empty()) image = SideBySide(item->frame, image);
         if (!frames.Push({std::move(image), item->record.timestamp_s})) break;

@@ -24,7 +24,11 @@ struct RenderJobOptions {
   int height = 576;
   SceneOptions scene;
   std::string backend = "auto";  // renderer backend: auto, egl, osmesa
-  int msaa = 4;
+  // Antialiasing: multisampling (0, 2, 4, 8 samples), or with none FXAA on the rendered image
+  // (render/fxaa.h), which on llvmpipe costs a fraction of 4x MSAA's doubling of the render
+  // time (docs/measurements.md).
+  int msaa = 0;
+  bool fxaa = true;     // with msaa 0
   double fps = 0.0;     // 0: from the track's timestamps
   AvatarChoice avatar;  // default: the built-in head
   avatar::FaceMapping mapping;

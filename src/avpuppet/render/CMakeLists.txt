@@ -6,11 +6,12 @@ pkg_check_modules(AVP_EGL REQUIRED IMPORTED_TARGET egl)
 pkg_check_modules(AVP_OSMESA REQUIRED IMPORTED_TARGET osmesa)
 
 avp_library(render
-            SOURCES renderer.cpp primitives.cpp gl_api.cpp egl_context.cpp osmesa_context.cpp
+            SOURCES renderer.cpp primitives.cpp gl_api.cpp egl_context.cpp osmesa_context.cpp fxaa.cpp
             DEPS avpuppet::core
             PRIVATE_DEPS Eigen3::Eigen PkgConfig::AVP_EGL PkgConfig::AVP_OSMESA)
 
 avp_test(render/renderer_test SOURCES renderer_test.cpp DEPS avpuppet::render)
+avp_test(render/fxaa_test SOURCES fxaa_test.cpp DEPS avpuppet::render)
 # The same tests with EGL hidden (libglvnd finds no vendor library): `auto` must fall back to
 # OSMesa, and `egl` must fail with a clear message (see AutoPrefersEglAndFallsBackToOsmesa).
 if(AVP_TEST_GROUPS)
