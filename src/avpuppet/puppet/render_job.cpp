@@ -219,8 +219,12 @@ RenderJobResult RenderFaceStates(const std::vector<FaceState>& states, double fi
   }
   auto writer = std::make_unique<video::FfmpegEncoder>(output, encoder_options);
 
-  // render thread -> encode thread (this one).
-  Channel<Image> frames(4);
+  // render thread -> encode thread (this one): the avatar's picture and the speaker's frame
+  // beside it, put together (and antialiased) here, where the encoder leaves time to spare.
+  struct Rendered {
+    Image avatar, speaker;
+  };
+  Channel<Rendered> frames(4);
   std::exception_ptr render_error;
   double render_busy = 0.0;
   std::thread render_thread([&] {
@@ -243,17 +247,16 @@ RenderJobResult RenderFaceStates(const std::vector<FaceState>& states, double fi
         if (options.cancelled && options.cancelled()) break;
         const auto t0 = Clock::now();
         render::Scene scene = rig->Pose(state, scene_options, options.width, options.height);
-        Image image = renderer->Render(scene);
-        if (options.msaa == 0 && options.fxaa) render::Fxaa(image);
+        Rendered rendered{renderer->Render(scene), {}};
         render_busy += Since(t0);
         if (speaker) {
           // A source shorter than the track (it should not be) repeats its last frame.
           if (speaker->Read(&source_frame) || !source_frame.image.empty())
-            image = SideBySide(source_frame.image, image);
+            rendered.speaker = source_frame.image;
           else
             throw std::runtime_error(options.source.string() + ": no frames to show");
         }
-        if (!frames.Push(std::move(image))) break;
+        if (!frames.Push(std::move(rendered))) break;
       }
     } catch (...) {
       render_error = std::current_exception();
@@ -267,9 +270,11 @@ RenderJobResult RenderFaceStates(const std::vector<FaceState>& states, double fi
   double encode_busy = 0.0;
   std::exception_ptr encode_error;
   try {
-    while (std::optional<Image> image = frames.Pop()) {
+    while (std::optional<Rendered> rendered = frames.Pop()) {
       const auto t0 = Clock::now();
-      writer->Write(*image);
+      if (options.msaa == 0 && options.fxaa) render::Fxaa(rendered->avatar);
+      writer->Write(rendered->speaker.empty() ? rendered->avatar
+                                              : SideBySide(rendered->speaker, rendered->avatar));
       encode_busy += Since(t0);
       ++written;
       if (options.progress) options.progress(written, result.frames);
@@ -303,7 +308,13 @@ RenderJobResult RenderAvatarStream(const ParamsProducer& produce, double fps,
 
   // producer thread -> render thread -> encoder (this thread).
   Channel<StreamItem> items(4);
-  Channel<std::pair<Image, double>> frames(4);
+  // The avatar's picture, the speaker's frame (side by side) and the time: antialiased and put
+  // together in the encoder's thread, as RenderFaceStates does.
+  struct StreamFrame {
+    Image avatar, speaker;
+    double timestamp_s = 0.0;
+  };
+  Channel<StreamFrame> frames(4);
   std::exception_ptr produce_error, render_error;
   int faces = 0;
   std::thread producer([&] {
@@ -333,10 +344,10 @@ RenderJobResult RenderAvatarStream(const ParamsProducer& produce, double fps,
         const FaceState state = stream.Next(item->record);
         Image image =
             renderer->Render(rig->Pose(state, options.scene, options.width, options.height));
-        if (options.msaa == 0 && options.fxaa) render::Fxaa(image);
         render_busy += Since(t0);
-        if (options.side_by_side && !item->frame.empty()) image = SideBySide(item->frame, image);
-        if (!frames.Push({std::move(image), item->record.timestamp_s})) break;
+        StreamFrame frame{std::move(image), {}, item->record.timestamp_s};
+        if (options.side_by_side) frame.speaker = std::move(item->frame);
+        if (!frames.Push(std::move(frame))) break;
       }
     } catch (...) {
       render_error = std::current_exception();
@@ -351,22 +362,27 @@ RenderJobResult RenderAvatarStream(const ParamsProducer& produce, double fps,
   std::exception_ptr encode_error;
   double encode_busy = 0.0;
   try {
-    while (std::optional<std::pair<Image, double>> frame = frames.Pop()) {
+    while (std::optional<StreamFrame> frame = frames.Pop()) {
+      const auto t_frame = Clock::now();
+      if (options.msaa == 0 && options.fxaa) render::Fxaa(frame->avatar);
+      const Image image = frame->speaker.empty() ? std::move(frame->avatar)
+                                                 : SideBySide(frame->speaker, frame->avatar);
+      encode_busy += Since(t_frame);
       if (!writer) {
         // The first frame's time is where the sound starts.
         video::EncoderOptions encoder_options;
-        encoder_options.width = frame->first.width();
-        encoder_options.height = frame->first.height();
+        encoder_options.width = image.width();
+        encoder_options.height = image.height();
         encoder_options.fps = result.fps;
         if (audio) {
           encoder_options.audio = options.audio;
           encoder_options.audio_codec = audio->codec;
-          encoder_options.audio_start_s = std::max(0.0, frame->second);
+          encoder_options.audio_start_s = std::max(0.0, frame->timestamp_s);
         }
         writer = std::make_unique<video::FfmpegEncoder>(output, encoder_options);
       }
       const auto t0 = Clock::now();
-      writer->Write(frame->first);
+      writer->Write(image);
       encode_busy += Since(t0);
       ++result.frames;
       if (options.progress) options.progress(result.frames, -1);
