@@ -7,9 +7,11 @@
 // for a closed sphere that doubles the fragment work, the worst case) and with back faces
 // culled (what a closed mesh allows). Only Render() is timed; deforming the mesh is not.
 // Frames/s are wall-clock and suffer from anything else running on the machine; CPU ms/frame
-// (all threads of the process) is steadier.
+// (all threads of the process) is steadier. Last, FXAA (render/fxaa.h) on one rendered picture,
+// against copying it.
 //
 // Usage: render_bench [frames=200] [msaa=4] [width=720] [height=576] [diameter_px=500]
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -19,6 +21,7 @@
 #include <string>
 #include <vector>
 
+#include "avpuppet/render/fxaa.h"
 #include "avpuppet/render/primitives.h"
 #include "avpuppet/render/renderer.h"
 
@@ -135,6 +138,27 @@ int main(int argc, char** argv) {
       avp::render::DrawItem culled_skin = skin;
       culled_skin.cull_back_faces = true;
       run("translucent, culled", {tongue, culled_skin});
+      // FXAA (what the render job does instead of multisampling) on this rendered picture,
+      // against copying the picture, in the same process.
+      scene.items = {{&deformed}};
+      const avp::Image picture = renderer->Render(scene);
+      const auto time_ms = [&](auto&& work) {
+        std::vector<double> ms;
+        for (int i = 0; i < 30; ++i) {
+          avp::Image copy = picture;
+          const auto t0 = std::chrono::steady_clock::now();
+          work(copy);
+          ms.push_back(
+              std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0)
+                  .count());
+        }
+        std::sort(ms.begin(), ms.end());
+        return ms[ms.size() / 2];
+      };
+      const double copy_ms = time_ms([](avp::Image& image) { avp::Image again = image; });
+      const double fxaa_ms = time_ms([](avp::Image& image) { avp::render::Fxaa(image); });
+      std::printf("  %-22s %6.2f ms/frame (median of 30; copying the picture %.2f ms: %.1fx)\n",
+                  "FXAA on the picture", fxaa_ms, copy_ms, fxaa_ms / std::max(copy_ms, 1e-6));
     }
     return 0;
   } catch (const std::exception& e) {
