@@ -5,7 +5,8 @@
 //   node annotate_browser_test.mjs http://127.0.0.1:PORT/ SELECTION_DIR
 //
 // It labels as a person would - keyboard on the sliders, the Save button, save-on-next - then
-// checks annotations.json from here and that a reload shows the saved values.
+// checks annotations.json from here and that a reload shows the saved values; marks an item
+// "can't tell / not visible".
 import assert from 'node:assert/strict';
 import fs from 'node:fs';
 import path from 'node:path';
@@ -154,6 +155,33 @@ async function run(page) {
   assert.equal(reply.status, 400);
   assert.match(reply.body.error, /mouth-002/);
   assert.equal(fs.readFileSync(path.join(selectionDir, 'annotations.json'), 'utf8'), before);
+
+  step("mouth item: can't tell (N), then Save: stored as not visible, the sliders set aside");
+  await page.getByTestId('item-mouth-003').click();
+  await expectTitle(page, 'mouth-003');
+  await imagesLoaded(page);
+  assert.equal(await page.getByTestId('badin').isVisible(), true, 'the units diagram shows');
+  const crop = await page.evaluate(() => {
+    const img = document.getElementById('crop');
+    return {shown: img.getBoundingClientRect().width, natural: img.naturalWidth};
+  });
+  assert.ok(crop.shown >= 2 * crop.natural, `the crop is enlarged (${crop.shown} px for ${crop.natural})`);
+  await page.locator('body').press('n');
+  assert.equal(await page.getByTestId('not-visible').isChecked(), true);
+  assert.equal(await page.getByTestId('slider-tongue_tb').isDisabled(), true);
+  await page.getByTestId('save').click();
+  await expectSaved(page, '3 of 4 labelled');
+  assert.deepEqual(readLabels()['mouth-003'], {not_visible: true, source: 'person'});
+  assert.match(await page.getByTestId('label-source').textContent(), /not visible/);
+
+  step('reload: still marked not visible; an eye item has no units diagram');
+  await page.goto(`${url}#mouth-003`);
+  await expectTitle(page, 'mouth-003');
+  assert.equal(await page.getByTestId('not-visible').isChecked(), true);
+  await page.getByTestId('item-eye_l-000').click();
+  await expectTitle(page, 'eye_l-000');
+  assert.equal(await page.getByTestId('not-visible').isChecked(), false);
+  assert.equal(await page.getByTestId('badin').isVisible(), false);
 }
 
 // The rejected save above logs a 400 on the console; only other problems count.

@@ -76,7 +76,7 @@ stop() {
 serve "$tmp/selection"
 AVP_CHROMIUM=$chromium node "$here/annotate_browser_test.mjs" "$url" "$tmp/selection" ||
   die "browser test (server stderr: $(cat "$tmp/server.err"))"
-stop "2 of 4 items labelled by a person"
+stop "3 of 4 items labelled by a person"
 
 "$fixture" --landmarks "$tmp/review" || die "annotate_fixture --landmarks failed"
 cp -r "$tmp/review" "$tmp/other-review"

@@ -25,6 +25,7 @@ json LabelToJson(const Label& label) {
   if (label.eyelid) j["eyelid"] = *label.eyelid;
   if (label.tongue)
     for (const auto& [member, name] : TongueShape::kChannels) j[name] = *label.tongue.*member;
+  if (label.not_visible) j["not_visible"] = true;
   j["source"] = label.source;
   return j;
 }
@@ -55,6 +56,16 @@ double NumberIn(const std::string& id, const json& update, const char* key, doub
 
 Label ParseLabel(const SelectionItem& item, const json& update) {
   if (!update.is_object()) RejectItem(item.id, "expected a label object, not " + Shown(update));
+  // "Can't tell / not visible": that alone.
+  if (const auto it = update.find("not_visible"); it != update.end()) {
+    if (*it != true || update.size() != 1)
+      RejectItem(item.id,
+                 "a not-visible label is {\"not_visible\": true} alone, not " + Shown(update));
+    Label label;
+    label.not_visible = true;
+    label.source = kPersonSource;
+    return label;
+  }
   const bool eye = IsEye(item.region);
   for (const auto& [key, value] : update.items()) {
     bool known = eye ? key == "eyelid" : false;

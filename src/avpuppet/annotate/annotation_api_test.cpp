@@ -97,6 +97,23 @@ TEST(ApplyLabelUpdates, RejectsWhatDoesNotFitWithAMessageNamingTheItem) {
       "item 'mouth-001': tongue_tb must be a number in -3..3, not 3.01");
 }
 
+TEST(ApplyLabelUpdates, CantTellIsAPersonsLabelWithNoValues) {
+  Annotations a = Prefilled();
+  ApplyLabelUpdates(TwoItems(),
+                    R"({"mouth-001": {"not_visible": true}, "eye_l-000": {"not_visible": true}})",
+                    &a);
+  for (const char* id : {"mouth-001", "eye_l-000"}) {
+    const appearance::Label& label = a.labels.at(id);
+    EXPECT_TRUE(label.not_visible) << id;
+    EXPECT_FALSE(label.eyelid || label.tongue) << id;
+    EXPECT_EQ(label.source, "person");
+  }
+  EXPECT_EQ(json::parse(LabelsJson(a, {"mouth-001"}))["mouth-001"],
+            json({{"not_visible", true}, {"source", "person"}}));
+  EXPECT_NE(RejectionOf(R"({"mouth-001": {"not_visible": false}})"), "");
+  EXPECT_NE(RejectionOf(R"({"eye_l-000": {"not_visible": true, "eyelid": 0.5}})"), "");
+}
+
 TEST(ApplyLabelUpdates, IsAllOrNothing) {
   EXPECT_NE(RejectionOf(R"({"eye_l-000": {"eyelid": 0.5}, "mouth-001": {"tongue_tb": 9}})"), "");
 }

@@ -100,6 +100,40 @@ TEST(SelectionFile, BadLabelsNameTheItem) {
   EXPECT_FALSE(std::filesystem::exists(dir.path() / "annotations.json"));
 }
 
+// "Can't tell / not visible": kept as such, with no values, and left out of training.
+TEST(SelectionFile, NotVisibleItemsRoundTripAndAreNotTrainedOn) {
+  testing::TempDir dir;
+  Selection s = MakeSelection(40, 30, 7);
+  WriteSelection(dir.path(), &s);
+  Annotations a = Labels(s);
+  int hidden = 0;
+  for (const SelectionItem& item : s.items)
+    if (item.region == Region::kMouth && hidden < 26) {
+      a.labels[item.id] = Label{.source = "person", .not_visible = true};
+      ++hidden;
+    }
+  WriteAnnotations(dir.path(), s, a);
+  const Annotations back = ReadAnnotations(dir.path(), s);
+  int read_hidden = 0;
+  for (const auto& [id, label] : back.labels) {
+    if (!label.not_visible) continue;
+    ++read_hidden;
+    EXPECT_FALSE(label.eyelid || label.tongue) << id;
+  }
+  EXPECT_EQ(read_hidden, 26);
+  // 4 mouth labels are left: too few for a tongue map; the eyes still get theirs.
+  const AppearanceModel model = TrainAppearance(s, back, {});
+  EXPECT_TRUE(model.eyelid);
+  EXPECT_FALSE(model.tongue);
+  // Not visible and a value at once is a contradiction.
+  a.labels[s.items.back().id].tongue = TongueShape{0, 0, 0, 0};
+  a.labels[s.items.back().id].not_visible = true;
+  EXPECT_NE(testing::ErrorOf([&] {
+              WriteAnnotations(dir.path(), s, a);
+            }).find("is marked not visible: it takes no values"),
+            std::string::npos);
+}
+
 TEST(SelectionFile, WrongCoefficientCountIsAnError) {
   testing::TempDir dir;
   Selection s = MakeSelection(2, 2, 4);

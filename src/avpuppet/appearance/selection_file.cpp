@@ -149,6 +149,11 @@ void CheckLabel(const std::string& source, const Selection& selection, const std
   const SelectionItem* item = selection.Find(id);
   if (!item) Fail(source, "label for " + id + ", which is not in the selection");
   const bool eye = item->region != Region::kMouth;
+  if (label.not_visible) {
+    if (label.eyelid || label.tongue)
+      Fail(source, id + " is marked not visible: it takes no values");
+    return;
+  }
   if (eye && label.tongue) Fail(source, id + " is an eye: it takes an eyelid label, not tongue");
   if (!eye && label.eyelid) Fail(source, id + " is a mouth item: it takes tongue labels");
   if (!label.eyelid && !label.tongue) Fail(source, id + " has an empty label");
@@ -187,6 +192,10 @@ Annotations ReadAnnotations(const std::filesystem::path& dir, const Selection& s
         for (const auto& [member, name] : tongue)
           t.*member = Number(Field(e, name, where), where, name);
       }
+      if (e.contains("not_visible")) {
+        if (!e["not_visible"].is_boolean()) Fail(where, "not_visible must be true or false");
+        label.not_visible = e["not_visible"].get<bool>();
+      }
       label.source = e.contains("source") ? String(e["source"], where, "source") : "";
       CheckLabel(source, selection, id, label);
       a.labels[id] = label;
@@ -207,6 +216,7 @@ void WriteAnnotations(const std::filesystem::path& dir, const Selection& selecti
     if (label.eyelid) e["eyelid"] = *label.eyelid;
     if (label.tongue)
       for (const auto& [member, name] : TongueShape::kChannels) e[name] = *label.tongue.*member;
+    if (label.not_visible) e["not_visible"] = true;
     e["source"] = label.source;
     labels[id] = std::move(e);
   }

@@ -4,7 +4,8 @@
 //                      source frame, crop image and DCT coefficients (never edited by hand)
 //   annotations.json   the labels to fill in (`avpuppet annotate` edits it): eyelid closure for
 //                      eye items, pre-filled from the landmarks; tongue TB, TD, TTV, TTH for
-//                      mouth items, empty until a person sets them
+//                      mouth items, empty until a person sets them; or "not_visible": true
+//                      where a person could not tell
 //   crops/ID.png       each item's crop with some context, for people
 //   contact_sheet.png  all crops on one page, labelled with their ids
 //
@@ -49,11 +50,14 @@ struct Selection {
 };
 
 // One item's label. Eye items have `eyelid` (0 open as at rest .. 1 closed); mouth items have
-// `tongue`. `source` says who set it: "landmarks" (automatic) or "person".
+// `tongue`; or neither, with `not_visible`: a person could not tell (closed lips hide the
+// tongue, a hand the eye), and the item is left out of training. `source` says who set it:
+// "landmarks" (automatic) or "person".
 struct Label {
   std::optional<double> eyelid;
   std::optional<TongueShape> tongue;
   std::string source;
+  bool not_visible = false;
 };
 
 struct Annotations {

@@ -84,10 +84,14 @@ int RunTrainAppearance(const TrainAppearanceFlags& f) {
   appearance::AppearanceModel model = appearance::TrainAppearance(selection, annotations, options);
   model.speaker =
       f.speaker.empty() ? std::filesystem::path(f.selection).filename().string() : f.speaker;
-  int by_person = 0;
-  for (const auto& [id, label] : annotations.labels) by_person += label.source == "person";
-  std::printf("%zu of %zu items labelled (%d by a person)\n%s", annotations.labels.size(),
-              selection.items.size(), by_person, appearance::FormatAppearanceReport(model).c_str());
+  int by_person = 0, not_visible = 0;
+  for (const auto& [id, label] : annotations.labels) {
+    by_person += label.source == "person";
+    not_visible += label.not_visible;
+  }
+  std::printf("%zu of %zu items labelled (%d by a person; %d marked not visible, left out)\n%s",
+              annotations.labels.size(), selection.items.size(), by_person, not_visible,
+              appearance::FormatAppearanceReport(model).c_str());
   appearance::SaveAppearanceModel(f.output, model);
   std::printf("wrote %s\n", f.output.c_str());
   return 0;
