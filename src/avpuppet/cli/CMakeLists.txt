@@ -25,6 +25,11 @@ avp_test(cli/articulatory_commands_test SOURCES articulatory_commands_test.cpp
 avp_script_test(cli/cli_errors_test
                 COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_errors_test.sh $<TARGET_FILE:avpuppet>
                 COST 5)
+# The README's flags and the commands' --help agree (readme_flags_test.py).
+avp_script_test(cli/readme_flags_test
+                COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/readme_flags_test.py
+                        $<TARGET_FILE:avpuppet> ${PROJECT_SOURCE_DIR}/README.md
+                COST 15)
 set(cost_track 19)
 set(cost_appearance 6)
 set(cost_tracker 8)
