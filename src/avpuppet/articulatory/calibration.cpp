@@ -45,9 +45,23 @@ LandmarkInput LoadLandmarkInput(const std::string& path, const tracking::TrackVi
   LandmarkInput input;
   input.name = path;
   switch (ClassifyInput(path)) {
-    case InputKind::kLandmarkCsv:
-      input.records = io::ReadLandmarkCsv(path);
+    case InputKind::kLandmarkCsv: {
+      io::LandmarkTable table = io::ReadLandmarkTable(path);
+      input.records = std::move(table.records);
+      input.notice = std::move(table.notice);
+      if (const std::optional<io::TrackMetadata>& m = table.metadata) {
+        if (m->width > 0 && m->height > 0) {
+          video::StreamInfo& stream = input.stream.emplace();
+          stream.width = m->width;
+          stream.height = m->height;
+          stream.native_fps = m->native_fps;
+          stream.output_fps = m->fps;
+          stream.description = m->description;
+        }
+        if (m->camera) input.camera = Camera{m->camera->focal_px, m->camera->cx, m->camera->cy};
+      }
       break;
+    }
     case InputKind::kPtsFolder: {
       int index = 0;
       for (const fs::path& file : PtsFiles(path)) {
@@ -85,13 +99,32 @@ std::vector<Shape68> SuccessfulShapes(const std::vector<LandmarkInput>& inputs) 
   return shapes;
 }
 
-Camera CameraFor(const LandmarkInput& input, const ArticulatoryModel& model) {
+const char* Describe(CameraOrigin origin) {
+  switch (origin) {
+    case CameraOrigin::kGiven:
+      return "the camera given";
+    case CameraOrigin::kImageSize:
+      return "a video of the frame size given";
+    case CameraOrigin::kSidecar:
+      return "the camera the landmark table's sidecar records";
+    case CameraOrigin::kVideo:
+      return "the video's frame size";
+    case CameraOrigin::kTrackMean:
+      break;
+  }
+  return "no frame size: the principal point at the track's mean head position";
+}
+
+PoseCamera CameraFor(const LandmarkInput& input, const ArticulatoryModel& model,
+                     std::optional<ImageSize> image_size) {
   const auto first = std::find_if(input.records.begin(), input.records.end(),
                                   [](const TrackRecord& r) { return r.success; });
-  if (input.stream && input.stream->width > 0 && input.stream->height > 0) {
-    const Camera camera = Camera::ForImage(input.stream->width, input.stream->height);
-    return first == input.records.end() ? camera : WithFocalForFace(camera, first->landmarks);
-  }
+  const Shape68* first_face = first == input.records.end() ? nullptr : &first->landmarks;
+  if (image_size) return {VideoCamera(*image_size, first_face), CameraOrigin::kImageSize};
+  if (input.camera) return {*input.camera, CameraOrigin::kSidecar};
+  if (input.stream && input.stream->width > 0 && input.stream->height > 0)
+    return {VideoCamera({input.stream->width, input.stream->height}, first_face),
+            CameraOrigin::kVideo};
   Camera camera;
   double x = 0.0, y = 0.0;
   int n = 0;
@@ -106,7 +139,8 @@ Camera CameraFor(const LandmarkInput& input, const ArticulatoryModel& model) {
     camera.cx = x / n;
     camera.cy = y / n;
   }
-  return first == input.records.end() ? camera : WithFocalForFace(camera, first->landmarks);
+  if (first_face) camera = WithFocalForFace(camera, *first_face);
+  return {camera, CameraOrigin::kTrackMean};
 }
 
 ParamsRecord ComputeParams(const ArticulatoryModel& model, const TrackRecord& record,

@@ -20,9 +20,13 @@ namespace avp::articulatory {
 // One input's frames: a landmark CSV (`avpuppet track` or OpenFace), a folder of .pts files
 // (searched recursively), or a video / image folder / camera tracked on the fly.
 struct LandmarkInput {
-  std::string name;                         // the path as given
-  std::vector<TrackRecord> records;         // in frame order; .pts files: one record each, success
-  std::optional<video::StreamInfo> stream;  // known when the input was tracked here
+  std::string name;                  // the path as given
+  std::vector<TrackRecord> records;  // in frame order; .pts files: one record each, success
+  // The video's size and frame rate: known when the input was tracked here, or from a landmark
+  // table's sidecar (io/landmark_csv.h) that records them.
+  std::optional<video::StreamInfo> stream;
+  std::optional<Camera> camera;  // the camera a landmark table's sidecar records for the pose
+  std::string notice;            // one line: why a table's sidecar was not used; "" if none
 };
 
 enum class InputKind { kLandmarkCsv, kPtsFolder, kVideo };
@@ -40,10 +44,29 @@ LandmarkInput LoadLandmarkInput(const std::string& path, const tracking::TrackVi
 // The successful frames of all inputs, in order.
 std::vector<Shape68> SuccessfulShapes(const std::vector<LandmarkInput>& inputs);
 
-// The camera to express the pose in: the principal point at the image centre when the stream's
-// size is known, otherwise at the mean head position of the track; the focal length that puts
+// Where the camera a pose is expressed in came from.
+enum class CameraOrigin {
+  kGiven,      // the caller's (pipeline::ParamsOptions::camera)
+  kImageSize,  // a video of the frame size the caller gave (params --image-size)
+  kSidecar,    // the one a landmark table's sidecar records (avpuppet track)
+  kVideo,      // the video's frame size: tracked here, or recorded without a camera
+  kTrackMean,  // nothing known: the principal point at the track's mean head position
+};
+
+struct PoseCamera {
+  Camera camera;
+  CameraOrigin origin = CameraOrigin::kTrackMean;
+};
+
+// "the camera recorded in the table's sidecar", for messages and a params table's sidecar.
+const char* Describe(CameraOrigin origin);
+
+// The camera to express the pose in, the first of: VideoCamera of `image_size` when given; the
+// camera the input's sidecar records; VideoCamera of the input's frame size when known; else
+// the principal point at the mean head position of the track, with the focal length that puts
 // the first face at kAssumedFaceDistanceMm (WithFocalForFace), as ParamsStream does.
-Camera CameraFor(const LandmarkInput& input, const ArticulatoryModel& model);
+PoseCamera CameraFor(const LandmarkInput& input, const ArticulatoryModel& model,
+                     std::optional<ImageSize> image_size = std::nullopt);
 
 // One frame through the model. A failed frame stays failed (no parameters). The pose is the 3D
 // fit of the face template (FitHeadPose through `camera`) to the landmarks with the speech

@@ -3,6 +3,7 @@
 #include <Eigen/Dense>
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <limits>
 #include <stdexcept>
 #include <string>
@@ -24,6 +25,19 @@ Camera WithFocalForFace(Camera camera, const Shape68& face) {
   if (eye_distance_px > 0.0 && std::isfinite(eye_distance_px))
     camera.focal_px = kAssumedFaceDistanceMm * eye_distance_px / kOuterCanthalWidthMm;
   return camera;
+}
+
+Camera VideoCamera(ImageSize size, const Shape68* first_face) {
+  const Camera camera = Camera::ForImage(size.width, size.height);
+  return first_face ? WithFocalForFace(camera, *first_face) : camera;
+}
+
+std::string VideoFocalRule() {
+  char text[160];
+  std::snprintf(text, sizeof text,
+                "the first face's outer eye corners (%.0f mm apart) at %.0f mm from the camera",
+                kOuterCanthalWidthMm, kAssumedFaceDistanceMm);
+  return text;
 }
 
 HeadPose PoseFromSimilarity(const Similarity2& head_to_image, double head_canthal_width,

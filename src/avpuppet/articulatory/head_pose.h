@@ -8,6 +8,7 @@
 
 #include <array>
 #include <span>
+#include <string>
 
 #include "avpuppet/articulatory/face_template.h"
 #include "avpuppet/core/geometry.h"
@@ -63,6 +64,21 @@ inline constexpr double kAssumedFaceDistanceMm = 1000.0;
 // `camera` with the focal length at which `face`'s outer eye corners (kOuterCanthalWidthMm
 // apart) appear at kAssumedFaceDistanceMm; unchanged when the corners coincide.
 Camera WithFocalForFace(Camera camera, const Shape68& face);
+
+// A video's frame size, pixels.
+struct ImageSize {
+  int width = 0;
+  int height = 0;
+};
+
+// The camera of an uncalibrated video of that size whose first face is `first_face`: the
+// principal point at the image centre, the focal length from that face (WithFocalForFace);
+// without a face, Camera::ForImage's. What the head pose of a video is computed with, and what
+// `avpuppet track` records beside its table so that the table gives the video's pose.
+Camera VideoCamera(ImageSize size, const Shape68* first_face);
+
+// How VideoCamera chooses the focal length, in words (for a table's sidecar).
+std::string VideoFocalRule();
 
 // OpenFace's pose columns: where the head frame's origin is, in millimetres in camera coordinates
 // (x right, y down, z forward), and the head's rotation in radians as Euler angles in OpenFace's

@@ -23,6 +23,7 @@
 #include "avpuppet/eval/closure_eval.h"
 #include "avpuppet/io/grid_align.h"
 #include "avpuppet/io/landmark_csv.h"
+#include "avpuppet/io/table_sidecar.h"
 #include "avpuppet/pipeline/params_pipeline.h"
 
 namespace avp::cli {
@@ -253,20 +254,45 @@ articulatory::LandmarkColumns ParseLandmarkColumns(const std::string& name) {
   throw std::invalid_argument("--landmarks must be observed, model, both or none, not " + name);
 }
 
-std::optional<articulatory::Camera> ParseImageSize(const std::string& text) {
+std::optional<articulatory::ImageSize> ParseImageSize(const std::string& text) {
   if (text.empty()) return std::nullopt;
   int width = 0, height = 0;
   char x = 0, rest = 0;
   if (std::sscanf(text.c_str(), "%d%c%d%c", &width, &x, &height, &rest) != 3 || x != 'x' ||
       width <= 0 || height <= 0)
     throw std::invalid_argument("--image-size must be WIDTHxHEIGHT, e.g. 720x576, not " + text);
-  return articulatory::Camera::ForImage(width, height);
+  return articulatory::ImageSize{width, height};
 }
+
+namespace {
+
+// A landmark table's pose without the video's frame size, said in one line; nothing when the
+// camera is known.
+void WarnOfTheCamera(const pipeline::ParamsTrack& params) {
+  const std::string& input = params.input.name;
+  if (params.camera.origin != articulatory::CameraOrigin::kTrackMean) {
+    if (!params.input.notice.empty())
+      std::fprintf(stderr, "avpuppet: notice: %s\n", params.input.notice.c_str());
+    return;
+  }
+  const std::string why =
+      !params.input.notice.empty() ? params.input.notice
+      : articulatory::ClassifyInput(input) == articulatory::InputKind::kLandmarkCsv
+          ? "no sidecar " + io::SidecarPath(input).string() + " beside it"
+          : "a folder of .pts files";
+  std::fprintf(stderr,
+               "avpuppet: warning: the frame size of %s's video is unknown (%s): pose_T* and "
+               "pose_R* take the principal point at the track's mean head position, not the "
+               "image centre; give --image-size WIDTHxHEIGHT\n",
+               input.c_str(), why.c_str());
+}
+
+}  // namespace
 
 int RunParams(const ParamsFlags& f) {
   const articulatory::LandmarkColumns columns = ParseLandmarkColumns(f.landmarks);
   pipeline::ParamsOptions options;
-  options.camera = ParseImageSize(f.image_size);
+  options.image_size = ParseImageSize(f.image_size);
   options.fit = FitFlags(f.bound, f.prior);
   options.resample_fps = f.fps;
   const ModelChoice choice = f.model.Load();
@@ -318,6 +344,7 @@ int RunParams(const ParamsFlags& f) {
       if (!f.quiet) std::fprintf(stderr, "tracking %s\n", f.input.c_str());
     }
     const pipeline::ParamsTrack params = pipeline::ParamsForInput(f.input, options, tracker.get());
+    WarnOfTheCamera(params);
     if (params.calibrated) {
       if (!f.quiet)
         std::fprintf(stderr, "calibrated on %s:\n%s", f.input.c_str(),

@@ -32,9 +32,9 @@ struct ParamsFlags {
 // --landmarks NAME. Throws std::invalid_argument naming the flag for anything else.
 articulatory::LandmarkColumns ParseLandmarkColumns(const std::string& name);
 
-// --image-size WIDTHxHEIGHT -> the camera of that image; "" -> nullopt. Throws
-// std::invalid_argument naming the flag for a malformed or non-positive size.
-std::optional<articulatory::Camera> ParseImageSize(const std::string& text);
+// --image-size WIDTHxHEIGHT -> that frame size; "" -> nullopt. Throws std::invalid_argument
+// naming the flag for a malformed or non-positive size.
+std::optional<articulatory::ImageSize> ParseImageSize(const std::string& text);
 
 // The params command: writes f.output (and f.save_model), or nothing on an error (thrown as
 // std::invalid_argument for bad flags, std::runtime_error otherwise). Returns the exit code.

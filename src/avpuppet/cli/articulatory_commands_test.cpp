@@ -25,14 +25,12 @@ TEST(ParseLandmarkColumns, NamesEachChoice) {
   EXPECT_THROW(ParseLandmarkColumns(""), std::invalid_argument);
 }
 
-TEST(ParseImageSize, GivesTheCameraOfThatImage) {
+TEST(ParseImageSize, GivesThatFrameSize) {
   EXPECT_FALSE(ParseImageSize("").has_value());
-  const std::optional<articulatory::Camera> camera = ParseImageSize("720x576");
-  ASSERT_TRUE(camera.has_value());
-  const articulatory::Camera expected = articulatory::Camera::ForImage(720, 576);
-  EXPECT_DOUBLE_EQ(camera->cx, expected.cx);
-  EXPECT_DOUBLE_EQ(camera->cy, expected.cy);
-  EXPECT_DOUBLE_EQ(camera->focal_px, expected.focal_px);
+  const std::optional<articulatory::ImageSize> size = ParseImageSize("720x576");
+  ASSERT_TRUE(size.has_value());
+  EXPECT_EQ(size->width, 720);
+  EXPECT_EQ(size->height, 576);
   for (const char* bad : {"720", "720x", "x576", "720X576", "720x576x", "0x576", "720x-1", "a x b"})
     EXPECT_THROW(ParseImageSize(bad), std::invalid_argument) << bad;
 }

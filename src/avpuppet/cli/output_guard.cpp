@@ -1,10 +1,13 @@
 #include "avpuppet/cli/output_guard.h"
 
 #include <algorithm>
+#include <cctype>
 #include <filesystem>
 #include <system_error>
 #include <utility>
 #include <vector>
+
+#include "avpuppet/io/table_sidecar.h"
 
 namespace avp::cli {
 namespace {
@@ -27,6 +30,13 @@ bool IsOutput(const CLI::Option& option) {
                      [&](std::string_view name) { return option.check_lname(std::string(name)); });
 }
 
+bool IsTable(const std::string& path) {
+  std::string extension = fs::path(path).extension().string();
+  std::transform(extension.begin(), extension.end(), extension.begin(),
+                 [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+  return extension == ".csv";
+}
+
 fs::path Resolved(const std::string& path) {
   std::error_code error;
   const fs::path p = fs::weakly_canonical(fs::absolute(path, error), error);
@@ -43,6 +53,9 @@ std::string OutputOverInput(const CLI::App& command) {
       if (value.empty()) continue;
       if (IsOutput(*option)) {
         outputs.push_back({FlagOf(*option), value});
+        // A table's sidecar is written beside it (io/table_sidecar.h): an output too.
+        if (IsTable(value))
+          outputs.push_back({FlagOf(*option) + "'s sidecar", io::SidecarPath(value).string()});
       } else {
         std::error_code error;
         if (fs::is_regular_file(value, error)) inputs.push_back({FlagOf(*option), value});

@@ -4,7 +4,8 @@
 // are refused before any work, for every command, from its parsed flags: the output options
 // (kOutputOptions) against every other option's and positional's value that names an existing
 // regular file, compared as files (the same file through another path, a symbolic or a hard
-// link), and the outputs against each other by their resolved paths.
+// link), and the outputs against each other by their resolved paths. A CSV output's sidecar
+// ("out.csv" -> "out.csv.json", io/table_sidecar.h) counts as an output of its own.
 #pragma once
 
 #include <array>

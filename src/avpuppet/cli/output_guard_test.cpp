@@ -65,6 +65,25 @@ TEST(OutputGuard, RefusesTwoOutputsNamingOneFile) {
   EXPECT_FALSE(fs::exists(out));
 }
 
+TEST(OutputGuard, ATablesSidecarIsAnOutputToo) {
+  testing::TempDir dir;
+  const fs::path in = dir / "in.csv";
+  Touch(in);
+  Touch(dir / "out.csv.json");
+  const std::string over = Guard(
+      {in.string(), "--model", (dir / "out.csv.json").string(), "-o", (dir / "out.csv").string()});
+  EXPECT_NE(over.find("--output's sidecar " + (dir / "out.csv.json").string() + " is the input"),
+            std::string::npos)
+      << over;
+  const std::string both = Guard({in.string(), "-o", (dir / "out.csv").string(), "--params-out",
+                                  (dir / "out.csv.json").string()});
+  EXPECT_NE(both.find("both name"), std::string::npos) << both;
+  // A video output has no sidecar.
+  EXPECT_EQ(Guard({in.string(), "--model", (dir / "out.csv.json").string(), "-o",
+                   (dir / "out.mp4").string()}),
+            "");
+}
+
 TEST(OutputGuard, LeavesValuesThatAreNotFilesAlone) {
   testing::TempDir dir;
   const fs::path in = dir / "in.csv";

@@ -11,6 +11,7 @@
 #include "avpuppet/cli/interrupt.h"
 #include "avpuppet/cli/tracking_flags.h"
 #include "avpuppet/io/landmark_csv.h"
+#include "avpuppet/pipeline/params_pipeline.h"
 #include "avpuppet/tracking/track_video.h"
 #include "avpuppet/video/video_writer.h"
 
@@ -71,7 +72,7 @@ void RunJob(const Job& job, const TrackFlags& f, tracking::FaceTracker& tracker,
   if (found == 0)
     throw std::runtime_error("no face found in any of the " + std::to_string(frames) +
                              " frames of " + job.name);
-  csv.Commit();
+  csv.Commit(pipeline::TrackMetadataFor(job.name, info, result.records));
   if (overlay) overlay->Commit();
   if (!f.quiet) {
     const tracking::TrackerStats& s = result.stats;

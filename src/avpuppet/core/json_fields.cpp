@@ -38,10 +38,18 @@ void CheckFormat(const json& j, const char* format, int newest, const std::strin
 }
 
 std::string Digest(const std::string& text) {
-  std::uint64_t h = 1469598103934665603ull;
-  for (unsigned char c : text) h = (h ^ c) * 1099511628211ull;
+  DigestBuilder digest;
+  digest.Add(text);
+  return digest.Hex();
+}
+
+void DigestBuilder::Add(std::string_view piece) {
+  for (unsigned char c : piece) state_ = (state_ ^ c) * 1099511628211ull;
+}
+
+std::string DigestBuilder::Hex() const {
   char hex[17];
-  std::snprintf(hex, sizeof hex, "%016llx", static_cast<unsigned long long>(h));
+  std::snprintf(hex, sizeof hex, "%016llx", static_cast<unsigned long long>(state_));
   return hex;
 }
 

@@ -6,9 +6,11 @@
 #include <nlohmann/json.hpp>
 
 #include <cmath>
+#include <cstdint>
 #include <filesystem>
 #include <stdexcept>
 #include <string>
+#include <string_view>
 
 namespace avp::json_fields {
 
@@ -54,5 +56,16 @@ void CheckFormat(const json& j, const char* format, int newest, const std::strin
 // A short content digest (FNV-1a, 64 bit, as 16 hex digits): ties a file of labels to the
 // exact file it labels.
 std::string Digest(const std::string& text);
+
+// Digest's value of text that comes in pieces (a table streamed to disk, a file read in
+// chunks): Add() every piece in order, then Hex() equals Digest() of them joined.
+class DigestBuilder {
+ public:
+  void Add(std::string_view piece);
+  std::string Hex() const;
+
+ private:
+  std::uint64_t state_ = 1469598103934665603ull;  // FNV-1a's offset basis
+};
 
 }  // namespace avp::json_fields

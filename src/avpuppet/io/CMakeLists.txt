@@ -1,5 +1,5 @@
-avp_library(io SOURCES pts.cpp imglab_xml.cpp landmark_csv.cpp csv_reader.cpp grid_align.cpp deeplabcut_csv.cpp
-            text_util.cpp
+avp_library(io SOURCES pts.cpp imglab_xml.cpp landmark_csv.cpp table_sidecar.cpp csv_reader.cpp
+                    grid_align.cpp deeplabcut_csv.cpp text_util.cpp
             DEPS avpuppet::core PRIVATE_DEPS dlib::dlib)
 
 # Synthetic-input tests are "unit" so the asan preset (label unit only) exercises the parsers

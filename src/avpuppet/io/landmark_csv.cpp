@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <array>
+#include <cstdio>
 #include <optional>
 #include <stdexcept>
 #include <string>
@@ -13,10 +14,13 @@
 #include "avpuppet/io/csv_reader.h"
 #include "avpuppet/io/text_util.h"
 
+#include "avpuppet/core/json_fields.h"
+
 namespace avp::io {
 
 namespace fs = std::filesystem;
 using internal::AppendFixed;
+using internal::OneLine;
 
 namespace {
 
@@ -28,16 +32,9 @@ constexpr int kGeometryCells = 2 * kLandmarkCount + 4;
 
 const std::string& Header() {
   static const std::string header = [] {
-    std::string h = "frame,timestamp,confidence,success";
-    for (const char* axis : {"x_", "y_"}) {
-      for (int i = 0; i < kLandmarkCount; ++i) {
-        h += ',';
-        h += axis;
-        h += std::to_string(i);
-      }
-    }
-    h += ",face_box_x,face_box_y,face_box_w,face_box_h,box_source\n";
-    return h;
+    std::string h;
+    for (const ColumnDoc& column : LandmarkCsvColumns()) (h += h.empty() ? "" : ",") += column.name;
+    return h + "\n";
   }();
   return header;
 }
@@ -56,7 +53,7 @@ std::string_view BoxSourceName(BoxSource source) {
 
 void AppendRow(std::string& row, const TrackRecord& r) {
   internal::AppendInt(row, r.frame);
-  row += ',';
+  row += ",0,";  // face_id: the one face
   AppendFixed(row, r.timestamp_s, kTimestampDecimals);
   row += ',';
   AppendFixed(row, r.confidence, kConfidenceDecimals);
@@ -83,11 +80,60 @@ void AppendRow(std::string& row, const TrackRecord& r) {
   row += '\n';
 }
 
+nlohmann::ordered_json SidecarFields(const TrackMetadata& m) {
+  nlohmann::ordered_json j;
+  j["format"] = kTrackSidecarFormat;
+  j["version"] = kTrackSidecarVersion;
+  j["frame_numbering"] = "0-based";
+  if (!m.source.empty()) j["source"] = m.source;
+  if (!m.description.empty()) j["source_description"] = m.description;
+  if (m.width > 0 && m.height > 0)
+    j["frame_size"] = {{"width", m.width}, {"height", m.height}, {"unit", "px"}};
+  if (m.fps > 0) j["fps"] = m.fps;
+  if (m.native_fps > 0) j["native_fps"] = m.native_fps;
+  if (m.camera) {
+    j["camera"] = {{"model", "pinhole"}, {"focal_px", m.camera->focal_px},
+                   {"cx", m.camera->cx}, {"cy", m.camera->cy},
+                   {"unit", "px"},       {"focal_rule", m.camera->focal_rule}};
+  }
+  return j;
+}
+
 }  // namespace
+
+const std::vector<ColumnDoc>& LandmarkCsvColumns() {
+  static const std::vector<ColumnDoc> columns = [] {
+    std::vector<ColumnDoc> c = {
+        {"frame", "index",
+         "the frame's number in the video, 0-based (with --fps, in the resampled sequence)"},
+        {"face_id", "index", "the face: always 0, one face per frame (OpenFace's column)"},
+        {"timestamp", "s", "the frame's time from the start of the video"},
+        {"confidence", "0..1",
+         "the face verifier's belief that the box holds a face (0.5 at the HOG detector's "
+         "threshold)"},
+        {"success", "0/1", "1: a face on this frame; 0: none, and the cells after are empty"},
+    };
+    for (const char* axis : {"x", "y"})
+      for (int i = 0; i < kLandmarkCount; ++i)
+        c.push_back({std::string(axis) + "_" + std::to_string(i), "px",
+                     "landmark " + std::to_string(i) + " of the iBUG 68 scheme, " + axis +
+                         (axis[0] == 'x' ? " (rightwards)" : " (downwards)") +
+                         ", 0-based image pixels"});
+    c.push_back({"face_box_x", "px", "the face box the landmarks were fitted in: left edge"});
+    c.push_back({"face_box_y", "px", "the face box: top edge"});
+    c.push_back({"face_box_w", "px", "the face box: width"});
+    c.push_back({"face_box_h", "px", "the face box: height"});
+    c.push_back({"box_source", "label",
+                 "detected: a face detector found the box on this frame; tracked: the box came "
+                 "from the previous frame's landmarks"});
+    return c;
+  }();
+  return columns;
+}
 
 struct LandmarkCsvWriter::Impl {
   explicit Impl(fs::path path) : file(std::move(path)) {}
-  AtomicFileWriter file;
+  TableWithSidecar file;
   std::string row;  // reused: one row's text, so Write() allocates nothing after the first call
 };
 
@@ -109,12 +155,15 @@ void LandmarkCsvWriter::Write(const TrackRecord& record) {
   impl_->file.Write(impl_->row);
 }
 
-void LandmarkCsvWriter::Commit() { impl_->file.Commit(); }
+void LandmarkCsvWriter::Commit(const TrackMetadata& metadata) {
+  impl_->file.Commit(SidecarFields(metadata), LandmarkCsvColumns());
+}
 
-void WriteLandmarkCsv(const fs::path& path, const std::vector<TrackRecord>& records) {
+void WriteLandmarkCsv(const fs::path& path, const std::vector<TrackRecord>& records,
+                      const TrackMetadata& metadata) {
   LandmarkCsvWriter writer(path);
   for (const TrackRecord& record : records) writer.Write(record);
-  writer.Commit();
+  writer.Commit(metadata);
 }
 
 namespace {
@@ -126,7 +175,7 @@ struct Columns {
   std::size_t timestamp = kAbsent;
   std::size_t confidence = kAbsent;
   std::size_t success = kAbsent;
-  std::size_t face_id = kAbsent;  // OpenFace only
+  std::size_t face_id = kAbsent;
   std::array<std::size_t, kLandmarkCount> x{};
   std::array<std::size_t, kLandmarkCount> y{};
   std::array<std::size_t, 4> box{};
@@ -134,11 +183,10 @@ struct Columns {
   std::size_t box_source = kAbsent;
 };
 
-Columns FindColumns(const CsvReader& csv) {
+// `ours`: avpuppet's table, which must have the box columns; OpenFace's may lack them.
+Columns FindColumns(const CsvReader& csv, bool ours) {
   Columns c;
   c.face_id = csv.FindColumn("face_id").value_or(kAbsent);
-  // OpenFace tables have no box columns; ours must have them all.
-  const bool openface = c.face_id != kAbsent;
   const auto find = [&](const std::string& name, bool required) {
     return required ? csv.Column(name) : csv.FindColumn(name).value_or(kAbsent);
   };
@@ -154,18 +202,71 @@ Columns FindColumns(const CsvReader& csv) {
   }
   const std::array<const char*, 4> box_names = {"face_box_x", "face_box_y", "face_box_w",
                                                 "face_box_h"};
-  for (std::size_t i = 0; i < box_names.size(); ++i) c.box[i] = find(box_names[i], !openface);
+  for (std::size_t i = 0; i < box_names.size(); ++i) c.box[i] = find(box_names[i], ours);
   c.has_box = std::find(c.box.begin(), c.box.end(), kAbsent) == c.box.end();
-  c.box_source = find("box_source", !openface);
+  c.box_source = find("box_source", ours);
   return c;
+}
+
+// The sidecar's fields, each checked: a sidecar is a user's file like the table.
+TrackMetadata MetadataFromJson(const nlohmann::json& j, const std::string& source) {
+  using json_fields::Fail;
+  using json_fields::Field;
+  const auto number = [&](const nlohmann::json& object, const char* name, double lo, double hi) {
+    const double v = json_fields::Number(Field(object, name, source), source, name);
+    if (v < lo || v > hi) {
+      char range[64];
+      std::snprintf(range, sizeof range, " is out of range (%g to %g)", lo, hi);
+      Fail(source, name + std::string(range));
+    }
+    return v;
+  };
+  const auto text = [&](const char* name) {
+    return j.contains(name) ? OneLine(json_fields::String(j[name], source, name)) : std::string();
+  };
+  TrackMetadata m;
+  m.source = text("source");
+  m.description = text("source_description");
+  if (j.contains("frame_size")) {
+    const nlohmann::json& size = j["frame_size"];
+    for (const char* name : {"width", "height"}) {
+      const int v = json_fields::Integer(Field(size, name, source), source, name);
+      if (v < 1 || v > 100000) Fail(source, std::string(name) + " must be 1 to 100000 px");
+      (name[0] == 'w' ? m.width : m.height) = v;
+    }
+  }
+  if (j.contains("fps")) m.fps = number(j, "fps", 1e-3, 1e4);
+  if (j.contains("native_fps")) m.native_fps = number(j, "native_fps", 1e-3, 1e4);
+  if (j.contains("camera")) {
+    const nlohmann::json& camera = j["camera"];
+    if (Field(camera, "model", source) != "pinhole")
+      Fail(source, "camera model must be \"pinhole\"");
+    PinholeCamera& c = m.camera.emplace();
+    c.focal_px = number(camera, "focal_px", 1e-3, 1e7);
+    c.cx = number(camera, "cx", -1e6, 1e6);
+    c.cy = number(camera, "cy", -1e6, 1e6);
+    if (camera.contains("focal_rule"))
+      c.focal_rule = OneLine(json_fields::String(camera["focal_rule"], source, "focal_rule"));
+  }
+  return m;
 }
 
 }  // namespace
 
-std::vector<TrackRecord> ReadLandmarkCsv(const fs::path& path) {
+LandmarkTable ReadLandmarkTable(const fs::path& path) {
+  LandmarkTable table;
+  if (std::optional<nlohmann::json> j =
+          ReadSidecar(path, kTrackSidecarFormat, kTrackSidecarVersion, &table.notice))
+    table.metadata = MetadataFromJson(*j, SidecarPath(path).string());
   CsvReader row(path);
-  const Columns c = FindColumns(row);
-  std::vector<TrackRecord> records;
+  if (row.FindColumn("jaw1"))
+    throw std::runtime_error(path.string() +
+                             ": a parameter table (avpuppet params), not a landmark table; give "
+                             "the landmark CSV of avpuppet track, or the video");
+  // OpenFace writes face_id but never box_source; avpuppet wrote neither before face_id came.
+  table.openface = !table.metadata && row.FindColumn("face_id") && !row.FindColumn("box_source");
+  const Columns c = FindColumns(row, !table.openface);
+  std::vector<TrackRecord>& records = table.records;
   while (row.Next()) {
     // A multi-face OpenFace table has one row per face; avpuppet tracks one face per frame.
     if (c.face_id != kAbsent && row.Integer(c.face_id) != 0) continue;
@@ -173,7 +274,7 @@ std::vector<TrackRecord> ReadLandmarkCsv(const fs::path& path) {
     TrackRecord& r = records.emplace_back();
     r.frame = static_cast<int>(row.Integer(c.frame));
     // OpenFace numbers frames from 1; TrackRecord::frame is 0-based.
-    if (c.face_id != kAbsent) r.frame -= 1;
+    if (table.openface) r.frame -= 1;
     r.timestamp_s = row.Number(c.timestamp);
     r.confidence = row.Number(c.confidence);
     r.success = row.Flag(c.success);
@@ -198,7 +299,11 @@ std::vector<TrackRecord> ReadLandmarkCsv(const fs::path& path) {
       }
     }
   }
-  return records;
+  return table;
+}
+
+std::vector<TrackRecord> ReadLandmarkCsv(const fs::path& path) {
+  return ReadLandmarkTable(path).records;
 }
 
 }  // namespace avp::io

@@ -1,6 +1,6 @@
 avp_library(pipeline SOURCES params_pipeline.cpp
             DEPS avpuppet::core avpuppet::video avpuppet::tracking avpuppet::appearance
-                 avpuppet::articulatory)
+                 avpuppet::articulatory avpuppet::io)
 avp_library(pipeline_testing SOURCES testing/synthetic_inputs.cpp
             DEPS avpuppet::pipeline avpuppet::articulatory_testing avpuppet::io)
 

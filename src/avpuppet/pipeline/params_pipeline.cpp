@@ -63,7 +63,29 @@ std::string ParamsOptions::Check() const {
   if (!std::isfinite(resample_fps) || resample_fps < 0) return "resample fps must be >= 0";
   if (fit.iterations < 1) return "the fit needs at least one iteration";
   if (camera && !(camera->focal_px > 0)) return "the camera's focal length must be positive";
+  if (image_size && (image_size->width <= 0 || image_size->height <= 0))
+    return "the image size must be positive";
   return "";
+}
+
+io::TrackMetadata TrackMetadataFor(const std::string& name, const video::StreamInfo& stream,
+                                   const std::vector<TrackRecord>& records) {
+  io::TrackMetadata m;
+  m.source = name;
+  m.description = stream.description;
+  m.width = stream.width;
+  m.height = stream.height;
+  m.fps = stream.output_fps;
+  m.native_fps = stream.native_fps;
+  const auto first =
+      std::find_if(records.begin(), records.end(), [](const TrackRecord& r) { return r.success; });
+  if (stream.width > 0 && stream.height > 0 && first != records.end()) {
+    const articulatory::Camera camera =
+        articulatory::VideoCamera({stream.width, stream.height}, &first->landmarks);
+    m.camera =
+        io::PinholeCamera{camera.focal_px, camera.cx, camera.cy, articulatory::VideoFocalRule()};
+  }
+  return m;
 }
 
 TrackedInput TrackInput(const std::string& path, const ParamsOptions& options,
@@ -105,8 +127,10 @@ ParamsTrack FitInput(TrackedInput tracked, const ParamsOptions& options) {
   if (read && tracked.readings.size() != out.input.records.size())
     throw std::invalid_argument("the appearance readings do not cover the frames of " +
                                 out.input.name + " (TrackInput without the maps?)");
-  const articulatory::Camera camera =
-      options.camera.value_or(articulatory::CameraFor(out.input, out.model));
+  out.camera = options.camera
+                   ? articulatory::PoseCamera{*options.camera, articulatory::CameraOrigin::kGiven}
+                   : articulatory::CameraFor(out.input, out.model, options.image_size);
+  const articulatory::Camera& camera = out.camera.camera;
   out.track.reserve(out.input.records.size());
   for (std::size_t i = 0; i < out.input.records.size(); ++i) {
     out.track.push_back(articulatory::ComputeParams(out.model, out.input.records[i], camera,
@@ -141,12 +165,15 @@ StreamSummary ParamsStream::Run(const ParamsCallback& on_params) {
   const video::StreamInfo& info = Info();
   // As CameraFor: the focal length from the first face, unless the camera was given.
   std::optional<articulatory::Camera> camera = options_.camera;
-  FrameReader reader(options_.appearance);
   StreamSummary summary;
+  summary.camera.origin = camera ? articulatory::CameraOrigin::kGiven
+                                 : (options_.image_size ? articulatory::CameraOrigin::kImageSize
+                                                        : articulatory::CameraOrigin::kVideo);
+  const articulatory::ImageSize size =
+      options_.image_size.value_or(articulatory::ImageSize{info.width, info.height});
+  FrameReader reader(options_.appearance);
   tracking::TrackSource(*source_, *tracker_, [&](const Frame& frame, const TrackRecord& record) {
-    if (!camera && record.success)
-      camera = articulatory::WithFocalForFace(
-          articulatory::Camera::ForImage(info.width, info.height), record.landmarks);
+    if (!camera && record.success) camera = articulatory::VideoCamera(size, &record.landmarks);
     const appearance::AppearanceReading state = reader.Read(frame, record);
     articulatory::ParamsRecord params = articulatory::ComputeParams(
         *options_.model, record, camera.value_or(articulatory::Camera{}), options_.fit,
@@ -157,6 +184,7 @@ StreamSummary ParamsStream::Run(const ParamsCallback& on_params) {
     summary.stopped = !on_params(frame, params);
     return !summary.stopped;
   });
+  summary.camera.camera = camera.value_or(articulatory::Camera{});
   summary.appearance_notice = reader.Notice();
   return summary;
 }

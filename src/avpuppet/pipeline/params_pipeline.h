@@ -28,6 +28,7 @@
 #include "avpuppet/articulatory/head_pose.h"
 #include "avpuppet/articulatory/params_table.h"
 #include "avpuppet/core/types.h"
+#include "avpuppet/io/landmark_csv.h"
 #include "avpuppet/tracking/track_video.h"
 #include "avpuppet/video/video_source.h"
 
@@ -47,10 +48,14 @@ struct ParamsOptions {
   // Each frame's fit: the bound (SD units) and the ridge prior on the parameters.
   articulatory::FitOptions fit;
   // The camera the head pose is expressed in (pose_T* in mm, and the perspective FitHeadPose
-  // undoes); unset: articulatory::CameraFor's (the principal point at the image centre, or for a
-  // landmark table at the track's mean head position; the focal length that puts the first face
-  // at kAssumedFaceDistanceMm).
+  // undoes); unset: articulatory::CameraFor's (a video's: the principal point at the image
+  // centre, the focal length that puts the first face at kAssumedFaceDistanceMm; for a landmark
+  // table the camera its sidecar records, else at the track's mean head position).
   std::optional<articulatory::Camera> camera;
+  // The frame size of the video a landmark table came from (params --image-size): the camera is
+  // then that video's (articulatory::VideoCamera), whatever the table's sidecar says. `camera`
+  // wins over it.
+  std::optional<articulatory::ImageSize> image_size;
 
   // Empty if valid, else a one-line reason.
   std::string Check() const;
@@ -63,6 +68,7 @@ struct ParamsTrack {
   bool calibrated = false;                        // `model` was trained on this input
   long long faces = 0;                            // frames with a face
   std::vector<articulatory::ParamsRecord> track;  // one per frame of `input`
+  articulatory::PoseCamera camera;                // what the poses are expressed in
   std::string appearance_notice;                  // frames the maps could not read; "" if none
 };
 
@@ -76,6 +82,13 @@ struct TrackedInput {
   std::vector<double> interior;                         // per frame of a video
   std::string appearance_notice;                        // frames the maps could not read
 };
+
+// What `avpuppet track` records in its table's sidecar (io/landmark_csv.h) for `name`'s track:
+// the video's frame size and frame rate, and the camera this pipeline computes the head pose of
+// that video with (articulatory::VideoCamera, from the first face in `records`), so that the
+// table gives the pose its video gives.
+io::TrackMetadata TrackMetadataFor(const std::string& name, const video::StreamInfo& stream,
+                                   const std::vector<TrackRecord>& records);
 
 // The first half of ParamsForInput: reads or tracks the input (same requirements and errors,
 // but no face at all is not an error here).
@@ -105,10 +118,11 @@ using ParamsCallback =
     std::function<bool(const Frame& frame, const articulatory::ParamsRecord& record)>;
 
 struct StreamSummary {
-  int frames = 0;                 // frames fitted and handed to the callback
-  int faces = 0;                  // of them, frames with a face
-  bool stopped = false;           // the callback returned false before the end of the video
-  std::string appearance_notice;  // frames the maps could not read; "" if none
+  int frames = 0;                   // frames fitted and handed to the callback
+  int faces = 0;                    // of them, frames with a face
+  articulatory::PoseCamera camera;  // what the poses are expressed in (once a face was seen)
+  bool stopped = false;             // the callback returned false before the end of the video
+  std::string appearance_notice;    // frames the maps could not read; "" if none
 };
 
 // Streaming: one video, tracked and fitted frame by frame.

@@ -133,6 +133,51 @@ TEST(ParamsPipeline, CalibratesOnALandmarkTable) {
   EXPECT_GT(std::abs(bounded.track[0].pose.tx_mm - out.track[0].pose.tx_mm), 1.0);
 }
 
+// The track's table with its sidecar (what `avpuppet track` writes) gives the pose its video
+// gives; without the sidecar the frame size is unknown, unless it is given.
+TEST(ParamsPipeline, ALandmarkTableWithItsSidecarGivesItsVideosPose) {
+  avp::testing::TempDir dir;
+  const SyntheticVideo video = WriteVideo(dir, 60);
+  auto tracker = KnownTracker(video);
+  const ParamsTrack from_video = ParamsForInput(video.folder.string(), {}, tracker.get());
+  EXPECT_EQ(from_video.camera.origin, articulatory::CameraOrigin::kVideo);
+  ParamsOptions options;
+  options.model = &from_video.model;
+  const fs::path csv = dir / "track.csv";
+  io::WriteLandmarkCsv(
+      csv, from_video.input.records,
+      TrackMetadataFor("video", *from_video.input.stream, from_video.input.records));
+
+  const auto expect_video_pose = [&](const ParamsTrack& p, double tolerance_mm) {
+    ASSERT_EQ(p.track.size(), from_video.track.size());
+    for (std::size_t i = 0; i < p.track.size(); ++i) {
+      if (!p.track[i].success) continue;
+      const articulatory::HeadPose &a = p.track[i].pose, &b = from_video.track[i].pose;
+      EXPECT_NEAR(a.tx_mm, b.tx_mm, tolerance_mm) << "frame " << i;
+      EXPECT_NEAR(a.ty_mm, b.ty_mm, tolerance_mm) << "frame " << i;
+      EXPECT_NEAR(a.tz_mm, b.tz_mm, tolerance_mm) << "frame " << i;
+      EXPECT_NEAR(a.ry_rad, b.ry_rad, 1e-4) << "frame " << i;
+    }
+  };
+  // The table's landmarks are rounded to 0.001 px.
+  const ParamsTrack with_sidecar = ParamsForInput(csv.string(), options, nullptr);
+  EXPECT_EQ(with_sidecar.camera.origin, articulatory::CameraOrigin::kSidecar);
+  EXPECT_NEAR(with_sidecar.camera.camera.focal_px, from_video.camera.camera.focal_px, 1e-9);
+  expect_video_pose(with_sidecar, 0.05);
+
+  options.image_size = articulatory::ImageSize{160, 120};
+  const ParamsTrack sized = ParamsForInput(csv.string(), options, nullptr);
+  EXPECT_EQ(sized.camera.origin, articulatory::CameraOrigin::kImageSize);
+  expect_video_pose(sized, 0.05);
+
+  options.image_size.reset();
+  fs::remove(io::SidecarPath(csv));
+  const ParamsTrack bare = ParamsForInput(csv.string(), options, nullptr);
+  EXPECT_EQ(bare.camera.origin, articulatory::CameraOrigin::kTrackMean);
+  EXPECT_NEAR(bare.camera.camera.focal_px, from_video.camera.camera.focal_px, 0.01)
+      << "the focal length still comes from the first face";
+}
+
 TEST(ParamsPipeline, RefusesWhatItCannotDo) {
   avp::testing::TempDir dir;
   const fs::path csv = WriteLandmarkCsv(dir / "s.csv", SyntheticSequence({.frames = 50}));

@@ -25,7 +25,7 @@ TEST(Puppet, GridClipEndToEnd) {
   const articulatory::LandmarkInput input = articulatory::LoadLandmarkInput(clip.string(), video);
   const auto model =
       articulatory::TrainModel(articulatory::SuccessfulShapes({input}), {.speaker = "s1"});
-  const articulatory::Camera camera = articulatory::CameraFor(input, model);
+  const articulatory::Camera camera = articulatory::CameraFor(input, model).camera;
   std::vector<articulatory::ParamsRecord> track;
   for (const TrackRecord& r : input.records)
     track.push_back(articulatory::ComputeParams(model, r, camera, {}));
