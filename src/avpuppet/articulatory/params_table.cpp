@@ -50,22 +50,17 @@ constexpr const char* kGazeColumns[] = {"gaze_l_yaw", "gaze_l_pitch", "gaze_r_ya
 constexpr int kFaceStateColumnCount = kBlendshapeCount + 4;
 
 std::string Header(LandmarkColumns landmarks, bool face_state) {
-  std::string h = "frame,timestamp,confidence,success";
-  for (int i = 0; i < kPoseColumnCount; ++i) (h += ',') += kPoseColumns[i];
-  for (std::string_view name : kParameterNames) (h += ',') += name;
-  for (const auto& channel : Eyelids::kChannels) (h += ',') += channel.name;
-  for (const auto& channel : Tongue::kChannels) (h += ',') += channel.name;
-  h += ",fit_error,mouth_interior";
-  const char* prefixes[2][2] = {{"x_", "y_"}, {"mx_", "my_"}};
-  for (int set = 0; set < LandmarkSets(landmarks); ++set)
-    for (const char* axis : prefixes[set])
-      for (int i = 0; i < kLandmarkCount; ++i) (h += ',') += axis + std::to_string(i);
-  if (face_state) {
-    for (std::string_view name : kBlendshapeNames) (h += ',') += name;
-    for (const char* name : kGazeColumns) (h += ',') += name;
-  }
+  std::string h;
+  for (const io::ColumnDoc& column : ParamsCsvColumns(landmarks, face_state))
+    (h += h.empty() ? "" : ",") += column.name;
   return h + "\n";
 }
+
+// What the speaker model's parameters mean, in ParameterNames' order.
+constexpr const char* kParameterMeanings[kParameterCount] = {
+    "jaw: positive opens it", "lips: positive rounds (narrows) them",
+    "lower lip: positive closes the lips", "upper lip: positive raises it",
+    "brows: positive raises them"};
 
 void AppendShape(std::string& row, const Shape68& shape) {
   for (const Point2& p : shape.points) {
@@ -126,6 +121,84 @@ class OptionalColumns {
 
 }  // namespace
 
+std::vector<io::ColumnDoc> ParamsCsvColumns(LandmarkColumns landmarks, bool face_state) {
+  std::vector<io::ColumnDoc> c = {
+      {"frame", "index",
+       "the frame's number in the video, 0-based (with --fps, in the resampled sequence)"},
+      {"face_id", "index", "the face: always 0, one face per frame (OpenFace's column)"},
+      {"timestamp", "s", "the frame's time from the start of the video"},
+      {"confidence", "0..1", "the tracker's belief that the frame shows a face"},
+      {"success", "0/1", "1: a face on this frame; 0: none, and the cells after are empty"},
+      {"pose_Tx", "mm",
+       "the head's position (the face template's neck pivot) in the camera frame: x, towards the "
+       "image's right"},
+      {"pose_Ty", "mm", "the head's position in the camera frame: y, down"},
+      {"pose_Tz", "mm", "the head's position in the camera frame: z, away from the camera"},
+      {"pose_Rx", "rad",
+       "pitch: the head's absolute rotation in the camera frame (camera_from_head = Rx Ry Rz, "
+       "OpenFace's order and axes; 0 faces the camera); positive nods down"},
+      {"pose_Ry", "rad",
+       "yaw, absolute as pose_Rx: positive turns to the subject's right (the nose tip moves "
+       "left in the image)"},
+      {"pose_Rz", "rad", "roll, absolute as pose_Rx: positive turns clockwise in the image"},
+      {"head_x", "px",
+       "the 2D head frame's origin (the mean of the eye corners and the nasion) in the image: x"},
+      {"head_y", "px", "the 2D head frame's origin in the image: y"},
+      {"head_scale", "px per head unit",
+       "image pixels per head unit (the outer eye corners are 100 head units apart)"},
+  };
+  for (int k = 0; k < kParameterCount; ++k)
+    c.push_back({std::string(kParameterNames[k]), "SD",
+                 std::string(kParameterMeanings[k]) +
+                     ", in standard deviations of the speaker model's training frames"});
+  c.push_back({"eyelid_l", "0..1", "closure of the subject's left eye: 0 open as at rest, 1 shut"});
+  c.push_back(
+      {"eyelid_r", "0..1", "closure of the subject's right eye: 0 open as at rest, 1 shut"});
+  c.push_back({"tongue_jh", "SD", "Badin's jaw height JH: jaw1"});
+  c.push_back({"tongue_tb", "Badin units", "Badin's tongue body TB (-3..3, 0 at rest)"});
+  c.push_back({"tongue_td", "Badin units", "Badin's tongue dorsum TD (-3..3, 0 at rest)"});
+  c.push_back({"tongue_ttv", "Badin units", "Badin's tongue tip, vertical TTV (-3..3)"});
+  c.push_back({"tongue_tth", "Badin units", "Badin's tongue tip, horizontal TTH (-3..3)"});
+  c.push_back({"fit_error", "% canthal width",
+               "RMS residual of the model's fit, in % of the outer-eye-corner distance"});
+  c.push_back({"mouth_interior", "px per column",
+               "pixels per column between the inner lips that show the mouth's inside or teeth: "
+               "0 for shut lips; empty where not measured (a landmark table)"});
+  const auto add_shape = [&](const char* x, const char* y, const std::string& what) {
+    for (const char* axis : {x, y})
+      for (int i = 0; i < kLandmarkCount; ++i)
+        c.push_back({axis + std::to_string(i), "px",
+                     std::string(axis == x ? "x (rightwards)" : "y (downwards)") + " of " + what +
+                         " landmark the column's name numbers (iBUG 68 scheme), 0-based "
+                         "image pixels"});
+  };
+  switch (landmarks) {
+    case LandmarkColumns::kNone:
+      break;
+    case LandmarkColumns::kObserved:
+      add_shape("x_", "y_", "the tracked");
+      break;
+    case LandmarkColumns::kModel:
+      add_shape("x_", "y_", "the model's reconstruction of the");
+      break;
+    case LandmarkColumns::kBoth:
+      add_shape("x_", "y_", "the tracked");
+      add_shape("mx_", "my_", "the model's reconstruction of the");
+      break;
+  }
+  if (face_state) {
+    for (std::string_view name : kBlendshapeNames)
+      c.push_back({std::string(name), "0..1", "the face state's ARKit blendshape weight"});
+    c.push_back({kGazeColumns[0], "rad",
+                 "the subject's left eye's gaze: yaw, positive towards the subject's left"});
+    c.push_back({kGazeColumns[1], "rad", "the subject's left eye's gaze: pitch, positive up"});
+    c.push_back({kGazeColumns[2], "rad",
+                 "the subject's right eye's gaze: yaw, positive towards the subject's left"});
+    c.push_back({kGazeColumns[3], "rad", "the subject's right eye's gaze: pitch, positive up"});
+  }
+  return c;
+}
+
 ParamsCsvWriter::ParamsCsvWriter(std::filesystem::path path, LandmarkColumns landmarks,
                                  bool face_state)
     : file_(std::move(path)), landmarks_(landmarks), face_state_(face_state) {
@@ -136,7 +209,7 @@ void ParamsCsvWriter::Write(const ParamsRecord& r, const FaceState* state) {
   std::string& row = row_;
   row.clear();
   row += std::to_string(r.frame);
-  row += ',';
+  row += ",0,";  // face_id: the one face
   AppendNumber(row, r.timestamp_s, 6);
   row += ',';
   AppendNumber(row, r.confidence, 4);
@@ -205,7 +278,31 @@ void ParamsCsvWriter::Write(const ParamsRecord& r, const FaceState* state) {
   file_.Write(row);
 }
 
-void ParamsCsvWriter::Commit() { file_.Commit(); }
+void ParamsCsvWriter::Commit(const ParamsMetadata& m) {
+  nlohmann::ordered_json j;
+  j["format"] = kParamsSidecarFormat;
+  j["version"] = kParamsSidecarVersion;
+  j["frame_numbering"] = "0-based";
+  if (!m.source.empty()) j["source"] = m.source;
+  if (m.frame_size)
+    j["frame_size"] = {
+        {"width", m.frame_size->width}, {"height", m.frame_size->height}, {"unit", "px"}};
+  if (m.fps > 0) j["fps"] = m.fps;
+  if (m.camera)
+    j["camera"] = {{"model", "pinhole"}, {"focal_px", m.camera->focal_px},
+                   {"cx", m.camera->cx}, {"cy", m.camera->cy},
+                   {"unit", "px"},       {"origin", m.camera_origin}};
+  j["pose"] = {
+      {"frame", "the camera's: x towards the image's right, y down, z away from the camera"},
+      {"translation", "pose_T*: the face template's neck pivot, mm"},
+      {"rotation",
+       "pose_R*: absolute Euler angles in radians, camera_from_head = Rx(pose_Rx) Ry(pose_Ry) "
+       "Rz(pose_Rz) (OpenFace's order); the head frame's axes are the camera's when the face "
+       "looks straight into it"}};
+  if (!m.speaker.empty() || m.calibrated)
+    j["speaker_model"] = {{"speaker", m.speaker}, {"calibrated_on_input", m.calibrated}};
+  file_.Commit(std::move(j), ParamsCsvColumns(landmarks_, face_state_));
+}
 
 std::vector<ParamsRecord> ReadParamsCsv(const std::filesystem::path& path) {
   io::CsvReader csv(path);

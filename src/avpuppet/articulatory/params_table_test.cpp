@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include <nlohmann/json.hpp>
+
 #include <algorithm>
 #include <cmath>
 
@@ -121,12 +123,68 @@ TEST(ParamsTable, ParametersOnlyTableHasNoLandmarkColumns) {
   std::ifstream in(dir / "p.csv");
   std::string header;
   std::getline(in, header);
-  EXPECT_EQ(
-      header,
-      "frame,timestamp,confidence,success,pose_Tx,pose_Ty,pose_Tz,pose_Rx,pose_Ry,pose_Rz,head_x,"
-      "head_y,head_scale,jaw1,lips1,lips2,lips3,eyebrow,eyelid_l,eyelid_r,tongue_jh,tongue_tb,"
-      "tongue_td,tongue_ttv,tongue_tth,fit_error,mouth_interior");
+  EXPECT_EQ(header,
+            "frame,face_id,timestamp,confidence,success,pose_Tx,pose_Ty,pose_Tz,pose_Rx,pose_Ry,"
+            "pose_Rz,head_x,head_y,head_scale,jaw1,lips1,lips2,lips3,eyebrow,eyelid_l,eyelid_r,"
+            "tongue_jh,tongue_tb,tongue_td,tongue_ttv,tongue_tth,fit_error,mouth_interior");
   EXPECT_FALSE(ReadParamsCsv(dir / "p.csv")[0].has_landmarks);
+}
+
+TEST(ParamsTable, TheSidecarGivesEveryColumnsUnitTheInputAndTheCamera) {
+  const Fixture f = Make();
+  TempDir dir;
+  struct Layout {
+    LandmarkColumns landmarks;
+    bool face_state;
+  };
+  for (const Layout& layout :
+       {Layout{LandmarkColumns::kNone, false}, Layout{LandmarkColumns::kObserved, true},
+        Layout{LandmarkColumns::kBoth, true}}) {
+    const std::filesystem::path path = dir / "p.csv";
+    ParamsCsvWriter writer(path, layout.landmarks, layout.face_state);
+    const FaceState state;
+    for (const TrackRecord& r : f.track) writer.Write(ComputeParams(f.model, r, {}, {}), &state);
+    ParamsMetadata metadata;
+    metadata.source = "clip.csv";
+    metadata.frame_size = ImageSize{360, 288};
+    metadata.fps = 25;
+    metadata.camera = Camera{727.9, 179.5, 143.5};
+    metadata.camera_origin = "the camera the landmark table's sidecar records";
+    metadata.speaker = "s1";
+    writer.Commit(metadata);
+    std::ifstream in(path);
+    std::string header;
+    std::getline(in, header);
+    const nlohmann::json j = nlohmann::json::parse(std::ifstream(dir / "p.csv.json"));
+    EXPECT_EQ(j["format"], "avpuppet-params-sidecar");
+    EXPECT_EQ(j["source"], "clip.csv");
+    EXPECT_EQ(j["frame_size"]["width"], 360);
+    EXPECT_EQ(j["camera"]["focal_px"], 727.9);
+    EXPECT_EQ(j["camera"]["origin"], "the camera the landmark table's sidecar records");
+    EXPECT_EQ(j["speaker_model"]["speaker"], "s1");
+    EXPECT_EQ(j["rows"], f.track.size());
+    std::string names;
+    for (const nlohmann::json& column : j["columns"]) {
+      names += (names.empty() ? "" : ",") + column["name"].get<std::string>();
+      EXPECT_FALSE(column["unit"].get<std::string>().empty()) << column;
+      EXPECT_FALSE(column["description"].get<std::string>().empty()) << column;
+    }
+    EXPECT_EQ(names, header);
+    const auto unit = [&](const std::string& name) {
+      for (const nlohmann::json& column : j["columns"])
+        if (column["name"] == name) return column["unit"].get<std::string>();
+      return std::string("(absent)");
+    };
+    EXPECT_EQ(unit("pose_Tz"), "mm");
+    EXPECT_EQ(unit("pose_Ry"), "rad");
+    EXPECT_EQ(unit("jaw1"), "SD");
+    EXPECT_EQ(unit("eyelid_l"), "0..1");
+    if (layout.face_state) {
+      EXPECT_EQ(unit("jawOpen"), "0..1");
+      EXPECT_EQ(unit("gaze_r_pitch"), "rad");
+    }
+    EXPECT_EQ(unit("my_67"), layout.landmarks == LandmarkColumns::kBoth ? "px" : "(absent)");
+  }
 }
 
 TEST(ParamsTable, FaceStateColumnsFollowAndTheRestIsUnchanged) {
@@ -175,6 +233,7 @@ TEST(ParamsTable, FaceStateColumnsFollowAndTheRestIsUnchanged) {
 
 TEST(ParamsTable, BadTablesNameTheLine) {
   TempDir dir;
+  // A table from before face_id: still read.
   const std::string header =
       "frame,timestamp,confidence,success,pose_Tx,pose_Ty,pose_Tz,pose_Rx,pose_Ry,pose_Rz,head_x,"
       "head_y,head_scale,jaw1,lips1,lips2,lips3,eyebrow,fit_error\n";

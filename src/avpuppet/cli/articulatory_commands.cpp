@@ -317,6 +317,7 @@ int RunParams(const ParamsFlags& f) {
 
   long long frames = 0, found = 0;
   std::string appearance_notice;
+  articulatory::ParamsMetadata metadata;
   if (model && video) {
     // Streaming: each frame is tracked, fitted and written; nothing accumulates.
     auto tracker = tracking::CreateFaceTracker(f.tracking.ToOptions());
@@ -337,6 +338,7 @@ int RunParams(const ParamsFlags& f) {
     frames = summary.frames;
     found = summary.faces;
     appearance_notice = summary.appearance_notice;
+    metadata = stream.Metadata(summary);
   } else {
     std::unique_ptr<tracking::FaceTracker> tracker;
     if (video) {
@@ -360,9 +362,10 @@ int RunParams(const ParamsFlags& f) {
     frames = static_cast<long long>(params.track.size());
     found = params.faces;
     appearance_notice = params.appearance_notice;
+    metadata = pipeline::ParamsMetadataOf(params);
   }
   if (found == 0) throw std::runtime_error("no face in any frame of " + f.input);
-  writer.Commit();
+  writer.Commit(metadata);
   if (!appearance_notice.empty())
     std::fprintf(stderr, "avpuppet: notice: appearance: %s\n", appearance_notice.c_str());
   if (!f.quiet)
@@ -444,7 +447,8 @@ Command RegisterParams(CLI::App& app) {
       ->capture_default_str()
       ->check(CLI::NonNegativeNumber);
   c->add_option("--image-size", flags->image_size,
-                "WIDTHxHEIGHT of the video a landmark CSV came from (for pose_T* in mm)");
+                "WIDTHxHEIGHT of the video a landmark CSV came from, for the camera of the pose "
+                "(wins over the CSV's sidecar; without either, a warning)");
   c->add_option("--fps", flags->fps, "Resample a video to this frame rate; 0 keeps the source's")
       ->check(CLI::NonNegativeNumber);
   c->add_flag("--face-state", flags->face_state,
@@ -457,6 +461,17 @@ Command RegisterParams(CLI::App& app) {
                 "state (with --face-state)");
   c->add_flag("-q,--quiet", flags->quiet, "No progress or summary on stderr");
   flags->tracking.Add(*c);
+  c->footer(
+      "\nThe CSV's columns, one row per frame, [unit] (--landmarks observed, the default):\n" +
+      io::DescribeColumns(
+          articulatory::ParamsCsvColumns(articulatory::LandmarkColumns::kObserved)) +
+      "--landmarks both adds mx_0..mx_67, my_0..my_67 [px] (the model's reconstruction); "
+      "--face-state adds the 52\nARKit blendshapes [0..1] (browDownLeft..tongueOut) and "
+      "gaze_l_yaw, gaze_l_pitch, gaze_r_yaw, gaze_r_pitch [rad].\n"
+      "Beside it, its sidecar OUTPUT.json (p.csv -> p.csv.json): the input, its frame size, the "
+      "camera the pose\nis in and every column's unit. A landmark CSV's frame size and camera "
+      "come from its own sidecar\n(INPUT.json, written by 'track'). docs/formats.md describes "
+      "the files.");
   return [flags] { return RunParams(*flags); };
 }
 

@@ -28,7 +28,7 @@ else
 fi
 "$bin" params "$clip" -o "$tmp/ap.csv" --appearance "$tmp/look.json" --landmarks none 2>"$tmp/ap.err" \
   && grep -q "eyelids from the eye appearance map, tongue follows the jaw only" "$tmp/ap.err" \
-  && [ "$(awk -F, 'NR > 1 && $19 != "" && $20 != ""' "$tmp/ap.csv" | wc -l)" -eq 75 ] \
+  && [ "$(awk -F, 'NR > 1 && $20 != "" && $21 != ""' "$tmp/ap.csv" | wc -l)" -eq 75 ] \
   && pass "params --appearance: eyelids on all 75 frames" || fail "params --appearance: $(cat "$tmp/ap.err")"
 "$bin" params "$clip" -o "$tmp/lm.csv" 2>"$tmp/lm.err" && grep -q "eyelids from the lid landmarks.*(no appearance model)" "$tmp/lm.err" \
   && pass "params says where eyelids come from without --appearance" || fail "params header line: $(cat "$tmp/lm.err")"
@@ -37,7 +37,7 @@ fi
 ffmpeg -loglevel error -i "$clip" -vf scale=180:144 "$tmp/small.mp4"
 "$bin" params "$tmp/small.mp4" -o "$tmp/small.csv" --appearance "$tmp/look.json" -q 2>"$tmp/small.err" \
   && grep -q "75 frames unreadable (first: eye_l: too small" "$tmp/small.err" \
-  && [ "$(awk -F, 'NR > 1 && $4 == 1 && $19 == ""' "$tmp/small.csv" | wc -l)" -eq 75 ] \
+  && [ "$(awk -F, 'NR > 1 && $5 == 1 && $20 == ""' "$tmp/small.csv" | wc -l)" -eq 75 ] \
   && pass "faces too small for the eye crops: empty eyelid cells and a notice" || fail "small faces: $(cat "$tmp/small.err")"
 expect_error "params --appearance on a landmark table" "--appearance reads the pixels" "$bin" params "$tmp/tracks/bbaf2n.csv" --model "$tmp/s1.json" --appearance "$tmp/look.json" -o "$tmp/e.csv" -q
 expect_error "params with an articulatory model as --appearance" "not an avpuppet-appearance-model file" "$bin" params "$clip" --appearance "$tmp/s1.json" -o "$tmp/e.csv" -q

@@ -84,9 +84,9 @@ else
   fail "train-model on 5 tracks"
 fi
 if "$bin" params "$clip" --model "$tmp/s1.json" -o "$tmp/p.csv" --landmarks none -q; then
-  head -1 "$tmp/p.csv" | grep -q '^frame,timestamp,confidence,success,pose_Tx,pose_Ty,pose_Tz,pose_Rx,pose_Ry,pose_Rz,head_x,head_y,head_scale,jaw1,lips1,lips2,lips3,eyebrow,eyelid_l,eyelid_r,tongue_jh,tongue_tb,tongue_td,tongue_ttv,tongue_tth,fit_error,mouth_interior$' \
+  head -1 "$tmp/p.csv" | grep -q '^frame,face_id,timestamp,confidence,success,pose_Tx,pose_Ty,pose_Tz,pose_Rx,pose_Ry,pose_Rz,head_x,head_y,head_scale,jaw1,lips1,lips2,lips3,eyebrow,eyelid_l,eyelid_r,tongue_jh,tongue_tb,tongue_td,tongue_ttv,tongue_tth,fit_error,mouth_interior$' \
     && pass "params header" || fail "params header: $(head -1 "$tmp/p.csv")"
-  rows=$(awk -F, 'NR > 1 && $4 == 1 && $14 != ""' "$tmp/p.csv" | wc -l)
+  rows=$(awk -F, 'NR > 1 && $5 == 1 && $15 != ""' "$tmp/p.csv" | wc -l)
   [ "$rows" -eq 75 ] && pass "params on every frame" || fail "params on $rows of 75 frames"
 else
   fail "params with --model"
@@ -131,6 +131,23 @@ sed '$d' "$tmp/t.csv" >"$p/edited.csv" && cp "$tmp/t.csv.json" "$p/edited.csv.js
 "$bin" params "$p/edited.csv" --model "$tmp/s1.json" -o "$p/edited-params.csv" --landmarks none -q 2>"$p/edited.err"
 [ "$(wc -l <"$p/edited.err")" -eq 1 ] && grep -q "edited.csv.json is not edited.csv's sidecar any more" "$p/edited.err" \
   && pass "an edited table's old sidecar is ignored, saying so" || fail "edited table: $(cat "$p/edited.err")"
+# The params table's sidecar: the camera the pose is in (the track's), every column's unit.
+if python3 -c '
+import json, sys
+j = json.load(open(sys.argv[1]))
+track = json.load(open(sys.argv[3]))
+header = open(sys.argv[2]).readline().strip().split(",")
+assert j["format"] == "avpuppet-params-sidecar" and j["rows"] == 75, j
+assert j["camera"]["focal_px"] == track["camera"]["focal_px"], (j["camera"], track["camera"])
+assert j["camera"]["origin"] == "the camera the landmark table\x27s sidecar records", j["camera"]
+units = {c["name"]: c["unit"] for c in j["columns"]}
+assert list(units) == header, (list(units), header)
+assert units["pose_Tz"] == "mm" and units["pose_Rx"] == "rad" and units["jaw1"] == "SD", units
+' "$p/csv.csv.json" "$p/csv.csv" "$tmp/t.csv.json"; then
+  pass "the params sidecar: the track's camera, every column's unit"
+else
+  fail "params sidecar: $(head -c 800 "$p/csv.csv.json")"
+fi
 # OpenFace's layout of the same track (1-based frames, ", " separators, no box columns) is still
 # read as OpenFace's beside ours, which now have face_id too.
 awk -F, -v OFS=', ' 'NR == 1 { NF = 141; print; next } { $1 = $1 + 1; NF = 141; print }' "$tmp/t.csv" >"$p/openface.csv"

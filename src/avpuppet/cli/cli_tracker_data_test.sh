@@ -23,7 +23,7 @@ expect_error "train-tracker with an unknown backend" "unknown tracker backend 's
 expect_error "train-tracker on a faceless video" "too few confidently tracked frames (0)" "$bin" train-tracker "$tmp/noface.mp4" -o "$tmp/m.asm" -q
 if "$bin" train-tracker "${clips5[@]}" -o "$tmp/me.asm" -q >"$tmp/tt.txt" \
    && "$bin" track "$clip" -o "$tmp/asm.csv" --tracker asm --tracker-model "$tmp/me.asm" -q; then
-  ok=$(awk -F, 'NR > 1 && $4 == 1' "$tmp/asm.csv" | wc -l)
+  ok=$(awk -F, 'NR > 1 && $5 == 1' "$tmp/asm.csv" | wc -l)
   [ "$ok" -ge 70 ] && pass "train-tracker, then track with it: $ok of 75 frames" || fail "personal ASM tracked $ok of 75 frames"
 else
   fail "train-tracker / track --tracker asm: $(cat "$tmp/tt.txt")"

@@ -153,6 +153,7 @@ int RunPuppet(const PuppetFlags& f) {
                  params.faces,
                  params.model.provenance.adapted_from.empty() ? "" : ", adapted from ",
                  params.model.provenance.adapted_from.c_str());
+  const articulatory::ParamsMetadata metadata = pipeline::ParamsMetadataOf(params);
   std::vector<articulatory::ParamsRecord> track = std::move(params.track);
   // The parameter table is written under its temporary name now and appears only with the
   // video: a failed or interrupted render leaves neither.
@@ -163,7 +164,7 @@ int RunPuppet(const PuppetFlags& f) {
   }
   appearance_notice(params.appearance_notice);
   const int status = RunRenderJob(std::move(track), f.output, options, f.avatar.quiet, "puppet");
-  if (table) table->Commit();
+  if (table) table->Commit(metadata);
   return status;
 }
 

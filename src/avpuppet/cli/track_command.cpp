@@ -11,6 +11,7 @@
 #include "avpuppet/cli/interrupt.h"
 #include "avpuppet/cli/tracking_flags.h"
 #include "avpuppet/io/landmark_csv.h"
+#include "avpuppet/io/table_sidecar.h"
 #include "avpuppet/pipeline/params_pipeline.h"
 #include "avpuppet/tracking/track_video.h"
 #include "avpuppet/video/video_writer.h"
@@ -173,6 +174,12 @@ Command RegisterTrack(CLI::App& app) {
       ->check(CLI::NonNegativeNumber);
   c->add_flag("-q,--quiet", flags->quiet, "No progress or summary on stderr");
   flags->tracking.Add(*c);
+  c->footer("\nThe CSV's columns (OpenFace's names), one row per frame, [unit]:\n" +
+            io::DescribeColumns(io::LandmarkCsvColumns()) +
+            "Beside it, its sidecar OUTPUT.json (clip.csv -> clip.csv.json): the video's frame "
+            "size [px] and frame\nrate [frames/s], the camera 'params' computes the head pose "
+            "with (pinhole: focal length and\nprincipal point [px]) and every column's unit. "
+            "docs/formats.md describes both files.");
   c->callback([input, camera]() {
     if (input->count() == 0 && camera->count() == 0)
       throw CLI::RequiredError("track needs an INPUT or --camera N");

@@ -115,10 +115,11 @@ const std::vector<ColumnDoc>& LandmarkCsvColumns() {
     };
     for (const char* axis : {"x", "y"})
       for (int i = 0; i < kLandmarkCount; ++i)
-        c.push_back({std::string(axis) + "_" + std::to_string(i), "px",
-                     "landmark " + std::to_string(i) + " of the iBUG 68 scheme, " + axis +
-                         (axis[0] == 'x' ? " (rightwards)" : " (downwards)") +
-                         ", 0-based image pixels"});
+        c.push_back(
+            {std::string(axis) + "_" + std::to_string(i), "px",
+             std::string(axis[0] == 'x' ? "x (rightwards)" : "y (downwards)") +
+                 " of the landmark the column's name numbers (iBUG 68 scheme), 0-based image "
+                 "pixels"});
     c.push_back({"face_box_x", "px", "the face box the landmarks were fitted in: left edge"});
     c.push_back({"face_box_y", "px", "the face box: top edge"});
     c.push_back({"face_box_w", "px", "the face box: width"});

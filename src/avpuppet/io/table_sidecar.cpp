@@ -1,9 +1,12 @@
 #include "avpuppet/io/table_sidecar.h"
 
+#include <algorithm>
 #include <array>
 #include <fstream>
 #include <stdexcept>
 #include <system_error>
+#include <utility>
+#include <vector>
 
 namespace avp::io {
 
@@ -13,6 +16,52 @@ fs::path SidecarPath(const fs::path& table) {
   fs::path sidecar = table;
   sidecar += ".json";
   return sidecar;
+}
+
+std::string DescribeColumns(std::span<const ColumnDoc> columns, std::size_t width) {
+  constexpr std::size_t kIndent = 2;
+  std::vector<std::pair<std::string, const ColumnDoc*>> lines;  // name (or run), its doc
+  std::size_t name_width = 0;
+  for (std::size_t i = 0; i < columns.size();) {
+    std::size_t end = i + 1;
+    while (end < columns.size() && columns[end].unit == columns[i].unit &&
+           columns[end].description == columns[i].description)
+      ++end;
+    std::string name = columns[i].name;
+    if (end - i > 1) name += ".." + columns[end - 1].name;
+    name_width = std::max(name_width, name.size());
+    lines.emplace_back(std::move(name), &columns[i]);
+    i = end;
+  }
+  std::string text;
+  const std::size_t hang = kIndent + name_width + 2;
+  for (const auto& [name, doc] : lines) {
+    std::string line = std::string(kIndent, ' ') + name;
+    line.resize(hang, ' ');
+    std::string words =
+        doc->unit.empty() ? doc->description : "[" + doc->unit + "] " + doc->description;
+    // Greedy wrapping at spaces, continuation lines under the description.
+    std::size_t column = line.size();
+    std::size_t start = 0;
+    while (start < words.size()) {
+      std::size_t space = words.find(' ', start);
+      if (space == std::string::npos) space = words.size();
+      const std::string word = words.substr(start, space - start);
+      if (column > hang && column + 1 + word.size() > width) {
+        text += line + "\n";
+        line = std::string(hang, ' ');
+        column = hang;
+      } else if (column > hang) {
+        line += ' ';
+        ++column;
+      }
+      line += word;
+      column += word.size();
+      start = space + 1;
+    }
+    text += line + "\n";
+  }
+  return text;
 }
 
 TableWithSidecar::TableWithSidecar(fs::path table) : table_(std::move(table)) {}

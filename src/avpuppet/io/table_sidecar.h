@@ -40,6 +40,11 @@ struct ColumnDoc {
   std::string description;  // what the value is, in a phrase
 };
 
+// The columns as a person reads them (a command's --help, docs/formats.md): a line per column,
+// "name [unit] description", wrapped at `width` characters; a run of columns with the same unit
+// and description (x_0 .. x_67) is one line, "x_0..x_67".
+std::string DescribeColumns(std::span<const ColumnDoc> columns, std::size_t width = 100);
+
 // A table streamed to disk with its sidecar.
 class TableWithSidecar {
  public:

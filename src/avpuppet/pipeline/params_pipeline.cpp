@@ -148,9 +148,36 @@ ParamsTrack ParamsForInput(const std::string& path, const ParamsOptions& options
   return FitInput(TrackInput(path, options, tracker, on_frame), options);
 }
 
+namespace {
+
+articulatory::ParamsMetadata Metadata(const std::string& source,
+                                      const std::optional<video::StreamInfo>& stream,
+                                      const articulatory::PoseCamera& camera,
+                                      const articulatory::ArticulatoryModel& model,
+                                      bool calibrated) {
+  articulatory::ParamsMetadata m;
+  m.source = source;
+  if (stream && stream->width > 0 && stream->height > 0) {
+    m.frame_size = articulatory::ImageSize{stream->width, stream->height};
+    m.fps = stream->output_fps;
+  }
+  m.camera = camera.camera;
+  m.camera_origin = articulatory::Describe(camera.origin);
+  m.speaker = model.provenance.speaker;
+  m.calibrated = calibrated;
+  return m;
+}
+
+}  // namespace
+
+articulatory::ParamsMetadata ParamsMetadataOf(const ParamsTrack& params) {
+  return Metadata(params.input.name, params.input.stream, params.camera, params.model,
+                  params.calibrated);
+}
+
 ParamsStream::ParamsStream(const std::string& path, const ParamsOptions& options,
                            tracking::FaceTracker& tracker)
-    : options_(options), tracker_(&tracker) {
+    : path_(path), options_(options), tracker_(&tracker) {
   CheckOrThrow(options_);
   if (!options_.model)
     throw std::invalid_argument("streaming parameters needs a speaker model: " + path);
@@ -160,6 +187,10 @@ ParamsStream::ParamsStream(const std::string& path, const ParamsOptions& options
 ParamsStream::~ParamsStream() = default;
 
 const video::StreamInfo& ParamsStream::Info() const { return source_->Info(); }
+
+articulatory::ParamsMetadata ParamsStream::Metadata(const StreamSummary& summary) const {
+  return pipeline::Metadata(path_, Info(), summary.camera, *options_.model, false);
+}
 
 StreamSummary ParamsStream::Run(const ParamsCallback& on_params) {
   const video::StreamInfo& info = Info();

@@ -125,6 +125,10 @@ struct StreamSummary {
   std::string appearance_notice;    // frames the maps could not read; "" if none
 };
 
+// What a params table's sidecar (articulatory/params_table.h) records of a batch's parameters:
+// the input, its video's frame size and rate when known, the camera, the model's speaker.
+articulatory::ParamsMetadata ParamsMetadataOf(const ParamsTrack& params);
+
 // Streaming: one video, tracked and fitted frame by frame.
 class ParamsStream {
  public:
@@ -144,7 +148,11 @@ class ParamsStream {
   // Call once.
   StreamSummary Run(const ParamsCallback& on_params);
 
+  // What a params table's sidecar records of the stream's parameters, after Run().
+  articulatory::ParamsMetadata Metadata(const StreamSummary& summary) const;
+
  private:
+  std::string path_;
   ParamsOptions options_;
   tracking::FaceTracker* tracker_;
   std::unique_ptr<video::VideoSource> source_;
