@@ -118,7 +118,7 @@ same_pose "$p/video.csv" "$p/csv.csv" && [ ! -s "$p/csv.err" ] \
 "$bin" params "$tmp/t.csv" --model "$tmp/s1.json" -o "$p/size.csv" --landmarks none --image-size 360x288 -q
 same_pose "$p/video.csv" "$p/size.csv" && pass "pose with --image-size = the video's" \
   || fail "pose with --image-size: mean pose_Tz $(mean_tz "$p/size.csv") mm"
-cp "$tmp/t.csv" "$p/bare.csv"
+cp "$tmp/t.csv" "$p/bare.csv" && cp "$tmp/t.csv.json" "$p/t.csv.json"
 "$bin" params "$p/bare.csv" --model "$tmp/s1.json" -o "$p/bare-params.csv" --landmarks none -q 2>"$p/bare.err"
 [ -s "$p/bare-params.csv" ] && [ "$(wc -l <"$p/bare.err")" -eq 1 ] \
   && grep -q "warning: the frame size of $p/bare.csv's video is unknown (no sidecar $p/bare.csv.json" "$p/bare.err" \
@@ -126,6 +126,13 @@ cp "$tmp/t.csv" "$p/bare.csv"
 "$bin" params "$p/bare.csv" --model "$tmp/s1.json" -o "$p/bare-size.csv" --landmarks none --image-size 360x288 -q 2>"$p/bare.err"
 same_pose "$p/video.csv" "$p/bare-size.csv" && [ ! -s "$p/bare.err" ] \
   && pass "no sidecar, --image-size: the video's pose, no warning" || fail "no sidecar, --image-size: $(cat "$p/bare.err")"
+# A sidecar that is not JSON is an error naming it; an output whose sidecar would overwrite an
+# input is refused before any work.
+cp "$tmp/t.csv" "$p/broken.csv" && echo '{' >"$p/broken.csv.json"
+expect_error "params with a broken sidecar" "broken.csv.json: not valid JSON" "$bin" params "$p/broken.csv" --model "$tmp/s1.json" -o "$p/e.csv" -q
+expect_error "an output's sidecar over an input" "--output's sidecar $p/t.csv.json is the input" "$bin" params "$tmp/t.csv" --model "$tmp/s1.json" -o "$p/t.csv" --mapping "$p/t.csv.json" -q
+[ ! -e "$p/e.csv" ] && [ ! -e "$p/t.csv" ] && [ "$(cat "$p/t.csv.json")" = "$(cat "$tmp/t.csv.json")" ] \
+  && pass "nothing written after the sidecar errors" || fail "sidecar errors left: $(ls "$p")"
 # An edited table is not described by its old sidecar any more: the warning says so.
 sed '$d' "$tmp/t.csv" >"$p/edited.csv" && cp "$tmp/t.csv.json" "$p/edited.csv.json"
 "$bin" params "$p/edited.csv" --model "$tmp/s1.json" -o "$p/edited-params.csv" --landmarks none -q 2>"$p/edited.err"
