@@ -23,6 +23,7 @@
 #include "avpuppet/eval/closure_eval.h"
 #include "avpuppet/io/grid_align.h"
 #include "avpuppet/io/landmark_csv.h"
+#include "avpuppet/io/table_sidecar.h"
 #include "avpuppet/pipeline/params_pipeline.h"
 
 namespace avp::cli {
@@ -253,20 +254,45 @@ articulatory::LandmarkColumns ParseLandmarkColumns(const std::string& name) {
   throw std::invalid_argument("--landmarks must be observed, model, both or none, not " + name);
 }
 
-std::optional<articulatory::Camera> ParseImageSize(const std::string& text) {
+std::optional<articulatory::ImageSize> ParseImageSize(const std::string& text) {
   if (text.empty()) return std::nullopt;
   int width = 0, height = 0;
   char x = 0, rest = 0;
   if (std::sscanf(text.c_str(), "%d%c%d%c", &width, &x, &height, &rest) != 3 || x != 'x' ||
       width <= 0 || height <= 0)
     throw std::invalid_argument("--image-size must be WIDTHxHEIGHT, e.g. 720x576, not " + text);
-  return articulatory::Camera::ForImage(width, height);
+  return articulatory::ImageSize{width, height};
 }
+
+namespace {
+
+// A landmark table's pose without the video's frame size, said in one line; nothing when the
+// camera is known.
+void WarnOfTheCamera(const pipeline::ParamsTrack& params) {
+  const std::string& input = params.input.name;
+  if (params.camera.origin != articulatory::CameraOrigin::kTrackMean) {
+    if (!params.input.notice.empty())
+      std::fprintf(stderr, "avpuppet: notice: %s\n", params.input.notice.c_str());
+    return;
+  }
+  const std::string why =
+      !params.input.notice.empty() ? params.input.notice
+      : articulatory::ClassifyInput(input) == articulatory::InputKind::kLandmarkCsv
+          ? "no sidecar " + io::SidecarPath(input).string() + " beside it"
+          : "a folder of .pts files";
+  std::fprintf(stderr,
+               "avpuppet: warning: the frame size of %s's video is unknown (%s): pose_T* and "
+               "pose_R* take the principal point at the track's mean head position, not the "
+               "image centre; give --image-size WIDTHxHEIGHT\n",
+               input.c_str(), why.c_str());
+}
+
+}  // namespace
 
 int RunParams(const ParamsFlags& f) {
   const articulatory::LandmarkColumns columns = ParseLandmarkColumns(f.landmarks);
   pipeline::ParamsOptions options;
-  options.camera = ParseImageSize(f.image_size);
+  options.image_size = ParseImageSize(f.image_size);
   options.fit = FitFlags(f.bound, f.prior);
   options.resample_fps = f.fps;
   const ModelChoice choice = f.model.Load();
@@ -291,6 +317,7 @@ int RunParams(const ParamsFlags& f) {
 
   long long frames = 0, found = 0;
   std::string appearance_notice;
+  articulatory::ParamsMetadata metadata;
   if (model && video) {
     // Streaming: each frame is tracked, fitted and written; nothing accumulates.
     auto tracker = tracking::CreateFaceTracker(f.tracking.ToOptions());
@@ -311,6 +338,7 @@ int RunParams(const ParamsFlags& f) {
     frames = summary.frames;
     found = summary.faces;
     appearance_notice = summary.appearance_notice;
+    metadata = stream.Metadata(summary);
   } else {
     std::unique_ptr<tracking::FaceTracker> tracker;
     if (video) {
@@ -318,6 +346,7 @@ int RunParams(const ParamsFlags& f) {
       if (!f.quiet) std::fprintf(stderr, "tracking %s\n", f.input.c_str());
     }
     const pipeline::ParamsTrack params = pipeline::ParamsForInput(f.input, options, tracker.get());
+    WarnOfTheCamera(params);
     if (params.calibrated) {
       if (!f.quiet)
         std::fprintf(stderr, "calibrated on %s:\n%s", f.input.c_str(),
@@ -333,9 +362,10 @@ int RunParams(const ParamsFlags& f) {
     frames = static_cast<long long>(params.track.size());
     found = params.faces;
     appearance_notice = params.appearance_notice;
+    metadata = pipeline::ParamsMetadataOf(params);
   }
   if (found == 0) throw std::runtime_error("no face in any frame of " + f.input);
-  writer.Commit();
+  writer.Commit(metadata);
   if (!appearance_notice.empty())
     std::fprintf(stderr, "avpuppet: notice: appearance: %s\n", appearance_notice.c_str());
   if (!f.quiet)
@@ -417,7 +447,8 @@ Command RegisterParams(CLI::App& app) {
       ->capture_default_str()
       ->check(CLI::NonNegativeNumber);
   c->add_option("--image-size", flags->image_size,
-                "WIDTHxHEIGHT of the video a landmark CSV came from (for pose_T* in mm)");
+                "WIDTHxHEIGHT of the video a landmark CSV came from, for the camera of the pose "
+                "(wins over the CSV's sidecar; without either, a warning)");
   c->add_option("--fps", flags->fps, "Resample a video to this frame rate; 0 keeps the source's")
       ->check(CLI::NonNegativeNumber);
   c->add_flag("--face-state", flags->face_state,
@@ -430,6 +461,17 @@ Command RegisterParams(CLI::App& app) {
                 "state (with --face-state)");
   c->add_flag("-q,--quiet", flags->quiet, "No progress or summary on stderr");
   flags->tracking.Add(*c);
+  c->footer(
+      "\nThe CSV's columns, one row per frame, [unit] (--landmarks observed, the default):\n" +
+      io::DescribeColumns(
+          articulatory::ParamsCsvColumns(articulatory::LandmarkColumns::kObserved)) +
+      "--landmarks both adds mx_0..mx_67, my_0..my_67 [px] (the model's reconstruction); "
+      "--face-state adds the 52\nARKit blendshapes [0..1] (browDownLeft..tongueOut) and "
+      "gaze_l_yaw, gaze_l_pitch, gaze_r_yaw, gaze_r_pitch [rad].\n"
+      "Beside it, its sidecar OUTPUT.json (p.csv -> p.csv.json): the input, its frame size, the "
+      "camera the pose\nis in and every column's unit. A landmark CSV's frame size and camera "
+      "come from its own sidecar\n(INPUT.json, written by 'track'). docs/formats.md describes "
+      "the files.");
   return [flags] { return RunParams(*flags); };
 }
 
