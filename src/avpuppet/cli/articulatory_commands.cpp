@@ -50,8 +50,12 @@ struct InputLoader {
       if (!tracker) tracker = tracking::CreateFaceTracker(tracking.ToOptions());
       if (!quiet) std::fprintf(stderr, "tracking %s\n", path.c_str());
     }
-    articulatory::LandmarkInput input =
-        articulatory::LoadLandmarkInput(path, options, tracker.get(), on_frame);
+    // A progress line unless the caller watches the frames itself.
+    Progress progress("tracking " + path, quiet);
+    articulatory::LandmarkInput input = articulatory::LoadLandmarkInput(
+        path, options, tracker.get(),
+        on_frame ? on_frame : progress.Frames(FrameCountOf(path, fps)));
+    progress.Finish();
     const auto found = std::count_if(input.records.begin(), input.records.end(),
                                      [](const TrackRecord& r) { return r.success; });
     if (found == 0) throw std::runtime_error("no face in any frame of " + path);
@@ -345,7 +349,11 @@ int RunParams(const ParamsFlags& f) {
       tracker = tracking::CreateFaceTracker(f.tracking.ToOptions());
       if (!f.quiet) std::fprintf(stderr, "tracking %s\n", f.input.c_str());
     }
-    const pipeline::ParamsTrack params = pipeline::ParamsForInput(f.input, options, tracker.get());
+    Progress tracking_progress("tracking", f.quiet);
+    const pipeline::ParamsTrack params = pipeline::ParamsForInput(
+        f.input, options, tracker.get(),
+        video ? tracking_progress.Frames(FrameCountOf(f.input, f.fps)) : tracking::FrameCallback{});
+    tracking_progress.Finish();
     WarnOfTheCamera(params);
     if (params.calibrated) {
       if (!f.quiet)

@@ -287,4 +287,19 @@ else
 fi
 expect_error "eval-transfer into a used folder" "transfer" "$bin" eval-transfer "$clip" -o "$tmp/transfer" -q
 
+# Progress on every pass over frames (issue 20, item 3): on a terminal (script(1) gives the
+# command one) puppet's tracking pass and its render each show frames done, rate and time left;
+# with -q, or when stderr is not a terminal, no progress line at all.
+script -qfec "$bin puppet $clip -o $tmp/progress.mp4" /dev/null </dev/null >"$tmp/tty.txt" 2>&1
+tr '\r' '\n' <"$tmp/tty.txt" >"$tmp/tty-lines.txt"
+grep -aq "^tracking: 75/75 frames (100%), [0-9]* frames/s" "$tmp/tty-lines.txt" &&
+  grep -aq "^puppet: [0-9]*/75 frames ([0-9]*%), [0-9]* frames/s, [0-9]* s left" "$tmp/tty-lines.txt" &&
+  pass "puppet on a terminal: progress of the tracking and of the render" ||
+  fail "puppet's progress on a terminal: $(tail -c 600 "$tmp/tty-lines.txt")"
+script -qfec "$bin params $clip -o $tmp/progress.csv -q" /dev/null </dev/null >"$tmp/tty-q.txt" 2>&1
+"$bin" puppet "$clip" -o "$tmp/progress2.mp4" 2>"$tmp/notty.txt"
+! grep -aq "frames (" "$tmp/tty-q.txt" && ! grep -aq "frames (" "$tmp/notty.txt" &&
+  pass "no progress line with -q or without a terminal" ||
+  fail "progress where none belongs: $(cat "$tmp/tty-q.txt" "$tmp/notty.txt")"
+
 finish

@@ -148,7 +148,11 @@ int RunPuppet(const PuppetFlags& f) {
   // Track once (landmarks and the appearance readings, no frames kept), calibrate if needed,
   // fit every frame.
   if (!f.avatar.quiet) std::fprintf(stderr, "tracking %s\n", f.input.c_str());
-  pipeline::ParamsTrack params = pipeline::ParamsForInput(f.input, params_options, tracker.get());
+  Progress tracking_progress("tracking", f.avatar.quiet);
+  pipeline::ParamsTrack params =
+      pipeline::ParamsForInput(f.input, params_options, tracker.get(),
+                               tracking_progress.Frames(FrameCountOf(f.input, f.avatar.fps)));
+  tracking_progress.Finish();
   if (params.calibrated && !f.avatar.quiet)
     std::fprintf(stderr, "calibrated on %s (%lld frames with a face%s%s)\n", f.input.c_str(),
                  params.faces,

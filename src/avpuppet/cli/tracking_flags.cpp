@@ -1,12 +1,16 @@
 #include "avpuppet/cli/tracking_flags.h"
 
+#include "avpuppet/articulatory/calibration.h"
 #include "avpuppet/core/atomic_file.h"
 #include "avpuppet/video/ffmpeg_encoder.h"
+#include "avpuppet/video/video_source.h"
 
 #include <unistd.h>
 
 #include <chrono>
+#include <cmath>
 #include <cstdio>
+#include <exception>
 
 namespace avp::cli {
 
@@ -72,16 +76,47 @@ void Progress::Update(int done, int total) {
   if (!enabled_) return;
   const double now =
       std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
+  if (start_ < 0) start_ = now;
   if (now - last_ < 0.2 && done != total) return;
   last_ = now;
   printed_ = true;
+  const double elapsed = now - start_;
+  char rate[48] = "";
+  if (elapsed > 0.05 && done > 0)
+    std::snprintf(rate, sizeof rate, ", %.0f frames/s", done / elapsed);
   if (total > 0) {
-    std::fprintf(stderr, "\r%s: %d/%d frames (%d%%)", label_.c_str(), done, total,
-                 100 * done / total);
+    char left[48] = "";
+    if (elapsed > 0.05 && done > 0 && done < total)
+      std::snprintf(left, sizeof left, ", %.0f s left", (total - done) * elapsed / done);
+    std::fprintf(stderr, "\r%s: %d/%d frames (%d%%)%s%s\033[K", label_.c_str(), done, total,
+                 100 * done / total, rate, left);
   } else {
-    std::fprintf(stderr, "\r%s: %d frames", label_.c_str(), done);
+    std::fprintf(stderr, "\r%s: %d frames%s\033[K", label_.c_str(), done, rate);
   }
   std::fflush(stderr);
+}
+
+tracking::FrameCallback Progress::Frames(int total) {
+  return [this, total](const Frame& frame, const TrackRecord&) {
+    Update(frame.index + 1, total);
+    return true;
+  };
+}
+
+int FrameCountOf(const std::string& input, double fps) {
+  if (articulatory::ClassifyInput(input) != articulatory::InputKind::kVideo) return -1;
+  try {
+    video::SourceOptions source;
+    source.path = input;
+    source.resample_fps = fps;
+    const video::StreamInfo info = video::VideoSource::Open(source)->Info();
+    if (!info.frame_count || *info.frame_count <= 0) return -1;
+    if (fps > 0 && info.native_fps > 0)
+      return int(std::lround(*info.frame_count * info.output_fps / info.native_fps));
+    return *info.frame_count;
+  } catch (const std::exception&) {
+    return -1;  // the pass itself reports what is wrong with the input
+  }
 }
 
 void Progress::Finish() {

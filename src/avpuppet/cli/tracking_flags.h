@@ -35,19 +35,28 @@ void CheckWritable(const std::filesystem::path& path);
 // writes (video::CheckVideoOutputName: .mp4, .mov, .mkv): before any work, not after it.
 void CheckVideoOutput(const std::filesystem::path& path);
 
-// Progress to stderr, rewritten in place, at most every 0.2 s; silent when quiet or when stderr
+// Progress to stderr, rewritten in place, at most every 0.2 s: frames done (of how many, when
+// known), the rate since the first update and the time left; silent when quiet or when stderr
 // is not a terminal.
 class Progress {
  public:
   Progress(std::string label, bool quiet);
   void Update(int done, int total);  // total <= 0: unknown
   void Finish();
+  // A tracking pass's frame callback that updates this progress line (`total` frames, <= 0:
+  // unknown) and never stops the pass.
+  tracking::FrameCallback Frames(int total);
 
  private:
   std::string label_;
   bool enabled_;
+  double start_ = -1.0;
   double last_ = -1.0;
   bool printed_ = false;
 };
+
+// The number of frames a video input will give at `fps` (0: its own rate), for a progress line;
+// -1 when it is not a video or not known.
+int FrameCountOf(const std::string& input, double fps = 0.0);
 
 }  // namespace avp::cli
