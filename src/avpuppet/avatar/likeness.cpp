@@ -92,21 +92,13 @@ LikenessFit FitLikeness(const gltf::AvatarAsset& face, const gltf::AvatarAsset& 
       d(Eigen::Index(2 * j + 1), t) = delta.imag();
     }
   }
-  if (options.seen) {
-    // The tracker's offset from the vertices where it looked (the vertices at seen_weights), in
-    // the vertices' frame, added to the rest.
-    if (!options.seen_weights.empty() && int(options.seen_weights.size()) != modes)
-      throw std::invalid_argument("FitLikeness: seen_weights needs one weight per identity target");
-    std::vector<Complex> looked = rest;
-    for (int t = 0; t < int(options.seen_weights.size()); ++t)
-      for (std::size_t j = 0; j < n; ++j)
-        looked[j] += double(options.seen_weights[std::size_t(t)]) *
-                     Complex(d(Eigen::Index(2 * j), t), d(Eigen::Index(2 * j + 1), t));
+  if (options.seen_at_rest) {
+    // What the tracker saw, brought into the vertices' frame, stands for the rest: the rest plus
+    // the tracker's offset from the vertices.
     std::vector<Complex> seen(n);
     for (std::size_t j = 0; j < n; ++j)
-      seen[j] = {(*options.seen)[int(j)].x, (*options.seen)[int(j)].y};
-    const std::vector<Complex> aligned = Align(seen, looked, c);
-    for (std::size_t j = 0; j < n; ++j) rest[j] += aligned[j] - looked[j];
+      seen[j] = {(*options.seen_at_rest)[int(j)].x, (*options.seen_at_rest)[int(j)].y};
+    rest = Align(seen, rest, c);
   }
   Eigen::VectorXd cw(2 * n);
   for (std::size_t j = 0; j < n; ++j) cw(Eigen::Index(2 * j)) = cw(Eigen::Index(2 * j + 1)) = c[j];

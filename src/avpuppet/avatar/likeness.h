@@ -22,15 +22,14 @@
 namespace avp::avatar {
 
 struct LikenessOptions {
-  // The avatar's landmarks as a tracker found them on a front-view render of it (image pixels)
-  // with the identity weights `seen_weights` (empty: all 0), where available: the fit then
-  // matches what a tracker sees of the avatar, not its landmark vertices, to what the tracker saw
-  // of the speaker (a tracker follows the jaw's silhouette and the painted brows, which the
-  // vertices only approximate). The offset between the two (after the best similarity) is taken
-  // to be the same near those weights: fitting again with a render at the weights found refines
-  // it (puppet::WithLikeness does twice).
-  std::optional<Shape68> seen;
-  std::vector<float> seen_weights;
+  // The avatar's landmarks as a tracker found them on a front-view render of it at rest (image
+  // pixels), where available: the fit then matches what a tracker sees of the avatar, not its
+  // landmark vertices, to what the tracker saw of the speaker (a tracker follows the jaw's
+  // silhouette and the painted brows, which the vertices only approximate). The offset between
+  // the two (after the best similarity) is taken to be the same for every identity (fitting
+  // again to a render at the weights found brought 8 talkers' renders no nearer them:
+  // docs/measurements.md, "Likeness").
+  std::optional<Shape68> seen_at_rest;
   double noise_mm = 1.5;  // landmark noise: the ridge's scale against the modes' unit prior
   double limit = 3.0;     // |w_t| at most (standard deviations of the mode)
   int iterations = 30;

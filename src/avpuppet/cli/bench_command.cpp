@@ -90,7 +90,7 @@ int RunBenchParams(const BenchFlags& f) {
 
 int RunBenchPuppet(const BenchFlags& f) {
   // The built-in head and the default (or given) glTF avatar, on the same track.
-  std::vector<puppet::AvatarChoice> avatars = {puppet::AvatarChoice{}};
+  std::vector<puppet::BenchAvatar> avatars = {{}};
   puppet::AvatarChoice other = puppet::ChooseAvatar(f.avatar);
   if (!other.notice.empty()) std::fprintf(stderr, "avpuppet: notice: %s\n", other.notice.c_str());
   if (!other.builtin()) {
@@ -99,42 +99,33 @@ int RunBenchPuppet(const BenchFlags& f) {
     unpainted.paint_face = false;
     puppet::AvatarChoice plain = puppet::ChooseAvatar(f.avatar, unpainted);
     plain.name += " plain";
-    avatars.push_back(std::move(other));
-    avatars.push_back(std::move(plain));
+    // And with 4x multisampling instead of FXAA (the job's default before).
+    puppet::AvatarChoice multisampled = other;
+    multisampled.name += " 4x MSAA";
+    avatars.push_back({std::move(other)});
+    avatars.push_back({std::move(plain)});
+    avatars.push_back({std::move(multisampled), 4});
   }
   std::printf("%-24s %6s %9s %9s %8s  %-20s %9s %9s %10s %8s %12s\n", "clip", "frames", "size",
               "decode/s", "track/s", "avatar", "render/s", "job/s", "puppet/s", "x real",
               "states/track");
   const auto scratch = std::filesystem::temp_directory_path();
   std::string backend;
-  // The glTF avatar again with 4x multisampling instead of FXAA (the job's default before).
-  std::vector<puppet::AvatarChoice> multisampled;
-  if (avatars.size() > 1) {
-    multisampled.push_back(avatars[1]);
-    multisampled.back().name += " 4x MSAA";
-  }
-  puppet::RenderJobOptions msaa4;
-  msaa4.msaa = 4;
   for (const std::string& clip : f.clips) {
-    bool first = true;
-    for (const auto& [options, choices] :
-         {std::pair{puppet::RenderJobOptions{}, &avatars}, std::pair{msaa4, &multisampled}}) {
-      if (choices->empty()) continue;
-      const puppet::PuppetBench b =
-          puppet::BenchPuppet(clip, f.tracking.ToOptions(), options, *choices, scratch);
-      const std::string size = std::to_string(b.width) + "x" + std::to_string(b.height);
-      for (const puppet::AvatarBench& a : b.avatars) {
-        if (first)
-          std::printf("%-24s %6d %9s %9.0f %8.0f", std::filesystem::path(clip).filename().c_str(),
-                      b.frames, size.c_str(), b.decode_fps, b.track_fps);
-        else
-          std::printf("%-24s %6s %9s %9s %8s", "", "", "", "", "");
-        first = false;
-        std::printf("  %-20s %9.1f %9.1f %10.1f %8.2f %11.2f%%\n", a.avatar.c_str(), a.render_fps,
-                    a.job_fps, a.puppet_fps, a.puppet_fps / b.fps, 100 * a.states_over_track);
-      }
-      backend = b.backend;
+    const puppet::PuppetBench b = puppet::BenchPuppet(clip, f.tracking.ToOptions(),
+                                                      puppet::RenderJobOptions{}, avatars, scratch);
+    const std::string size = std::to_string(b.width) + "x" + std::to_string(b.height);
+    for (std::size_t i = 0; i < b.avatars.size(); ++i) {
+      const puppet::AvatarBench& a = b.avatars[i];
+      if (i == 0)
+        std::printf("%-24s %6d %9s %9.0f %8.0f", std::filesystem::path(clip).filename().c_str(),
+                    b.frames, size.c_str(), b.decode_fps, b.track_fps);
+      else
+        std::printf("%-24s %6s %9s %9s %8s", "", "", "", "", "");
+      std::printf("  %-20s %9.1f %9.1f %10.1f %8.2f %11.2f%%\n", a.avatar.c_str(), a.render_fps,
+                  a.job_fps, a.puppet_fps, a.puppet_fps / b.fps, 100 * a.states_over_track);
     }
+    backend = b.backend;
   }
   std::printf(
       "(avatar 720x576, %s, FXAA unless 4x MSAA is named; puppet/s = frames / (track + render "

@@ -129,12 +129,6 @@ std::optional<fs::path> IdentityFileFor(const AvatarChoice& choice) {
   return file;
 }
 
-namespace {
-
-constexpr int kLikenessRounds = 1;
-
-}  // namespace
-
 std::optional<Shape68> TrackedRestLandmarks(const AvatarChoice& choice) {
   render::RendererOptions renderer_options;
   renderer_options.width = 720;
@@ -159,22 +153,17 @@ AvatarChoice WithLikeness(const AvatarChoice& choice, const Shape68& speaker_res
     throw std::runtime_error("--likeness: " + choice.name + " has no identity modes (" +
                              choice.asset->source.stem().string() + "-identity.glb beside it)");
   const gltf::AvatarAsset identity = gltf::LoadAvatarAsset(*file);
-  // Fitted to the vertices as the tracker sees them at rest (kLikenessRounds: fitting again to a
-  // render at the weights found moved the tracked renders of 8 speakers no closer to them, mean
-  // 3.03 -> 3.04 head units; docs/measurements.md).
+  // Fitted to the vertices as the tracker sees them at rest.
   avatar::LikenessOptions options;
+  options.seen_at_rest = TrackedRestLandmarks(choice);
   avatar::LikenessFit fit;
-  AvatarChoice shaped = choice;
-  for (int round = 0; round < kLikenessRounds; ++round) {
-    options.seen = TrackedRestLandmarks(shaped);
-    options.seen_weights = fit.weights;
-    try {
-      fit = avatar::FitLikeness(*choice.asset, identity, speaker_rest, options);
-    } catch (const std::invalid_argument& e) {
-      throw std::runtime_error("--likeness: " + std::string(e.what()));
-    }
-    shaped = ChoiceOf(gltf::WithIdentity(*choice.asset, identity, fit.weights), choice.gltf);
+  try {
+    fit = avatar::FitLikeness(*choice.asset, identity, speaker_rest, options);
+  } catch (const std::invalid_argument& e) {
+    throw std::runtime_error("--likeness: " + std::string(e.what()));
   }
+  AvatarChoice shaped =
+      ChoiceOf(gltf::WithIdentity(*choice.asset, identity, fit.weights), choice.gltf);
   shaped.notice = choice.notice;
   if (summary) {
     char line[256];

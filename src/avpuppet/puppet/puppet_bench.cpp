@@ -13,7 +13,7 @@ namespace avp::puppet {
 
 PuppetBench BenchPuppet(const std::filesystem::path& clip,
                         const tracking::TrackingOptions& tracking, const RenderJobOptions& options,
-                        const std::vector<AvatarChoice>& avatars,
+                        const std::vector<BenchAvatar>& avatars,
                         const std::filesystem::path& scratch) {
   using SteadyClock = std::chrono::steady_clock;
   const auto since = [](SteadyClock::time_point t) {
@@ -45,7 +45,11 @@ PuppetBench BenchPuppet(const std::filesystem::path& clip,
   bench.track_fps = bench.frames / track_seconds;
 
   const double fps = bench.fps = TrackFps(track);
-  for (const AvatarChoice& choice : avatars) {
+  for (const BenchAvatar& variant : avatars) {
+    const AvatarChoice& choice = variant.avatar;
+    RenderJobOptions job = options;
+    job.avatar = choice;
+    job.msaa = variant.msaa;
     AvatarBench row;
     row.avatar = choice.name;
     // The face states, timed over a few repeats (one is a few milliseconds).
@@ -61,7 +65,7 @@ PuppetBench BenchPuppet(const std::filesystem::path& clip,
       render::RendererOptions ro;
       ro.width = options.width;
       ro.height = options.height;
-      ro.msaa = options.msaa;
+      ro.msaa = job.msaa;
       ro.backend = options.backend;
       auto renderer = render::Renderer::Create(ro);
       bench.backend = renderer->backend() + " (" + renderer->gl_renderer() + ")";
@@ -72,14 +76,12 @@ PuppetBench BenchPuppet(const std::filesystem::path& clip,
       for (const FaceState& state : states) {
         Image image =
             renderer->Render(rig->Pose(state, options.scene, options.width, options.height));
-        if (options.msaa == 0 && options.fxaa) render::Fxaa(image);
+        if (job.msaa == 0 && job.fxaa) render::Fxaa(image);
       }
       row.render_fps = bench.frames / since(t);
     }
 
     // The render job as puppet runs it: render thread, encode thread, audio mux.
-    RenderJobOptions job = options;
-    job.avatar = choice;
     job.fps = fps;
     job.source = clip;
     job.audio = clip;

@@ -33,10 +33,17 @@ struct PuppetBench {
   std::string backend;
 };
 
-// `options.avatar` is replaced by each of `avatars` in turn.
+// One avatar as the bench draws it: the avatar and its antialiasing (RenderJobOptions::msaa).
+struct BenchAvatar {
+  AvatarChoice avatar;
+  int msaa = 0;
+};
+
+// The clip is tracked once; `options.avatar` and `options.msaa` are replaced by each of
+// `avatars` in turn.
 PuppetBench BenchPuppet(const std::filesystem::path& clip,
                         const tracking::TrackingOptions& tracking, const RenderJobOptions& options,
-                        const std::vector<AvatarChoice>& avatars,
+                        const std::vector<BenchAvatar>& avatars,
                         const std::filesystem::path& scratch);
 
 }  // namespace avp::puppet

@@ -5,6 +5,8 @@
 #include <fstream>
 #include <system_error>
 
+#include "avpuppet/core/message_text.h"
+
 namespace avp::testing {
 
 namespace fs = std::filesystem;
@@ -27,22 +29,6 @@ struct Scratch {
   }
 };
 
-std::string Escaped(std::string_view text) {
-  std::string out;
-  for (const char c : text.substr(0, 400)) {
-    const auto byte = static_cast<unsigned char>(c);
-    if (byte < 0x20 || byte == 0x7f) {
-      constexpr char kHex[] = "0123456789abcdef";
-      out += "\\x";
-      out += kHex[byte >> 4];
-      out += kHex[byte & 15];
-    } else {
-      out += c;
-    }
-  }
-  return out;
-}
-
 }  // namespace
 
 const fs::path& FuzzScratchDir() {
@@ -61,7 +47,7 @@ fs::path WriteFuzzInput(const std::uint8_t* data, std::size_t size, const std::s
 
 void FuzzFinding(std::string_view what, std::string_view detail) {
   std::fprintf(stderr, "fuzz finding: %.*s\n", static_cast<int>(what.size()), what.data());
-  if (!detail.empty()) std::fprintf(stderr, "  message: %s\n", Escaped(detail).c_str());
+  if (!detail.empty()) std::fprintf(stderr, "  message: %s\n", OneLine(detail, 400).c_str());
   std::abort();
 }
 
