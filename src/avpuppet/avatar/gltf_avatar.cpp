@@ -140,21 +140,50 @@ std::unique_ptr<GltfAvatar> GltfAvatar::Load(const std::filesystem::path& path,
 }
 
 GltfAvatar::GltfAvatar(gltf::AvatarAsset asset, const GltfAvatarOptions& options)
-    : asset_(std::move(asset)), options_(options), morpher_(asset_) {
-  weights_.assign(asset_.targets.size(), 0.0f);
+    : GltfAvatar(std::make_shared<const gltf::AvatarAsset>(std::move(asset)), options) {}
+
+GltfAvatar::GltfAvatar(const GltfAvatar& prototype, CloneTag)
+    : asset_(prototype.asset_),
+      options_(prototype.options_),
+      morpher_(*asset_),
+      drives_(prototype.drives_),
+      weights_(prototype.weights_),
+      parts_(prototype.parts_),
+      openings_(prototype.openings_),
+      mouth_parts_(prototype.mouth_parts_),
+      tongue_(prototype.tongue_),
+      tongue_rig_(prototype.tongue_rig_),
+      eye_of_primitive_(prototype.eye_of_primitive_),
+      neck_pivot_(prototype.neck_pivot_),
+      rest_bounds_(prototype.rest_bounds_),
+      rest_landmarks_(prototype.rest_landmarks_),
+      missing_warning_(prototype.missing_warning_) {
+  // The prototype may have been posed; its copied parts hold that pose until this one's.
+  Pose(FaceState{});
+}
+
+std::unique_ptr<GltfAvatar> GltfAvatar::Clone() const {
+  return std::unique_ptr<GltfAvatar>(new GltfAvatar(*this, CloneTag{}));
+}
+
+GltfAvatar::GltfAvatar(std::shared_ptr<const gltf::AvatarAsset> asset,
+                       const GltfAvatarOptions& options)
+    : asset_(std::move(asset)), options_(options), morpher_(*asset_) {
+  if (!asset_) throw std::invalid_argument("GltfAvatar: no asset");
+  weights_.assign(asset_->targets.size(), 0.0f);
   MapBlendshapes();
 
   // The skin: the material of the face that carries the landmarks, else of the largest opaque
   // primitive.
   int skin_material = -1;
-  if (!asset_.landmarks68.empty()) {
+  if (!asset_->landmarks68.empty()) {
     skin_material =
-        asset_.primitives[static_cast<std::size_t>(asset_.landmarks68[0].primitive)].material;
+        asset_->primitives[static_cast<std::size_t>(asset_->landmarks68[0].primitive)].material;
   } else {
     std::size_t most = 0;
-    for (const gltf::Primitive& p : asset_.primitives) {
+    for (const gltf::Primitive& p : asset_->primitives) {
       const bool opaque =
-          p.material < 0 || asset_.materials[static_cast<std::size_t>(p.material)].alpha_mode ==
+          p.material < 0 || asset_->materials[static_cast<std::size_t>(p.material)].alpha_mode ==
                                 gltf::AlphaMode::kOpaque;
       if (opaque && p.indices.size() > most) {
         most = p.indices.size();
@@ -163,20 +192,20 @@ GltfAvatar::GltfAvatar(gltf::AvatarAsset asset, const GltfAvatarOptions& options
     }
   }
 
-  eye_of_primitive_.assign(asset_.primitives.size(), -1);
+  eye_of_primitive_.assign(asset_->primitives.size(), -1);
   for (int side = 0; side < 2; ++side) {
-    const std::optional<gltf::Eyeball>& eye = side == 0 ? asset_.left_eye : asset_.right_eye;
+    const std::optional<gltf::Eyeball>& eye = side == 0 ? asset_->left_eye : asset_->right_eye;
     if (!eye) continue;
     for (int p : eye->primitives) eye_of_primitive_[static_cast<std::size_t>(p)] = side;
   }
 
   rest_bounds_.min = {1e30f, 1e30f, 1e30f};
   rest_bounds_.max = {-1e30f, -1e30f, -1e30f};
-  for (std::size_t i = 0; i < asset_.primitives.size(); ++i) {
-    const gltf::Primitive& p = asset_.primitives[i];
+  for (std::size_t i = 0; i < asset_->primitives.size(); ++i) {
+    const gltf::Primitive& p = asset_->primitives[i];
     gltf::Material material;
     material.metallic_factor = 0.0f;  // glTF's default material is metallic; a face is not
-    if (p.material >= 0) material = asset_.materials[static_cast<std::size_t>(p.material)];
+    if (p.material >= 0) material = asset_->materials[static_cast<std::size_t>(p.material)];
     if ((p.optional || material.optional) && !options_.draw_optional) continue;
     GltfPart part;
     part.primitive = static_cast<int>(i);
@@ -213,7 +242,7 @@ GltfAvatar::GltfAvatar(gltf::AvatarAsset asset, const GltfAvatarOptions& options
     parts_.push_back(std::move(part));
   }
   Pose(FaceState{});
-  if (asset_.landmarks68.size() == 68) {
+  if (asset_->landmarks68.size() == 68) {
     for (int id = 0; id < 68; ++id) rest_landmarks_.push_back(Landmark(id).value_or(gltf::Vec3{}));
   }
   if (options_.paint_face) PaintLipsAndBrows();
@@ -262,12 +291,12 @@ void GltfAvatar::ShadeMouth(bool shade) {
 
 void GltfAvatar::PaintLipsAndBrows() {
   if (rest_landmarks_.size() != 68) return;
-  const int primitive = asset_.landmarks68[0].primitive;
-  const gltf::Primitive& p = asset_.primitives[static_cast<std::size_t>(primitive)];
+  const int primitive = asset_->landmarks68[0].primitive;
+  const gltf::Primitive& p = asset_->primitives[static_cast<std::size_t>(primitive)];
   // A face that has colours of its own keeps them.
   if (!p.colors.empty()) return;
   if (p.material >= 0 &&
-      asset_.materials[static_cast<std::size_t>(p.material)].base_color_texture >= 0) {
+      asset_->materials[static_cast<std::size_t>(p.material)].base_color_texture >= 0) {
     return;
   }
   for (GltfPart& part : parts_) {
@@ -372,10 +401,10 @@ void GltfAvatar::FindOpenings() {
   const gltf::ClosedSurface head_solid(std::move(solid_triangles));
 
   // The mouth's opening, where landmarks give the inner lip contour: the one whose rim is nearest.
-  if (asset_.landmarks68.size() == 68) {
+  if (asset_->landmarks68.size() == 68) {
     std::vector<GltfOpening::PartVertex> lips;
     gltf::Vec3 centre;
-    for (const gltf::LandmarkVertex& l : asset_.landmarks68) {
+    for (const gltf::LandmarkVertex& l : asset_->landmarks68) {
       if (l.id < 60 || l.id > 67) continue;
       for (std::size_t i = 0; i < parts_.size(); ++i) {
         if (parts_[i].primitive != l.primitive) continue;
@@ -446,17 +475,17 @@ void GltfAvatar::FindOpenings() {
 
 void GltfAvatar::RigTongue() {
   const auto names_tongue = [&](const GltfPart& part) {
-    const gltf::Primitive& p = asset_.primitives[static_cast<std::size_t>(part.primitive)];
+    const gltf::Primitive& p = asset_->primitives[static_cast<std::size_t>(part.primitive)];
     if (Lower(p.name).find("tongue") != std::string::npos) return true;
     return p.material >= 0 &&
-           Lower(asset_.materials[static_cast<std::size_t>(p.material)].name).find("tongue") !=
+           Lower(asset_->materials[static_cast<std::size_t>(p.material)].name).find("tongue") !=
                std::string::npos;
   };
   const auto names_teeth = [&](const GltfPart& part) {
-    const gltf::Primitive& p = asset_.primitives[static_cast<std::size_t>(part.primitive)];
+    const gltf::Primitive& p = asset_->primitives[static_cast<std::size_t>(part.primitive)];
     std::string name = Lower(p.name);
     if (p.material >= 0)
-      name += " " + Lower(asset_.materials[static_cast<std::size_t>(p.material)].name);
+      name += " " + Lower(asset_->materials[static_cast<std::size_t>(p.material)].name);
     return name.find("teeth") != std::string::npos || name.find("tooth") != std::string::npos;
   };
   const auto position = [](const GltfPart& part, std::uint32_t v) {
@@ -469,7 +498,7 @@ void GltfAvatar::RigTongue() {
   }
   if (part_index == parts_.size()) return;
   const GltfPart& part = parts_[part_index];
-  const gltf::Primitive& primitive = asset_.primitives[static_cast<std::size_t>(part.primitive)];
+  const gltf::Primitive& primitive = asset_->primitives[static_cast<std::size_t>(part.primitive)];
   auto rig = std::make_shared<TongueRig>();
   rig->part = part_index;
   rig->units_per_mm = static_cast<float>(units_per_mm());
@@ -861,8 +890,8 @@ std::optional<gltf::Vec3> GltfAvatar::RestLandmark(int id) const {
 
 void GltfAvatar::MapBlendshapes() {
   std::map<std::string, std::vector<int>> by_name;  // lower-case name -> targets
-  for (std::size_t t = 0; t < asset_.targets.size(); ++t) {
-    by_name[Lower(asset_.targets[t].name)].push_back(static_cast<int>(t));
+  for (std::size_t t = 0; t < asset_->targets.size(); ++t) {
+    by_name[Lower(asset_->targets[t].name)].push_back(static_cast<int>(t));
   }
   const auto find = [&](const std::string& name) -> const std::vector<int>* {
     const auto it = by_name.find(Lower(name));
@@ -897,7 +926,7 @@ void GltfAvatar::MapBlendshapes() {
       for (const Fallback& fallback : Fallbacks()) {
         if (fallback.blendshape != name) continue;
         for (const auto& [preset, share] : fallback.presets) {
-          const gltf::Expression* expression = asset_.FindExpression(preset);
+          const gltf::Expression* expression = asset_->FindExpression(preset);
           if (expression == nullptr || expression->binds.empty()) continue;
           for (const gltf::Expression::Bind& bind : expression->binds) {
             drives.push_back({bind.target, share * bind.weight});
@@ -909,7 +938,7 @@ void GltfAvatar::MapBlendshapes() {
     if (drives.empty()) missing.push_back(name);
   }
   if (!missing.empty()) {
-    missing_warning_ = asset_.source.filename().string() + ": no targets for " +
+    missing_warning_ = asset_->source.filename().string() + ": no targets for " +
                        std::to_string(missing.size()) + " of " + std::to_string(kBlendshapeCount) +
                        " ARKit blendshapes: ";
     for (std::size_t i = 0; i < missing.size(); ++i) {
@@ -919,21 +948,21 @@ void GltfAvatar::MapBlendshapes() {
 }
 
 void GltfAvatar::ComputePivot() {
-  if (asset_.head) {
-    neck_pivot_ = asset_.head->world_from_head.Translation();
+  if (asset_->head) {
+    neck_pivot_ = asset_->head->world_from_head.Translation();
     return;
   }
   const auto landmark = [&](int id) { return RestLandmark(id); };
   if (has_landmarks() && landmark(30) && landmark(8) && landmark(36) && landmark(45)) {
     gltf::Vec3 left, right;  // eye centres, world frame
-    if (asset_.left_eye && asset_.right_eye && !asset_.left_eye->primitives.empty() &&
-        !asset_.right_eye->primitives.empty()) {
+    if (asset_->left_eye && asset_->right_eye && !asset_->left_eye->primitives.empty() &&
+        !asset_->right_eye->primitives.empty()) {
       const auto world = [&](const gltf::Eyeball& eye) {
-        return asset_.primitives[static_cast<std::size_t>(eye.primitives[0])]
+        return asset_->primitives[static_cast<std::size_t>(eye.primitives[0])]
             .world_from_mesh.TransformPoint(eye.centre);
       };
-      left = world(*asset_.left_eye);
-      right = world(*asset_.right_eye);
+      left = world(*asset_->left_eye);
+      right = world(*asset_->right_eye);
     } else {
       const auto mean = [&](int first) {
         gltf::Vec3 sum;
@@ -959,18 +988,18 @@ void GltfAvatar::ComputePivot() {
 }
 
 std::optional<gltf::Vec3> GltfAvatar::Landmark(int id) const {
-  for (const gltf::LandmarkVertex& l : asset_.landmarks68) {
+  for (const gltf::LandmarkVertex& l : asset_->landmarks68) {
     if (l.id != id) continue;
     const auto p = static_cast<std::size_t>(l.primitive);
-    return asset_.primitives[p].world_from_mesh.TransformPoint(morpher_.positions(p)[l.vertex]);
+    return asset_->primitives[p].world_from_mesh.TransformPoint(morpher_.positions(p)[l.vertex]);
   }
   return std::nullopt;
 }
 
 const std::vector<GltfPart>& GltfAvatar::Pose(const FaceState& state, bool shade_mouth) {
   std::fill(weights_.begin(), weights_.end(), 0.0f);
-  for (std::size_t t = 0; t < asset_.targets.size(); ++t) {
-    weights_[t] = asset_.targets[t].default_weight;
+  for (std::size_t t = 0; t < asset_->targets.size(); ++t) {
+    weights_[t] = asset_->targets[t].default_weight;
   }
   std::array<double, kBlendshapeCount> blendshapes = state.blendshapes;
   // Gaze also drives the lids' eyeLook* targets, as far as the face state does not already.
@@ -1004,7 +1033,7 @@ const std::vector<GltfPart>& GltfAvatar::Pose(const FaceState& state, bool shade
     if (eye < 0) {
       WriteVertices(i, nullptr, {});
     } else {
-      const gltf::Eyeball& eyeball = eye == 0 ? *asset_.left_eye : *asset_.right_eye;
+      const gltf::Eyeball& eyeball = eye == 0 ? *asset_->left_eye : *asset_->right_eye;
       WriteVertices(i, &rotations[eye], eyeball.centre);
     }
   }
@@ -1017,7 +1046,7 @@ void GltfAvatar::WriteVertices(std::size_t part_index, const std::array<float, 9
                                const gltf::Vec3& eye_centre) {
   GltfPart& part = parts_[part_index];
   const auto p = static_cast<std::size_t>(part.primitive);
-  const gltf::Mat4& world_from_mesh = asset_.primitives[p].world_from_mesh;
+  const gltf::Mat4& world_from_mesh = asset_->primitives[p].world_from_mesh;
   const bool identity = IsIdentity(world_from_mesh);
   const std::span<const gltf::Vec3> positions = morpher_.positions(p);
   const std::span<const gltf::Vec3> normals = morpher_.normals(p);

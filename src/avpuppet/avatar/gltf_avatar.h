@@ -121,8 +121,14 @@ class GltfAvatar {
   static std::unique_ptr<GltfAvatar> Load(const std::filesystem::path& path,
                                           const GltfAvatarOptions& options = {});
   GltfAvatar(gltf::AvatarAsset asset, const GltfAvatarOptions& options = {});
+  // The asset shared, not copied (it is never changed).
+  GltfAvatar(std::shared_ptr<const gltf::AvatarAsset> asset, const GltfAvatarOptions& options = {});
   GltfAvatar(const GltfAvatar&) = delete;
   GltfAvatar& operator=(const GltfAvatar&) = delete;
+  // A new avatar at rest with what the constructor derives (openings, tongue rig, paint, pivot,
+  // landmarks) copied from this one and the asset shared: what a render thread makes from the
+  // avatar loaded once, in a few milliseconds instead of the constructor's 100 or more.
+  std::unique_ptr<GltfAvatar> Clone() const;
 
   // Morphs and poses every drawn part for `state` (head motion aside). Valid until next call.
   // `shade_mouth`: the mouth's inside darkened as options' shade_mouth says; false: lit as the
@@ -152,12 +158,13 @@ class GltfAvatar {
   std::optional<gltf::Vec3> Landmark(int id) const;
   // The same in the neutral pose (what framing uses, so that expressions do not move the camera).
   std::optional<gltf::Vec3> RestLandmark(int id) const;
-  bool has_landmarks() const { return !asset_.landmarks68.empty(); }
+  bool has_landmarks() const { return !asset_->landmarks68.empty(); }
   // Target weights of the last Pose (one per AvatarAsset::targets).
   const std::vector<float>& weights() const { return weights_; }
   // "<file>: no targets for N of 52 ARKit blendshapes: a, b, ..." or empty.
   const std::string& missing_warning() const { return missing_warning_; }
-  const gltf::AvatarAsset& asset() const { return asset_; }
+  const gltf::AvatarAsset& asset() const { return *asset_; }
+  const std::shared_ptr<const gltf::AvatarAsset>& shared_asset() const { return asset_; }
 
  private:
   struct Drive {  // one asset target (or expression bind) a blendshape drives
@@ -174,7 +181,10 @@ class GltfAvatar {
   void WriteVertices(std::size_t part_index, const std::array<float, 9>* eye_rotation,
                      const gltf::Vec3& eye_centre);
 
-  gltf::AvatarAsset asset_;
+  struct CloneTag {};
+  GltfAvatar(const GltfAvatar& prototype, CloneTag);
+
+  std::shared_ptr<const gltf::AvatarAsset> asset_;  // never null
   GltfAvatarOptions options_;
   gltf::Morpher morpher_;
   std::array<std::vector<Drive>, kBlendshapeCount> drives_;

@@ -385,5 +385,47 @@ TEST(GltfAvatar, TheTongueIslandIsRiggedWithBadinsParametersAndKeptBelowThePalat
   EXPECT_NEAR(at(centre)[1], rest[1], 1e-6f);
 }
 
+// Every vertex (position, normal, colour) of two avatars' parts, equal.
+void ExpectSameParts(const GltfAvatar& a, const GltfAvatar& b) {
+  ASSERT_EQ(a.parts().size(), b.parts().size());
+  for (std::size_t p = 0; p < a.parts().size(); ++p) {
+    const std::vector<render::Vertex>& va = a.parts()[p].mesh.vertices;
+    const std::vector<render::Vertex>& vb = b.parts()[p].mesh.vertices;
+    ASSERT_EQ(va.size(), vb.size());
+    for (std::size_t v = 0; v < va.size(); ++v) {
+      for (int k = 0; k < 3; ++k) {
+        ASSERT_EQ(va[v].position[k], vb[v].position[k]) << "part " << p << " vertex " << v;
+        ASSERT_EQ(va[v].normal[k], vb[v].normal[k]) << "part " << p << " vertex " << v;
+      }
+      for (int k = 0; k < 4; ++k) ASSERT_EQ(va[v].color[k], vb[v].color[k]);
+    }
+    EXPECT_EQ(a.parts()[p].opening, b.parts()[p].opening);
+  }
+}
+
+TEST(GltfAvatar, ACloneOfAPosedAvatarStartsAtRestAndPosesAsAFreshLoad) {
+  for (GlbBuilder glb : {MouthWithTongue(), BoxHead().b}) {
+    auto original = LoadGlb(glb, "avatar.glb");
+    auto fresh = LoadGlb(glb, "avatar.glb");
+    FaceState s = With({{Blendshape::kJawOpen, 0.7}});
+    s.tongue.td = 2;
+    s.tongue.tb = -1;
+    original->Pose(s);  // the clone must not keep this pose
+    const std::unique_ptr<GltfAvatar> clone = original->Clone();
+    EXPECT_EQ(&clone->asset(), &original->asset());  // shared, not copied
+    EXPECT_EQ(clone->openings().size(), fresh->openings().size());
+    EXPECT_EQ(clone->tongue().has_value(), fresh->tongue().has_value());
+    ExpectSameParts(*clone, *fresh);
+    clone->Pose(s);
+    fresh->Pose(s);
+    ExpectSameParts(*clone, *fresh);
+    EXPECT_EQ(clone->weights(), fresh->weights());
+    // The original goes on as before.
+    original->Pose({});
+    fresh->Pose({});
+    ExpectSameParts(*original, *fresh);
+  }
+}
+
 }  // namespace
 }  // namespace avp::avatar

@@ -38,24 +38,23 @@ class BuiltinRig final : public AvatarRig {
 
 class GltfRig final : public AvatarRig {
  public:
-  GltfRig(const gltf::AvatarAsset& asset, const avatar::GltfAvatarOptions& options)
-      : avatar_(asset, options) {}
+  explicit GltfRig(std::unique_ptr<avatar::GltfAvatar> avatar) : avatar_(std::move(avatar)) {}
   render::Scene Pose(const FaceState& state, const SceneOptions& options, int width,
                      int height) override {
     // The x-ray view shows the tongue through the skin: the mouth lit as the face.
-    avatar_.Pose(state, options.view != View::kSideTranslucent);
-    return GltfAvatarScene(avatar_, state.head, options, width, height);
+    avatar_->Pose(state, options.view != View::kSideTranslucent);
+    return GltfAvatarScene(*avatar_, state.head, options, width, height);
   }
   std::optional<std::pair<render::Vec3, render::Vec3>> RestOuterEyeCorners() const override {
-    const std::optional<gltf::Vec3> right = avatar_.RestLandmark(36);
-    const std::optional<gltf::Vec3> left = avatar_.RestLandmark(45);
+    const std::optional<gltf::Vec3> right = avatar_->RestLandmark(36);
+    const std::optional<gltf::Vec3> left = avatar_->RestLandmark(45);
     if (!right || !left) return std::nullopt;
     return std::pair<render::Vec3, render::Vec3>{{right->x, right->y, right->z},
                                                  {left->x, left->y, left->z}};
   }
 
  private:
-  avatar::GltfAvatar avatar_;
+  std::unique_ptr<avatar::GltfAvatar> avatar_;
 };
 
 // The choice for `asset` (loaded from `file`): its notice and landmark basis.
@@ -65,7 +64,8 @@ AvatarChoice ChoiceOf(gltf::AvatarAsset asset, const avatar::GltfAvatarOptions& 
   choice.gltf = gltf;
   // What the speaker's face state moves that this avatar cannot show, found once here by posing
   // each mapped blendshape alone: a blendshape that moves no target (or expression) is missing.
-  avatar::GltfAvatar probe(std::move(asset), gltf);
+  auto made = std::make_shared<avatar::GltfAvatar>(std::move(asset), gltf);
+  avatar::GltfAvatar& probe = *made;
   std::string missing;
   int count = 0;
   for (const Blendshape b : avatar::kMappedBlendshapes) {
@@ -85,7 +85,8 @@ AvatarChoice ChoiceOf(gltf::AvatarAsset asset, const avatar::GltfAvatarOptions& 
   if (std::optional<avatar::AvatarLandmarkBasis> basis =
           avatar::AvatarLandmarkBasis::Measure(probe))
     choice.retarget = std::make_shared<const avatar::LandmarkRetarget>(std::move(*basis));
-  choice.asset = std::make_shared<const gltf::AvatarAsset>(probe.asset());
+  choice.asset = probe.shared_asset();
+  choice.prototype = std::move(made);
   return choice;
 }
 
@@ -180,7 +181,8 @@ AvatarChoice WithLikeness(const AvatarChoice& choice, const Shape68& speaker_res
 std::unique_ptr<AvatarRig> AvatarRig::Create(const AvatarChoice& choice,
                                              const avatar::BuiltinHeadScale& builtin_scale) {
   if (choice.builtin()) return std::make_unique<BuiltinRig>(builtin_scale);
-  return std::make_unique<GltfRig>(*choice.asset, choice.gltf);
+  if (choice.prototype) return std::make_unique<GltfRig>(choice.prototype->Clone());
+  return std::make_unique<GltfRig>(std::make_unique<avatar::GltfAvatar>(choice.asset, choice.gltf));
 }
 
 }  // namespace avp::puppet

@@ -32,6 +32,9 @@ struct AvatarChoice {
   // onto (avatar/landmark_retarget.h); null otherwise.
   std::shared_ptr<const avatar::LandmarkRetarget> retarget;
   avatar::GltfAvatarOptions gltf;  // how each thread's GltfAvatar is made
+  // The avatar made once from `asset` and `gltf` (its openings, tongue rig and paint found at
+  // load), which each rig clones (GltfAvatar::Clone); null: each rig makes its own.
+  std::shared_ptr<const avatar::GltfAvatar> prototype;
   bool builtin() const { return asset == nullptr; }
 };
 

@@ -2,6 +2,7 @@
 // head, at 720x576, in one process and one renderer: not a test.
 //
 //   build/release/src/avpuppet/puppet/gltf_render_bench [avatar.glb] [frames] [front|side|xray]
+//       [msaa: 0, the render job's default (it antialiases with FXAA after), or 2, 4, 8]
 //
 // Without a file, the ICT head of the data folder ($AVP_DATA_DIR, else ../shared/data).
 #include <chrono>
@@ -50,11 +51,16 @@ int main(int argc, char** argv) {
     avp::render::RendererOptions ro;
     ro.width = 720;
     ro.height = 576;
+    ro.msaa = argc > 4 ? std::atoi(argv[4]) : 0;  // the render job's default: none, then FXAA
     auto renderer = avp::render::Renderer::Create(ro);
 
     const auto load_start = Clock::now();
     auto gltf = avp::avatar::GltfAvatar::Load(glb);
     const double load_ms = Ms(Clock::now() - load_start);
+    // What a render thread pays for its own copy of the avatar loaded once (AvatarRig::Create).
+    const auto clone_start = Clock::now();
+    gltf = gltf->Clone();
+    const double clone_ms = Ms(Clock::now() - clone_start);
     avp::avatar::Head head;
 
     Timing builtin, ict;
@@ -105,9 +111,12 @@ int main(int argc, char** argv) {
                       name, triangles, t.pose_ms / n, t.render_ms / n,
                       (t.pose_ms + t.render_ms) / n);
         };
-        std::printf("%s, %s, 720x576, %d frames, view %s; %s loaded in %.0f ms\n",
-                    renderer->backend().c_str(), renderer->gl_renderer().c_str(), n,
-                    argc > 3 ? argv[3] : "front", glb.filename().string().c_str(), load_ms);
+        std::printf(
+            "%s, %s, 720x576, %d frames, view %s, %dx MSAA; %s loaded in %.0f ms, cloned in %.1f "
+            "ms\n",
+            renderer->backend().c_str(), renderer->gl_renderer().c_str(), n,
+            argc > 3 ? argv[3] : "front", ro.msaa, glb.filename().string().c_str(), load_ms,
+            clone_ms);
         print("built-in", builtin, head.Pose({}).TriangleCount());
         print(glb.filename().string().c_str(), ict, gltf->asset().TriangleCount());
       }
