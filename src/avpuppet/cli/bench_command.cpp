@@ -112,8 +112,8 @@ int RunBenchPuppet(const BenchFlags& f) {
   const auto scratch = std::filesystem::temp_directory_path();
   std::string backend;
   for (const std::string& clip : f.clips) {
-    const puppet::PuppetBench b = puppet::BenchPuppet(clip, f.tracking.ToOptions(),
-                                                      puppet::RenderJobOptions{}, avatars, scratch);
+    const puppet::PuppetBench b = puppet::BenchPuppet(
+        clip, f.tracking.ToOptions(), puppet::RenderJobOptions{}, avatars, scratch, f.repeats);
     const std::string size = std::to_string(b.width) + "x" + std::to_string(b.height);
     for (std::size_t i = 0; i < b.avatars.size(); ++i) {
       const puppet::AvatarBench& a = b.avatars[i];
@@ -131,8 +131,8 @@ int RunBenchPuppet(const BenchFlags& f) {
       "(avatar 720x576, %s, FXAA unless 4x MSAA is named; puppet/s = frames / (track + render "
       "job); x real = puppet/s over the "
       "clip's frame rate; states/track = the face states' time (with the avatar's landmark "
-      "retargeting) over the tracking's)\n",
-      backend.c_str());
+      "retargeting) over the tracking's; medians of %d rounds)\n",
+      backend.c_str(), f.repeats);
   return 0;
 }
 
@@ -199,6 +199,10 @@ Command RegisterBench(CLI::App& app) {
   pp->add_option("clips", f->clips, "Video clips")->required()->check(CLI::ExistingFile);
   pp->add_option("--avatar", f->avatar,
                  "glTF / VRM avatar to run beside the built-in head (default: the ICT face)");
+  pp->add_option("--repeats", f->repeats,
+                 "Rounds of every avatar's runs (tracking too); each figure is their median")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
   f->tracking.Add(*pp);
   CLI::App* e = bench->add_subcommand(
       "experiment",

@@ -39,11 +39,12 @@ struct BenchAvatar {
   int msaa = 0;
 };
 
-// The clip is tracked once; `options.avatar` and `options.msaa` are replaced by each of
-// `avatars` in turn.
+// The clip is tracked `repeats` times; then, `repeats` rounds, each avatar of `avatars` in turn
+// (`options.avatar` and `options.msaa` replaced by its own) renders the first track, alone and
+// as the job. Every figure is the median of its runs.
 PuppetBench BenchPuppet(const std::filesystem::path& clip,
                         const tracking::TrackingOptions& tracking, const RenderJobOptions& options,
                         const std::vector<BenchAvatar>& avatars,
-                        const std::filesystem::path& scratch);
+                        const std::filesystem::path& scratch, int repeats = 1);
 
 }  // namespace avp::puppet

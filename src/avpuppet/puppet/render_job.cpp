@@ -9,6 +9,7 @@
 #include <cstdio>
 #include <deque>
 #include <exception>
+#include <future>
 #include <mutex>
 #include <optional>
 #include <stdexcept>
@@ -103,14 +104,36 @@ std::unique_ptr<render::Renderer> CreateRenderer(const RenderJobOptions& options
   return renderer;
 }
 
-// The audio stream to mux, or nothing (with a notice) when the source has none.
-std::optional<video::AudioStream> ProbeSound(const RenderJobOptions& options,
-                                             RenderJobResult& result) {
-  if (options.audio.empty()) return std::nullopt;
-  std::optional<video::AudioStream> audio = video::ProbeAudio(options.audio);
-  if (!audio) result.audio_notice = options.audio.string() + " has no audio: the video is silent";
-  return audio;
-}
+// The audio stream to mux, or nothing (with a notice why) when the source has none.
+struct Sound {
+  std::optional<video::AudioStream> stream;
+  std::string notice;
+};
+
+// The sound probed (ffprobe, about 0.1 s) on a thread of its own, while the job starts its
+// renderer and avatar. The future is waited for by the destructor of a SoundProbe however the
+// job ends.
+class SoundProbe {
+ public:
+  explicit SoundProbe(const std::filesystem::path& audio)
+      : future_(std::async(std::launch::async, [audio] {
+          Sound sound;
+          if (audio.empty()) return sound;
+          sound.stream = video::ProbeAudio(audio);
+          if (!sound.stream) sound.notice = audio.string() + " has no audio: the video is silent";
+          return sound;
+        })) {}
+  SoundProbe(const SoundProbe&) = delete;
+  SoundProbe& operator=(const SoundProbe&) = delete;
+  ~SoundProbe() {
+    if (future_.valid()) future_.wait();
+  }
+  // Waits for the probe (once); rethrows what it threw.
+  Sound Get() { return future_.get(); }
+
+ private:
+  std::future<Sound> future_;
+};
 
 }  // namespace
 
@@ -175,8 +198,9 @@ RenderJobResult RenderFaceStates(const std::vector<FaceState>& states, double fi
   result.frames = static_cast<int>(states.size());
 
   // Everything that can fail before the work: the audio source, the speaker video, the
-  // renderer, the output file.
-  const std::optional<video::AudioStream> audio = ProbeSound(options, result);
+  // renderer, the output file. The sound is probed (ffprobe, about 0.1 s) while the render
+  // thread makes its avatar and draws the first frames; the encoder starts once it is known.
+  SoundProbe probe(options.audio);
   std::unique_ptr<video::VideoSource> speaker;
   int out_width = options.width;
   if (options.side_by_side) {
@@ -191,40 +215,14 @@ RenderJobResult RenderFaceStates(const std::vector<FaceState>& states, double fi
   }
   std::unique_ptr<render::Renderer> renderer = CreateRenderer(options, result);
   if (!output.parent_path().empty()) fs::create_directories(output.parent_path());
-  // One ffmpeg pass encodes the frames and muxes the sound; the first frame is at
-  // first_timestamp_s, so the audio starts there too.
-  video::EncoderOptions encoder_options;
-  encoder_options.width = out_width;
-  encoder_options.height = options.height;
-  encoder_options.fps = result.fps;
-  if (audio) {
-    encoder_options.audio = options.audio;
-    encoder_options.audio_codec = audio->codec;
-    encoder_options.audio_start_s = std::max(0.0, first_timestamp_s);
-    // A sound that ends before the last frame (or of unknown length) is padded with silence to
-    // the video's end; the video keeps every frame. Said when it is short by a tenth of a second
-    // or more (GRID's own sound ends 0.05 s early).
-    const double video_s = static_cast<double>(states.size()) / result.fps;
-    const double sound_s = audio->duration_s - encoder_options.audio_start_s;
-    encoder_options.pad_audio = !(audio->duration_s > 0) || sound_s < video_s - 0.5 / result.fps;
-    if (audio->duration_s > 0 && sound_s < video_s - 0.1) {
-      char notice[256];
-      std::snprintf(notice, sizeof notice,
-                    "the sound of %s ends %.2f s before the video (%.2f of %.2f s): padded with "
-                    "silence",
-                    options.audio.string().c_str(), video_s - std::max(0.0, sound_s),
-                    std::max(0.0, sound_s), video_s);
-      result.audio_notice = notice;
-    }
-  }
-  auto writer = std::make_unique<video::FfmpegEncoder>(output, encoder_options);
 
   // render thread -> encode thread (this one): the avatar's picture and the speaker's frame
-  // beside it, put together (and antialiased) here, where the encoder leaves time to spare.
+  // beside it, put together (and antialiased) here, where the encoder leaves time to spare. Room
+  // for the frames drawn while the sound is probed.
   struct Rendered {
     Image avatar, speaker;
   };
-  Channel<Rendered> frames(4);
+  Channel<Rendered> frames(8);
   std::exception_ptr render_error;
   double render_busy = 0.0;
   std::thread render_thread([&] {
@@ -266,6 +264,46 @@ RenderJobResult RenderFaceStates(const std::vector<FaceState>& states, double fi
     frames.Close();
   });
 
+  // One ffmpeg pass encodes the frames and muxes the sound; the first frame is at
+  // first_timestamp_s, so the audio starts there too.
+  std::unique_ptr<video::FfmpegEncoder> writer;
+  bool with_sound = false;
+  try {
+    const Sound sound = probe.Get();
+    const std::optional<video::AudioStream>& audio = sound.stream;
+    result.audio_notice = sound.notice;
+    with_sound = audio.has_value();
+    video::EncoderOptions encoder_options;
+    encoder_options.width = out_width;
+    encoder_options.height = options.height;
+    encoder_options.fps = result.fps;
+    if (audio) {
+      encoder_options.audio = options.audio;
+      encoder_options.audio_codec = audio->codec;
+      encoder_options.audio_start_s = std::max(0.0, first_timestamp_s);
+      // A sound that ends before the last frame (or of unknown length) is padded with silence
+      // to the video's end; the video keeps every frame. Said when it is short by a tenth of a
+      // second or more (GRID's own sound ends 0.05 s early).
+      const double video_s = static_cast<double>(states.size()) / result.fps;
+      const double sound_s = audio->duration_s - encoder_options.audio_start_s;
+      encoder_options.pad_audio = !(audio->duration_s > 0) || sound_s < video_s - 0.5 / result.fps;
+      if (audio->duration_s > 0 && sound_s < video_s - 0.1) {
+        char notice[256];
+        std::snprintf(notice, sizeof notice,
+                      "the sound of %s ends %.2f s before the video (%.2f of %.2f s): padded "
+                      "with silence",
+                      options.audio.string().c_str(), video_s - std::max(0.0, sound_s),
+                      std::max(0.0, sound_s), video_s);
+        result.audio_notice = notice;
+      }
+    }
+    writer = std::make_unique<video::FfmpegEncoder>(output, encoder_options);
+  } catch (...) {
+    frames.Abort();
+    render_thread.join();
+    throw;
+  }
+
   int written = 0;
   double encode_busy = 0.0;
   std::exception_ptr encode_error;
@@ -292,7 +330,7 @@ RenderJobResult RenderFaceStates(const std::vector<FaceState>& states, double fi
   result.render_seconds = render_busy;
   result.encode_seconds = encode_busy;
 
-  result.audio = audio.has_value();
+  result.audio = with_sound;
   result.seconds = Since(start);
   return result;
 }
@@ -302,7 +340,7 @@ RenderJobResult RenderAvatarStream(const ParamsProducer& produce, double fps,
   const auto start = Clock::now();
   RenderJobResult result;
   result.fps = fps > 0 ? fps : 25.0;
-  const std::optional<video::AudioStream> audio = ProbeSound(options, result);
+  SoundProbe probe(options.audio);
   std::unique_ptr<render::Renderer> renderer = CreateRenderer(options, result);
   if (!output.parent_path().empty()) fs::create_directories(output.parent_path());
 
@@ -359,6 +397,7 @@ RenderJobResult RenderAvatarStream(const ParamsProducer& produce, double fps,
   });
 
   std::unique_ptr<video::FfmpegEncoder> writer;
+  std::optional<video::AudioStream> audio;
   std::exception_ptr encode_error;
   double encode_busy = 0.0;
   try {
@@ -369,6 +408,9 @@ RenderJobResult RenderAvatarStream(const ParamsProducer& produce, double fps,
                                                  : SideBySide(frame->speaker, frame->avatar);
       encode_busy += Since(t_frame);
       if (!writer) {
+        const Sound sound = probe.Get();
+        audio = sound.stream;
+        result.audio_notice = sound.notice;
         // The first frame's time is where the sound starts.
         video::EncoderOptions encoder_options;
         encoder_options.width = image.width();

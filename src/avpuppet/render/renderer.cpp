@@ -97,7 +97,12 @@ void main() {
   float highlight = n_dot_l > 0.0 ? pow(max(dot(n, half_vector), 0.0), u_shininess) : 0.0;
   vec3 lit = v_color.rgb * (u_ambient + u_diffuse * n_dot_l) + vec3(u_specular * highlight);
   lit = clamp(lit, 0.0, 1.0);
-  vec3 encoded = mix(12.92 * lit, 1.055 * pow(lit, vec3(1.0 / 2.4)) - 0.055,
+  // sRGB's 1.055 x^(1/2.4) - 0.055 from three square roots (x^1/2, x^1/4, x^1/8) instead of
+  // three pow()s: a minimax fit over (0.0031308, 1], within 0.06 of an 8-bit level (3 % of the
+  // values round to the next level). llvmpipe draws the ICT head about 18 % faster.
+  vec3 s1 = sqrt(lit), s2 = sqrt(s1), s3 = sqrt(s2);
+  vec3 encoded = mix(12.92 * lit,
+                     0.554518984 * s1 + 0.899959924 * s2 - 0.488704976 * s3 + 0.0344275779,
                      step(vec3(0.0031308), lit));
 #ifdef ALPHA_MASK
   frag_color = vec4(encoded, 1.0);
