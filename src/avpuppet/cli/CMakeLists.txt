@@ -5,11 +5,11 @@ avp_library(cli
                     puppet_commands.cpp annotate_command.cpp appearance_commands.cpp
                     landmark_model_commands.cpp stimuli_command.cpp experiment_command.cpp
                     analyze_command.cpp avatar_flags.cpp transfer_command.cpp model_flags.cpp
-                    output_guard.cpp
+                    output_guard.cpp batch_command.cpp
             DEPS avpuppet::tracking avpuppet::articulatory avpuppet::pipeline avpuppet::puppet
                  avpuppet::eval avpuppet::io avpuppet::annotate avpuppet::appearance
                  avpuppet::personal avpuppet::stimuli avpuppet::experiment avpuppet::analysis
-                 avpuppet::video avpuppet::transfer CLI11::CLI11)
+                 avpuppet::video avpuppet::transfer avpuppet::batch CLI11::CLI11)
 
 add_executable(avpuppet main.cpp)
 target_link_libraries(avpuppet PRIVATE avpuppet::cli)

@@ -31,5 +31,6 @@ Command RegisterEvalTracker(CLI::App& app);
 Command RegisterStimuli(CLI::App& app);
 Command RegisterExperiment(CLI::App& app);
 Command RegisterAnalyze(CLI::App& app);
+Command RegisterBatch(CLI::App& app);
 
 }  // namespace avp::cli

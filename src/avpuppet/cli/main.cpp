@@ -30,6 +30,7 @@ int main(int argc, char** argv) {
   add(avp::cli::RegisterRender);
   add(avp::cli::RegisterTrack);
   add(avp::cli::RegisterParams);
+  add(avp::cli::RegisterBatch);
   add(avp::cli::RegisterTrainModel);
   add(avp::cli::RegisterTrainPrior);
   add(avp::cli::RegisterSelectFrames);
@@ -52,6 +53,7 @@ int main(int argc, char** argv) {
   const std::pair<const char*, std::vector<const char*>> groups[] = {
       {"The job: a speaker's video to the avatar", {"puppet", "render"}},
       {"Its steps", {"track", "params"}},
+      {"Corpora", {"batch"}},
       {"Training (a speaker's models, the trackers, the appearance maps)",
        {"train-model", "train-prior", "select-frames", "annotate", "train-appearance",
         "select-landmark-frames", "train-tracker", "train-asm"}},

@@ -1,7 +1,6 @@
 # The identification experiment (issue 7): design, database, web server and its page.
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(AVP_EXPERIMENT_HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
-pkg_check_modules(AVP_SQLITE3 REQUIRED IMPORTED_TARGET sqlite3)
 
 # The page is a plain .html file compiled in as a string (as annotate's page).
 set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS
@@ -10,11 +9,11 @@ file(READ ${CMAKE_CURRENT_SOURCE_DIR}/experiment_page.html AVP_EXPERIMENT_PAGE)
 configure_file(experiment_page.cpp.in ${CMAKE_CURRENT_BINARY_DIR}/experiment_page.cpp @ONLY)
 
 avp_library(experiment
-            SOURCES manifest.cpp design.cpp sqlite.cpp experiment_db.cpp answers_csv.cpp
+            SOURCES manifest.cpp design.cpp experiment_db.cpp answers_csv.cpp
                     experiment_server.cpp class_load.cpp placeholder_manifest.cpp server_bench.cpp
                     ${CMAKE_CURRENT_BINARY_DIR}/experiment_page.cpp
-            DEPS avpuppet::core avpuppet::io avpuppet::http
-            PRIVATE_DEPS PkgConfig::AVP_EXPERIMENT_HTTPLIB PkgConfig::AVP_SQLITE3
+            DEPS avpuppet::core avpuppet::io avpuppet::http avpuppet::sql
+            PRIVATE_DEPS PkgConfig::AVP_EXPERIMENT_HTTPLIB
                          nlohmann_json::nlohmann_json Threads::Threads)
 
 avp_test(experiment/design_test SOURCES design_test.cpp

@@ -25,7 +25,7 @@
 
 #include "avpuppet/experiment/design.h"
 #include "avpuppet/experiment/manifest.h"
-#include "avpuppet/experiment/sqlite.h"
+#include "avpuppet/sql/sqlite.h"
 
 namespace avp::experiment {
 

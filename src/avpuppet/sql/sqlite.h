@@ -3,7 +3,7 @@
 // std::runtime_error with SQLite's message and the database's file name.
 //
 // Thread safety: none of its own; a Database and its Statements are used by one thread at a
-// time (ExperimentDb holds a mutex).
+// time (the experiment's ExperimentDb holds a mutex).
 #pragma once
 
 #include <cstdint>
@@ -15,7 +15,7 @@
 struct sqlite3;
 struct sqlite3_stmt;
 
-namespace avp::experiment::sql {
+namespace avp::sql {
 
 class Database {
  public:
@@ -47,6 +47,7 @@ class Statement {
   // Parameters are 1-based, as in SQLite. Bind(i, std::nullopt) binds NULL.
   Statement& Bind(int i, std::int64_t value);
   Statement& Bind(int i, std::string_view value);
+  Statement& Bind(int i, const std::string& value) { return Bind(i, std::string_view(value)); }
   Statement& Bind(int i, const std::optional<std::string>& value);
   Statement& Bind(int i, const std::optional<std::int64_t>& value);
   // Advances to the next row: true if there is one, false when done.
@@ -82,4 +83,4 @@ class Transaction {
   bool open_ = true;
 };
 
-}  // namespace avp::experiment::sql
+}  // namespace avp::sql

@@ -1,10 +1,10 @@
-#include "avpuppet/experiment/sqlite.h"
+#include "avpuppet/sql/sqlite.h"
 
 #include <sqlite3.h>
 
 #include <stdexcept>
 
-namespace avp::experiment::sql {
+namespace avp::sql {
 
 Database::Database(const std::filesystem::path& path) : name_(path.string()) {
   const int rc =
@@ -123,4 +123,4 @@ void Transaction::Commit() {
   open_ = false;
 }
 
-}  // namespace avp::experiment::sql
+}  // namespace avp::sql

@@ -1,0 +1,11 @@
+# avpuppet batch: a corpus manifest through the pipeline's steps, resumable (a SQLite state
+# database), in worker processes of the binary itself; --shard for a Slurm job array.
+avp_library(batch SOURCES manifest.cpp plan.cpp state_db.cpp batch_job.cpp
+            DEPS avpuppet::core avpuppet::io avpuppet::sql avpuppet::video)
+
+avp_test(batch/batch_test SOURCES batch_test.cpp DEPS avpuppet::batch)
+# The binary's batch command on GRID clips: resuming, a failing item, Ctrl-C and kill -9.
+avp_script_test(batch/batch_data_test
+                COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/batch_data_test.sh
+                        $<TARGET_FILE:avpuppet>
+                LABELS data COST 20)

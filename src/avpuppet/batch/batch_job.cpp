@@ -1,0 +1,324 @@
+#include "avpuppet/batch/batch_job.h"
+
+#include <fcntl.h>
+#include <signal.h>
+#include <sys/prctl.h>
+#include <sys/resource.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <cerrno>
+#include <chrono>
+#include <cstdio>
+#include <cstring>
+#include <fstream>
+#include <map>
+#include <set>
+#include <stdexcept>
+#include <system_error>
+#include <thread>
+
+#include "avpuppet/video/video_source.h"
+
+namespace avp::batch {
+namespace fs = std::filesystem;
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double Since(Clock::time_point t) {
+  return std::chrono::duration<double>(Clock::now() - t).count();
+}
+
+double Seconds(const timeval& t) { return t.tv_sec + t.tv_usec / 1e6; }
+
+// The last non-empty line of an item's log: its command's one-line error.
+std::string LastLineOf(const fs::path& log) {
+  std::ifstream in(log);
+  std::string line, last;
+  while (std::getline(in, line))
+    if (line.find_first_not_of(" \t\r") != std::string::npos) last = line;
+  // A progress line rewritten in place ends with the last rewrite.
+  if (const std::size_t cr = last.rfind('\r'); cr != std::string::npos) last = last.substr(cr + 1);
+  if (last.size() > 300) last = last.substr(0, 300) + "...";
+  return last;
+}
+
+// A video's length in seconds, from its container; 0 when it cannot be read (the item's own
+// command then says why).
+double VideoSeconds(const fs::path& path) {
+  try {
+    video::SourceOptions source;
+    source.path = path.string();
+    const video::StreamInfo info = video::VideoSource::Open(source)->Info();
+    if (info.frame_count && info.native_fps > 0) return *info.frame_count / info.native_fps;
+  } catch (const std::exception&) {
+  }
+  return 0.0;
+}
+
+struct Running {
+  const Item* item = nullptr;
+  Clock::time_point start;
+  fs::path log;
+};
+
+// Starts `item` as a child process of its own group that dies with us. Returns its pid.
+pid_t Launch(const fs::path& binary, const Item& item, const fs::path& log) {
+  std::vector<std::string> args = {binary.string()};
+  args.insert(args.end(), item.args.begin(), item.args.end());
+  std::vector<char*> argv;
+  for (std::string& a : args) argv.push_back(a.data());
+  argv.push_back(nullptr);
+  const std::string log_name = log.string();
+  const pid_t parent = ::getpid();
+  const pid_t pid = ::fork();
+  if (pid < 0) throw std::system_error(errno, std::generic_category(), "fork");
+  if (pid == 0) {
+    // The child: only async-signal-safe calls until exec.
+    ::setpgid(0, 0);  // Ctrl-C on the terminal reaches the batch, which stops its items itself
+    ::prctl(PR_SET_PDEATHSIG, SIGTERM);
+    if (::getppid() != parent) ::_exit(125);
+    const int in = ::open("/dev/null", O_RDONLY);
+    const int out = ::open(log_name.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    if (in < 0 || out < 0) ::_exit(126);
+    ::dup2(in, 0);
+    ::dup2(out, 1);
+    ::dup2(out, 2);
+    ::execv(argv[0], argv.data());
+    const char message[] = "avpuppet batch: cannot run the avpuppet binary\n";
+    [[maybe_unused]] const ssize_t ignored = ::write(2, message, sizeof message - 1);
+    ::_exit(127);
+  }
+  ::setpgid(pid, pid);  // also here, so that it holds before the child runs
+  return pid;
+}
+
+}  // namespace
+
+BatchSummary RunBatch(const Manifest& manifest, const BatchOptions& options) {
+  const auto start = Clock::now();
+  if (options.jobs < 1) throw std::invalid_argument("--jobs must be at least 1");
+  const fs::path& out = options.plan.out;
+  const std::vector<Item> plan = PlanBatch(manifest, options.plan);
+  std::error_code ec;
+  fs::create_directories(out, ec);
+  if (ec)
+    throw std::runtime_error(out.string() + ": cannot make the folder (" + ec.message() + ")");
+  std::set<StepName> steps;
+  for (const Item& item : plan) steps.insert(item.step);
+  for (const StepName& step : steps) {
+    for (const char* folder : {"logs/", ""}) {
+      fs::create_directories(out / (std::string(folder) + (step == "model" ? "models" : step)), ec);
+      if (ec)
+        throw std::runtime_error(out.string() + ": cannot make its folders (" + ec.message() + ")");
+    }
+  }
+  StateDb db(out / "batch.sqlite");
+  BatchSummary summary;
+  summary.done_before = db.Sync(plan, options.retry_failed);
+
+  std::map<std::string, const Item*> by_id;
+  for (const Item& item : plan) by_id[item.id] = &item;
+  std::map<std::string, ItemState> state;
+  for (const Item& item : plan) state[item.id] = db.Find(item.id)->state;
+  std::map<fs::path, double> video_seconds;
+  const auto video_of = [&](const Item& item) {
+    double total = 0.0;
+    for (const fs::path& v : item.videos) {
+      auto it = video_seconds.find(v);
+      if (it == video_seconds.end()) it = video_seconds.emplace(v, VideoSeconds(v)).first;
+      total += it->second;
+    }
+    return total;
+  };
+
+  std::map<pid_t, Running> running;
+  BatchProgress progress;
+  progress.total = static_cast<int>(plan.size());
+  const auto count = [&] {
+    progress.done = progress.failed = 0;
+    for (const auto& [id, s] : state) {
+      progress.done += s == ItemState::kDone;
+      progress.failed += s == ItemState::kFailed;
+    }
+    progress.running = static_cast<int>(running.size());
+    progress.elapsed_s = Since(start);
+    if (options.progress) options.progress(progress);
+  };
+  const auto finish = [&](pid_t pid, int status, const rusage& usage) {
+    const Running r = running.at(pid);
+    running.erase(pid);
+    const double wall = Since(r.start);
+    const double cpu = Seconds(usage.ru_utime) + Seconds(usage.ru_stime);
+    std::error_code exists_ec;
+    const bool ok = WIFEXITED(status) && WEXITSTATUS(status) == 0;
+    if (ok && fs::exists(r.item->output, exists_ec)) {
+      db.SetDone(r.item->id, wall, cpu);
+      state[r.item->id] = ItemState::kDone;
+      ++progress.done_this_run;
+      return;
+    }
+    std::string error;
+    if (WIFSIGNALED(status)) {
+      error = std::string("killed by signal ") + std::to_string(WTERMSIG(status)) + " (" +
+              ::strsignal(WTERMSIG(status)) + ")";
+    } else if (ok) {
+      error = "exited 0 without writing " + r.item->output.string();
+    } else {
+      error = LastLineOf(r.log);
+      if (error.empty()) error = "exit code " + std::to_string(WEXITSTATUS(status));
+    }
+    db.SetFailed(r.item->id, error, wall, cpu);
+    state[r.item->id] = ItemState::kFailed;
+  };
+
+  count();
+  bool stop = false;
+  while (true) {
+    // Reap whatever ended.
+    while (!running.empty()) {
+      int status = 0;
+      rusage usage{};
+      const pid_t pid = ::wait4(-1, &status, WNOHANG, &usage);
+      if (pid <= 0) break;
+      if (running.count(pid)) finish(pid, status, usage);
+    }
+    if (!stop && options.cancelled && options.cancelled()) {
+      stop = true;
+      for (const auto& [pid, r] : running) ::kill(-pid, SIGTERM);
+    }
+    if (stop) {
+      if (running.empty()) break;
+      std::this_thread::sleep_for(std::chrono::milliseconds(20));
+      continue;
+    }
+    // What waited on a failure fails with it; what is ready starts.
+    bool changed = true;
+    while (changed) {
+      changed = false;
+      for (const Item& item : plan) {
+        if (state[item.id] != ItemState::kPending) continue;
+        for (const std::string& dep : item.after) {
+          if (state[dep] != ItemState::kFailed) continue;
+          db.SetFailed(item.id, "not run: " + dep + " failed", 0.0, 0.0);
+          state[item.id] = ItemState::kFailed;
+          changed = true;
+          break;
+        }
+      }
+    }
+    bool waiting = false;
+    for (const Item& item : plan) {
+      if (static_cast<int>(running.size()) >= options.jobs) break;
+      if (state[item.id] != ItemState::kPending) continue;
+      const bool ready = std::all_of(item.after.begin(), item.after.end(), [&](const auto& dep) {
+        return state[dep] == ItemState::kDone;
+      });
+      if (!ready) {
+        waiting = true;
+        continue;
+      }
+      db.SetVideoSeconds(item.id, video_of(item));
+      const fs::path log =
+          out / "logs" / (item.step == "model" ? "models" : item.step) /
+          ((item.recording.empty() ? FileNameOf(item.speaker) : item.recording) + ".log");
+      db.SetRunning(item.id);
+      state[item.id] = ItemState::kRunning;
+      const pid_t pid = Launch(options.binary, item, log);
+      running[pid] = {&item, Clock::now(), log};
+    }
+    count();
+    if (running.empty() && !waiting) break;
+    if (running.empty() && waiting) {
+      // Nothing runs and nothing can start: a dependency outside this plan (cannot happen with
+      // PlanBatch's plans), so give up on those items rather than wait for ever.
+      for (const Item& item : plan)
+        if (state[item.id] == ItemState::kPending) {
+          db.SetFailed(item.id, "not run: what it needs is not in this batch", 0.0, 0.0);
+          state[item.id] = ItemState::kFailed;
+        }
+      break;
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+  // Items stopped by a cancel go back to pending: the next run starts them again.
+  for (const Item& item : plan)
+    if (state[item.id] == ItemState::kRunning ||
+        (stop && state[item.id] == ItemState::kFailed && db.Find(item.id)->attempts > 0 &&
+         db.Find(item.id)->error.rfind("killed by signal", 0) == 0)) {
+      db.SetPending(item.id);
+      state[item.id] = ItemState::kPending;
+    }
+  count();
+
+  std::vector<ItemRow> rows;
+  for (const Item& item : plan) rows.push_back(*db.Find(item.id));
+  BatchSummary merged = SummaryOf(rows);
+  merged.done_before = summary.done_before;
+  merged.interrupted = stop;
+  merged.seconds = Since(start);
+  return merged;
+}
+
+BatchSummary SummaryOf(const std::vector<ItemRow>& rows) {
+  BatchSummary s;
+  std::map<std::string, StepSummary> steps;
+  std::map<std::string, double> recordings;  // name -> video seconds
+  for (const ItemRow& row : rows) {
+    ++s.items;
+    StepSummary& step = steps[row.step];
+    step.step = row.step;
+    switch (row.state) {
+      case ItemState::kDone:
+        ++s.done;
+        ++step.done;
+        step.video_hours += row.video_seconds / 3600.0;
+        step.cpu_seconds += row.cpu_seconds;
+        step.wall_seconds += row.seconds;
+        break;
+      case ItemState::kFailed:
+        ++s.failed;
+        ++step.failed;
+        s.failures.push_back(row);
+        break;
+      default:
+        ++s.pending;
+        ++step.pending;
+    }
+    if (!row.recording.empty() && row.video_seconds > 0)
+      recordings[row.recording] = std::max(recordings[row.recording], row.video_seconds);
+    else if (!row.recording.empty())
+      recordings.emplace(row.recording, 0.0);
+  }
+  s.recordings = static_cast<int>(recordings.size());
+  for (const auto& [name, seconds] : recordings) s.video_hours += seconds / 3600.0;
+  for (const char* name : {"track", "model", "params", "puppet"})
+    if (steps.count(name)) s.steps.push_back(steps[name]);
+  return s;
+}
+
+std::string SummaryText(const BatchSummary& s) {
+  std::string out;
+  char line[512];
+  std::snprintf(line, sizeof line,
+                "%d items: %d done (%d of them before this run), %d failed, %d not run; %d "
+                "recordings, %.3f hours of video%s\n",
+                s.items, s.done, s.done_before, s.failed, s.pending, s.recordings, s.video_hours,
+                s.interrupted ? "; interrupted" : "");
+  out += line;
+  std::snprintf(line, sizeof line, "%-8s %6s %6s %8s %12s %10s %14s\n", "step", "done", "failed",
+                "not run", "video hours", "CPU s", "CPU s / hour");
+  out += line;
+  for (const StepSummary& step : s.steps) {
+    std::snprintf(line, sizeof line, "%-8s %6d %6d %8d %12.3f %10.1f %14.0f\n", step.step.c_str(),
+                  step.done, step.failed, step.pending, step.video_hours, step.cpu_seconds,
+                  step.CpuSecondsPerVideoHour());
+    out += line;
+  }
+  for (const ItemRow& f : s.failures) out += "failed: " + f.id + ": " + f.error + "\n";
+  return out;
+}
+
+}  // namespace avp::batch

@@ -1,0 +1,72 @@
+// avpuppet batch: a corpus through the pipeline's steps, resumable, in worker processes.
+//
+// Each item runs as its own avpuppet process (the binary's own subcommand, its output written
+// under a temporary name and renamed by that command), so a crash of one item is that item's
+// failure, not the batch's. Up to `jobs` run at once, each in its own process group and ended
+// with the batch (PR_SET_PDEATHSIG), its stdout and stderr in OUT/logs/STEP/NAME.log. The state
+// of every item is in OUT/batch.sqlite (state_db.h), so running the same command again skips what
+// is done and a killed run loses at most the items in flight.
+#pragma once
+
+#include <filesystem>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "avpuppet/batch/manifest.h"
+#include "avpuppet/batch/plan.h"
+#include "avpuppet/batch/state_db.h"
+
+namespace avp::batch {
+
+struct BatchProgress {
+  int total = 0;  // items in this run (this shard)
+  int done = 0;   // of them, done (before this run too)
+  int failed = 0;
+  int running = 0;
+  int done_this_run = 0;  // for the rate
+  double elapsed_s = 0.0;
+};
+
+struct BatchOptions {
+  PlanOptions plan;
+  std::filesystem::path binary;  // the avpuppet binary the items run (/proc/self/exe)
+  int jobs = 1;
+  bool retry_failed = false;
+  // Polled between items: true ends the batch, its running items stopped (SIGTERM) and pending.
+  std::function<bool()> cancelled;
+  std::function<void(const BatchProgress&)> progress;
+};
+
+// One step's figures, over the items of this run's plan that are done.
+struct StepSummary {
+  StepName step;
+  int done = 0, failed = 0, pending = 0;
+  double video_hours = 0.0;  // of the done items' recordings
+  double cpu_seconds = 0.0, wall_seconds = 0.0;
+  double CpuSecondsPerVideoHour() const { return video_hours > 0 ? cpu_seconds / video_hours : 0; }
+};
+
+struct BatchSummary {
+  int items = 0, done = 0, failed = 0, pending = 0;
+  int done_before = 0;  // done already when this run started
+  int recordings = 0;
+  double video_hours = 0.0;  // of the plan's recordings
+  double seconds = 0.0;      // this run, wall
+  bool interrupted = false;
+  std::vector<StepSummary> steps;  // in run order: track, model, params, puppet
+  std::vector<ItemRow> failures;   // the failed items, with their errors
+};
+
+// Runs the plan of `manifest` (ReadManifest) as `options` say. Throws std::runtime_error (one
+// line) when OUT cannot be made or its database opened; an item's failure is in the summary.
+BatchSummary RunBatch(const Manifest& manifest, const BatchOptions& options);
+
+// The summary as text: counts, video hours, and per step CPU seconds per hour of video.
+std::string SummaryText(const BatchSummary& summary);
+
+// The summary of the items `rows` (from one or several shards' databases), as RunBatch makes it
+// for its own items: the Slurm array's final merge.
+BatchSummary SummaryOf(const std::vector<ItemRow>& rows);
+
+}  // namespace avp::batch
