@@ -88,13 +88,52 @@ for v in "$out"/puppet/*.mp4; do ffprobe -v error "$v" >/dev/null 2>&1 || ok=0; 
 
 # Shards: together every item once.
 for k in 1 2; do
-  "$bin" batch "$manifest" -o "$tmp/shard$k" --steps track,params --shard $k/2 -q || fail "shard $k"
+  "$bin" batch "$manifest" -o "$tmp/sharded" --steps track,params --shard $k/2 -q || fail "shard $k"
 done
-a=$(sqlite3 "$tmp/shard1/batch.sqlite" "SELECT id FROM items")
-b=$(sqlite3 "$tmp/shard2/batch.sqlite" "SELECT id FROM items")
+a=$(sqlite3 "$tmp/sharded/shards/1-of-2.sqlite" "SELECT id FROM items")
+b=$(sqlite3 "$tmp/sharded/shards/2-of-2.sqlite" "SELECT id FROM items")
 all=$(printf '%s\n%s\n' "$a" "$b" | sort)
 [ "$(echo "$all" | wc -l)" -eq 12 ] && [ "$(echo "$all" | uniq | wc -l)" -eq 12 ] &&
   [ -n "$a" ] && [ -n "$b" ] && pass "2 shards: 12 items, each once" || fail "shards: $all"
+# The Slurm array script: its tasks run as Slurm runs them (SLURM_ARRAY_TASK_ID), one killed
+# mid-way and run again, then the merge; and its submission (bash FILE) through a stand-in sbatch
+# that records what it was given.
+"$bin" batch "$manifest" -o "$tmp/slurm" --steps track,params,puppet --puppet-args "--avatar builtin" \
+  --jobs 1 --slurm-script "$tmp/array.sbatch" --slurm-tasks 2 -q
+grep -q "^#SBATCH --array=1-2$" "$tmp/array.sbatch" && pass "the array script: 2 tasks" || fail "array script"
+SLURM_ARRAY_TASK_ID=1 bash "$tmp/array.sbatch" &
+task=$!
+for _ in $(seq 100); do
+  [ "$(sqlite3 "$tmp/slurm/shards/1-of-2.sqlite" "SELECT count(*) FROM items WHERE step = 'puppet' AND state = 'running'" 2>/dev/null)" -gt 0 ] 2>/dev/null && break
+  sleep 0.1
+done
+kill -TERM $task  # as scancel does
+wait $task
+for k in 1 2; do SLURM_ARRAY_TASK_ID=$k bash "$tmp/array.sbatch" || fail "task $k"; done
+"$bin" batch "$manifest" -o "$tmp/slurm" --steps track,params,puppet --puppet-args "--avatar builtin" \
+  --merge-shards 2 >"$tmp/merged"
+rc=$?
+[ $rc -eq 0 ] && grep -q "^17 items: 17 done" "$tmp/merged" && grep -Eq "^puppet +5 +0 +0 " "$tmp/merged" &&
+  [ "$(ls "$tmp/slurm/puppet" | grep -c '\.mp4$')" -eq 5 ] && [ "$(ls "$tmp/slurm/params" | grep -c '\.csv$')" -eq 5 ] &&
+  cmp -s "$tmp/merged" "$tmp/slurm/summary.txt" &&
+  pass "a task stopped and run again, the merge: every output once, $(head -1 "$tmp/merged")" ||
+  fail "slurm merge: exit $rc, $(cat "$tmp/merged")"
+mkdir "$tmp/fakebin"
+cat >"$tmp/fakebin/sbatch" <<'FAKE'
+#!/bin/bash
+n=$(ls "$SBATCH_LOG_DIR" | wc -l)
+printf '%s\n' "$@" >"$SBATCH_LOG_DIR/$n"
+echo "$((100 + n))"
+FAKE
+chmod +x "$tmp/fakebin/sbatch"
+mkdir "$tmp/sbatch_calls"
+PATH="$tmp/fakebin:$PATH" SBATCH_LOG_DIR="$tmp/sbatch_calls" bash "$tmp/array.sbatch" >"$tmp/submitted"
+grep -q "submitted the array 100 and the merge 101" "$tmp/submitted" &&
+  grep -qx -- "--dependency=afterany:100" "$tmp/sbatch_calls/1" &&
+  grep -q -- "--merge-shards 2" "$tmp/sbatch_calls/1" &&
+  pass "bash FILE submits the array, then the merge after it" ||
+  fail "submission: $(cat "$tmp/submitted" "$tmp/sbatch_calls"/*)"
+
 "$bin" batch "$manifest" -o "$tmp/bad" --shard 3/2 2>"$tmp/err"
 [ $? -ne 0 ] && grep -q "expected K/N" "$tmp/err" && [ ! -e "$tmp/bad" ] && pass "--shard 3/2 refused" || fail "--shard 3/2"
 finish

@@ -115,7 +115,11 @@ BatchSummary RunBatch(const Manifest& manifest, const BatchOptions& options) {
         throw std::runtime_error(out.string() + ": cannot make its folders (" + ec.message() + ")");
     }
   }
-  StateDb db(out / "batch.sqlite");
+  if (options.plan.shard.n > 1) {
+    fs::create_directories(out / "shards", ec);
+    if (ec) throw std::runtime_error(out.string() + ": cannot make shards/ (" + ec.message() + ")");
+  }
+  StateDb db(StateDbFile(out, options.plan.shard));
   BatchSummary summary;
   summary.done_before = db.Sync(plan, options.retry_failed);
 
@@ -262,6 +266,95 @@ BatchSummary RunBatch(const Manifest& manifest, const BatchOptions& options) {
   return merged;
 }
 
+fs::path StateDbFile(const fs::path& out, const Shard& shard) {
+  if (shard.n == 1) return out / "batch.sqlite";
+  return out / "shards" / (std::to_string(shard.k) + "-of-" + std::to_string(shard.n) + ".sqlite");
+}
+
+fs::path SummaryFile(const fs::path& out, const Shard& shard) {
+  if (shard.n == 1) return out / "summary.txt";
+  return out / "shards" /
+         (std::to_string(shard.k) + "-of-" + std::to_string(shard.n) + ".summary.txt");
+}
+
+BatchSummary MergeShards(const Manifest& manifest, const PlanOptions& plan, int n) {
+  PlanOptions whole = plan;
+  whole.shard = {1, 1};
+  std::set<std::string> expected;
+  for (const Item& item : PlanBatch(manifest, whole)) expected.insert(item.id);
+  std::map<std::string, int> shard_of;
+  std::vector<ItemRow> rows;
+  for (int k = 1; k <= n; ++k) {
+    const fs::path file = StateDbFile(plan.out, {k, n});
+    std::error_code ec;
+    if (!fs::is_regular_file(file, ec))
+      throw std::runtime_error(file.string() + " is missing: shard " + std::to_string(k) + " of " +
+                               std::to_string(n) + " has not run");
+    StateDb db(file);
+    for (ItemRow& row : db.All()) {
+      if (!expected.count(row.id)) continue;  // from an older manifest
+      const auto [other, fresh] = shard_of.emplace(row.id, k);
+      if (!fresh)
+        throw std::runtime_error(row.id + " is in shards " + std::to_string(other->second) +
+                                 " and " + std::to_string(k) +
+                                 ": the shards were made with other options");
+      rows.push_back(std::move(row));
+    }
+  }
+  for (const std::string& id : expected)
+    if (!shard_of.count(id)) {
+      ItemRow missing;
+      missing.id = id;
+      missing.step = id.substr(0, id.find('/'));
+      rows.push_back(missing);  // pending: no shard ran it
+    }
+  return SummaryOf(rows);
+}
+
+namespace {
+std::string ShellQuoted(const std::string& s) {
+  std::string out = "'";
+  for (char c : s) out += c == '\'' ? std::string("'\\''") : std::string(1, c);
+  return out + "'";
+}
+}  // namespace
+
+std::string SlurmScript(const SlurmOptions& o) {
+  const auto q = [](const fs::path& p) { return ShellQuoted(fs::absolute(p).string()); };
+  std::string args;
+  for (const std::string& a : o.batch_args) args += " " + ShellQuoted(a);
+  const std::string n = std::to_string(o.shards);
+  std::string s;
+  s += "#!/bin/bash\n";
+  s += "# avpuppet batch as a Slurm job array: one task per shard of " + n + ", each resumable.\n";
+  s += "#   sbatch THIS_FILE   submits the array; bash THIS_FILE submits it and the merge after "
+       "it.\n";
+  s += "#SBATCH --job-name=avpuppet-batch\n";
+  s += "#SBATCH --array=1-" + n + "\n";
+  s += "#SBATCH --cpus-per-task=" + std::to_string(o.cpus_per_task) + "\n";
+  s += "#SBATCH --time=" + o.time_limit + "\n";
+  if (!o.partition.empty()) s += "#SBATCH --partition=" + o.partition + "\n";
+  s += "#SBATCH --output=" + fs::absolute(o.out / "logs" / "slurm").string() + "/%A_%a.log\n";
+  s += "set -euo pipefail\n";
+  s += "binary=" + q(o.binary) + "\n";
+  s += "manifest=" + q(o.manifest) + "\n";
+  s += "out=" + q(o.out) + "\n";
+  s += "mkdir -p \"$out/logs/slurm\"\n";
+  s += "if [ -z \"${SLURM_ARRAY_TASK_ID:-}\" ]; then\n";
+  s += "  array=$(sbatch --parsable \"$0\")\n";
+  s += "  merge=$(sbatch --parsable --dependency=afterany:\"${array%%;*}\" "
+       "--job-name=avpuppet-batch-merge --output=\"$out/logs/slurm/merge_%j.log\" "
+       "--wrap=\"$(printf '%q ' \"$binary\" batch \"$manifest\" -o \"$out\"" +
+       args + " --merge-shards " + n + ")\")\n";
+  s += "  echo \"submitted the array $array and the merge $merge\"\n";
+  s += "  exit 0\n";
+  s += "fi\n";
+  s += "exec \"$binary\" batch \"$manifest\" -o \"$out\"" + args +
+       " --shard \"$SLURM_ARRAY_TASK_ID/" + n + "\" --jobs \"${SLURM_CPUS_PER_TASK:-" +
+       std::to_string(o.cpus_per_task) + "}\" -q\n";
+  return s;
+}
+
 BatchSummary SummaryOf(const std::vector<ItemRow>& rows) {
   BatchSummary s;
   std::map<std::string, StepSummary> steps;
@@ -304,15 +397,15 @@ std::string SummaryText(const BatchSummary& s) {
   char line[512];
   std::snprintf(line, sizeof line,
                 "%d items: %d done (%d of them before this run), %d failed, %d not run; %d "
-                "recordings, %.3f hours of video%s\n",
+                "recordings, %.4f hours of video (%.0f s)%s\n",
                 s.items, s.done, s.done_before, s.failed, s.pending, s.recordings, s.video_hours,
-                s.interrupted ? "; interrupted" : "");
+                s.video_hours * 3600, s.interrupted ? "; interrupted" : "");
   out += line;
   std::snprintf(line, sizeof line, "%-8s %6s %6s %8s %12s %10s %14s\n", "step", "done", "failed",
                 "not run", "video hours", "CPU s", "CPU s / hour");
   out += line;
   for (const StepSummary& step : s.steps) {
-    std::snprintf(line, sizeof line, "%-8s %6d %6d %8d %12.3f %10.1f %14.0f\n", step.step.c_str(),
+    std::snprintf(line, sizeof line, "%-8s %6d %6d %8d %12.4f %10.1f %14.0f\n", step.step.c_str(),
                   step.done, step.failed, step.pending, step.video_hours, step.cpu_seconds,
                   step.CpuSecondsPerVideoHour());
     out += line;

@@ -58,6 +58,12 @@ struct BatchSummary {
   std::vector<ItemRow> failures;   // the failed items, with their errors
 };
 
+// The state database of `shard` in `out`: OUT/batch.sqlite for the whole manifest, else
+// OUT/shards/K-of-N.sqlite (the shards share the output folders: their items are disjoint).
+std::filesystem::path StateDbFile(const std::filesystem::path& out, const Shard& shard);
+// Its summary: OUT/summary.txt, else OUT/shards/K-of-N.summary.txt.
+std::filesystem::path SummaryFile(const std::filesystem::path& out, const Shard& shard);
+
 // Runs the plan of `manifest` (ReadManifest) as `options` say. Throws std::runtime_error (one
 // line) when OUT cannot be made or its database opened; an item's failure is in the summary.
 BatchSummary RunBatch(const Manifest& manifest, const BatchOptions& options);
@@ -66,7 +72,26 @@ BatchSummary RunBatch(const Manifest& manifest, const BatchOptions& options);
 std::string SummaryText(const BatchSummary& summary);
 
 // The summary of the items `rows` (from one or several shards' databases), as RunBatch makes it
-// for its own items: the Slurm array's final merge.
+// for its own items.
 BatchSummary SummaryOf(const std::vector<ItemRow>& rows);
+
+// The Slurm array's final merge: the summary of all `n` shards' databases in `out`, checked
+// against the whole manifest's plan (an item no shard holds, or one two shards hold, is an
+// error). Throws std::runtime_error (one line) for a missing shard database.
+BatchSummary MergeShards(const Manifest& manifest, const PlanOptions& plan, int n);
+
+struct SlurmOptions {
+  std::filesystem::path binary, manifest, out;
+  std::vector<std::string> batch_args;  // the batch's own options, repeated in each task
+  int shards = 1;
+  int cpus_per_task = 1;  // each task's --jobs
+  std::string time_limit = "24:00:00";
+  std::string partition;  // empty: the cluster's default
+};
+
+// An sbatch script for a job array, one task per shard. `sbatch FILE` submits the array;
+// `bash FILE` submits the array and, after it (afterany), the merge that writes OUT/summary.txt.
+// Logs per task in OUT/logs/slurm/. Resubmitting it resumes: done items are skipped.
+std::string SlurmScript(const SlurmOptions& options);
 
 }  // namespace avp::batch

@@ -25,6 +25,11 @@ struct BatchFlags {
   std::string shard = "1/1";
   std::map<std::string, std::string> step_args;  // step -> its options, one string
   bool quiet = false;
+  std::string slurm_script;
+  int slurm_tasks = 10;
+  std::string slurm_time = "24:00:00";
+  std::string slurm_partition;
+  int merge_shards = 0;
 };
 
 std::vector<std::string> Words(const std::string& text) {
@@ -64,6 +69,37 @@ int RunBatchCommand(const BatchFlags& f) {
   if (ec) throw std::runtime_error("cannot find the avpuppet binary (/proc/self/exe)");
   // The manifest first, whole: every bad row before any work.
   const batch::Manifest manifest = batch::ReadManifest(f.manifest);
+  if (!f.slurm_script.empty()) {
+    batch::SlurmOptions slurm;
+    slurm.binary = o.binary;
+    slurm.manifest = f.manifest;
+    slurm.out = f.output;
+    slurm.shards = f.slurm_tasks;
+    slurm.cpus_per_task = f.jobs;
+    slurm.time_limit = f.slurm_time;
+    slurm.partition = f.slurm_partition;
+    slurm.batch_args = {"--steps", f.steps};
+    if (f.retry_failed) slurm.batch_args.push_back("--retry-failed");
+    for (const auto& [step, args] : f.step_args)
+      if (!args.empty())
+        slurm.batch_args.insert(slurm.batch_args.end(), {"--" + step + "-args", args});
+    batch::PlanBatch(manifest,
+                     o.plan);  // a plan that cannot be made fails here, not on the cluster
+    WriteFileAtomically(f.slurm_script, batch::SlurmScript(slurm));
+    std::filesystem::permissions(f.slurm_script, std::filesystem::perms::owner_exec,
+                                 std::filesystem::perm_options::add);
+    if (!f.quiet)
+      std::printf("wrote %s: %d array tasks of %d CPUs; bash %s submits them and the merge\n",
+                  f.slurm_script.c_str(), f.slurm_tasks, f.jobs, f.slurm_script.c_str());
+    return 0;
+  }
+  if (f.merge_shards > 0) {
+    const batch::BatchSummary s = batch::MergeShards(manifest, o.plan, f.merge_shards);
+    const std::string text = batch::SummaryText(s);
+    WriteFileAtomically(std::filesystem::path(f.output) / "summary.txt", text);
+    if (!f.quiet) std::fputs(text.c_str(), stdout);
+    return s.failed > 0 || s.pending > 0 ? 1 : 0;
+  }
   const Interrupt interrupt;
   o.cancelled = [&interrupt] { return interrupt.interrupted(); };
   const bool show = !f.quiet && ::isatty(2);
@@ -71,7 +107,7 @@ int RunBatchCommand(const BatchFlags& f) {
   const batch::BatchSummary s = batch::RunBatch(manifest, o);
   if (show) std::fputc('\n', stderr);
   const std::string text = batch::SummaryText(s);
-  WriteFileAtomically(std::filesystem::path(f.output) / "summary.txt", text);
+  WriteFileAtomically(batch::SummaryFile(f.output, o.plan.shard), text);
   if (!f.quiet) std::fputs(text.c_str(), stdout);
   if (s.interrupted) {
     std::fprintf(stderr, "batch: interrupted; %d items not run (run the same command again)\n",
@@ -123,6 +159,20 @@ Command RegisterBatch(CLI::App& app) {
             " command, in one string, e.g. --" + step + "-args \"" +
             (std::string(step) == "puppet" ? "--avatar builtin" : "--backend auto") + "\"");
   }
+  b->add_option("--slurm-script", f->slurm_script,
+                "Write an sbatch job-array script for this batch instead of running it: one task "
+                "per shard (--slurm-tasks), each of --jobs CPUs; 'bash FILE' submits the array and "
+                "the merge after it");
+  b->add_option("--slurm-tasks", f->slurm_tasks, "The array's tasks (shards)")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 100000));
+  b->add_option("--slurm-time", f->slurm_time, "Each task's time limit")->capture_default_str();
+  b->add_option("--slurm-partition", f->slurm_partition,
+                "The Slurm partition (default: the cluster's)");
+  b->add_option("--merge-shards", f->merge_shards,
+                "Merge N shards' state databases (OUT/shards/) into OUT/summary.txt: the array's "
+                "last step")
+      ->check(CLI::Range(1, 100000));
   b->add_flag("-q,--quiet", f->quiet, "No progress or summary");
   return [f] { return RunBatchCommand(*f); };
 }
