@@ -9,3 +9,8 @@ avp_script_test(batch/batch_data_test
                 COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/batch_data_test.sh
                         $<TARGET_FILE:avpuppet>
                 LABELS data COST 20)
+# The job-array script on a real single-node Slurm cluster that the test starts (root only).
+avp_script_test(batch/batch_slurm_test
+                COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/batch_slurm_test.sh
+                        $<TARGET_FILE:avpuppet>
+                LABELS data COST 45 TIMEOUT 600)
