@@ -27,6 +27,15 @@ grep -Eq "^track +5 +0 +0 " "$out/summary.txt" && grep -Eq "^model +2 +0 +0 " "$
 [ "$(sqlite3 "$out/batch.sqlite" "SELECT labels FROM items WHERE id = 'params/lbax4n'")" = "condition=noisy" ] &&
   pass "the label columns are kept" || fail "labels"
 
+head -1 "$out/items.csv" | grep -q "^id,step,speaker,recording,condition,state," &&
+  grep -q "^params/lbax4n,params,other,lbax4n,noisy,done,," "$out/items.csv" &&
+  pass "items.csv: one row per item, the labels beside" || fail "items.csv: $(head -3 "$out/items.csv")"
+# The progress line: on a terminal only.
+script -qfec "$bin batch $manifest -o $tmp/tty --steps track" /dev/null >"$tmp/tty.txt"
+"$bin" batch "$manifest" -o "$tmp/notty" --steps track >/dev/null 2>"$tmp/notty.err"
+grep -q "batch: 5/5 items done, 0 failed, 0 running" "$tmp/tty.txt" && [ ! -s "$tmp/notty.err" ] &&
+  pass "a progress line on a terminal, none without" || fail "progress: $(cat -v "$tmp/tty.txt" "$tmp/notty.err")"
+
 before=$(stat -c %Y "$out/params/bbaf2n.csv")
 "$bin" batch "$manifest" -o "$out" --steps track,params --jobs 2 >"$tmp/second"
 [ $? -eq 0 ] && grep -q "12 done (12 of them before this run)" "$tmp/second" &&

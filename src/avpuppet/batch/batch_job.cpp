@@ -154,12 +154,12 @@ BatchSummary RunBatch(const Manifest& manifest, const BatchOptions& options) {
   const auto finish = [&](pid_t pid, int status, const rusage& usage) {
     const Running r = running.at(pid);
     running.erase(pid);
-    const double wall = Since(r.start);
-    const double cpu = Seconds(usage.ru_utime) + Seconds(usage.ru_stime);
+    const Usage used{Since(r.start), Seconds(usage.ru_utime) + Seconds(usage.ru_stime),
+                     usage.ru_maxrss};
     std::error_code exists_ec;
     const bool ok = WIFEXITED(status) && WEXITSTATUS(status) == 0;
     if (ok && fs::exists(r.item->output, exists_ec)) {
-      db.SetDone(r.item->id, wall, cpu);
+      db.SetDone(r.item->id, used);
       state[r.item->id] = ItemState::kDone;
       ++progress.done_this_run;
       return;
@@ -174,7 +174,7 @@ BatchSummary RunBatch(const Manifest& manifest, const BatchOptions& options) {
       error = LastLineOf(r.log);
       if (error.empty()) error = "exit code " + std::to_string(WEXITSTATUS(status));
     }
-    db.SetFailed(r.item->id, error, wall, cpu);
+    db.SetFailed(r.item->id, error, used);
     state[r.item->id] = ItemState::kFailed;
   };
 
@@ -206,7 +206,7 @@ BatchSummary RunBatch(const Manifest& manifest, const BatchOptions& options) {
         if (state[item.id] != ItemState::kPending) continue;
         for (const std::string& dep : item.after) {
           if (state[dep] != ItemState::kFailed) continue;
-          db.SetFailed(item.id, "not run: " + dep + " failed", 0.0, 0.0);
+          db.SetFailed(item.id, "not run: " + dep + " failed");
           state[item.id] = ItemState::kFailed;
           changed = true;
           break;
@@ -240,7 +240,7 @@ BatchSummary RunBatch(const Manifest& manifest, const BatchOptions& options) {
       // PlanBatch's plans), so give up on those items rather than wait for ever.
       for (const Item& item : plan)
         if (state[item.id] == ItemState::kPending) {
-          db.SetFailed(item.id, "not run: what it needs is not in this batch", 0.0, 0.0);
+          db.SetFailed(item.id, "not run: what it needs is not in this batch");
           state[item.id] = ItemState::kFailed;
         }
       break;
@@ -264,6 +264,42 @@ BatchSummary RunBatch(const Manifest& manifest, const BatchOptions& options) {
   merged.interrupted = stop;
   merged.seconds = Since(start);
   return merged;
+}
+
+namespace {
+// A CSV cell: quoted (quotes doubled) when it holds a comma, a quote or a line break.
+std::string Cell(const std::string& text) {
+  if (text.find_first_of(",\"\r\n") == std::string::npos) return text;
+  std::string out = "\"";
+  for (char c : text) out += c == '"' ? std::string("\"\"") : std::string(1, c);
+  return out + "\"";
+}
+}  // namespace
+
+std::string ItemsCsv(const Manifest& manifest, const std::vector<ItemRow>& rows) {
+  std::map<std::string, const Recording*> by_name;
+  for (const Recording& r : manifest.recordings) by_name[r.name] = &r;
+  std::string out = "id,step,speaker,recording";
+  for (const std::string& column : manifest.label_columns) out += "," + Cell(column);
+  out += ",state,error,output,attempts,wall_s,cpu_s,video_s,max_rss_mb\n";
+  for (const ItemRow& row : rows) {
+    out += Cell(row.id) + "," + row.step + "," + Cell(row.speaker) + "," + Cell(row.recording);
+    const auto it = by_name.find(row.recording);
+    for (std::size_t c = 0; c < manifest.label_columns.size(); ++c)
+      out += "," + (it == by_name.end() ? std::string() : Cell(it->second->labels[c].second));
+    char numbers[160];
+    std::snprintf(numbers, sizeof numbers, ",%d,%.3f,%.3f,%.3f,%.1f", row.attempts, row.seconds,
+                  row.cpu_seconds, row.video_seconds, row.max_rss_kb / 1024.0);
+    out += std::string(",") + StateName(row.state) + "," + Cell(row.error) + "," +
+           Cell(row.output.string()) + numbers + "\n";
+  }
+  return out;
+}
+
+fs::path ItemsFile(const fs::path& out, const Shard& shard) {
+  if (shard.n == 1) return out / "items.csv";
+  return out / "shards" /
+         (std::to_string(shard.k) + "-of-" + std::to_string(shard.n) + ".items.csv");
 }
 
 fs::path StateDbFile(const fs::path& out, const Shard& shard) {
@@ -370,6 +406,7 @@ BatchSummary SummaryOf(const std::vector<ItemRow>& rows) {
         step.video_hours += row.video_seconds / 3600.0;
         step.cpu_seconds += row.cpu_seconds;
         step.wall_seconds += row.seconds;
+        step.max_rss_kb = std::max(step.max_rss_kb, row.max_rss_kb);
         break;
       case ItemState::kFailed:
         ++s.failed;
@@ -385,6 +422,7 @@ BatchSummary SummaryOf(const std::vector<ItemRow>& rows) {
     else if (!row.recording.empty())
       recordings.emplace(row.recording, 0.0);
   }
+  s.rows = rows;
   s.recordings = static_cast<int>(recordings.size());
   for (const auto& [name, seconds] : recordings) s.video_hours += seconds / 3600.0;
   for (const char* name : {"track", "model", "params", "puppet"})
@@ -401,13 +439,13 @@ std::string SummaryText(const BatchSummary& s) {
                 s.items, s.done, s.done_before, s.failed, s.pending, s.recordings, s.video_hours,
                 s.video_hours * 3600, s.interrupted ? "; interrupted" : "");
   out += line;
-  std::snprintf(line, sizeof line, "%-8s %6s %6s %8s %12s %10s %14s\n", "step", "done", "failed",
-                "not run", "video hours", "CPU s", "CPU s / hour");
+  std::snprintf(line, sizeof line, "%-8s %6s %6s %8s %12s %10s %14s %9s\n", "step", "done",
+                "failed", "not run", "video hours", "CPU s", "CPU s / hour", "peak MB");
   out += line;
   for (const StepSummary& step : s.steps) {
-    std::snprintf(line, sizeof line, "%-8s %6d %6d %8d %12.4f %10.1f %14.0f\n", step.step.c_str(),
-                  step.done, step.failed, step.pending, step.video_hours, step.cpu_seconds,
-                  step.CpuSecondsPerVideoHour());
+    std::snprintf(line, sizeof line, "%-8s %6d %6d %8d %12.4f %10.1f %14.0f %9.0f\n",
+                  step.step.c_str(), step.done, step.failed, step.pending, step.video_hours,
+                  step.cpu_seconds, step.CpuSecondsPerVideoHour(), step.max_rss_kb / 1024.0);
     out += line;
   }
   for (const ItemRow& f : s.failures) out += "failed: " + f.id + ": " + f.error + "\n";

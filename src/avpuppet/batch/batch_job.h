@@ -44,6 +44,7 @@ struct StepSummary {
   int done = 0, failed = 0, pending = 0;
   double video_hours = 0.0;  // of the done items' recordings
   double cpu_seconds = 0.0, wall_seconds = 0.0;
+  long max_rss_kb = 0;  // the largest peak memory of an item's process (or of one it waited for)
   double CpuSecondsPerVideoHour() const { return video_hours > 0 ? cpu_seconds / video_hours : 0; }
 };
 
@@ -56,6 +57,7 @@ struct BatchSummary {
   bool interrupted = false;
   std::vector<StepSummary> steps;  // in run order: track, model, params, puppet
   std::vector<ItemRow> failures;   // the failed items, with their errors
+  std::vector<ItemRow> rows;       // every item
 };
 
 // The state database of `shard` in `out`: OUT/batch.sqlite for the whole manifest, else
@@ -70,6 +72,12 @@ BatchSummary RunBatch(const Manifest& manifest, const BatchOptions& options);
 
 // The summary as text: counts, video hours, and per step CPU seconds per hour of video.
 std::string SummaryText(const BatchSummary& summary);
+
+// One row per item for pandas or R: id, step, speaker, recording, the manifest's label columns,
+// state, error, output, attempts, wall_s, cpu_s, video_s, max_rss_mb.
+std::string ItemsCsv(const Manifest& manifest, const std::vector<ItemRow>& rows);
+// Where a run writes it: OUT/items.csv, else OUT/shards/K-of-N.items.csv.
+std::filesystem::path ItemsFile(const std::filesystem::path& out, const Shard& shard);
 
 // The summary of the items `rows` (from one or several shards' databases), as RunBatch makes it
 // for its own items.

@@ -161,15 +161,16 @@ TEST(BatchStateDb, ARunResumesWhatWasNotDoneAndRedoesWhatChanged) {
     EXPECT_EQ(db.Sync(plan, false), 0);
     db.SetRunning("track/a");
     Write(plan[0].output, "done");
-    db.SetDone("track/a", 1.5, 1.25);
+    db.SetDone("track/a", {1.5, 1.25, 51200});
     db.SetRunning("track/b");  // and the run is killed here
   }
   StateDb db(dir / "state.sqlite");
   EXPECT_EQ(db.Sync(plan, false), 1);
   EXPECT_EQ(db.Find("track/a")->state, ItemState::kDone);
   EXPECT_DOUBLE_EQ(db.Find("track/a")->cpu_seconds, 1.25);
+  EXPECT_EQ(db.Find("track/a")->max_rss_kb, 51200);
   EXPECT_EQ(db.Find("track/b")->state, ItemState::kPending);  // left running: pending again
-  db.SetFailed("track/b", "cannot decode", 0.1, 0.1);
+  db.SetFailed("track/b", "cannot decode", {0.1, 0.1, 1024});
   EXPECT_EQ(db.Sync(plan, false), 1);
   EXPECT_EQ(db.Find("track/b")->state, ItemState::kFailed);  // kept, with its error
   EXPECT_EQ(db.Find("track/b")->error, "cannot decode");
@@ -181,7 +182,7 @@ TEST(BatchStateDb, ARunResumesWhatWasNotDoneAndRedoesWhatChanged) {
   EXPECT_EQ(db.Sync(plan, false), 0);
   EXPECT_EQ(db.Find("track/a")->state, ItemState::kPending);
   Write(plan[0].output, "done");
-  db.SetDone("track/a", 1.0, 1.0);
+  db.SetDone("track/a", {1.0, 1.0, 1024});
   o.step_args["track"] = {"--detector", "hog"};
   EXPECT_EQ(db.Sync(PlanBatch(m, o), false), 0);
   EXPECT_EQ(db.Find("track/a")->state, ItemState::kPending);

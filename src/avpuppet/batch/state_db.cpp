@@ -51,6 +51,7 @@ StateDb::StateDb(const fs::path& file) : db_(std::make_unique<sql::Database>(fil
       " state TEXT NOT NULL CHECK (state IN ('pending', 'running', 'done', 'failed')),"
       " error TEXT NOT NULL DEFAULT '', attempts INTEGER NOT NULL DEFAULT 0,"
       " wall_ms INTEGER NOT NULL DEFAULT 0, cpu_ms INTEGER NOT NULL DEFAULT 0,"
+      " max_rss_kb INTEGER NOT NULL DEFAULT 0,"
       " video_ms INTEGER NOT NULL DEFAULT -1)");
 }
 
@@ -101,32 +102,35 @@ int StateDb::Sync(const std::vector<Item>& items, bool retry_failed) {
 }
 
 void StateDb::SetState(const std::string& id, ItemState state, const std::string& error,
-                       std::optional<double> seconds, std::optional<double> cpu_seconds) {
+                       const std::optional<Usage>& usage) {
   sql::Statement update(*db_,
-                        "UPDATE items SET state = ?, error = ?,"
-                        " attempts = attempts + ?, wall_ms = COALESCE(?, wall_ms),"
-                        " cpu_ms = COALESCE(?, cpu_ms) WHERE id = ?");
+                        "UPDATE items SET state = ?, error = ?, attempts = attempts + ?,"
+                        " wall_ms = COALESCE(?, wall_ms), cpu_ms = COALESCE(?, cpu_ms),"
+                        " max_rss_kb = COALESCE(?, max_rss_kb) WHERE id = ?");
+  const auto maybe = [&](auto value) {
+    return usage ? std::optional<std::int64_t>(value) : std::nullopt;
+  };
   update.Bind(1, std::string(StateName(state)))
       .Bind(2, error)
       .Bind(3, std::int64_t{state == ItemState::kRunning ? 1 : 0})
-      .Bind(4, seconds ? std::optional<std::int64_t>(Ms(*seconds)) : std::nullopt)
-      .Bind(5, cpu_seconds ? std::optional<std::int64_t>(Ms(*cpu_seconds)) : std::nullopt)
-      .Bind(6, id);
+      .Bind(4, maybe(usage ? Ms(usage->seconds) : 0))
+      .Bind(5, maybe(usage ? Ms(usage->cpu_seconds) : 0))
+      .Bind(6, maybe(usage ? std::int64_t{usage->max_rss_kb} : 0))
+      .Bind(7, id);
   update.Run();
 }
 
 void StateDb::SetRunning(const std::string& id) {
-  SetState(id, ItemState::kRunning, "", std::nullopt, std::nullopt);
+  SetState(id, ItemState::kRunning, "", std::nullopt);
 }
 void StateDb::SetPending(const std::string& id) {
-  SetState(id, ItemState::kPending, "", std::nullopt, std::nullopt);
+  SetState(id, ItemState::kPending, "", std::nullopt);
 }
-void StateDb::SetDone(const std::string& id, double seconds, double cpu_seconds) {
-  SetState(id, ItemState::kDone, "", seconds, cpu_seconds);
+void StateDb::SetDone(const std::string& id, const Usage& usage) {
+  SetState(id, ItemState::kDone, "", usage);
 }
-void StateDb::SetFailed(const std::string& id, const std::string& error, double seconds,
-                        double cpu_seconds) {
-  SetState(id, ItemState::kFailed, error, seconds, cpu_seconds);
+void StateDb::SetFailed(const std::string& id, const std::string& error, const Usage& usage) {
+  SetState(id, ItemState::kFailed, error, usage);
 }
 
 void StateDb::SetVideoSeconds(const std::string& id, double seconds) {
@@ -138,7 +142,7 @@ void StateDb::SetVideoSeconds(const std::string& id, double seconds) {
 namespace {
 constexpr const char* kColumns =
     "SELECT id, step, speaker, recording, labels, output, state, error, attempts, wall_ms,"
-    " cpu_ms, video_ms FROM items";
+    " cpu_ms, video_ms, max_rss_kb FROM items";
 
 ItemRow RowOf(const sql::Statement& s) {
   ItemRow row;
@@ -154,6 +158,7 @@ ItemRow RowOf(const sql::Statement& s) {
   row.seconds = s.Integer(9) / 1e3;
   row.cpu_seconds = s.Integer(10) / 1e3;
   row.video_seconds = s.Integer(11) < 0 ? 0.0 : s.Integer(11) / 1e3;
+  row.max_rss_kb = static_cast<long>(s.Integer(12));
   return row;
 }
 }  // namespace

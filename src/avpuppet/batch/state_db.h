@@ -23,6 +23,12 @@ namespace avp::batch {
 enum class ItemState { kPending, kRunning, kDone, kFailed };
 const char* StateName(ItemState state);
 
+// What an item's process took: wall and CPU seconds (its children included), peak memory.
+struct Usage {
+  double seconds = 0.0, cpu_seconds = 0.0;
+  long max_rss_kb = 0;
+};
+
 struct ItemRow {
   std::string id, step, speaker, recording, labels;
   std::filesystem::path output;
@@ -30,6 +36,7 @@ struct ItemRow {
   std::string error;
   int attempts = 0;
   double seconds = 0.0, cpu_seconds = 0.0, video_seconds = 0.0;
+  long max_rss_kb = 0;
 };
 
 class StateDb {
@@ -46,9 +53,8 @@ class StateDb {
 
   void SetRunning(const std::string& id);
   void SetPending(const std::string& id);
-  void SetDone(const std::string& id, double seconds, double cpu_seconds);
-  void SetFailed(const std::string& id, const std::string& error, double seconds,
-                 double cpu_seconds);
+  void SetDone(const std::string& id, const Usage& usage);
+  void SetFailed(const std::string& id, const std::string& error, const Usage& usage = {});
   void SetVideoSeconds(const std::string& id, double seconds);
 
   std::optional<ItemRow> Find(const std::string& id);
@@ -56,7 +62,7 @@ class StateDb {
 
  private:
   void SetState(const std::string& id, ItemState state, const std::string& error,
-                std::optional<double> seconds, std::optional<double> cpu_seconds);
+                const std::optional<Usage>& usage);
   std::unique_ptr<sql::Database> db_;
 };
 

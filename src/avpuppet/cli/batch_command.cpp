@@ -97,6 +97,7 @@ int RunBatchCommand(const BatchFlags& f) {
     const batch::BatchSummary s = batch::MergeShards(manifest, o.plan, f.merge_shards);
     const std::string text = batch::SummaryText(s);
     WriteFileAtomically(std::filesystem::path(f.output) / "summary.txt", text);
+    WriteFileAtomically(batch::ItemsFile(f.output, {}), batch::ItemsCsv(manifest, s.rows));
     if (!f.quiet) std::fputs(text.c_str(), stdout);
     return s.failed > 0 || s.pending > 0 ? 1 : 0;
   }
@@ -108,6 +109,7 @@ int RunBatchCommand(const BatchFlags& f) {
   if (show) std::fputc('\n', stderr);
   const std::string text = batch::SummaryText(s);
   WriteFileAtomically(batch::SummaryFile(f.output, o.plan.shard), text);
+  WriteFileAtomically(batch::ItemsFile(f.output, o.plan.shard), batch::ItemsCsv(manifest, s.rows));
   if (!f.quiet) std::fputs(text.c_str(), stdout);
   if (s.interrupted) {
     std::fprintf(stderr, "batch: interrupted; %d items not run (run the same command again)\n",
