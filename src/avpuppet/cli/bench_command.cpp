@@ -7,6 +7,7 @@
 #include <filesystem>
 #include <memory>
 
+#include "avpuppet/batch/batch_job.h"
 #include "avpuppet/cli/commands.h"
 #include "avpuppet/cli/tracking_flags.h"
 #include "avpuppet/eval/params_bench.h"
@@ -25,6 +26,8 @@ struct BenchFlags {
   int workers = 256;
   int think_ms = 1500;
   int arrival_ms = 5000;
+  std::string batch_steps = "track,params,puppet";  // bench batch
+  int batch_jobs = 2;
   TrackingFlags tracking;
 };
 
@@ -136,6 +139,49 @@ int RunBenchPuppet(const BenchFlags& f) {
   return 0;
 }
 
+// bench batch: the same batch with --jobs 1, then --jobs N, each into a scratch folder: the
+// speed-up, and per step CPU seconds per hour of video and peak memory per worker.
+int RunBenchBatch(const BenchFlags& f) {
+  const batch::Manifest manifest = batch::ReadManifest(f.clips.at(0));
+  const std::filesystem::path scratch = std::filesystem::temp_directory_path() /
+                                        ("avpuppet-bench-batch-" + std::to_string(::getpid()));
+  batch::BatchOptions o;
+  o.plan.steps = batch::ParseSteps(f.batch_steps);
+  std::error_code ec;
+  o.binary = std::filesystem::read_symlink("/proc/self/exe", ec);
+  if (ec) throw std::runtime_error("cannot find the avpuppet binary (/proc/self/exe)");
+  std::vector<std::pair<int, batch::BatchSummary>> runs;
+  try {
+    for (const int jobs : {1, f.batch_jobs}) {
+      o.jobs = jobs;
+      o.plan.out = scratch / ("jobs" + std::to_string(jobs));
+      runs.emplace_back(jobs, batch::RunBatch(manifest, o));
+      std::filesystem::remove_all(o.plan.out);
+      if (runs.back().second.failed > 0)
+        throw std::runtime_error("bench batch: " + runs.back().second.failures.front().id + ": " +
+                                 runs.back().second.failures.front().error);
+    }
+  } catch (...) {
+    std::filesystem::remove_all(scratch);
+    throw;
+  }
+  std::filesystem::remove_all(scratch);
+  const batch::BatchSummary& one = runs.front().second;
+  std::printf("%s: %d recordings, %.1f s of video, steps %s, %d items\n", f.clips[0].c_str(),
+              one.recordings, one.video_hours * 3600, f.batch_steps.c_str(), one.items);
+  std::printf("%6s %9s %12s %10s\n", "jobs", "wall s", "x real time", "speed-up");
+  for (const auto& [jobs, s] : runs)
+    std::printf("%6d %9.1f %12.2f %10.2f\n", jobs, s.seconds, one.video_hours * 3600 / s.seconds,
+                one.seconds / s.seconds);
+  std::printf("%-8s %14s %14s %18s\n", "step", "CPU s / hour", "wall s / item", "peak MB / worker");
+  for (const batch::StepSummary& step : runs.back().second.steps)
+    std::printf("%-8s %14.0f %14.2f %18.0f\n", step.step.c_str(), step.CpuSecondsPerVideoHour(),
+                step.done > 0 ? step.wall_seconds / step.done : 0.0, step.max_rss_kb / 1024.0);
+  std::printf("(per step: the --jobs %d run's; CPU of each item's process and what it ran)\n",
+              f.batch_jobs);
+  return 0;
+}
+
 int RunBenchExperiment(const BenchFlags& f) {
   const std::filesystem::path scratch =
       std::filesystem::temp_directory_path() / ("avpuppet-bench-" + std::to_string(::getpid()));
@@ -223,7 +269,20 @@ Command RegisterBench(CLI::App& app) {
                 "together)")
       ->capture_default_str()
       ->check(CLI::Range(0, 600000));
-  return [f, p, pp, e] {
+  CLI::App* bb = bench->add_subcommand(
+      "batch",
+      "avpuppet batch on a manifest with --jobs 1 and --jobs N, one call: the speed-up, "
+      "CPU seconds per hour of video and memory per worker, per step");
+  bb->add_option("manifest", f->clips, "A batch manifest (see avpuppet batch --help)")
+      ->required()
+      ->expected(1)
+      ->check(CLI::ExistingFile);
+  bb->add_option("--steps", f->batch_steps, "The batch's steps")->capture_default_str();
+  bb->add_option("--jobs", f->batch_jobs, "The worker processes of the second run")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 256));
+  return [f, p, pp, e, bb] {
+    if (bb->parsed()) return RunBenchBatch(*f);
     if (e->parsed()) return RunBenchExperiment(*f);
     if (pp->parsed()) return RunBenchPuppet(*f);
     return p->parsed() ? RunBenchParams(*f) : RunBench(*f);

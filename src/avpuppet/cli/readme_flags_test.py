@@ -18,7 +18,7 @@ FLAG = re.compile(r"(?<![\w-])(--[a-z][a-z0-9-]*)")
 # The commands whose every flag a user should find in the README.
 USER_COMMANDS = ["puppet", "render", "track", "params", "stimuli", "analyze", "annotate",
                  "select-frames", "train-model", "train-prior", "train-appearance",
-                 "experiment serve", "experiment export", "experiment status"]
+                 "experiment serve", "experiment export", "experiment status", "batch"]
 GOES_WITHOUT_SAYING = {"--help", "--quiet", "--version"}
 
 
