@@ -285,6 +285,21 @@ std::string SourceOptions::Check() const {
   return "";
 }
 
+int ExpectedFrames(const StreamInfo& info) {
+  if (!info.frame_count || *info.frame_count <= 0) return -1;
+  if (info.output_fps > 0 && info.native_fps > 0 && info.output_fps != info.native_fps)
+    return int(std::lround(*info.frame_count * info.output_fps / info.native_fps));
+  return *info.frame_count;
+}
+
+int ExpectedFrames(const SourceOptions& options) {
+  try {
+    return ExpectedFrames(VideoSource::Open(options)->Info());
+  } catch (const std::exception&) {
+    return -1;
+  }
+}
+
 std::unique_ptr<VideoSource> VideoSource::Open(const SourceOptions& options) {
   QuietFfmpegLogs();
   if (const std::string reason = options.Check(); !reason.empty()) {

@@ -40,6 +40,11 @@ struct StreamInfo {
   std::string description;         // e.g. "mpeg1video 360x288 25 fps" for messages
 };
 
+// The frames a source will deliver: the container's count, at output_fps when resampling; -1
+// when the container does not say (a camera, some streams). For progress lines: a file's figure
+// may be an estimate.
+int ExpectedFrames(const StreamInfo& info);
+
 class VideoSource {
  public:
   virtual ~VideoSource() = default;
@@ -57,6 +62,10 @@ class VideoSource {
   // when it is reached. Image folder files are taken in byte order of their names.
   virtual bool Read(Frame* frame) = 0;
 };
+
+// ExpectedFrames of the source `options` describe, opened only for its header; -1 also when it
+// cannot be opened (the pass over it then says why).
+int ExpectedFrames(const SourceOptions& options);
 
 // Wraps a source and decodes up to `queue_size` frames ahead on a background thread, so decode
 // overlaps with tracking on a second core. Read() blocks until the next frame is ready.

@@ -199,6 +199,8 @@ TEST_F(VideoDataTest, ThirtyFpsClipResampledTo25) {
     ++k;
   }
   EXPECT_EQ(k, 180);  // 216 * 25 / 30
+  EXPECT_EQ(ExpectedFrames(native->Info()), 216);
+  EXPECT_EQ(ExpectedFrames(resampled->Info()), 180);
 }
 
 TEST_F(VideoDataTest, HelenFolderWithDifferingSizesErrorsNamingTheFile) {
