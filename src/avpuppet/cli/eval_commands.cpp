@@ -36,8 +36,10 @@ int RunEvalLandmarks(const EvalFlags& f) {
   eval::LandmarkEvalOptions o;
   o.tracking = f.tracking.ToOptions();
   o.failure_threshold = f.threshold;
-  o.progress = !f.quiet;
+  Progress progress("eval-landmarks", f.quiet);
+  o.progress = [&](int done, int total) { progress.Update(done, total); };
   const eval::LandmarkEvalReport r = eval::EvaluateLandmarks(images, o);
+  progress.Finish();
 
   std::printf("eval-landmarks: %d annotated images\n", r.images);
   std::printf("  detection rate: avpuppet (%s) %.3f (%d), dlib HOG %.3f (%d)\n",
@@ -88,8 +90,10 @@ struct CalibrateFlags {
 int RunCalibrate(const CalibrateFlags& f) {
   std::vector<fs::path> dirs(f.dirs.begin(), f.dirs.end());
   const auto images = eval::FindLabelledImages(dirs);
-  const eval::DetectorCalibration c =
-      eval::CalibrateDetector(images, f.tracking.ToOptions(), !f.quiet);
+  Progress progress("calibrate-detector", f.quiet);
+  const eval::DetectorCalibration c = eval::CalibrateDetector(
+      images, f.tracking.ToOptions(), [&](int done, int total) { progress.Update(done, total); });
+  progress.Finish();
   std::printf("calibrate-detector: %d annotated images; box -> landmark-model box (medians)\n",
               c.images);
   for (auto [name, b] : {std::pair{"hog", &c.hog}, {"haar", &c.haar}}) {

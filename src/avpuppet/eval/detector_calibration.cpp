@@ -1,7 +1,6 @@
 #include "avpuppet/eval/detector_calibration.h"
 
 #include <algorithm>
-#include <cstdio>
 
 #include "avpuppet/core/statistics.h"
 #include "avpuppet/io/pts.h"
@@ -40,7 +39,8 @@ BackendCalibration Fit(const Pairs& p) {
 }  // namespace
 
 DetectorCalibration CalibrateDetector(const std::vector<LabelledImage>& images,
-                                      const tracking::TrackingOptions& options, bool progress) {
+                                      const tracking::TrackingOptions& options,
+                                      const std::function<void(int done, int total)>& progress) {
   detection::DetectorOptions hog_options = options.detector, haar_options = options.detector;
   hog_options.backend = detection::DetectorBackend::kHog;
   haar_options.backend = detection::DetectorBackend::kHaar;
@@ -51,7 +51,7 @@ DetectorCalibration CalibrateDetector(const std::vector<LabelledImage>& images,
 
   Pairs hog_pairs, haar_pairs;
   for (std::size_t i = 0; i < images.size(); ++i) {
-    if (progress) std::fprintf(stderr, "\rcalibrate-detector: %zu/%zu", i + 1, images.size());
+    if (progress) progress(int(i) + 1, int(images.size()));
     const Image image = video::LoadImage(images[i].image);
     const Shape68 truth = io::ReadPts(images[i].pts);
     const Box target = model->BoxFromShape(truth);
@@ -64,7 +64,6 @@ DetectorCalibration CalibrateDetector(const std::vector<LabelledImage>& images,
       }
     }
   }
-  if (progress) std::fprintf(stderr, "\n");
   DetectorCalibration out;
   out.images = static_cast<int>(images.size());
   out.hog = Fit(hog_pairs);

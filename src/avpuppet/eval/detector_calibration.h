@@ -7,6 +7,7 @@
 // per-face ratios (centre shift / box size, size ratio); the medians are the adjustment.
 #pragma once
 
+#include <functional>
 #include <vector>
 
 #include "avpuppet/core/geometry.h"
@@ -27,7 +28,8 @@ struct DetectorCalibration {
   BackendCalibration haar;
 };
 
-DetectorCalibration CalibrateDetector(const std::vector<LabelledImage>& images,
-                                      const tracking::TrackingOptions& options, bool progress);
+DetectorCalibration CalibrateDetector(
+    const std::vector<LabelledImage>& images, const tracking::TrackingOptions& options,
+    const std::function<void(int done, int total)>& progress = {});
 
 }  // namespace avp::eval

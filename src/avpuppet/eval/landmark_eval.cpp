@@ -5,7 +5,6 @@
 #include <dlib/opencv/cv_image.h>
 
 #include <algorithm>
-#include <cstdio>
 #include <iomanip>
 #include <set>
 #include <sstream>
@@ -89,7 +88,7 @@ LandmarkEvalReport EvaluateLandmarks(const std::vector<LabelledImage>& images,
   report.failure_threshold = options.failure_threshold;
   std::vector<double> ours, ours_same, dlib_same;
   for (std::size_t i = 0; i < images.size(); ++i) {
-    if (options.progress) std::fprintf(stderr, "\reval-landmarks: %zu/%zu", i + 1, images.size());
+    if (options.progress) options.progress(int(i) + 1, int(images.size()));
     const Image image = video::LoadImage(images[i].image);
     const Shape68& truth = truths[i];
     FaceResult face;
@@ -127,7 +126,6 @@ LandmarkEvalReport EvaluateLandmarks(const std::vector<LabelledImage>& images,
     }
     report.faces.push_back(face);
   }
-  if (options.progress) std::fprintf(stderr, "\n");
   report.ours = Summarise(ours, options.failure_threshold);
   report.ours_same_faces = Summarise(ours_same, options.failure_threshold);
   report.dlib_same_faces = Summarise(dlib_same, options.failure_threshold);

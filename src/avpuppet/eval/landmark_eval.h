@@ -9,6 +9,7 @@
 #pragma once
 
 #include <filesystem>
+#include <functional>
 #include <optional>
 #include <string>
 #include <vector>
@@ -61,7 +62,7 @@ struct LandmarkEvalReport {
 struct LandmarkEvalOptions {
   tracking::TrackingOptions tracking;
   double failure_threshold = 0.08;
-  bool progress = false;  // a progress line on stderr
+  std::function<void(int done, int total)> progress;  // images evaluated, of all of them
 };
 
 // Every annotation is read first: a .pts that does not read (std::runtime_error, naming it)
