@@ -111,7 +111,10 @@ SelectJobResult SelectFramesForAnnotation(const std::vector<std::string>& inputs
   for (std::size_t i = 0; i < inputs.size(); ++i) {
     log("tracking " + inputs[i]);
     auto source = tracking::OpenSource(SourceFor(inputs[i], options.resample_fps), true);
+    const std::string pass = InputPass("tracking", inputs[i], i, inputs.size());
+    const int total = video::ExpectedFrames(source->Info());
     tracking::TrackSource(*source, tracker, [&](const Frame& frame, const TrackRecord& record) {
+      ReportPass(options.progress, pass, frame.index + 1, total);
       ++result.frames;
       if (!record.success) return true;
       FrameRecord r{int(i), frame.index, frame.timestamp_s, record.landmarks,
@@ -185,8 +188,11 @@ SelectJobResult SelectFramesForAnnotation(const std::vector<std::string>& inputs
   std::vector<std::pair<std::string, cv::Mat>> sheet(chosen.size());
   for (std::size_t i = 0; i < inputs.size(); ++i) {
     auto source = tracking::OpenSource(SourceFor(inputs[i], options.resample_fps), true);
+    const std::string pass = InputPass("cutting crops from", inputs[i], i, inputs.size());
+    const int total = video::ExpectedFrames(source->Info());
     Frame frame;
     while (source->Read(&frame)) {
+      ReportPass(options.progress, pass, frame.index + 1, total);
       const auto it = wanted.find({int(i), frame.index});
       if (it == wanted.end()) continue;
       for (std::size_t c : it->second) {

@@ -12,6 +12,7 @@
 #include "avpuppet/appearance/features.h"
 #include "avpuppet/appearance/frame_selection.h"
 #include "avpuppet/appearance/selection_file.h"
+#include "avpuppet/core/pass_progress.h"
 #include "avpuppet/tracking/face_tracker.h"
 #include "avpuppet/video/video_source.h"
 
@@ -25,6 +26,7 @@ struct SelectJobOptions {
   double resample_fps = 0.0;  // 0: the videos' own frames
   int crop_width = 240;       // the crops people look at, pixels
   std::function<void(const std::string& message)> log;
+  PassProgress progress;  // the tracking pass and the crops' pass over each input
 };
 
 struct SelectJobResult {

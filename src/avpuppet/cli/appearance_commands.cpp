@@ -39,13 +39,16 @@ int RunSelectFrames(const SelectFlags& f) {
       throw std::invalid_argument("a DCT block of " + std::to_string(r->block) +
                                   " does not fit the " + std::to_string(r->patch_width) + "x" +
                                   std::to_string(r->patch_height) + " patch");
-  if (!f.quiet) options.log = [](const std::string& m) { std::fprintf(stderr, "%s\n", m.c_str()); };
+  PassLines lines("select-frames", f.quiet);
+  options.log = lines.Log();
+  options.progress = lines.Passes();
   // The folder's parent: the folder itself appears only when the selection is complete.
   const std::filesystem::path output(f.output);
   CreateParent(output.has_filename() ? output : output.parent_path());
   auto tracker = tracking::CreateFaceTracker(f.tracking.ToOptions());
   const appearance::SelectJobResult r =
       appearance::SelectFramesForAnnotation(f.inputs, *tracker, f.output, options);
+  lines.Finish();
   int counts[appearance::kRegionCount] = {};
   for (const auto& item : r.selection.items) ++counts[static_cast<int>(item.region)];
   std::printf(

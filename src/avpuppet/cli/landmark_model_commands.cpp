@@ -96,9 +96,11 @@ int RunSelectLandmarkFrames(const SelectLandmarkFlags& f) {
   options.speaker.generic = f.tracking.ToOptions();
   options.speaker.min_confidence = f.min_confidence;
   options.speaker.resample_fps = f.fps;
-  if (!f.quiet)
-    options.speaker.log = [](const std::string& m) { std::fprintf(stderr, "%s\n", m.c_str()); };
+  PassLines lines("select-landmark-frames", f.quiet);
+  options.speaker.log = lines.Log();
+  options.speaker.progress = lines.Passes();
   const personal::ReviewJobResult r = personal::SelectFramesForReview(f.videos, f.output, options);
+  lines.Finish();
   int doubtful = 0;
   for (const personal::ReviewItem& item : r.review.items) doubtful += item.reason != "coverage";
   std::printf(
@@ -119,10 +121,13 @@ int RunTrainTracker(const TrainTrackerFlags& f) {
   options.resample_fps = f.fps;
   options.corrections.assign(f.corrections.begin(), f.corrections.end());
   options.correction_weight = f.correction_weight;
-  if (!f.quiet) options.log = [](const std::string& m) { std::fprintf(stderr, "%s\n", m.c_str()); };
+  PassLines lines("train-tracker", f.quiet);
+  options.log = lines.Log();
+  options.progress = lines.Passes();
   CheckWritable(f.output);
   const personal::PersonalTrackerResult r =
       personal::TrainPersonalTracker(f.videos, f.output, options);
+  lines.Finish();
   std::printf(
       "%d frames, %d with a face, %d trusted (confidence >= %.2f, residual test); trained "
       "a personal %s on %d%s in %.1f s; wrote %s (use --tracker %s --tracker-model %s)\n",
@@ -144,8 +149,10 @@ struct EvalTrackerFlags {
 
 int RunEvalTracker(const EvalTrackerFlags& f) {
   const std::vector<std::filesystem::path> clips(f.clips.begin(), f.clips.end());
-  const eval::TrackerComparison c =
-      eval::CompareTrackers(clips, tracking::TrackingOptions{}, f.tracking.ToOptions());
+  PassLines lines("eval-tracker", false);
+  const eval::TrackerComparison c = eval::CompareTrackers(clips, tracking::TrackingOptions{},
+                                                          f.tracking.ToOptions(), lines.Passes());
+  lines.Finish();
   std::printf("%d clips, %d frames with a face from both\n", c.clips, c.frames);
   std::printf("  agreement with the generic tracker  mean NME %.4f\n", c.agreement);
   std::printf(

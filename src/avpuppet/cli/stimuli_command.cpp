@@ -67,9 +67,12 @@ int RunStimuli(const StimuliFlags& f) {
   o.prior = choice.calibration();
   o.appearance = looks ? &*looks : nullptr;
   if (std::string error = o.Check(); !error.empty()) throw std::invalid_argument(error);
-  if (!f.quiet) o.log = [](const std::string& m) { std::fprintf(stderr, "%s\n", m.c_str()); };
+  PassLines lines("stimuli", f.quiet);
+  o.log = lines.Log();
+  o.progress = lines.Passes();
 
   const stimuli::StimuliResult r = stimuli::MakeStimuli(f.list, f.output, o);
+  lines.Finish();
   // After the job, so that an error stays the only line.
   if (!o.avatar.avatar.notice.empty())
     std::fprintf(stderr, "avpuppet: notice: %s\n", o.avatar.avatar.notice.c_str());

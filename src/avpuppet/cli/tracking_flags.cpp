@@ -105,18 +105,10 @@ tracking::FrameCallback Progress::Frames(int total) {
 
 int FrameCountOf(const std::string& input, double fps) {
   if (articulatory::ClassifyInput(input) != articulatory::InputKind::kVideo) return -1;
-  try {
-    video::SourceOptions source;
-    source.path = input;
-    source.resample_fps = fps;
-    const video::StreamInfo info = video::VideoSource::Open(source)->Info();
-    if (!info.frame_count || *info.frame_count <= 0) return -1;
-    if (fps > 0 && info.native_fps > 0)
-      return int(std::lround(*info.frame_count * info.output_fps / info.native_fps));
-    return *info.frame_count;
-  } catch (const std::exception&) {
-    return -1;  // the pass itself reports what is wrong with the input
-  }
+  video::SourceOptions source;
+  source.path = input;
+  source.resample_fps = fps;
+  return video::ExpectedFrames(source);
 }
 
 void Progress::Finish() {
@@ -137,6 +129,35 @@ void CheckVideoOutput(const std::filesystem::path& path) {
 void CheckWritable(const std::filesystem::path& path) {
   CreateParent(path);
   AtomicFileWriter probe(path);  // removed again when it goes out of scope
+}
+
+PassLines::PassLines(std::string command, bool quiet)
+    : command_(std::move(command)), quiet_(quiet) {}
+
+PassLines::~PassLines() { Finish(); }
+
+PassProgress PassLines::Passes() {
+  return [this](const std::string& pass, int done, int total) {
+    if (!line_ || pass != pass_) {
+      Finish();
+      pass_ = pass;
+      line_.emplace(command_ + ": " + pass, quiet_);
+    }
+    line_->Update(done, total);
+  };
+}
+
+std::function<void(const std::string&)> PassLines::Log() {
+  if (quiet_) return {};
+  return [this](const std::string& message) {
+    Finish();
+    std::fprintf(stderr, "%s\n", message.c_str());
+  };
+}
+
+void PassLines::Finish() {
+  if (line_) line_->Finish();
+  line_.reset();
 }
 
 }  // namespace avp::cli

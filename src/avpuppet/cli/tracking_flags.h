@@ -4,7 +4,11 @@
 #include <CLI/CLI.hpp>
 
 #include <filesystem>
+#include <functional>
+#include <optional>
 #include <string>
+
+#include "avpuppet/core/pass_progress.h"
 
 #include "avpuppet/tracking/track_video.h"
 
@@ -53,6 +57,29 @@ class Progress {
   double start_ = -1.0;
   double last_ = -1.0;
   bool printed_ = false;
+};
+
+// The progress lines of a library job that makes several passes over frames (avp::PassProgress):
+// each pass its own line, labelled "COMMAND: PASS", finished when the next pass starts, when
+// the job logs a line (so that a log line never lands inside a progress line) and at the end.
+// The job must not outlive this object.
+class PassLines {
+ public:
+  PassLines(std::string command, bool quiet);
+  ~PassLines();  // Finish(): an error the job throws starts on a line of its own
+  PassLines(const PassLines&) = delete;
+  PassLines& operator=(const PassLines&) = delete;
+
+  PassProgress Passes();
+  // The job's log: the message on its own line; null when quiet.
+  std::function<void(const std::string& message)> Log();
+  void Finish();
+
+ private:
+  std::string command_;
+  bool quiet_;
+  std::string pass_;
+  std::optional<Progress> line_;
 };
 
 // The number of frames a video input will give at `fps` (0: its own rate), for a progress line;

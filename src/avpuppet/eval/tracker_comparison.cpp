@@ -14,12 +14,20 @@ struct Run {
   double seconds = 0.0;
 };
 
-Run TrackClip(const std::filesystem::path& clip, tracking::FaceTracker& tracker) {
+Run TrackClip(const std::filesystem::path& clip, tracking::FaceTracker& tracker,
+              const std::string& pass, const PassProgress& progress) {
   video::SourceOptions source;
   source.path = clip;
   auto stream = tracking::OpenSource(source, true);
+  const int total = video::ExpectedFrames(stream->Info());
   const auto start = std::chrono::steady_clock::now();
-  Run run{tracking::TrackSource(*stream, tracker).records, 0.0};
+  Run run{tracking::TrackSource(*stream, tracker,
+                                [&](const Frame& frame, const TrackRecord&) {
+                                  ReportPass(progress, pass, frame.index + 1, total);
+                                  return true;
+                                })
+              .records,
+          0.0};
   run.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return run;
 }
@@ -42,13 +50,15 @@ double Jitter(const std::vector<TrackRecord>& r, double until_s, int* pairs) {
 
 TrackerComparison CompareTrackers(const std::vector<std::filesystem::path>& clips,
                                   const tracking::TrackingOptions& a,
-                                  const tracking::TrackingOptions& b) {
+                                  const tracking::TrackingOptions& b,
+                                  const PassProgress& progress) {
   auto tracker_a = tracking::CreateFaceTracker(a);
   auto tracker_b = tracking::CreateFaceTracker(b);
   TrackerComparison c;
   double agreement = 0.0, jitter_a = 0.0, jitter_b = 0.0;
   int still_b = 0;
-  for (const std::filesystem::path& clip : clips) {
+  for (std::size_t k = 0; k < clips.size(); ++k) {
+    const std::filesystem::path& clip = clips[k];
     std::filesystem::path align = clip;
     align.replace_extension(".align");
     if (!std::filesystem::exists(align))
@@ -56,7 +66,10 @@ TrackerComparison CompareTrackers(const std::vector<std::filesystem::path>& clip
     const std::vector<io::AlignedWord> words = io::ReadGridAlign(align);
     const double silence =
         !words.empty() && words.front().word == "sil" ? words.front().end_s : 0.0;
-    const Run ra = TrackClip(clip, *tracker_a), rb = TrackClip(clip, *tracker_b);
+    const Run ra = TrackClip(clip, *tracker_a,
+                             InputPass("the generic tracker on", clip, k, clips.size()), progress);
+    const Run rb = TrackClip(clip, *tracker_b,
+                             InputPass("the tracker tested on", clip, k, clips.size()), progress);
     c.seconds_a += ra.seconds;
     c.seconds_b += rb.seconds;
     for (std::size_t i = 0; i < std::min(ra.records.size(), rb.records.size()); ++i)

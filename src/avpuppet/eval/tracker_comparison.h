@@ -6,6 +6,7 @@
 #include <filesystem>
 #include <vector>
 
+#include "avpuppet/core/pass_progress.h"
 #include "avpuppet/tracking/track_video.h"
 
 namespace avp::eval {
@@ -21,10 +22,12 @@ struct TrackerComparison {
   double seconds_b = 0.0;
 };
 
-// `clips`: videos with a GRID .align beside them (same stem). Throws std::runtime_error naming a
-// clip without its .align or that cannot be decoded.
+// `clips`: videos with a GRID .align beside them (same stem). `progress` sees the two tracking
+// passes over each clip. Throws std::runtime_error naming a clip without its .align or that
+// cannot be decoded.
 TrackerComparison CompareTrackers(const std::vector<std::filesystem::path>& clips,
                                   const tracking::TrackingOptions& a,
-                                  const tracking::TrackingOptions& b);
+                                  const tracking::TrackingOptions& b,
+                                  const PassProgress& progress = {});
 
 }  // namespace avp::eval

@@ -177,7 +177,12 @@ void Train(const SpeakerFrames& judged, const SpeakerFrames& pixels,
     std::vector<Shape68> labels;
     for (const Sample& s : used) labels.push_back(s.shape);
     const landmarks::AsmModel asm_model = landmarks::TrainAsm(
-        labels, [&](int k) { return *used[std::size_t(k)].crop; }, asm_options);
+        labels,
+        [&](int k) {
+          ReportPass(options.progress, "training the asm", k + 1, int(used.size()));
+          return *used[std::size_t(k)].crop;
+        },
+        asm_options);
     landmarks::SaveAsmModel(output, asm_model);
   } else {
     TrainErt(used, output);
@@ -214,6 +219,7 @@ PersonalTrackerResult TrainPersonalTracker(const std::vector<std::string>& video
   speaker.resample_fps = options.resample_fps;
   speaker.keep_crops = true;
   speaker.log = options.log;
+  speaker.progress = options.progress;
   SpeakerFrames tracked = TrackSpeaker(videos, speaker);
   PersonalTrackerResult result = CountsOf(tracked, reviews);
   const std::vector<std::size_t> chosen = ChooseFaces(tracked, reviews, options, &result);

@@ -37,6 +37,8 @@ struct PersonalTrackerOptions {
   // thousands.
   int correction_weight = 1;
   std::function<void(const std::string&)> log;
+  // The tracking pass over each video, then (asm) the training's pass over the frames.
+  PassProgress progress;
 };
 
 struct PersonalTrackerResult {

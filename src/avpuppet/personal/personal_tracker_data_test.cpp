@@ -10,6 +10,7 @@
 #include "avpuppet/core/data_dir.h"
 #include "avpuppet/core/geometry.h"
 #include "avpuppet/core/statistics.h"
+#include "avpuppet/core/testing/pass_recorder.h"
 #include "avpuppet/core/testing/temp_dir.h"
 #include "avpuppet/eval/tracker_comparison.h"
 #include "avpuppet/landmarks/asm_model.h"
@@ -36,8 +37,18 @@ TEST(PersonalTracker, AsmOnOneSpeakerAgreesWithTheGenericTrackerAndIsSteadier) {
   for (int i = 3; i < 60; i += 6) test.push_back(clips[std::size_t(i)]);  // 10 others
 
   testing::TempDir dir;
-  const PersonalTrackerResult r = TrainPersonalTracker(train, dir.path() / "s1.asm", {});
+  PersonalTrackerOptions options;
+  testing::PassRecorder progress;
+  options.progress = progress.Hook();
+  const PersonalTrackerResult r = TrainPersonalTracker(train, dir.path() / "s1.asm", options);
   EXPECT_EQ(r.frames, 750);
+  // Each pass over frames reports them (issue 20): the ten tracking passes, then the training's.
+  EXPECT_EQ(progress.Problems(), "");
+  const std::vector<std::string> passes = progress.Passes();
+  ASSERT_EQ(passes.size(), 11u);
+  EXPECT_EQ(passes.front(), "tracking " + fs::path(train.front()).filename().string() + " (1/10)");
+  EXPECT_EQ(passes.back(), "training the asm");
+  EXPECT_EQ(progress.calls().back().total, r.used);
   EXPECT_GE(r.trusted, 700);
   tracking::TrackingOptions personal;
   personal.landmarks.backend = "asm";

@@ -124,8 +124,11 @@ ReviewJobResult SelectFramesForReview(const std::vector<std::string>& videos,
     source.path = videos[i];
     source.resample_fps = options.speaker.resample_fps;
     auto stream = tracking::OpenSource(source, true);
+    const std::string pass = InputPass("cutting frames from", videos[i], i, videos.size());
+    const int total = video::ExpectedFrames(stream->Info());
     Frame frame;
     while (stream->Read(&frame)) {
+      ReportPass(options.speaker.progress, pass, frame.index + 1, total);
       const auto it = wanted.find({int(i), frame.index});
       if (it == wanted.end()) continue;
       ReviewItem& item = review.items[it->second];

@@ -16,7 +16,7 @@
 namespace avp::personal {
 
 struct ReviewJobOptions {
-  SpeakerFramesOptions speaker;  // keep_crops is ignored
+  SpeakerFramesOptions speaker;  // keep_crops is ignored; its progress sees the crops' pass too
   int count = 40;                // frames to review
   double doubtful_share = 0.5;   // at most this share of them doubtful, the rest coverage
   int min_gap = 10;              // frames between two doubtful picks of one video

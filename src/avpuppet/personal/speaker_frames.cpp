@@ -64,7 +64,10 @@ SpeakerFrames TrackSpeaker(const std::vector<std::string>& videos,
     source.resample_fps = options.resample_fps;
     if (std::string error = source.Check(); !error.empty()) throw std::invalid_argument(error);
     auto stream = tracking::OpenSource(source, true);
+    const std::string pass = InputPass("tracking", videos[i], i, videos.size());
+    const int total = video::ExpectedFrames(stream->Info());
     tracking::TrackSource(*stream, *tracker, [&](const Frame& frame, const TrackRecord& r) {
+      ReportPass(options.progress, pass, frame.index + 1, total);
       ++result.frames;
       if (!r.success) return true;
       SpeakerFrame f;

@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "avpuppet/articulatory/articulatory_model.h"
+#include "avpuppet/core/pass_progress.h"
 #include "avpuppet/tracking/track_video.h"
 
 namespace avp::personal {
@@ -22,6 +23,7 @@ struct SpeakerFramesOptions {
   double resample_fps = 0.0;
   bool keep_crops = false;  // keep each confident frame's face crop (FaceCrop), for training
   std::function<void(const std::string&)> log;
+  PassProgress progress;  // the tracking pass over each video
 };
 
 struct SpeakerFrame {

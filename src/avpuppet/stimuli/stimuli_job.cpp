@@ -69,7 +69,7 @@ Image EvenSized(const Image& image) {
 }
 
 void EncodeFrames(const std::vector<const Image*>& frames, double fps, const fs::path& path,
-                  const StimuliOptions& options) {
+                  const std::string& pass, const StimuliOptions& options) {
   video::EncoderOptions e;
   e.width = frames.front()->width();
   e.height = frames.front()->height();
@@ -77,7 +77,11 @@ void EncodeFrames(const std::vector<const Image*>& frames, double fps, const fs:
   e.preset = options.x264_preset;
   e.crf = options.crf;
   video::FfmpegEncoder encoder(path, e);
-  for (const Image* image : frames) encoder.Write(*image);
+  const int total = int(frames.size());
+  for (int k = 0; k < total; ++k) {
+    encoder.Write(*frames[std::size_t(k)]);
+    ReportPass(options.progress, pass, k + 1, total);
+  }
   encoder.Commit();
 }
 
@@ -102,6 +106,19 @@ struct PendingItem {
   double peak_over_rms = 0.0;              // largest |mixture| / speech_rms over the conditions
 };
 
+// A tracking pass's frame callback reporting `pass` over the frames of `video`.
+tracking::FrameCallback FramesOf(const std::string& pass, const fs::path& video,
+                                 const StimuliOptions& options) {
+  if (!options.progress) return {};
+  video::SourceOptions source;
+  source.path = video;
+  return [&options, pass, total = video::ExpectedFrames(source)](const Frame& frame,
+                                                                 const TrackRecord&) {
+    options.progress(pass, frame.index + 1, total);
+    return true;
+  };
+}
+
 // Without a model, one per speaker (the list's `speaker` column; empty is one speaker),
 // calibrated on all of that speaker's recordings together: a single VCV recording of a second or
 // two holds too few frames, and too little of the repertoire, to find the speaker's jaw and lip
@@ -114,10 +131,13 @@ std::map<std::string, articulatory::ArticulatoryModel> SpeakerModels(
   std::map<std::string, std::vector<Shape68>> shapes;
   pipeline::ParamsOptions params_options;
   params_options.appearance = options.appearance;
-  for (const Recording& rec : recordings) {
+  for (std::size_t i = 0; i < recordings.size(); ++i) {
+    const Recording& rec = recordings[i];
     if (options.log) options.log(rec.item + ": tracking " + rec.video.string());
     auto tracker = tracking::CreateFaceTracker(options.tracking);  // as for a recording alone
-    tracked.push_back(pipeline::TrackInput(rec.video.string(), params_options, tracker.get()));
+    tracked.push_back(pipeline::TrackInput(
+        rec.video.string(), params_options, tracker.get(),
+        FramesOf(InputPass("tracking", rec.video, i, recordings.size()), rec.video, options)));
     std::vector<Shape68>& s = shapes[rec.speaker];
     for (const TrackRecord& r : tracked.back().input.records)
       if (r.success) s.push_back(r.landmarks);
@@ -170,17 +190,23 @@ pipeline::ParamsTrack TrackCut(const RecordingAudio& audio, const StimuliOptions
   pipeline::ParamsTrack params;
   if (tracked) {
     // Tracked already (for the speaker's model): only the cut's frames are decoded again.
+    const std::string pass = "decoding the cut of " + rec.item;
     Frame frame;
-    while (video->Read(&frame) && frame.index < f1) keep(frame);
+    while (video->Read(&frame) && frame.index < f1) {
+      keep(frame);
+      ReportPass(options.progress, pass, frame.index + 1, f1);
+    }
     params = pipeline::FitInput(std::move(*tracked), params_options);
   } else {
     video.reset();
     auto tracker = tracking::CreateFaceTracker(options.tracking);
     Log(options, rec.item + ": tracking " + rec.video.string());
+    const tracking::FrameCallback report =
+        FramesOf(InputPass("tracking", rec.video, 0, 1), rec.video, options);
     params = pipeline::ParamsForInput(rec.video.string(), params_options, tracker.get(),
-                                      [&](const Frame& frame, const TrackRecord&) {
+                                      [&](const Frame& frame, const TrackRecord& record) {
                                         keep(frame);
-                                        return true;
+                                        return !report || report(frame, record);
                                       });
   }
   f1 = std::min(f1, static_cast<int>(params.track.size()));
@@ -240,8 +266,11 @@ void MakeSilentVideos(const std::map<int, Image>& frames,
   fs::path* silent = pending.silent;
   for (int m = 0; m < 4; ++m)
     silent[m] = work / (rec.item + "_" + std::string(ModalityName(kFileOrder[m])) + "_silent.mp4");
-  EncodeFrames(cut, fps, silent[0], options);
-  EncodeFrames(still, fps, silent[2], options);
+  const auto pass = [&](const char* what, int m) {
+    return what + rec.item + " " + std::string(ModalityName(kFileOrder[m]));
+  };
+  EncodeFrames(cut, fps, silent[0], pass("encoding ", 0), options);
+  EncodeFrames(still, fps, silent[2], pass("encoding ", 2), options);
   puppet::RenderJobOptions render = options.avatar;
   render.fps = fps;
   render.audio.clear();
@@ -257,8 +286,13 @@ void MakeSilentVideos(const std::map<int, Image>& frames,
   const std::vector<FaceState> resting(std::size_t(out.frame_count),
                                        avatar::RestFaceState(states[std::size_t(rest)]));
   Log(options, rec.item + ": rendering the avatar (" + render.avatar.name + ")");
-  puppet::RenderFaceStates(moving, 0.0, silent[1], render);
-  puppet::RenderFaceStates(resting, 0.0, silent[3], render);
+  for (int m : {1, 3}) {
+    if (options.progress)
+      render.progress = [&options, name = pass("rendering ", m)](int done, int total) {
+        options.progress(name, done, total);
+      };
+    puppet::RenderFaceStates(m == 1 ? moving : resting, 0.0, silent[m], render);
+  }
 }
 
 // The cut's sound and the noise of each condition, at the recording's level.

@@ -27,6 +27,7 @@
 #include "avpuppet/articulatory/articulatory_model.h"
 #include "avpuppet/articulatory/generic_prior.h"
 #include "avpuppet/core/conditions.h"
+#include "avpuppet/core/pass_progress.h"
 #include "avpuppet/puppet/render_job.h"
 #include "avpuppet/stimuli/segmentation.h"
 #include "avpuppet/stimuli/stimulus_list.h"
@@ -57,6 +58,9 @@ struct StimuliOptions {
   puppet::RenderJobOptions avatar;  // size, view, mapping, backend (audio and source unused)
   bool keep_signals = false;        // keep the speech and noise of every condition in the result
   std::function<void(const std::string&)> log;
+  // Every pass over frames: tracking each recording, decoding its cut again (when tracked for
+  // the speaker's model), encoding the human videos and rendering the avatar's.
+  PassProgress progress;
 
   // Empty if valid, else a one-line reason.
   std::string Check() const;

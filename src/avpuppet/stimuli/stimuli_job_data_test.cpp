@@ -12,6 +12,7 @@
 #include <sstream>
 
 #include "avpuppet/core/data_dir.h"
+#include "avpuppet/core/testing/pass_recorder.h"
 #include "avpuppet/core/testing/temp_dir.h"
 #include "avpuppet/io/csv_reader.h"
 #include "avpuppet/stimuli/noise.h"
@@ -43,6 +44,8 @@ class GridStimuli : public ::testing::Test {
     options.avatar.height = 256;
     log_ = new std::vector<std::string>;
     options.log = [](const std::string& message) { log_->push_back(message); };
+    progress_ = new avp::testing::PassRecorder;
+    options.progress = progress_->Hook();
     result_ = new StimuliResult(MakeStimuli(list, *dir_ / "out", options));
     std::printf("made %d files for %zu recordings in %.1f s\n", result_->files,
                 result_->items.size(), result_->seconds);
@@ -51,9 +54,11 @@ class GridStimuli : public ::testing::Test {
     delete result_;
     delete dir_;
     delete log_;
+    delete progress_;
     result_ = nullptr;
     dir_ = nullptr;
     log_ = nullptr;
+    progress_ = nullptr;
   }
   void SetUp() override {
     if (!result_) GTEST_SKIP() << "no ../shared/data/grid/s1 (set AVP_DATA_DIR)";
@@ -67,11 +72,31 @@ class GridStimuli : public ::testing::Test {
 
   static avp::testing::TempDir* dir_;
   static StimuliResult* result_;
-  static std::vector<std::string>* log_;  // the job's progress messages
+  static std::vector<std::string>* log_;         // the job's progress messages
+  static avp::testing::PassRecorder* progress_;  // the job's progress hook's calls
 };
 avp::testing::TempDir* GridStimuli::dir_ = nullptr;
 StimuliResult* GridStimuli::result_ = nullptr;
 std::vector<std::string>* GridStimuli::log_ = nullptr;
+avp::testing::PassRecorder* GridStimuli::progress_ = nullptr;
+
+// Every pass over frames reports them (issue 20): tracking each recording, decoding its cut
+// again, encoding the human videos and rendering the avatar's, each under its own name.
+TEST_F(GridStimuli, EveryPassReportsItsFramesUpToTheTotal) {
+  EXPECT_EQ(progress_->Problems(), "");
+  std::vector<std::string> expected = {"tracking bbaf2n.mpg (1/2)", "tracking bbal6n.mpg (2/2)"};
+  for (const std::string item : {"bbaf2n", "bbal6n"})
+    for (const std::string& pass :
+         {"decoding the cut of " + item, "encoding " + item + " HAV", "encoding " + item + " HAO",
+          "rendering " + item + " AAV", "rendering " + item + " AAO"})
+      expected.push_back(pass);
+  EXPECT_EQ(progress_->Passes(), expected);
+  for (const avp::testing::PassRecorder::Call& call : progress_->calls()) {
+    if (call.pass.starts_with("tracking ")) {
+      EXPECT_EQ(call.total, 75) << call.pass;
+    }
+  }
+}
 
 // Without a model, the speaker's model is calibrated on both recordings' tracks, and the same
 // tracks are then fitted: each recording is tracked once (it was twice).
