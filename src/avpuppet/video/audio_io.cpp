@@ -35,7 +35,7 @@ int FirstStream(const AVFormatContext* format, AVMediaType type) {
 class MonoConverter {
  public:
   MonoConverter(const AVCodecContext& codec, const fs::path& path) : path_(path) {
-    AVChannelLayout in_layout;
+    AVChannelLayout in_layout{};  // zeroed: av_channel_layout_copy frees what dst holds first
     if (codec.ch_layout.order == AV_CHANNEL_ORDER_UNSPEC)
       av_channel_layout_default(&in_layout, codec.ch_layout.nb_channels);  // as ffmpeg guesses
     else if (av_channel_layout_copy(&in_layout, &codec.ch_layout) < 0)
