@@ -69,8 +69,8 @@ tracking::TrackingOptions TrackingFlags::ToOptions() const {
   return o;
 }
 
-Progress::Progress(std::string label, bool quiet)
-    : label_(std::move(label)), enabled_(!quiet && isatty(STDERR_FILENO)) {}
+Progress::Progress(std::string label, bool quiet, std::string unit)
+    : label_(std::move(label)), unit_(std::move(unit)), enabled_(!quiet && isatty(STDERR_FILENO)) {}
 
 void Progress::Update(int done, int total) {
   if (!enabled_) return;
@@ -83,15 +83,16 @@ void Progress::Update(int done, int total) {
   const double elapsed = now - start_;
   char rate[48] = "";
   if (elapsed > 0.05 && done > 0)
-    std::snprintf(rate, sizeof rate, ", %.0f frames/s", done / elapsed);
+    std::snprintf(rate, sizeof rate, done / elapsed >= 10 ? ", %.0f %s/s" : ", %.2f %s/s",
+                  done / elapsed, unit_.c_str());
   if (total > 0) {
     char left[48] = "";
     if (elapsed > 0.05 && done > 0 && done < total)
       std::snprintf(left, sizeof left, ", %.0f s left", (total - done) * elapsed / done);
-    std::fprintf(stderr, "\r%s: %d/%d frames (%d%%)%s%s\033[K", label_.c_str(), done, total,
-                 100 * done / total, rate, left);
+    std::fprintf(stderr, "\r%s: %d/%d %s (%d%%)%s%s\033[K", label_.c_str(), done, total,
+                 unit_.c_str(), 100 * done / total, rate, left);
   } else {
-    std::fprintf(stderr, "\r%s: %d frames%s\033[K", label_.c_str(), done, rate);
+    std::fprintf(stderr, "\r%s: %d %s%s\033[K", label_.c_str(), done, unit_.c_str(), rate);
   }
   std::fflush(stderr);
 }

@@ -44,7 +44,8 @@ void CheckVideoOutput(const std::filesystem::path& path);
 // is not a terminal.
 class Progress {
  public:
-  Progress(std::string label, bool quiet);
+  // `unit`: what is counted, plural ("frames"; "clips" for eval-transfer).
+  Progress(std::string label, bool quiet, std::string unit = "frames");
   void Update(int done, int total);  // total <= 0: unknown
   void Finish();
   // A tracking pass's frame callback that updates this progress line (`total` frames, <= 0:
@@ -53,6 +54,7 @@ class Progress {
 
  private:
   std::string label_;
+  std::string unit_;
   bool enabled_;
   double start_ = -1.0;
   double last_ = -1.0;

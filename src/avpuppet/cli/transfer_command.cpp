@@ -79,7 +79,7 @@ int RunEvalTransfer(const TransferFlags& f) {
   if (model) options.render.aperture = avatar::LipAperture::FromModel(*model);
   if (const std::string why = options.Check(); !why.empty()) throw std::invalid_argument(why);
 
-  Progress progress("eval-transfer", f.avatar.quiet);
+  Progress progress("eval-transfer", f.avatar.quiet, "clips");
   options.progress = [&](const std::string&, int done, int total) { progress.Update(done, total); };
   const Interrupt interrupt;
   options.cancelled = [&interrupt] { return interrupt.interrupted(); };
