@@ -34,6 +34,7 @@ struct StimuliFlags {
   std::string view = "front";
   std::string avatar;
   bool plain_face = false;
+  std::string framing = "speaker";
   std::string backend = "auto";
   bool quiet = false;
   TrackingFlags tracking;
@@ -60,6 +61,7 @@ int RunStimuli(const StimuliFlags& f) {
   o.avatar.scene.view = puppet::ParseView(f.view);
   o.avatar.backend = f.backend;
   o.avatar.avatar = ChooseAvatar(f.avatar, f.plain_face);
+  o.frame_like_speaker = f.framing == "speaker";
   const ModelChoice choice = f.model.Load();
   std::optional<appearance::AppearanceModel> looks;
   if (!f.appearance.empty()) looks = appearance::LoadAppearanceModel(f.appearance);
@@ -129,7 +131,16 @@ Command RegisterStimuli(CLI::App& app) {
   f->model.Add(*c, "one model per speaker, calibrated on all their recordings");
   c->add_option("--appearance", f->appearance,
                 "Appearance model from 'avpuppet train-appearance' (eyelids, tongue)");
-  c->add_option("--avatar-size", f->size, "Avatar video size WIDTHxHEIGHT")->capture_default_str();
+  c->add_option("--avatar-size", f->size,
+                "Avatar video size WIDTHxHEIGHT; framed like the speaker, the height of both the "
+                "human and the avatar videos (the width follows the speaker video's aspect)")
+      ->capture_default_str();
+  c->add_option("--framing", f->framing,
+                "speaker: HAV and AAV alike (the human video scaled to --avatar-size's height, "
+                "the avatar's eyes where the speaker's are, front view); own: the human video at "
+                "its size, the avatar at --avatar-size with its own camera")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"speaker", "own"}));
   c->add_option("--view", f->view, "Avatar view: front, side, or xray")->capture_default_str();
   AddAvatarChoice(*c, &f->avatar, &f->plain_face);
   c->add_option("--backend", f->backend, "Renderer: auto (EGL, then OSMesa), egl, osmesa")

@@ -1,5 +1,7 @@
 #include "avpuppet/stimuli/stimuli_job.h"
 
+#include <opencv2/imgproc.hpp>
+
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -18,6 +20,7 @@
 #include "avpuppet/stimuli/noise.h"
 #include "avpuppet/video/ffmpeg_encoder.h"
 #include "avpuppet/video/ffprobe.h"
+#include "avpuppet/video/opencv_interop.h"
 
 namespace avp::stimuli {
 namespace fs = std::filesystem;
@@ -261,8 +264,37 @@ void MakeSilentVideos(const std::map<int, Image>& frames,
   Log(options, rec.item + ": " + std::to_string(out.frame_count) + " frames from " +
                    std::to_string(f0) + ", speech " + Fixed(out.segmentation.onset_s, 3) + "-" +
                    Fixed(out.segmentation.offset_s, 3) + " s, rest frame " + std::to_string(rest));
-  std::vector<const Image*> cut, still(std::size_t(out.frame_count), &frames.at(rest));
-  for (int i = f0; i < f1; ++i) cut.push_back(&frames.at(i));
+  puppet::RenderJobOptions render = options.avatar;
+  // Framed like the speaker: the human frames scaled to the avatar's height, the avatar's camera
+  // placed on the speaker's eyes (the track's own pixels).
+  const Image& first = frames.at(f0);
+  std::optional<puppet::SpeakerFraming> framing;
+  if (options.frame_like_speaker && render.scene.view == puppet::View::kFront)
+    framing = puppet::FramingOfTrack(track, first.width(), first.height());
+  std::map<int, Image> scaled;
+  const auto human = [&](int i) -> const Image* {
+    if (!framing) return &frames.at(i);
+    auto it = scaled.find(i);
+    if (it == scaled.end()) {
+      const Image& source = frames.at(i);
+      Image image(render.width, render.height, source.channels());
+      cv::resize(video::AsMat(source), video::AsMat(image), cv::Size(render.width, render.height),
+                 0, 0, render.height < source.height() ? cv::INTER_AREA : cv::INTER_CUBIC);
+      it = scaled.emplace(i, std::move(image)).first;
+    }
+    return &it->second;
+  };
+  if (framing) {
+    render.width = static_cast<int>(
+        std::lround(double(first.width()) * render.height / first.height() / 2.0) * 2);
+  }
+  std::vector<const Image*> cut, still(std::size_t(out.frame_count), human(rest));
+  for (int i = f0; i < f1; ++i) cut.push_back(human(i));
+  pending.result.human_width = cut.front()->width();
+  pending.result.human_height = cut.front()->height();
+  pending.result.avatar_width = render.width;
+  pending.result.avatar_height = render.height;
+  pending.result.framing = framing ? "speaker" : "own";
   fs::path* silent = pending.silent;
   for (int m = 0; m < 4; ++m)
     silent[m] = work / (rec.item + "_" + std::string(ModalityName(kFileOrder[m])) + "_silent.mp4");
@@ -271,7 +303,6 @@ void MakeSilentVideos(const std::map<int, Image>& frames,
   };
   EncodeFrames(cut, fps, silent[0], pass("encoding ", 0), options);
   EncodeFrames(still, fps, silent[2], pass("encoding ", 2), options);
-  puppet::RenderJobOptions render = options.avatar;
   render.fps = fps;
   render.audio.clear();
   render.source.clear();
@@ -291,7 +322,7 @@ void MakeSilentVideos(const std::map<int, Image>& frames,
       render.progress = [&options, name = pass("rendering ", m)](int done, int total) {
         options.progress(name, done, total);
       };
-    puppet::RenderFaceStates(m == 1 ? moving : resting, 0.0, silent[m], render);
+    puppet::RenderFaceStates(m == 1 ? moving : resting, 0.0, silent[m], render, framing);
   }
 }
 
@@ -376,14 +407,17 @@ void FinishItem(PendingItem& pending, double gain, const fs::path& staging, cons
 }
 
 std::string ManifestCsv(const std::vector<ItemResult>& items) {
-  std::string csv = "file,item,consonant,vowel,modality,snr_db,speaker\n";
+  std::string csv = "file,item,consonant,vowel,modality,snr_db,speaker,width,height,framing\n";
   for (const ItemResult& item : items)
     for (const ConditionResult& c : item.conditions)
       for (int m = 0; m < 4; ++m) {
         const Recording& r = item.recording;
         csv += c.files[std::size_t(m)] + "," + r.item + "," + r.consonant + "," + r.vowel + "," +
-               std::string(ModalityName(kFileOrder[m])) + "," + SnrCell(c.snr) + "," + r.speaker +
-               "\n";
+               std::string(ModalityName(kFileOrder[m])) + "," + SnrCell(c.snr) + "," + r.speaker;
+        const bool avatar = m % 2 == 1;  // kFileOrder: HAV, AAV, HAO, AAO
+        csv += "," + std::to_string(avatar ? item.avatar_width : item.human_width) + "," +
+               std::to_string(avatar ? item.avatar_height : item.human_height) + "," +
+               (avatar ? item.framing : std::string("camera")) + "\n";
       }
   return csv;
 }
@@ -437,6 +471,9 @@ std::string StimuliJson(const std::vector<ItemResult>& items, double speech_rms_
                     {"gain", item.gain},
                     {"noise_bandwidth_hz", item.noise_bandwidth * item.sample_rate},
                     {"gain_db", 20.0 * std::log10(item.gain)},
+                    {"human_size", {item.human_width, item.human_height}},
+                    {"avatar_size", {item.avatar_width, item.avatar_height}},
+                    {"avatar_framing", item.framing},
                     {"conditions", conditions}});
   }
   j["items"] = list;

@@ -13,7 +13,8 @@
 // the frame of the leading margin where the lips are most closed).
 //
 // Output folder: <item>_<modality>_<clear|snr-6>.mp4, manifest.csv (the issue 7 manifest:
-// file,item,consonant,vowel,modality,snr_db,speaker) and stimuli.json (segmentation, measured
+// file,item,consonant,vowel,modality,snr_db,speaker, then width,height,framing of each file) and
+// stimuli.json (segmentation, measured
 // SNR, gains, seeds). Assembled under a temporary name and renamed when complete.
 #pragma once
 
@@ -56,7 +57,13 @@ struct StimuliOptions {
   articulatory::PriorChoice prior;  // how those models use a generic prior (generic_prior.h)
   const appearance::AppearanceModel* appearance = nullptr;
   puppet::RenderJobOptions avatar;  // size, view, mapping, backend (audio and source unused)
-  bool keep_signals = false;        // keep the speech and noise of every condition in the result
+  // HAV and AAV framed alike (the front view): the human video scaled to avatar.height (its
+  // aspect kept, the width made even) and the avatar rendered at that size with its camera
+  // placed so that its outer eye corners fall where the speaker's are on average
+  // (puppet/framing.h). False: the human video at its own size, the avatar at avatar.width x
+  // avatar.height with its own camera. Other views always use their own camera.
+  bool frame_like_speaker = true;
+  bool keep_signals = false;  // keep the speech and noise of every condition in the result
   std::function<void(const std::string&)> log;
   // Every pass over frames: tracking each recording, decoding its cut again (when tracked for
   // the speaker's model), encoding the human videos and rendering the avatar's.
@@ -90,6 +97,10 @@ struct ItemResult {
   double rest_lip_opening = 0.0;  // inner-lip gap / inter-ocular distance at the rest frame
   double gain = 1.0;              // applied to speech and noise alike (sets the common level)
   double noise_bandwidth = 0.5;   // of the noise, a fraction of the sample rate
+  // The videos' size (HAV and HAO, AAV and AAO), and how the avatar was framed: "speaker" (like
+  // the speaker, at the same size as the human videos) or "own" (its own camera).
+  int human_width = 0, human_height = 0, avatar_width = 0, avatar_height = 0;
+  std::string framing;
   std::vector<ConditionResult> conditions;
   double cut_start_s() const { return first_frame / fps; }
   double cut_end_s() const { return (first_frame + frame_count) / fps; }

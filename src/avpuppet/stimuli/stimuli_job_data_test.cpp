@@ -2,6 +2,7 @@
 // an experiment with the files. Made once for all tests (tracking and avatar rendering are the
 // slow part).
 #include <gtest/gtest.h>
+#include <opencv2/imgproc.hpp>
 
 #include <algorithm>
 #include <chrono>
@@ -12,13 +13,16 @@
 #include <sstream>
 
 #include "avpuppet/core/data_dir.h"
+#include "avpuppet/core/statistics.h"
 #include "avpuppet/core/testing/pass_recorder.h"
 #include "avpuppet/core/testing/temp_dir.h"
 #include "avpuppet/io/csv_reader.h"
 #include "avpuppet/stimuli/noise.h"
 #include "avpuppet/stimuli/stimuli_job.h"
+#include "avpuppet/tracking/face_tracker.h"
 #include "avpuppet/video/audio_io.h"
 #include "avpuppet/video/ffprobe.h"
+#include "avpuppet/video/opencv_interop.h"
 #include "avpuppet/video/video_source.h"
 
 namespace avp::stimuli {
@@ -114,7 +118,7 @@ TEST_F(GridStimuli, ManifestListsEveryFile) {
   io::CsvReader csv(Out("manifest.csv"));
   std::string header;
   for (auto name : csv.header()) header += (header.empty() ? "" : ",") + std::string(name);
-  EXPECT_EQ(header, "file,item,consonant,vowel,modality,snr_db,speaker");
+  EXPECT_EQ(header, "file,item,consonant,vowel,modality,snr_db,speaker,width,height,framing");
   int rows = 0;
   while (csv.Next()) {
     ++rows;
@@ -122,6 +126,11 @@ TEST_F(GridStimuli, ManifestListsEveryFile) {
     const std::string modality(csv.Cell(4));
     EXPECT_TRUE(modality == "HAV" || modality == "AAV" || modality == "HAO" || modality == "AAO");
     EXPECT_EQ(csv.Cell(6), "s1");
+    // Framed like the speaker (the default): every file 320x256, the GRID video's 360x288
+    // scaled to the avatar's height.
+    EXPECT_EQ(csv.Cell(7), "320");
+    EXPECT_EQ(csv.Cell(8), "256");
+    EXPECT_EQ(csv.Cell(9), modality[0] == 'A' ? "speaker" : "camera");
   }
   EXPECT_EQ(rows, 2 * 4 * 4);
   EXPECT_EQ(result_->files, rows);
@@ -257,12 +266,23 @@ double MeanAbsDiff(const Image& a, const Image& b) {
   return sum / double(n);
 }
 
-std::vector<Image> Frames(const fs::path& path) {
+// The frames of a video, scaled to width x height when given (as the job scales the human
+// videos framed like the speaker).
+std::vector<Image> Frames(const fs::path& path, int width = 0, int height = 0) {
   video::SourceOptions o;
   o.path = path;
   auto source = video::VideoSource::Open(o);
   std::vector<Image> out;
-  for (Frame f; source->Read(&f);) out.push_back(f.image);
+  for (Frame f; source->Read(&f);) {
+    if (width == 0 || (f.image.width() == width && f.image.height() == height)) {
+      out.push_back(f.image);
+      continue;
+    }
+    Image scaled(width, height, f.image.channels());
+    cv::resize(video::AsMat(f.image), video::AsMat(scaled), cv::Size(width, height), 0, 0,
+               height < f.image.height() ? cv::INTER_AREA : cv::INTER_CUBIC);
+    out.push_back(std::move(scaled));
+  }
   return out;
 }
 
@@ -291,8 +311,10 @@ TEST_F(GridStimuli, HumanCutIsInSyncWithTheSource) {
 
   // Pictures: frame k of the cut is frame first_frame + k of the source. Checked where the face
   // moves most, so that neighbouring frames differ.
-  const std::vector<Image> src = Frames(item.recording.video);
   const std::vector<Image> cut = Frames(Out(clear.files[0]));
+  ASSERT_FALSE(cut.empty());
+  const std::vector<Image> src =
+      Frames(item.recording.video, cut.front().width(), cut.front().height());
   ASSERT_EQ(int(cut.size()), item.frame_count);
   int k = 1;
   double motion = -1;
@@ -326,6 +348,40 @@ TEST_F(GridStimuli, HumanCutIsInSyncWithTheSource) {
   EXPECT_GT(moving_change, 4 * still_change + 0.5);
   EXPECT_GE(item.rest_frame, item.first_frame);
   EXPECT_LE(item.rest_frame, int(std::floor(item.segmentation.onset_s * item.fps)));
+}
+
+// HAV and AAV framed alike: our tracker finds the avatar's eyes where it finds the speaker's, at
+// the same distance apart (the median over the cut's frames of each).
+TEST_F(GridStimuli, TheAvatarIsFramedLikeTheSpeaker) {
+  ASSERT_NE(result_, nullptr);
+  const ItemResult& item = result_->items[0];
+  EXPECT_EQ(item.framing, "speaker");
+  EXPECT_EQ(item.human_width, item.avatar_width);
+  EXPECT_EQ(item.human_height, item.avatar_height);
+  const auto eyes = [](const fs::path& video) {
+    auto tracker = tracking::CreateFaceTracker({});
+    std::vector<double> x, y, d;
+    for (const Image& image : Frames(video)) {
+      Frame frame;
+      frame.image = image;
+      const TrackRecord r = tracker->Track(frame);
+      if (!r.success) continue;
+      const Point2 a = r.landmarks[36], b = r.landmarks[45];
+      x.push_back(0.5 * (a.x + b.x));
+      y.push_back(0.5 * (a.y + b.y));
+      d.push_back(std::hypot(b.x - a.x, b.y - a.y));
+    }
+    EXPECT_GT(x.size(), 10u) << video;
+    return std::array<double, 3>{Median(x), Median(y), Median(d)};
+  };
+  const std::array<double, 3> human = eyes(Out(item.conditions[0].files[0]));
+  const std::array<double, 3> avatar = eyes(Out(item.conditions[0].files[1]));
+  std::printf(
+      "eye midpoint and distance, px: speaker (%.1f, %.1f) %.1f, avatar (%.1f, %.1f) %.1f\n",
+      human[0], human[1], human[2], avatar[0], avatar[1], avatar[2]);
+  EXPECT_NEAR(avatar[0], human[0], 0.1 * human[2]);
+  EXPECT_NEAR(avatar[1], human[1], 0.1 * human[2]);
+  EXPECT_NEAR(avatar[2], human[2], 0.1 * human[2]);
 }
 
 }  // namespace
