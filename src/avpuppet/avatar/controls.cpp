@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <fstream>
 #include <sstream>
 #include <stdexcept>
@@ -26,6 +27,23 @@ int ParameterIndex(const std::string& name, const std::string& flag) {
     if (kParameterNames[k] == name) return k;
   throw std::invalid_argument(flag + ": unknown parameter '" + name +
                               "' (jaw1, lips1, lips2, lips3, eyebrow)");
+}
+
+// The channels a manipulation can take beyond the parameters.
+constexpr std::string_view kOtherChannels[] = {"eyelids", "tongue", "head_rotation"};
+
+bool IsOtherChannel(const std::string& name) {
+  return std::find(std::begin(kOtherChannels), std::end(kOtherChannels), name) !=
+         std::end(kOtherChannels);
+}
+
+void CheckChannel(const std::string& name, const std::string& flag) {
+  if (IsOtherChannel(name)) return;
+  for (int k = 0; k < kParameterCount; ++k)
+    if (kParameterNames[k] == name) return;
+  throw std::invalid_argument(flag + ": unknown channel '" + name +
+                              "' (jaw1, lips1, lips2, lips3, eyebrow, eyelids, tongue, "
+                              "head_rotation)");
 }
 
 }  // namespace
@@ -162,44 +180,102 @@ void ApplyGainOverride(AvatarMapping& mapping, const std::string& assignment) {
 }
 
 void AddDelay(Manipulations& m, const std::string& assignment) {
-  const auto [name, value] = SplitAssignment(assignment, "--delay", "ms");
-  ParameterIndex(name, "--delay");
-  if (value < 0) throw std::invalid_argument("--delay " + assignment + ": must not be negative");
-  m.delay_ms[name] = value;
+  const std::size_t eq = assignment.find('=');
+  const std::string value = eq == std::string::npos ? "" : assignment.substr(eq + 1);
+  const bool seconds = value.size() > 1 && value.back() == 's' &&
+                       !(value.size() > 2 && value.compare(value.size() - 2, 2, "ms") == 0);
+  const bool milliseconds = value.size() > 2 && value.compare(value.size() - 2, 2, "ms") == 0;
+  if (eq != std::string::npos && !seconds && !milliseconds)
+    throw std::invalid_argument("--delay " + assignment + ": give the unit, e.g. " +
+                                assignment.substr(0, eq) + "=80ms or " + assignment.substr(0, eq) +
+                                "=-0.08s");
+  const auto [name, number] =
+      SplitAssignment(assignment, "--delay", milliseconds ? "ms" : std::string_view("s"));
+  CheckChannel(name, "--delay");
+  m.delay_ms[name] = milliseconds ? number : 1000.0 * number;
 }
 
 void AddScale(Manipulations& m, const std::string& assignment) {
   const auto [name, value] = SplitAssignment(assignment, "--scale", "");
-  ParameterIndex(name, "--scale");
+  CheckChannel(name, "--scale");
   m.scale[name] = value;
 }
 
 void AddFreeze(Manipulations& m, const std::string& parameter) {
-  ParameterIndex(parameter, "--freeze");
+  CheckChannel(parameter, "--freeze");
   m.freeze.push_back(parameter);
 }
 
-void Manipulate(std::vector<ParamsRecord>& track, const Manipulations& m) {
-  for (int k = 0; k < kParameterCount; ++k) {
-    const std::string name(kParameterNames[k]);
-    if (const auto it = m.delay_ms.find(name); it != m.delay_ms.end() && it->second > 0) {
-      // value(t) = original(t - delay), from the last face at or before that time.
-      std::vector<std::pair<double, double>> original;
-      for (const ParamsRecord& r : track)
-        if (r.success) original.emplace_back(r.timestamp_s, r.parameters[k]);
-      const double delay = it->second / 1000.0;
-      std::size_t j = 0;
-      for (ParamsRecord& r : track) {
-        if (!r.success || original.empty()) continue;
-        const double t = r.timestamp_s - delay;
-        while (j + 1 < original.size() && original[j + 1].first <= t + 1e-9) ++j;
-        r.parameters[k] = t < original.front().first ? original.front().second : original[j].second;
-      }
+bool Manipulations::NeedsWholeTrack() const {
+  for (const auto& [name, ms] : delay_ms)
+    if (ms < 0 || IsOtherChannel(name)) return true;
+  for (const auto& [name, factor] : scale)
+    if (IsOtherChannel(name)) return true;
+  return std::any_of(freeze.begin(), freeze.end(), IsOtherChannel);
+}
+
+std::string Manipulations::Describe() const {
+  std::string out;
+  const auto add = [&](const std::string& text) { out += (out.empty() ? "" : ", ") + text; };
+  char text[96];
+  for (const auto& [name, ms] : delay_ms) {
+    std::snprintf(text, sizeof text, "%s %+.0f ms (%s)", name.c_str(), ms,
+                  ms >= 0 ? "after the sound" : "before the sound");
+    add(text);
+  }
+  for (const auto& [name, factor] : scale) {
+    std::snprintf(text, sizeof text, "%s x%g", name.c_str(), factor);
+    add(text);
+  }
+  for (const std::string& name : freeze) add(name + " frozen");
+  return out.empty() ? "none" : out;
+}
+
+void internal::ManipulateSeries(const std::vector<double>& times, const std::vector<bool>& faces,
+                                std::vector<double>& values, const Manipulations& m,
+                                const std::string& channel, bool about_zero) {
+  if (const auto it = m.delay_ms.find(channel); it != m.delay_ms.end() && it->second != 0) {
+    // value(t) = original(t - delay), from the last face at or before that time; before the
+    // first face the first's, after the last the last's.
+    std::vector<std::pair<double, double>> original;
+    for (std::size_t i = 0; i < values.size(); ++i)
+      if (faces[i]) original.emplace_back(times[i], values[i]);
+    const double delay = it->second / 1000.0;
+    std::size_t j = 0;
+    for (std::size_t i = 0; i < values.size(); ++i) {
+      if (!faces[i] || original.empty()) continue;
+      const double t = times[i] - delay;
+      while (j + 1 < original.size() && original[j + 1].first <= t + 1e-9) ++j;
+      values[i] = t < original.front().first ? original.front().second : original[j].second;
     }
-    if (const auto it = m.scale.find(name); it != m.scale.end())
-      for (ParamsRecord& r : track) r.parameters[k] *= it->second;
-    if (std::find(m.freeze.begin(), m.freeze.end(), name) != m.freeze.end())
-      for (ParamsRecord& r : track) r.parameters[k] = 0.0;
+  }
+  // The mean a scale or a freeze acts about: 0 (the parameters: the model's mean), or the
+  // series' own over its faces' finite values.
+  double mean = 0.0;
+  if (!about_zero) {
+    int n = 0;
+    for (std::size_t i = 0; i < values.size(); ++i)
+      if (faces[i] && std::isfinite(values[i])) mean += values[i], ++n;
+    if (n > 0) mean /= n;
+  }
+  if (const auto it = m.scale.find(channel); it != m.scale.end())
+    for (double& v : values) v = mean + it->second * (v - mean);
+  if (std::find(m.freeze.begin(), m.freeze.end(), channel) != m.freeze.end())
+    for (double& v : values)
+      if (std::isfinite(v)) v = mean;
+}
+
+void Manipulate(std::vector<ParamsRecord>& track, const Manipulations& m) {
+  std::vector<double> times, values(track.size());
+  std::vector<bool> faces;
+  for (const ParamsRecord& r : track) {
+    times.push_back(r.timestamp_s);
+    faces.push_back(r.success);
+  }
+  for (int k = 0; k < kParameterCount; ++k) {
+    for (std::size_t i = 0; i < track.size(); ++i) values[i] = track[i].parameters[k];
+    internal::ManipulateSeries(times, faces, values, m, std::string(kParameterNames[k]), true);
+    for (std::size_t i = 0; i < track.size(); ++i) track[i].parameters[k] = values[i];
   }
 }
 
@@ -234,7 +310,12 @@ AvatarControls MapRecord(const ParamsRecord& r, const articulatory::Parameters& 
 }  // namespace
 
 ParameterManipulator::ParameterManipulator(const Manipulations& manipulations)
-    : manipulations_(manipulations), history_(kParameterCount) {}
+    : manipulations_(manipulations), history_(kParameterCount) {
+  if (manipulations.NeedsWholeTrack())
+    throw std::invalid_argument(
+        "a negative --delay and manipulations of the eyelids, tongue or head rotation need the "
+        "whole track, not a stream frame by frame");
+}
 
 articulatory::Parameters ParameterManipulator::Next(double timestamp_s,
                                                     const articulatory::Parameters& parameters) {

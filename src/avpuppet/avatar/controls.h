@@ -62,26 +62,49 @@ std::pair<std::string, double> SplitAssignment(const std::string& text, const st
 // "jaw1=1.2" -> gain of jaw1. Throws std::invalid_argument naming the flag.
 void ApplyGainOverride(AvatarMapping& mapping, const std::string& assignment);
 
-// Manipulations of the parameter tracks, applied before the mapping.
+// Manipulations of the measured tracks, applied before the mapping, by channel: the five
+// articulatory parameters (jaw1, lips1, lips2, lips3, eyebrow), and "eyelids" (both lids),
+// "tongue" (TB, TD, TTV, TTH; JH is the jaw's) and "head_rotation" (pitch, yaw, roll).
 struct Manipulations {
-  std::map<std::string, double> delay_ms;  // parameter -> delay (the avatar moves later)
-  std::map<std::string, double> scale;     // parameter -> factor on its deviation from the mean
-  std::vector<std::string> freeze;         // parameters held at the speaker's mean (0 SD)
+  // channel -> delay: positive, the avatar moves later than the sound; negative, earlier (the
+  // picture leads the sound), which needs the whole track (NeedsWholeTrack).
+  std::map<std::string, double> delay_ms;
+  // channel -> factor on its deviation from the mean (the parameters' mean is the speaker
+  // model's, 0; the other channels' the track's).
+  std::map<std::string, double> scale;
+  std::vector<std::string> freeze;  // channels held at that mean
+  // Negative delays look ahead, and the eyelids, tongue and head rotation are manipulated on
+  // the whole track only (Manipulate), not one frame at a time (ParameterManipulator).
+  bool NeedsWholeTrack() const;
+  // "jaw1 +80 ms, eyelids frozen, ..." for a command to echo; "none" without any.
+  std::string Describe() const;
 };
-// "jaw1=80ms" / "jaw1=80" (delay), "lips2=0.5" (scale), "lips1" (freeze). Throws
-// std::invalid_argument naming the flag and the valid parameter names.
+// "jaw1=80ms", "jaw1=-0.08s" (delay; the unit is required), "lips2=0.5" (scale), "lips1"
+// (freeze). Throws std::invalid_argument naming the flag and the valid channel names.
 void AddDelay(Manipulations& m, const std::string& assignment);
 void AddScale(Manipulations& m, const std::string& assignment);
 void AddFreeze(Manipulations& m, const std::string& parameter);
 
-// Applies the manipulations to a whole track (frames in order). Frames without a face keep no
-// parameters; a delayed parameter at a time before the track starts takes the first value.
+// Applies the parameters' manipulations to a whole track (frames in order). Frames without a
+// face keep no parameters; a delayed parameter at a time before the track starts takes the first
+// face's value, after it ends the last face's. (The eyelids, tongue and head rotation are
+// manipulated on the face states: face_mapping.h's FaceStatesForTrack.)
 void Manipulate(std::vector<articulatory::ParamsRecord>& track, const Manipulations& m);
+
+namespace internal {
+// One channel's series (values at `times`, frames with a face marked in `faces`) manipulated as
+// `m` says for `channel`: delayed, then scaled or frozen about 0 (`about_zero`) or the series'
+// mean.
+void ManipulateSeries(const std::vector<double>& times, const std::vector<bool>& faces,
+                      std::vector<double>& values, const Manipulations& m,
+                      const std::string& channel, bool about_zero);
+}  // namespace internal
 
 // The same manipulations one frame at a time (frames in order, faces only): a delay looks back
 // into the frames already seen.
 class ParameterManipulator {
  public:
+  // Throws std::invalid_argument (one line) for manipulations that need the whole track.
   explicit ParameterManipulator(const Manipulations& manipulations);
   articulatory::Parameters Next(double timestamp_s, const articulatory::Parameters& parameters);
 

@@ -99,6 +99,23 @@ TEST(Manipulate, DelayShiftsOneParameterInTime) {
   for (int i = 0; i < 20; ++i) EXPECT_DOUBLE_EQ(track[i].parameters[1], original[i].parameters[1]);
 }
 
+TEST(Manipulate, ANegativeDelayMovesTheAvatarBeforeTheSound) {
+  std::vector<ParamsRecord> track = Track(20);
+  const std::vector<ParamsRecord> original = track;
+  Manipulations m;
+  AddDelay(m, "lips2=-0.08s");  // two frames early, in seconds
+  EXPECT_DOUBLE_EQ(m.delay_ms.at("lips2"), -80.0);
+  EXPECT_TRUE(m.NeedsWholeTrack());
+  Manipulate(track, m);
+  for (int i = 0; i + 2 < 20; ++i)
+    EXPECT_DOUBLE_EQ(track[i].parameters[2], original[i + 2].parameters[2]) << i;
+  EXPECT_DOUBLE_EQ(track[19].parameters[2], original[19].parameters[2]);  // the last face's
+  EXPECT_NE(m.Describe().find("lips2 -80 ms (before the sound)"), std::string::npos)
+      << m.Describe();
+  // Frame by frame it cannot look ahead: refused, not done wrong.
+  EXPECT_THROW(ParameterManipulator{m}, std::invalid_argument);
+}
+
 TEST(Manipulate, FreezeAndScale) {
   std::vector<ParamsRecord> track = Track(5);
   Manipulations m;
@@ -115,9 +132,22 @@ TEST(Manipulate, BadFlagsNameTheProblem) {
   Manipulations m;
   EXPECT_THROW(AddDelay(m, "jaw9=80ms"), std::invalid_argument);
   EXPECT_THROW(AddDelay(m, "jaw1=fast"), std::invalid_argument);
-  EXPECT_THROW(AddDelay(m, "jaw1=-5"), std::invalid_argument);
+  // A value without its unit is refused, not taken as milliseconds.
+  for (const char* bad : {"jaw1=-5", "jaw1=80", "jaw1=80m", "jaw1=ms"}) {
+    try {
+      AddDelay(m, bad);
+      ADD_FAILURE() << bad;
+    } catch (const std::invalid_argument& e) {
+      EXPECT_NE(std::string(e.what()).find("--delay"), std::string::npos) << e.what();
+    }
+  }
   EXPECT_THROW(AddScale(m, "lips2"), std::invalid_argument);
-  EXPECT_THROW(AddFreeze(m, "tongue"), std::invalid_argument);
+  EXPECT_THROW(AddFreeze(m, "teeth"), std::invalid_argument);
+  EXPECT_TRUE(m.delay_ms.empty());
+  EXPECT_FALSE(m.NeedsWholeTrack());
+  EXPECT_EQ(m.Describe(), "none");
+  AddFreeze(m, "tongue");  // a face-state channel: the whole track
+  EXPECT_TRUE(m.NeedsWholeTrack());
   AvatarMapping mapping;
   ApplyGainOverride(mapping, "jaw1=1.2");
   EXPECT_DOUBLE_EQ(mapping.jaw1.gain, 1.2);

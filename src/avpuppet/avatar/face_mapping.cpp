@@ -347,6 +347,33 @@ void Retarget(const LandmarkRetarget& retarget, const SpeakerLandmarks& speaker,
   if (lips.apart <= 0.0) state[Blendshape::kMouthClose] = state[Blendshape::kJawOpen];
 }
 
+// The manipulations of the eyelids (eyeBlink and eyeSquint, both eyes), the tongue (TB, TD,
+// TTV, TTH) and the head rotation (pitch, yaw, roll), on the states of a whole track.
+void ManipulateFaceStates(const std::vector<ParamsRecord>& track, const Manipulations& m,
+                          std::vector<FaceState>& states) {
+  std::vector<double> times;
+  std::vector<bool> faces;
+  for (const ParamsRecord& r : track) {
+    times.push_back(r.timestamp_s);
+    faces.push_back(r.success);
+  }
+  const auto series = [&](const std::string& channel, auto&& value) {
+    std::vector<double> values;
+    for (FaceState& s : states) values.push_back(value(s));
+    internal::ManipulateSeries(times, faces, values, m, channel, false);
+    for (std::size_t i = 0; i < states.size(); ++i) value(states[i]) = values[i];
+  };
+  for (const B b : {B::kEyeBlinkLeft, B::kEyeBlinkRight, B::kEyeSquintLeft, B::kEyeSquintRight})
+    series("eyelids", [b](FaceState& s) -> double& { return s[b]; });
+  for (double Tongue::*member : {&Tongue::tb, &Tongue::td, &Tongue::ttv, &Tongue::tth})
+    series("tongue", [member](FaceState& s) -> double& { return s.tongue.*member; });
+  for (double HeadMotion::*member : {&HeadMotion::rx, &HeadMotion::ry, &HeadMotion::rz})
+    series("head_rotation", [member](FaceState& s) -> double& { return s.head.*member; });
+  for (FaceState& s : states)
+    for (const B b : {B::kEyeBlinkLeft, B::kEyeBlinkRight, B::kEyeSquintLeft, B::kEyeSquintRight})
+      s[b] = std::clamp(s[b], 0.0, 1.0);
+}
+
 }  // namespace
 
 std::vector<FaceState> FaceStatesForTrack(const std::vector<ParamsRecord>& track,
@@ -381,6 +408,7 @@ std::vector<FaceState> FaceStatesForTrack(const std::vector<ParamsRecord>& track
     }
     states.push_back(last);
   }
+  ManipulateFaceStates(track, manipulations, states);
   return states;
 }
 

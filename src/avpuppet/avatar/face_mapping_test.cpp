@@ -165,6 +165,34 @@ TEST(FaceMapping, AFullLandmarkBlinkReachesOneAndASmileOnlySquints) {
                    0.5);
 }
 
+// The eyelids, tongue and head rotation are manipulated on the face states: frozen at the
+// track's mean, scaled about it, delayed either way.
+TEST(FaceStatesForTrack, EyelidsTongueAndHeadRotationAreManipulatedToo) {
+  std::vector<ParamsRecord> track = SpeechTrack(60);
+  for (std::size_t i = 0; i < track.size(); ++i) {
+    track[i].tongue.tb = i % 10 < 5 ? 1.0 : -1.0;
+    track[i].pose.ry_rad = 0.01 * static_cast<double>(i);
+    track[i].eyelid = {i == 30 ? 1.0 : 0.0, i == 30 ? 1.0 : 0.0};
+  }
+  FaceMapping from_record;
+  from_record.eyelids = EyelidSource::kRecord;
+  const std::vector<FaceState> plain = FaceStatesForTrack(track, from_record, {}, TestAperture());
+  ASSERT_NEAR(plain[30][B::kEyeBlinkLeft], 1.0, 1e-9);
+  Manipulations m;
+  AddFreeze(m, "eyelids");
+  AddScale(m, "head_rotation=0.5");
+  AddDelay(m, "tongue=-80ms");
+  const std::vector<FaceState> s = FaceStatesForTrack(track, from_record, m, TestAperture());
+  double mean_ry = 0.0;
+  for (const FaceState& f : plain) mean_ry += f.head.ry / static_cast<double>(plain.size());
+  for (std::size_t i = 0; i < s.size(); ++i) {
+    EXPECT_NEAR(s[i][B::kEyeBlinkLeft], 1.0 / 60.0, 1e-9) << i;  // the mean blink
+    EXPECT_NEAR(s[i].head.ry, mean_ry + 0.5 * (plain[i].head.ry - mean_ry), 1e-12) << i;
+    EXPECT_DOUBLE_EQ(s[i].tongue.tb, plain[std::min(i + 2, s.size() - 1)].tongue.tb) << i;
+    EXPECT_DOUBLE_EQ(s[i][B::kJawOpen], plain[i][B::kJawOpen]) << i;  // untouched
+  }
+}
+
 TEST(FaceStateStream, StartsFromThePriorAndCalibratesAsFramesArrive) {
   std::vector<ParamsRecord> track = SpeechTrack(120);
   track[40].success = false;

@@ -29,9 +29,14 @@ void AvatarFlags::AddDriving(CLI::App& c) {
                "Mapping JSON whose face_state section maps the parameters to the face state "
                "(see README)");
   c.add_option("--gain", gains, "Override a face-state gain, e.g. --gain jaw_open=0.15");
-  c.add_option("--delay", delays, "Delay a parameter, e.g. --delay jaw1=80ms");
-  c.add_option("--scale", scales, "Scale a parameter about its mean, e.g. --scale lips2=0.5");
-  c.add_option("--freeze", freezes, "Hold a parameter at the speaker's mean, e.g. --freeze lips1");
+  c.add_option("--delay", delays,
+               "Delay a channel against the sound, with its unit: --delay jaw1=80ms (the avatar "
+               "later), --delay lips2=-0.08s (earlier: the picture leads); channels: jaw1, lips1, "
+               "lips2, lips3, eyebrow, eyelids, tongue, head_rotation");
+  c.add_option("--scale", scales,
+               "Scale a channel about its mean, e.g. --scale lips2=0.5, --scale head_rotation=0");
+  c.add_option("--freeze", freezes,
+               "Hold a channel at its mean, e.g. --freeze lips1, --freeze eyelids");
   c.add_option("--backend", backend, "Renderer: auto (EGL, then OSMesa), egl, osmesa")
       ->capture_default_str();
   c.add_option("--msaa", msaa,

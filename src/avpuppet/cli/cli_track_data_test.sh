@@ -262,7 +262,8 @@ ffmpeg -loglevel error -i "$clip" -an -c:v copy "$tmp/silent.mpg"
   && [ -z "$(ffprobe -v error -select_streams a -show_entries stream=index -of csv=p=0 "$tmp/silent.mp4")" ] \
   && pass "silent input: silent video and a notice" || fail "silent input: $(cat "$tmp/notice.txt")"
 expect_error "render with a bad view" "unknown view 'top'" "$bin" render "$tmp/pp.csv" -o "$tmp/e.mp4" --view top -q
-expect_error "render with a bad delay" "--delay: unknown parameter 'jaw9'" "$bin" render "$tmp/pp.csv" -o "$tmp/e.mp4" --delay jaw9=80ms -q
+expect_error "render with a bad delay" "--delay: unknown channel 'jaw9'" "$bin" render "$tmp/pp.csv" -o "$tmp/e.mp4" --delay jaw9=80ms -q
+expect_error "render with a delay without its unit" "give the unit, e.g. jaw1=80ms" "$bin" render "$tmp/pp.csv" -o "$tmp/e.mp4" --delay jaw1=80 -q
 expect_error "render with an old parameter gain" "--gain jaw1=1.3: unknown face-state channel 'jaw1'" "$bin" render "$tmp/pp.csv" -o "$tmp/e.mp4" --gain jaw1=1.3 -q
 printf 'not a glTF file' >"$tmp/text.glb"
 expect_error "render with a file that is not an avatar" "text.glb" "$bin" render "$tmp/pp.csv" -o "$tmp/e.mp4" --avatar "$tmp/text.glb" -q

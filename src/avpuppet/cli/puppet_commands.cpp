@@ -38,6 +38,8 @@ int RunRenderJob(std::vector<articulatory::ParamsRecord> track, const std::strin
   if (!r.audio_notice.empty())
     std::fprintf(stderr, "avpuppet: notice: %s\n", r.audio_notice.c_str());
   if (!quiet && !r.likeness.empty()) std::fprintf(stderr, "%s\n", r.likeness.c_str());
+  if (!quiet && options.manipulations.Describe() != "none")
+    std::fprintf(stderr, "manipulations: %s\n", options.manipulations.Describe().c_str());
   if (!quiet)
     std::fprintf(stderr,
                  "wrote %s: %s, %d frames at %.2f fps%s; %.1f s (%.0f frames/s; render %.0f, "
@@ -109,7 +111,8 @@ int RunPuppet(const PuppetFlags& f) {
   auto tracker = tracking::CreateFaceTracker(f.tracking.ToOptions());
   options.source = f.input;
   options.audio = f.input;
-  if (model && f.params_out.empty() && !options.frame_like_speaker && !options.likeness) {
+  if (model && f.params_out.empty() && !options.frame_like_speaker && !options.likeness &&
+      !options.manipulations.NeedsWholeTrack()) {
     // With a model nothing needs the whole track first: decode, track + fit, render and encode
     // run at once, frame by frame.
     pipeline::ParamsStream stream(f.input, params_options, *tracker);

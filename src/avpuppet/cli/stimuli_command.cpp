@@ -71,6 +71,8 @@ int RunStimuli(const StimuliFlags& f) {
   if (std::string error = o.Check(); !error.empty()) throw std::invalid_argument(error);
   PassLines lines("stimuli", f.quiet);
   o.log = lines.Log();
+  if (!f.quiet && o.avatar.manipulations.Describe() != "none")
+    o.log("manipulations of the avatar: " + o.avatar.manipulations.Describe());
   o.progress = lines.Passes();
 
   const stimuli::StimuliResult r = stimuli::MakeStimuli(f.list, f.output, o);
