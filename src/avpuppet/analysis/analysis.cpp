@@ -133,6 +133,17 @@ Analysis Analyse(AnswerSet answers, const AnalysisOptions& options) {
   std::set<std::string> groups;
   for (const CellScore& c : a.cells) groups.insert(c.group);
   for (const std::string& g : groups) a.anovas.push_back(AnalyseGroup(a.cells, g, options));
+  a.psychometric_options.floor = a.chance;
+  a.psychometric_options.max_lapse = options.max_lapse;
+  a.psychometric_options.confidence = options.confidence;
+  std::string why;
+  if (!a.psychometric_options.Check(&why)) {
+    a.psychometric_note = "no psychometric functions: " + why;
+    return a;
+  }
+  a.psychometric = FitParticipants(a.cells, a.psychometric_options);
+  a.av_benefit = AudiovisualBenefits(a.psychometric, options.confidence);
+  a.av_benefit_summary = SummariseBenefits(a.av_benefit, options.confidence);
   return a;
 }
 

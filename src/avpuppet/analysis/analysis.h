@@ -3,10 +3,13 @@
 // the design checked first.
 #pragma once
 
+#include <optional>
 #include <string>
 #include <vector>
 
 #include "avpuppet/analysis/answers.h"
+#include "avpuppet/analysis/glmm.h"
+#include "avpuppet/analysis/psychometric.h"
 #include "avpuppet/analysis/rm_anova.h"
 #include "avpuppet/analysis/scores.h"
 
@@ -17,6 +20,10 @@ struct AnalysisOptions {
   // different numbers of trials, each cell's score weighing the same. Off: such a group is
   // reported and not analysed. A missing cell always stops the group's ANOVA.
   bool allow_unequal_trials = false;
+  // Psychometric functions: fit a lapse rate in [0, max_lapse] (informed by the Clear trials);
+  // none: the ceiling is 1. The floor is always chance (1 / the response alternatives).
+  std::optional<double> max_lapse;
+  double confidence = 0.95;  // of every interval reported
 };
 
 // One group's design and, if it is balanced, its ANOVA. Factors with a single level in the
@@ -51,7 +58,13 @@ struct Analysis {
   std::vector<ScoreSummary> by_modality_vowel_snr;
   std::vector<ConfusionMatrix> confusions;
   std::vector<VisualContribution> visual_contribution;
-  std::vector<GroupAnova> anovas;  // one per group, in name order
+  std::vector<GroupAnova> anovas;                     // one per group, in name order
+  PsychometricOptions psychometric_options;           // what the fits below used
+  std::vector<ParticipantPsychometric> psychometric;  // per participant and modality
+  std::vector<AvBenefit> av_benefit;                  // per participant and face
+  std::vector<AvBenefitSummary> av_benefit_summary;   // per face
+  std::string psychometric_note;                      // why there are no fits, if none
+  std::optional<GlmmResult> glmm;                     // set by the caller (FitGlmm runs R)
 };
 
 Analysis Analyse(AnswerSet answers, const AnalysisOptions& options);

@@ -26,8 +26,8 @@ header=participant,group,block,trial,vowel,consonant,item,modality,snr_db,respon
 
 if "$bin" analyze "$tmp/good.csv" -o "$tmp/report/" >"$tmp/out" 2>"$tmp/err"; then
   n=$(ls "$tmp/report" | wc -l)
-  [ "$n" -eq 14 ] && [ -s "$tmp/report/report.md" ] && grep -q '</svg>' "$tmp/report/scores_by_snr.svg" \
-    && pass "analyze writes report.md, 8 CSV tables and 5 SVG figures" || fail "report folder: $(ls "$tmp/report")"
+  [ "$n" -eq 18 ] && [ -s "$tmp/report/report.md" ] && grep -q "</svg>" "$tmp/report/psychometric.svg" \
+    && pass "analyze writes report.md, 11 CSV tables and 6 SVG figures" || fail "report folder: $(ls "$tmp/report")"
   grep -q "1 practice rows ignored, 1 time-outs" "$tmp/out" && pass "practice and time-outs counted" \
     || fail "summary: $(cat "$tmp/out")"
   grep -q "C_RV Clear: undefined: C_A = 1" "$tmp/out" && pass "C_RV undefined at Clear, said so" \
@@ -89,6 +89,22 @@ if "$bin" analyze "$tmp/unequal.csv" -o "$tmp/uneq2" --allow-unequal-trials >"$t
     && pass "--allow-unequal-trials: analysed, and still reported" || fail "allow-unequal: $(cat "$tmp/out")"
 else
   fail "analyze --allow-unequal-trials: $(cat "$tmp/err")"
+fi
+
+# --glmm: without Rscript, one line saying what to install and no report; with it, the model's
+# tables, the trials and the script beside report.md.
+PATH=/nonexistent "$bin" analyze "$tmp/good.csv" -o "$tmp/noR" --glmm >"$tmp/out" 2>"$tmp/err"
+rc=$?
+[ $rc -ne 0 ] && [ "$(wc -l <"$tmp/err")" -eq 1 ] && grep -q "R is not installed (Debian: r-cran-lme4" "$tmp/err" \
+  && [ ! -e "$tmp/noR" ] && pass "--glmm without Rscript: exit $rc, $(cat "$tmp/err")" \
+  || fail "--glmm without Rscript: exit $rc, $(cat "$tmp/err")"
+if "$bin" analyze "$tmp/good.csv" -o "$tmp/glmm" --glmm >"$tmp/out" 2>"$tmp/err"; then
+  [ -s "$tmp/glmm/glmm_fixed.csv" ] && [ -s "$tmp/glmm/glmm_trials.csv" ] && [ -s "$tmp/glmm/glmm.R" ] \
+    && grep -q "^## Logistic mixed model" "$tmp/glmm/report.md" && grep -q "^(Intercept)," "$tmp/glmm/glmm_fixed.csv" \
+    && grep -q "GLMM: correct ~ modality \* snr \* vowel" "$tmp/out" \
+    && pass "--glmm: fixed effects, trials and script in the report" || fail "--glmm: $(cat "$tmp/out") $(ls "$tmp/glmm")"
+else
+  fail "analyze --glmm: $(cat "$tmp/err")"
 fi
 
 finish

@@ -164,6 +164,68 @@ std::string AnovaCsv(const Analysis& a) {
   return out;
 }
 
+std::string PsychometricCsv(const Analysis& a) {
+  std::string out =
+      "group,participant,modality,levels,trials,floor,threshold_db,threshold_se,threshold_low,"
+      "threshold_high,slope_per_db,slope_se,slope_low,slope_high,slope_at_threshold,lapse,"
+      "lapse_se,usable,note\n";
+  for (const ParticipantPsychometric& p : a.psychometric) {
+    const PsychometricFit& f = p.fit;
+    const auto low = [](const std::optional<Interval>& i) {
+      return i ? Num(i->low) : std::string();
+    };
+    const auto high = [](const std::optional<Interval>& i) {
+      return i ? Num(i->high) : std::string();
+    };
+    out += CsvCell(p.group) + "," + CsvCell(p.participant) + "," +
+           std::string(ModalityName(p.modality)) + "," + std::to_string(f.levels) + "," +
+           std::to_string(f.trials) + "," + Num(f.floor) + "," +
+           (f.usable ? Num(f.threshold_db) : "") + "," + Num(f.threshold_se) + "," +
+           low(f.threshold_ci) + "," + high(f.threshold_ci) + "," +
+           (f.usable ? Num(f.slope_per_db) : "") + "," + Num(f.slope_se) + "," + low(f.slope_ci) +
+           "," + high(f.slope_ci) + "," + (f.usable ? Num(f.SlopeAtThreshold()) : "") + "," +
+           (f.usable ? Num(f.lapse) : "") + "," + Num(f.lapse_se) + "," + (f.usable ? "1" : "0") +
+           "," + CsvCell(f.note) + "\n";
+  }
+  return out;
+}
+
+std::string AvBenefitCsv(const Analysis& a) {
+  std::string out = "group,participant,auditory,visual,benefit_db,se,low,high\n";
+  for (const AvBenefit& b : a.av_benefit)
+    out += CsvCell(b.group) + "," + CsvCell(b.participant) + "," +
+           std::string(ModalityName(b.auditory)) + "," + std::string(ModalityName(b.visual)) + "," +
+           Num(b.benefit_db) + "," + Num(b.se) + "," + (b.ci ? Num(b.ci->low) : "") + "," +
+           (b.ci ? Num(b.ci->high) : "") + "\n";
+  return out;
+}
+
+std::string AvBenefitSummaryCsv(const Analysis& a) {
+  std::string out = "auditory,visual,participants,mean_db,sd_db,low,high\n";
+  for (const AvBenefitSummary& b : a.av_benefit_summary)
+    out += std::string(ModalityName(b.auditory)) + "," + std::string(ModalityName(b.visual)) + "," +
+           std::to_string(b.participants) + "," + Num(b.mean_db) + "," + Num(b.sd) + "," +
+           (b.ci ? Num(b.ci->low) : "") + "," + (b.ci ? Num(b.ci->high) : "") + "\n";
+  return out;
+}
+
+std::string GlmmFixedCsv(const GlmmResult& g) {
+  std::string out = "term,estimate,se,z,p,odds_ratio,odds_ratio_low,odds_ratio_high\n";
+  for (const FixedEffect& f : g.fixed)
+    out += CsvCell(f.term) + "," + Num(f.estimate, 17) + "," + Num(f.se, 17) + "," + Num(f.z, 17) +
+           "," + Num(f.p, 17) + "," + Num(f.odds_ratio) + "," + Num(f.odds_ratio_low) + "," +
+           Num(f.odds_ratio_high) + "\n";
+  return out;
+}
+
+std::string GlmmRandomCsv(const GlmmResult& g) {
+  std::string out = "group,term,term2,variance,sd_or_corr\n";
+  for (const RandomEffect& r : g.random)
+    out += CsvCell(r.group) + "," + CsvCell(r.term) + "," + CsvCell(r.term2) + "," +
+           Num(r.variance) + "," + Num(r.sd_or_corr) + "\n";
+  return out;
+}
+
 // --- SVG ---------------------------------------------------------------------------------
 
 struct Style {
@@ -212,6 +274,13 @@ std::string Text(double x, double y, const std::string& s, const std::string& ex
 std::string Line(double x1, double y1, double x2, double y2, const std::string& style) {
   return "<line x1=\"" + Fixed(x1, 1) + "\" y1=\"" + Fixed(y1, 1) + "\" x2=\"" + Fixed(x2, 1) +
          "\" y2=\"" + Fixed(y2, 1) + "\" " + style + "/>\n";
+}
+
+// The width a line of text takes in the figures' font (Helvetica/Arial), generously: 0.6 em a
+// character, 0.65 em in bold (the fonts' average is nearer 0.5), so a figure sized by it never
+// clips a title or label.
+double TextWidth(const std::string& s, double font_size, bool bold = false) {
+  return double(s.size()) * font_size * (bold ? 0.65 : 0.6);
 }
 
 std::string SvgOpen(int width, int height) {
@@ -312,21 +381,25 @@ std::string ConfusionSvg(const Analysis& a, Modality modality) {
   for (const ConfusionMatrix& m : a.confusions)
     if (m.modality == modality) panels.push_back(&m);
   const std::size_t k = a.answers.consonants.size();
-  constexpr double kCell = 38, kGap = 70, kLeft = 60, kTop = 92;
+  constexpr double kCell = 38, kGap = 70, kLeft = 60, kTop = 100;
   const double panel_width = kCell * (double(k) + 1.6);
-  const int width = int(kLeft + panels.size() * (panel_width + kGap));
-  const int height = int(kTop + kCell * double(k) + 60);
+  const std::string title = std::string(ModalityName(modality)) + ": confusion matrices";
+  const std::string subtitle =
+      "counts over noise levels and participants; shade = share of the consonant presented";
+  const double title_width =
+      std::max(TextWidth(title, 15, true), TextWidth(subtitle, 11)) + kLeft + 20;
+  const int width =
+      int(std::ceil(std::max(kLeft + double(panels.size()) * (panel_width + kGap), title_width)));
+  const int height = int(kTop + kCell * double(k) + 24);
   std::string svg = SvgOpen(width, height);
-  svg += Text(kLeft, 24,
-              std::string(ModalityName(modality)) +
-                  ": confusion matrices (counts; shade = share of the presented consonant)",
-              "font-size=\"15\" font-weight=\"bold\"");
+  svg += Text(kLeft, 22, title, "font-size=\"15\" font-weight=\"bold\"");
+  svg += Text(kLeft, 38, subtitle, "font-size=\"11\" fill=\"#555\"");
   for (std::size_t p = 0; p < panels.size(); ++p) {
     const ConfusionMatrix& m = *panels[p];
     const double x0 = kLeft + double(p) * (panel_width + kGap);
-    svg += Text(x0 + kCell * double(k) / 2, 50, "/" + m.vowel + "/",
+    svg += Text(x0 + kCell * double(k) / 2, 56, "/" + m.vowel + "/",
                 "text-anchor=\"middle\" font-size=\"14\" font-weight=\"bold\"");
-    svg += Text(x0 + kCell * double(k) / 2, 68, "response", "text-anchor=\"middle\" fill=\"#555\"");
+    svg += Text(x0 + kCell * double(k) / 2, 72, "response", "text-anchor=\"middle\" fill=\"#555\"");
     svg += Text(x0 - 30, kTop + kCell * double(k) / 2, "presented",
                 "text-anchor=\"middle\" fill=\"#555\" transform=\"rotate(-90 " + Fixed(x0 - 30, 1) +
                     " " + Fixed(kTop + kCell * double(k) / 2, 1) + ")\"");
@@ -361,6 +434,103 @@ std::string ConfusionSvg(const Analysis& a, Modality modality) {
            Fixed(kCell * double(k), 1) + "\" height=\"" + Fixed(kCell * double(k), 1) +
            "\" fill=\"none\" stroke=\"#333\" stroke-width=\"1\"/>\n";
   }
+  return svg + "</svg>\n";
+}
+
+std::string PsychometricSvg(const Analysis& a) {
+  std::vector<Modality> modalities;
+  for (Modality m : ModalitiesPresent(a)) modalities.push_back(m);
+  std::vector<double> dbs;
+  for (const Snr& s : SnrLevels(a))
+    if (s) dbs.push_back(*s);
+  const double lo = dbs.empty() ? -20 : *std::min_element(dbs.begin(), dbs.end()) - 3;
+  const double hi = dbs.empty() ? 0 : *std::max_element(dbs.begin(), dbs.end()) + 3;
+  constexpr double kPlotW = 300, kPlotH = 210, kMarginL = 64, kMarginT = 92, kGapX = 70,
+                   kGapY = 100;
+  const int columns = modalities.size() > 1 ? 2 : 1;
+  const int rows = int((modalities.size() + 1) / 2);
+  const std::string title = "Psychometric functions: proportion correct against SNR";
+  const std::string subtitle =
+      "per participant: points = data (pooled over vowels), line = "
+      "logistic fit with chance as its floor; tick = SRT";
+  const double content_w = kMarginL + columns * kPlotW + (columns - 1) * kGapX + 30;
+  const int width = int(std::ceil(std::max(
+      content_w, 20 + std::max(TextWidth(title, 15, true), TextWidth(subtitle, 11)) + 20)));
+  const int height = int(kMarginT + rows * kPlotH + (rows - 1) * kGapY + 80);
+  std::string svg = SvgOpen(width, height);
+  svg += Text(20, 22, title, "font-size=\"15\" font-weight=\"bold\"");
+  svg += Text(20, 40, subtitle, "font-size=\"11\" fill=\"#555\"");
+  for (std::size_t k = 0; k < modalities.size(); ++k) {
+    const Modality m = modalities[k];
+    const Style st = ModalityStyle(m);
+    const double x0 = kMarginL + double(k % 2) * (kPlotW + kGapX);
+    const double y0 = kMarginT + double(k / 2) * (kPlotH + kGapY);
+    const auto x_of = [&](double db) { return x0 + kPlotW * (db - lo) / (hi - lo); };
+    const auto y_of = [&](double p) { return y0 + kPlotH * (1 - p); };
+    std::vector<const ParticipantPsychometric*> fits;
+    std::vector<double> srts;
+    for (const ParticipantPsychometric& p : a.psychometric)
+      if (p.modality == m) {
+        fits.push_back(&p);
+        if (p.fit.usable) srts.push_back(p.fit.threshold_db);
+      }
+    std::string heading = std::string(ModalityName(m)) + ": " + std::to_string(srts.size()) +
+                          " of " + std::to_string(fits.size()) + " fitted";
+    if (!srts.empty()) {
+      double mean = 0;
+      for (double v : srts) mean += v / double(srts.size());
+      heading += ", mean SRT " + Fixed(mean, 1) + " dB";
+    }
+    svg += Text(x0, y0 - 14, heading, "font-size=\"13\" font-weight=\"bold\"");
+    for (int t = 0; t <= 100; t += 20) {
+      const double y = y_of(t / 100.0);
+      if (t > 0) svg += Line(x0, y, x0 + kPlotW, y, "stroke=\"#e3e3e3\" stroke-width=\"1\"");
+      svg += Text(x0 - 7, y + 4, std::to_string(t), "text-anchor=\"end\" font-size=\"11\"");
+    }
+    for (double db : dbs) {
+      svg += Line(x_of(db), y0 + kPlotH, x_of(db), y0 + kPlotH + 4, "stroke=\"#333\"");
+      svg += Text(x_of(db), y0 + kPlotH + 17, SnrCell(Snr(db)),
+                  "text-anchor=\"middle\" font-size=\"11\"");
+    }
+    svg += Line(x0, y0, x0, y0 + kPlotH, "stroke=\"#333\" stroke-width=\"1.2\"");
+    svg += Line(x0, y0 + kPlotH, x0 + kPlotW, y0 + kPlotH, "stroke=\"#333\" stroke-width=\"1.2\"");
+    svg += Text(x0 + kPlotW / 2, y0 + kPlotH + 36, "SNR (dB)", "text-anchor=\"middle\"");
+    const double ym = y0 + kPlotH / 2;
+    svg += Text(x0 - 36, ym, "% correct",
+                "text-anchor=\"middle\" transform=\"rotate(-90 " + Fixed(x0 - 36, 1) + " " +
+                    Fixed(ym, 1) + ")\"");
+    svg += Line(x0, y_of(a.chance), x0 + kPlotW, y_of(a.chance),
+                "stroke=\"#777\" stroke-width=\"1.2\" stroke-dasharray=\"6 4\"");
+    for (const ParticipantPsychometric* p : fits) {
+      const PsychometricFit& f = p->fit;
+      if (f.usable) {
+        std::string path;
+        for (int i = 0; i <= 80; ++i) {
+          const double db = lo + (hi - lo) * i / 80.0;
+          const double y =
+              y_of(PsychometricValue(Snr(db), f.threshold_db, f.slope_per_db, f.floor, f.lapse));
+          path += (i == 0 ? "M" : " L") + Fixed(x_of(db), 1) + "," + Fixed(y, 1);
+        }
+        svg += "<path d=\"" + path + "\" fill=\"none\" stroke=\"" + st.colour +
+               "\" stroke-width=\"1.3\" stroke-opacity=\"0.75\"/>\n";
+        if (f.threshold_db >= lo && f.threshold_db <= hi) {
+          const double y = y_of(f.floor + (1 - f.floor - f.lapse) / 2);
+          svg += Line(x_of(f.threshold_db), y - 5, x_of(f.threshold_db), y + 5,
+                      "stroke=\"" + std::string(st.colour) + "\" stroke-width=\"1.5\"");
+        }
+      }
+      for (const LevelCount& l : p->levels)
+        if (l.snr && l.trials > 0) {
+          svg += Marker(st, x_of(*l.snr), y_of(double(l.correct) / l.trials)) + "\n";
+        }
+    }
+  }
+  // Legend: chance.
+  const double ly = height - 12;
+  svg +=
+      Line(20, ly - 4, 48, ly - 4, "stroke=\"#777\" stroke-width=\"1.2\" stroke-dasharray=\"6 4\"");
+  svg += Text(54, ly, "chance (" + Fixed(100 * a.chance, 0) + "%): the floor of every fit",
+              "font-size=\"11\" fill=\"#555\"");
   return svg + "</svg>\n";
 }
 
@@ -484,17 +654,134 @@ std::string MarkdownConfusions(const Analysis& a) {
   return md;
 }
 
+// What one row's C_RV says, in words.
+std::string CrvMeaning(const VisualContribution& v) {
+  if (!v.c_rv) return "undefined: " + v.note;
+  const double c = *v.c_rv;
+  if (std::abs(c - 1) < 5e-4) return "the avatar's face helps as much as the human's";
+  if (c > 1) return "above 1: the avatar's face helps more than the human's (C_S > C_N)";
+  if (c >= 0)
+    return "the avatar's face falls short of the human's by " + Percent(1 - c, 0) +
+           "% of the room audio leaves";
+  return "below 0: the avatar's shortfall exceeds the whole room audio leaves (1 - C_A)";
+}
+
+std::string WithInterval(double value, const std::optional<Interval>& ci, int decimals) {
+  std::string s = Fixed(value, decimals);
+  if (ci) s += " [" + Fixed(ci->low, decimals) + ", " + Fixed(ci->high, decimals) + "]";
+  return s;
+}
+
+// Psychometric functions per participant and modality, and the audiovisual benefit.
+std::string MarkdownPsychometric(const Analysis& a) {
+  const PsychometricOptions& o = a.psychometric_options;
+  const std::string level = Fixed(100 * o.confidence, 0) + "%";
+  std::string md =
+      "\n## Psychometric functions\n\nPer participant and modality, trials pooled over vowels: "
+      "psi(x) = gamma + (1 - gamma - lambda) / (1 + exp(-beta (x - SRT))), x the SNR in dB, "
+      "fitted by maximum likelihood (binomial). The floor gamma is chance (" +
+      Percent(o.floor, 1) + "%); " +
+      (o.max_lapse ? "the lapse rate lambda is fitted in [0, " + Num(*o.max_lapse, 4) +
+                         "] (Clear trials, where psi = 1 - lambda, inform it)"
+                   : std::string("no lapse rate (lambda = 0: the ceiling is 100%), so Clear "
+                                 "trials are left out")) +
+      ". **SRT** (speech reception threshold) = the SNR where psi is midway between floor and "
+      "ceiling; **beta** = the logistic's slope parameter (1/dB); the slope of psi at the SRT "
+      "is (1 - gamma - lambda) beta / 4 (%/dB below). Intervals: " +
+      level + " Wald, from the observed information.\n\n";
+  if (!a.psychometric_note.empty()) return md + a.psychometric_note + "\n";
+  md += "| group | participant | modality | SRT dB [" + level + " CI] | beta /dB [" + level +
+        " CI] | slope at SRT %/dB | lapse | note |\n|---|---|---|---|---|---|---|---|\n";
+  for (const ParticipantPsychometric& p : a.psychometric) {
+    const PsychometricFit& f = p.fit;
+    md += "| " + p.group + " | " + p.participant + " | " + std::string(ModalityName(p.modality)) +
+          " | " + (f.usable ? WithInterval(f.threshold_db, f.threshold_ci, 2) : "-") + " | " +
+          (f.usable ? WithInterval(f.slope_per_db, f.slope_ci, 3) : "-") + " | " +
+          (f.usable ? Fixed(100 * f.SlopeAtThreshold(), 2) : "-") + " | " +
+          (f.usable ? Fixed(f.lapse, 3) : "-") + " | " + (f.note.empty() ? "" : f.note) + " |\n";
+  }
+  md += "\n![Psychometric functions](psychometric.svg)\n";
+  md +=
+      "\n### Audiovisual benefit\n\nSRT(auditory-only) - SRT(audiovisual) of the same face, in "
+      "dB: positive = seeing the face lets the participant identify at a lower SNR. Per "
+      "participant with both fits usable (interval: the two fits taken as independent), then "
+      "the mean over participants with its t interval.\n\n";
+  if (a.av_benefit.empty())
+    return md + "No participant has usable fits in both modalities of a face.\n";
+  md += "| face | participants | mean benefit dB [" + level + " CI] | SD |\n|---|---|---|---|\n";
+  for (const AvBenefitSummary& b : a.av_benefit_summary)
+    md += "| " + std::string(ModalityName(b.auditory)) + " -> " +
+          std::string(ModalityName(b.visual)) + " | " + std::to_string(b.participants) + " | " +
+          WithInterval(b.mean_db, b.ci, 2) + " | " + (b.sd ? Fixed(*b.sd, 2) : "-") + " |\n";
+  md += "\n| group | participant | face | benefit dB [" + level + " CI] |\n|---|---|---|---|\n";
+  for (const AvBenefit& b : a.av_benefit)
+    md += "| " + b.group + " | " + b.participant + " | " + std::string(ModalityName(b.auditory)) +
+          " -> " + std::string(ModalityName(b.visual)) + " | " +
+          WithInterval(b.benefit_db, b.ci, 2) + " |\n";
+  md += "\nTables: `psychometric.csv`, `av_benefit.csv`, `av_benefit_summary.csv`.\n";
+  return md;
+}
+
+// The logistic mixed model, when it was fitted.
+std::string MarkdownGlmm(const Analysis& a) {
+  if (!a.glmm) return "";
+  const GlmmResult& g = *a.glmm;
+  const std::string level = Fixed(100 * a.psychometric_options.confidence, 0) + "%";
+  std::string md =
+      "\n## Logistic mixed model\n\nTrial correctness (a time-out is wrong) by R's lme4 " +
+      g.lme4_version + " (R " + g.r_version + ", glmer, binomial logit, Laplace, bobyqa) on " +
+      std::to_string(g.observations) + " trials:\n\n    " + g.formula +
+      "\n\nTreatment contrasts: each estimate is a log odds ratio against the reference levels "
+      "(the first modality in HAO, HAV, AAO, AAV order; Clear or the highest SNR; the first "
+      "vowel), an interaction is what its cell adds beyond its main effects. `view` = 1 for an "
+      "audiovisual modality. Random structures tried, richest first, the first that converged "
+      "without a warning and not singular kept:\n\n";
+  for (const GlmmAttempt& t : g.attempts)
+    md += "- `" + t.random + "`: " + t.status + (t.message.empty() ? "" : " (" + t.message + ")") +
+          "\n";
+  md += g.converged ? "\nThe model reported converged.\n"
+                    : "\n**No random structure converged cleanly**: the simplest that fitted is "
+                      "reported, with its warnings; read its estimates with care.\n";
+  for (const std::string& w : g.warnings) md += "- warning: " + w + "\n";
+  md += "\n| term | estimate | SE | z | p | odds ratio [" + level +
+        " CI] |\n|---|---|---|---|---|---|\n";
+  for (const FixedEffect& f : g.fixed)
+    md += "| " + f.term + " | " + Fixed(f.estimate, 3) + " | " + Fixed(f.se, 3) + " | " +
+          Fixed(f.z, 2) + " | " + PValue(f.p) + " | " + Num(f.odds_ratio, 3) + " [" +
+          Num(f.odds_ratio_low, 3) + ", " + Num(f.odds_ratio_high, 3) + "] |\n";
+  md += "\n| group | term | variance | SD |\n|---|---|---|---|\n";
+  for (const RandomEffect& r : g.random)
+    if (r.term2.empty())
+      md += "| " + r.group + " | " + r.term + " | " + Fixed(r.variance, 4) + " | " +
+            Fixed(r.sd_or_corr, 4) + " |\n";
+  for (const RandomEffect& r : g.random)
+    if (!r.term2.empty())
+      md += "\nCorrelation of " + r.term + " and " + r.term2 + " over " + r.group + ": " +
+            Fixed(r.sd_or_corr, 3) + ".\n";
+  md +=
+      "\nTables: `glmm_fixed.csv` (full precision), `glmm_random.csv`; the trials it was fitted "
+      "on, `glmm_trials.csv`, and the script, `glmm.R`: `Rscript glmm.R glmm_trials.csv DIR` "
+      "fits it again.\n";
+  return md;
+}
+
 // C_RV per noise level.
 std::string MarkdownVisualContribution(const Analysis& a) {
   std::string md =
       "\n## Relative visual contribution\n\nC_RV = 1 - (C_N - C_S) / (1 - C_A) (Ouni et al. "
       "2007): C_N = HAV, C_S = AAV, C_A = mean of HAO and AAO (mean scores over "
-      "participants, as proportions).\n\n| noise | C_N | C_S | C_A | C_RV "
-      "|\n|---|---|---|---|---|\n";
+      "participants, as proportions). It is the avatar's visual benefit measured against the "
+      "human's, on the scale of what audio alone leaves to gain: 1 = the avatar's face helps "
+      "as much as the human's; above 1 = it helps more (C_S > C_N, which at a level where both "
+      "faces help little can be noise); 0 = its shortfall equals the whole room above "
+      "audio-only (1 - C_A); below 0 = larger still. It is undefined where C_A = 1 (audio alone "
+      "is perfect, as it often is in Clear: there is no visual contribution to share) or where "
+      "a modality is missing.\n\n| noise | C_N | C_S | C_A | C_RV | what it says "
+      "|\n|---|---|---|---|---|---|\n";
   for (const VisualContribution& v : a.visual_contribution) {
     const auto cell = [](const std::optional<double>& x) { return x ? Fixed(*x, 4) : "-"; };
     md += "| " + SnrLabel(v.snr) + " | " + cell(v.c_n) + " | " + cell(v.c_s) + " | " + cell(v.c_a) +
-          " | " + (v.c_rv ? Fixed(*v.c_rv, 3) : v.note) + " |\n";
+          " | " + (v.c_rv ? Fixed(*v.c_rv, 3) : "-") + " | " + CrvMeaning(v) + " |\n";
   }
   return md;
 }
@@ -534,8 +821,11 @@ std::string MarkdownAnova(const Analysis& a) {
 
 std::string ReportMarkdown(const Analysis& a) {
   return MarkdownInput(a) + MarkdownDesign(a) + MarkdownScores(a) + MarkdownConfusions(a) +
-         MarkdownVisualContribution(a) + MarkdownAnova(a) +
-         "\nTables: `scores_*.csv`, `confusion.csv`, `visual_contribution.csv`, `anova.csv`.\n";
+         MarkdownVisualContribution(a) + MarkdownAnova(a) + MarkdownPsychometric(a) +
+         MarkdownGlmm(a) +
+         "\nTables: `scores_*.csv`, `confusion.csv`, `visual_contribution.csv`, `anova.csv`, "
+         "`psychometric.csv`, `av_benefit*.csv`" +
+         (a.glmm ? ", `glmm_*.csv`" : "") + ".\n";
 }
 
 }  // namespace
@@ -559,7 +849,17 @@ void WriteReport(const Analysis& a, const fs::path& output) {
   write("confusion.csv", ConfusionCsv(a));
   write("visual_contribution.csv", VisualContributionCsv(a));
   write("anova.csv", AnovaCsv(a));
+  write("psychometric.csv", PsychometricCsv(a));
+  write("av_benefit.csv", AvBenefitCsv(a));
+  write("av_benefit_summary.csv", AvBenefitSummaryCsv(a));
+  if (a.glmm) {
+    write("glmm_fixed.csv", GlmmFixedCsv(*a.glmm));
+    write("glmm_random.csv", GlmmRandomCsv(*a.glmm));
+    write("glmm_trials.csv", a.glmm->trials_csv);
+    write("glmm.R", std::string(GlmmScript()));
+  }
   write("scores_by_snr.svg", ScoreBySnrSvg(a));
+  write("psychometric.svg", PsychometricSvg(a));
   for (Modality m : ModalitiesPresent(a))
     write("confusion_" + std::string(ModalityName(m)) + ".svg", ConfusionSvg(a, m));
   write("report.md", ReportMarkdown(a));
@@ -576,6 +876,20 @@ std::string FormatSummary(const Analysis& a) {
          std::to_string(m.participants) + " participants\n";
   for (const VisualContribution& v : a.visual_contribution)
     s += "  C_RV " + SnrLabel(v.snr) + ": " + (v.c_rv ? Fixed(*v.c_rv, 3) : v.note) + "\n";
+  if (!a.psychometric.empty()) {
+    int usable = 0;
+    for (const ParticipantPsychometric& p : a.psychometric) usable += p.fit.usable;
+    s += "  psychometric functions: " + std::to_string(usable) + " of " +
+         std::to_string(a.psychometric.size()) + " participant x modality fits usable\n";
+  }
+  for (const AvBenefitSummary& b : a.av_benefit_summary)
+    s += "  AV benefit " + std::string(ModalityName(b.auditory)) + " -> " +
+         std::string(ModalityName(b.visual)) + ": " + Fixed(b.mean_db, 2) + " dB" +
+         (b.ci ? " [" + Fixed(b.ci->low, 2) + ", " + Fixed(b.ci->high, 2) + "]" : std::string()) +
+         ", " + std::to_string(b.participants) + " participants\n";
+  if (a.glmm)
+    s +=
+        "  GLMM: " + a.glmm->formula + (a.glmm->converged ? "" : " (not converged cleanly)") + "\n";
   for (const GroupAnova& g : a.anovas) {
     if (!g.ran) {
       s += "  ANOVA " + g.group + ": " + g.refusal + "\n";

@@ -1,6 +1,6 @@
 // The analysis report folder: tables as CSV, report.md (Markdown), and SVG figures -
-// identification score against SNR per modality with the chance line (as the paper's Figure 8)
-// and the confusion matrices as heat maps (as its Table 1).
+// identification score against SNR per modality with the chance line (as the paper's Figure 8),
+// the confusion matrices as heat maps (as its Table 1) and the psychometric fits.
 //
 //   report.md                       everything below, in words and tables
 //   scores_participants.csv         group, participant, modality, vowel, snr_db, trials, correct,
@@ -13,7 +13,14 @@
 //   anova.csv                       per group and effect: SS, df, F, p, partial eta^2, GG
 //                                   epsilon with corrected df and p, Mauchly's test; a group
 //                                   that was not analysed has one row with the reason in note
-//   scores_by_snr.svg, confusion_<modality>.svg
+//   psychometric.csv                per participant and modality: the logistic fit's SRT, slope,
+//                                   lapse, their SEs and intervals, whether usable and why not
+//   av_benefit.csv                  per participant and face: SRT(AO) - SRT(AV) dB, SE, interval
+//   av_benefit_summary.csv          per face: mean benefit over participants, SD, t interval
+//   glmm_fixed.csv, glmm_random.csv (with --glmm) the mixed model's fixed effects (estimate, SE,
+//                                   z, p, odds ratio and interval) and variance components;
+//   glmm_trials.csv, glmm.R         the trials it was fitted on and the script that fitted them
+//   scores_by_snr.svg, confusion_<modality>.svg, psychometric.svg (fits over the data points)
 #pragma once
 
 #include <filesystem>
@@ -36,5 +43,6 @@ std::string FormatSummary(const Analysis& analysis);
 // The SVG documents, exposed for tests.
 std::string ScoreBySnrSvg(const Analysis& analysis);
 std::string ConfusionSvg(const Analysis& analysis, Modality modality);
+std::string PsychometricSvg(const Analysis& analysis);
 
 }  // namespace avp::analysis

@@ -66,9 +66,10 @@ TEST(WriteReport, WritesEveryTableAndFigureAndNothingElse) {
     names.push_back(e.path().filename().string());
   std::sort(names.begin(), names.end());
   EXPECT_EQ(names, (std::vector<std::string>{
-                       "anova.csv", "confusion.csv", "confusion_AAO.svg", "confusion_AAV.svg",
-                       "confusion_HAO.svg", "confusion_HAV.svg", "report.md", "scores_by_snr.svg",
-                       "scores_modality.csv", "scores_modality_snr.csv",
+                       "anova.csv", "av_benefit.csv", "av_benefit_summary.csv", "confusion.csv",
+                       "confusion_AAO.svg", "confusion_AAV.svg", "confusion_HAO.svg",
+                       "confusion_HAV.svg", "psychometric.csv", "psychometric.svg", "report.md",
+                       "scores_by_snr.svg", "scores_modality.csv", "scores_modality_snr.csv",
                        "scores_modality_vowel.csv", "scores_modality_vowel_snr.csv",
                        "scores_participants.csv", "visual_contribution.csv"}));
   for (const auto& e : fs::directory_iterator(dir.path()))
@@ -112,6 +113,69 @@ TEST(WriteReport, WritesEveryTableAndFigureAndNothingElse) {
     EXPECT_NE(svg.find(">" + std::string(m) + "<"), std::string::npos) << m;
   EXPECT_NE(svg.find(">Clear<"), std::string::npos);
   EXPECT_NE(svg.find(">-6 dB<"), std::string::npos);
+}
+
+// Every unrotated text of a figure, its width estimated generously (0.6 em a character, 0.65
+// in bold), lies inside the viewBox: no clipped titles or labels.
+void ExpectTextsInside(const std::string& svg, const std::string& name) {
+  const auto attr = [](const std::string& tag, const std::string& key) -> std::string {
+    const std::size_t at = tag.find(" " + key + "=\"");
+    if (at == std::string::npos) return "";
+    const std::size_t start = at + key.size() + 3;
+    return tag.substr(start, tag.find('"', start) - start);
+  };
+  const std::string head = svg.substr(0, svg.find('>'));
+  const double width = std::stod(attr(head, "width")), height = std::stod(attr(head, "height"));
+  double font = std::stod(attr(head, "font-size"));
+  int texts = 0;
+  for (std::size_t at = svg.find("<text"); at != std::string::npos;
+       at = svg.find("<text", at + 1)) {
+    const std::size_t close = svg.find('>', at);
+    const std::string tag = svg.substr(at, close - at);
+    if (!attr(tag, "transform").empty()) continue;
+    const std::string body = svg.substr(close + 1, svg.find("</text>", close) - close - 1);
+    const double size = attr(tag, "font-size").empty() ? font : std::stod(attr(tag, "font-size"));
+    const double w = double(body.size()) * size * (attr(tag, "font-weight") == "bold" ? 0.65 : 0.6);
+    const double x = std::stod(attr(tag, "x")), y = std::stod(attr(tag, "y"));
+    const std::string anchor = attr(tag, "text-anchor");
+    const double left = anchor == "middle" ? x - w / 2 : anchor == "end" ? x - w : x;
+    EXPECT_GE(left, 0.0) << name << ": " << body;
+    EXPECT_LE(left + w, width) << name << ": " << body;
+    EXPECT_GE(y - size, 0.0) << name << ": " << body;
+    EXPECT_LE(y, height) << name << ": " << body;
+    ++texts;
+  }
+  EXPECT_GT(texts, 5) << name;
+}
+
+TEST(Figures, EveryTextFitsItsFigure) {
+  testing::TempDir dir;
+  const Analysis a = Analyse(SmallExperiment(dir), {});
+  ExpectTextsInside(ScoreBySnrSvg(a), "scores_by_snr");
+  ExpectTextsInside(PsychometricSvg(a), "psychometric");
+  for (Modality m : kAllModalities) ExpectTextsInside(ConfusionSvg(a, m), "confusion");
+  // One vowel and three consonants: the narrowest confusion figure, whose title was clipped.
+  AnswerSet narrow = a.answers;
+  std::erase_if(narrow.answers, [](const Answer& x) {
+    return x.vowel != "a" || (x.consonant != "b" && x.consonant != "d" && x.consonant != "g") ||
+           (x.response != "b" && x.response != "d" && x.response != "g");
+  });
+  narrow.consonants = {"b", "d", "g"};
+  const Analysis n = Analyse(narrow, {});
+  ExpectTextsInside(ConfusionSvg(n, Modality::kHAO), "narrow confusion");
+  ExpectTextsInside(PsychometricSvg(n), "narrow psychometric");
+}
+
+TEST(WriteReport, SaysWhatCrvMeansPerSnr) {
+  testing::TempDir dir;
+  const Analysis a = Analyse(SmallExperiment(dir), {});
+  WriteReport(a, dir / "report");
+  const std::string md = Slurp(dir / "report" / "report.md");
+  EXPECT_NE(md.find("above 1 = it helps more"), std::string::npos);
+  EXPECT_NE(md.find("| C_RV | what it says |"), std::string::npos);
+  EXPECT_NE(md.find("## Psychometric functions"), std::string::npos);
+  EXPECT_NE(md.find("SRT** (speech reception threshold)"), std::string::npos);
+  EXPECT_NE(md.find("![Psychometric functions](psychometric.svg)"), std::string::npos);
 }
 
 TEST(WriteReport, RefusesAFolderInUseAndLeavesItAlone) {
