@@ -16,6 +16,7 @@
 # grouping factor has one level, or slopes of a view that does not vary, are dropped):
 #   (1 + view | participant) + (1 + view | item)
 #   (1 + view | participant) + (1 | item)
+#   (1 + view | participant)
 #   (1 | participant) + (1 | item)
 #   (1 | participant)
 # If none converges cleanly the last that fitted is reported with its warnings.
@@ -55,6 +56,7 @@ term <- function(slope, g) {
 candidates <- list(
   c(term(TRUE, "participant"), term(TRUE, "item")),
   c(term(TRUE, "participant"), term(FALSE, "item")),
+  c(term(TRUE, "participant")),
   c(term(FALSE, "participant"), term(FALSE, "item")),
   c(term(FALSE, "participant")))
 candidates <- unique(Filter(function(x) length(x) > 0, lapply(candidates, paste, collapse = " + ")))

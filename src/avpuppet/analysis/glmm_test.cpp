@@ -45,19 +45,30 @@ TEST(FitGlmm, FixedEffectsMatchLme4CalledDirectly) {
   testing::SimulatedExperiment e;
   e.snrs_db = {-16, -10, -4};
   e.clear = false;
-  e.participants_per_group = 3;
+  e.participants_per_group = 4;
   e.participant_spread_db = 3;
+  e.slope_per_db = 0.25;
+  e.lapse = 0.06;  // no cell all correct: no separation
   const avp::testing::TempDir dir;
   const std::string path = (dir / "answers.csv").string();
   std::ofstream(path) << testing::SimulatedAnswersCsv(e);
   const GlmmResult ours = FitGlmm(ReadAnswers(path), {});
   ASSERT_FALSE(ours.attempts.empty());
+  // Items carry no variance of their own here, so the structures with items are singular and
+  // participants' intercepts are what converges.
+  EXPECT_TRUE(ours.converged);
+  EXPECT_EQ(ours.attempts.back().status, "converged");
+  ASSERT_FALSE(ours.random.empty());
+  EXPECT_EQ(ours.random[0].group, "participant");
+  EXPECT_GT(ours.random[0].sd_or_corr, 0.1);
   ASSERT_EQ(ours.fixed.size(), 24u);  // 4 modalities x 3 SNRs x 2 vowels
   EXPECT_EQ(ours.fixed[0].term, "(Intercept)");
-  EXPECT_EQ(ours.observations, 6 * 2 * 2 * 3 * 5 * 2);
+  EXPECT_EQ(ours.observations, 8 * 2 * 2 * 3 * 5 * 2);
   const std::string random = ours.formula.substr(ours.formula.find(" + (") + 3);
   std::printf("model: %s (%s)\n", ours.formula.c_str(),
               ours.converged ? "converged" : "not converged");
+  for (const GlmmAttempt& t : ours.attempts)
+    std::printf("  tried %s: %s %s\n", t.random.c_str(), t.status.c_str(), t.message.c_str());
   std::ofstream(dir / "reference.R") << ReferenceR(path, random);
   const video::ProgramResult r = video::RunProgram({"Rscript", (dir / "reference.R").string()});
   ASSERT_EQ(r.status, 0) << r.last_error_line;

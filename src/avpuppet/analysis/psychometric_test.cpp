@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/Dense>
+#include <algorithm>
 #include <cmath>
 #include <fstream>
 #include <sstream>
@@ -111,14 +112,20 @@ TEST(FitParticipants, RecoversSimulatedThresholdsAndSlope) {
   const std::vector<ParticipantPsychometric> fits = FitParticipants(ScoreCells(answers), options);
   ASSERT_EQ(fits.size(), 16u);
   int inside = 0;
-  double slope_sum = 0;
+  double slope_sum = 0, error_sum = 0, worst = 0;
   for (const ParticipantPsychometric& p : fits) {
     ASSERT_TRUE(p.fit.usable) << p.participant << ": " << p.fit.note;
     const double truth = analysis::testing::SimulatedThreshold(e, p.participant, p.modality);
     EXPECT_NEAR(p.fit.threshold_db, truth, 2.0) << p.participant << " " << ModalityName(p.modality);
     inside += truth >= p.fit.threshold_ci->low && truth <= p.fit.threshold_ci->high;
+    error_sum += std::abs(p.fit.threshold_db - truth);
+    worst = std::max(worst, std::abs(p.fit.threshold_db - truth));
     slope_sum += p.fit.slope_per_db;
   }
+  std::printf(
+      "16 fits: mean |SRT - truth| %.2f dB, largest %.2f dB; %d of 16 intervals hold "
+      "the truth; mean slope %.3f /dB (truth %.3f)\n",
+      error_sum / 16, worst, inside, slope_sum / 16, e.slope_per_db);
   EXPECT_GE(inside, 13);  // 95 % intervals: 15.2 of 16 expected
   EXPECT_NEAR(slope_sum / 16, e.slope_per_db, 0.06);
   const std::vector<AvBenefit> benefits = AudiovisualBenefits(fits, 0.95);
@@ -128,6 +135,11 @@ TEST(FitParticipants, RecoversSimulatedThresholdsAndSlope) {
   EXPECT_EQ(summary[0].auditory, Modality::kHAO);
   EXPECT_NEAR(summary[0].mean_db, 5.0, 1.0);  // -8 - -13
   EXPECT_NEAR(summary[1].mean_db, 3.0, 1.0);  // -8 - -11
+  std::printf(
+      "AV benefit: HAO -> HAV %.2f dB [%.2f, %.2f] (truth 5), AAO -> AAV %.2f dB "
+      "[%.2f, %.2f] (truth 3)\n",
+      summary[0].mean_db, summary[0].ci->low, summary[0].ci->high, summary[1].mean_db,
+      summary[1].ci->low, summary[1].ci->high);
   EXPECT_LT(summary[0].ci->low, summary[0].mean_db);
   EXPECT_GT(summary[0].ci->high, summary[0].mean_db);
 }
