@@ -1,6 +1,8 @@
 // avpuppet analyze: the identification experiment's answers -> a report folder (scores,
 // confusion matrices, relative visual contribution, repeated-measures ANOVA per group,
 // psychometric functions and the audiovisual benefit; with --glmm, lme4's mixed model).
+#include <unistd.h>
+
 #include <cstdio>
 #include <memory>
 #include <string>
@@ -33,7 +35,13 @@ int RunAnalyze(const AnalyzeFlags& f) {
   if (f.max_lapse > 0) options.max_lapse = f.max_lapse;
   options.confidence = f.confidence;
   analysis::Analysis a = analysis::Analyse(analysis::ReadAnswers(f.answers), options);
-  if (f.glmm) a.glmm = analysis::FitGlmm(a.answers, glmm);
+  if (f.glmm) {
+    if (::isatty(STDERR_FILENO))  // the one step that can take minutes
+      std::fprintf(stderr,
+                   "fitting the logistic mixed model with lme4 (one glmer fit per random "
+                   "structure tried; minutes on a large experiment)...\n");
+    a.glmm = analysis::FitGlmm(a.answers, glmm);
+  }
   analysis::WriteReport(a, f.output);
   std::printf("%swrote %s (report.md, tables as CSV, figures as SVG)\n",
               analysis::FormatSummary(a).c_str(), f.output.c_str());
@@ -47,7 +55,8 @@ Command RegisterAnalyze(CLI::App& app) {
   CLI::App* c = app.add_subcommand(
       "analyze",
       "Analyse an identification experiment's answers.csv: scores, confusion matrices, C_RV, "
-      "repeated-measures ANOVA; writes a report folder");
+      "repeated-measures ANOVA, psychometric functions (SRT, slope) and the audiovisual "
+      "benefit, and with --glmm a logistic mixed model; writes a report folder");
   c->add_option("answers", f->answers, "answers.csv (from 'avpuppet experiment export')")
       ->required();
   c->add_option("-o,--output", f->output, "Report folder to create (must be new or empty)")
