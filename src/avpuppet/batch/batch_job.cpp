@@ -139,6 +139,7 @@ BatchSummary RunBatch(const Manifest& manifest, const BatchOptions& options) {
   };
 
   std::map<pid_t, Running> running;
+  std::set<std::string> signalled;  // items that ended by a signal or were interrupted
   BatchProgress progress;
   progress.total = static_cast<int>(plan.size());
   const auto count = [&] {
@@ -176,6 +177,11 @@ BatchSummary RunBatch(const Manifest& manifest, const BatchOptions& options) {
     }
     db.SetFailed(r.item->id, error, used);
     state[r.item->id] = ItemState::kFailed;
+    // Stopped rather than failed, if the batch itself is being stopped: a signal reaches the
+    // items too (scancel signals every process of the job), and an item may end before the
+    // batch notices.
+    if (WIFSIGNALED(status) || error.find("interrupted") != std::string::npos)
+      signalled.insert(r.item->id);
   };
 
   count();
@@ -247,14 +253,20 @@ BatchSummary RunBatch(const Manifest& manifest, const BatchOptions& options) {
     }
     std::this_thread::sleep_for(std::chrono::milliseconds(20));
   }
-  // Items stopped by a cancel go back to pending: the next run starts them again.
-  for (const Item& item : plan)
-    if (state[item.id] == ItemState::kRunning ||
-        (stop && state[item.id] == ItemState::kFailed && db.Find(item.id)->attempts > 0 &&
-         db.Find(item.id)->error.rfind("killed by signal", 0) == 0)) {
-      db.SetPending(item.id);
-      state[item.id] = ItemState::kPending;
+  // Items stopped by a cancel go back to pending, and so do those that failed only because
+  // they were stopped with it: the next run starts them again. What waited on them too.
+  if (stop) {
+    for (const Item& item : plan) {
+      const bool waited = state[item.id] == ItemState::kFailed &&
+                          std::any_of(item.after.begin(), item.after.end(),
+                                      [&](const std::string& dep) { return signalled.count(dep); });
+      if (state[item.id] == ItemState::kRunning || signalled.count(item.id) || waited) {
+        db.SetPending(item.id);
+        state[item.id] = ItemState::kPending;
+        signalled.insert(item.id);
+      }
     }
+  }
   count();
 
   std::vector<ItemRow> rows;
