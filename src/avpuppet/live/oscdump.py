@@ -1,0 +1,67 @@
+"""A real OSC receiver for the tests: liblo-tools' oscdump on a free UDP port, and its output
+read back as (address, types, values) messages, split into VMC frames (each ends with
+/VMC/Ext/T). Imported by vmc_oscdump_test.py and cli/cli_live_data_test.py."""
+import shlex
+import shutil
+import socket
+import subprocess
+import sys
+import time
+
+
+def fail(message):
+    print("FAIL: " + message)
+    sys.exit(1)
+
+
+def free_udp_port():
+    with socket.socket(socket.AF_INET, socket.SOCK_DGRAM) as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+class Oscdump:
+    """with Oscdump() as dump: ... send to dump.port ...; then dump.lines (after the block)."""
+
+    def __enter__(self):
+        if not shutil.which("oscdump"):
+            fail("oscdump is missing (liblo-tools: run scripts/setup)")
+        self.port = free_udp_port()
+        self.process = subprocess.Popen(["oscdump", "-L", str(self.port)], stdout=subprocess.PIPE,
+                                        stderr=subprocess.PIPE, text=True)
+        time.sleep(0.5)  # oscdump binds its port
+        if self.process.poll() is not None:
+            fail("oscdump did not start: " + self.process.stderr.read())
+        return self
+
+    def __exit__(self, *exc):
+        time.sleep(0.5)  # the last datagrams reach it
+        self.process.terminate()
+        out, _ = self.process.communicate(timeout=10)
+        self.lines = [line for line in out.splitlines() if line.strip()]
+        return False
+
+
+def parse(line):
+    """oscdump's line: TIMETAG ADDRESS TYPES ARGS..., strings quoted."""
+    parts = shlex.split(line)
+    address = parts[1]
+    types = parts[2] if len(parts) > 2 else ""
+    args = parts[3:]
+    if len(args) != len(types):
+        fail("cannot read oscdump's line: " + line)
+    values = [a if t == "s" else int(a) if t == "i" else float(a) for t, a in zip(types, args)]
+    return address, types, values
+
+
+def vmc_frames(lines):
+    """The messages of each frame: runs of messages up to and with /VMC/Ext/T."""
+    frames, current = [], []
+    for line in lines:
+        current.append(parse(line))
+        if current[-1][0] == "/VMC/Ext/T":
+            frames.append(current)
+            current = []
+    if current:
+        fail("%d messages after the last /VMC/Ext/T" % len(current))
+    return frames
