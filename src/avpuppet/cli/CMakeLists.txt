@@ -5,7 +5,7 @@ avp_library(cli
                     puppet_commands.cpp annotate_command.cpp appearance_commands.cpp
                     landmark_model_commands.cpp stimuli_command.cpp experiment_command.cpp
                     analyze_command.cpp avatar_flags.cpp transfer_command.cpp model_flags.cpp
-                    output_guard.cpp
+                    output_guard.cpp face_state_files.cpp
             DEPS avpuppet::tracking avpuppet::articulatory avpuppet::pipeline avpuppet::puppet
                  avpuppet::eval avpuppet::io avpuppet::annotate avpuppet::appearance
                  avpuppet::personal avpuppet::stimuli avpuppet::experiment avpuppet::analysis
@@ -21,7 +21,7 @@ avp_test(cli/articulatory_commands_test SOURCES articulatory_commands_test.cpp
          DEPS avpuppet::cli avpuppet::pipeline_testing)
 
 # End to end through the binary: the error paths need no data (unit, so the sanitizer build
-# runs them too); the checks on real clips are three tests that CTest runs side by side.
+# runs them too); the checks on real clips are four tests that CTest runs side by side.
 avp_script_test(cli/cli_errors_test
                 COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_errors_test.sh $<TARGET_FILE:avpuppet>
                 COST 5)
@@ -33,7 +33,8 @@ avp_script_test(cli/readme_flags_test
 set(cost_track 19)
 set(cost_appearance 6)
 set(cost_tracker 8)
-foreach(part track appearance tracker)
+set(cost_arkit 5)
+foreach(part track appearance tracker arkit)
   avp_script_test(cli/cli_${part}_data_test
                   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_${part}_data_test.sh
                           $<TARGET_FILE:avpuppet>

@@ -25,6 +25,7 @@
 #include "avpuppet/io/landmark_csv.h"
 #include "avpuppet/io/table_sidecar.h"
 #include "avpuppet/pipeline/params_pipeline.h"
+#include "avpuppet/puppet/render_job.h"
 
 namespace avp::cli {
 namespace {
@@ -315,6 +316,11 @@ int RunParams(const ParamsFlags& f) {
   if (!f.mapping.empty()) face_mapping = avatar::LoadFaceMapping(f.mapping);
   if (looks) face_mapping.eyelids = avatar::EyelidSource::kRecord;  // the map measured them
   articulatory::ParamsCsvWriter writer(f.output, columns, f.face_state);
+  f.arkit.CheckWritable();
+  // The face state for the table's columns, the ARKit files or both; the files open once the
+  // frame rate is known and appear after the table.
+  const bool face_states = f.face_state || f.arkit.any();
+  std::optional<FaceStateFiles> files;
   if (!f.quiet)
     std::fprintf(stderr, "params: %s\n",
                  articulatory::AppearanceSources(looks ? &*looks : nullptr).c_str());
@@ -330,10 +336,12 @@ int RunParams(const ParamsFlags& f) {
     Progress progress("params " + f.input, f.quiet);
     const Interrupt interrupt;
     avatar::FaceStateStream faces(face_mapping, {}, avatar::LipAperture::FromModel(*model));
+    files.emplace(f.arkit, stream.Info().output_fps);
     const pipeline::StreamSummary summary =
         stream.Run([&](const Frame& frame, const articulatory::ParamsRecord& record) {
-          const FaceState state = f.face_state ? faces.Next(record) : FaceState{};
+          const FaceState state = face_states ? faces.Next(record) : FaceState{};
           writer.Write(record, &state);
+          files->Write(record, state);
           progress.Update(frame.index + 1, total);
           return !interrupt.interrupted();
         });
@@ -362,18 +370,22 @@ int RunParams(const ParamsFlags& f) {
       if (!f.save_model.empty()) articulatory::SaveModel(f.save_model, params.model);
     }
     std::vector<FaceState> states;
-    if (f.face_state)
+    if (face_states)
       states = avatar::FaceStatesForTrack(params.track, face_mapping, {},
                                           avatar::LipAperture::FromModel(params.model));
-    for (std::size_t i = 0; i < params.track.size(); ++i)
+    metadata = pipeline::ParamsMetadataOf(params);
+    files.emplace(f.arkit, metadata.fps > 0 ? metadata.fps : puppet::TrackFps(params.track));
+    for (std::size_t i = 0; i < params.track.size(); ++i) {
       writer.Write(params.track[i], f.face_state ? &states[i] : nullptr);
+      if (face_states) files->Write(params.track[i], states[i]);
+    }
     frames = static_cast<long long>(params.track.size());
     found = params.faces;
     appearance_notice = params.appearance_notice;
-    metadata = pipeline::ParamsMetadataOf(params);
   }
   if (found == 0) throw std::runtime_error("no face in any frame of " + f.input);
   writer.Commit(metadata);
+  files->Commit();
   if (!appearance_notice.empty())
     std::fprintf(stderr, "avpuppet: notice: appearance: %s\n", appearance_notice.c_str());
   if (!f.quiet)
@@ -467,6 +479,7 @@ Command RegisterParams(CLI::App& app) {
   c->add_option("--mapping", flags->mapping,
                 "Avatar mapping JSON whose face_state section maps the parameters to the face "
                 "state (with --face-state)");
+  flags->arkit.Add(*c);
   c->add_flag("-q,--quiet", flags->quiet, "No progress or summary on stderr");
   flags->tracking.Add(*c);
   c->footer(

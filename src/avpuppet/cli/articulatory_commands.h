@@ -7,6 +7,7 @@
 
 #include "avpuppet/articulatory/head_pose.h"
 #include "avpuppet/articulatory/params_table.h"
+#include "avpuppet/cli/face_state_files.h"
 #include "avpuppet/cli/model_flags.h"
 #include "avpuppet/cli/tracking_flags.h"
 
@@ -26,6 +27,7 @@ struct ParamsFlags {
   bool quiet = false;                  // no progress or summary on stderr
   bool face_state = false;             // add the face state's columns (ARKit names, gaze)
   std::string mapping;                 // mapping file whose face_state section maps them
+  FaceStateFileFlags arkit;            // --arkit-csv, --arkit-jsonl: the face state's files
   TrackingFlags tracking;              // the face tracker for a video
 };
 

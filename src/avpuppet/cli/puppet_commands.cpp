@@ -14,6 +14,7 @@
 #include "avpuppet/articulatory/params_table.h"
 #include "avpuppet/cli/avatar_flags.h"
 #include "avpuppet/cli/commands.h"
+#include "avpuppet/cli/face_state_files.h"
 #include "avpuppet/cli/interrupt.h"
 #include "avpuppet/cli/model_flags.h"
 #include "avpuppet/cli/tracking_flags.h"
@@ -74,6 +75,7 @@ struct PuppetFlags {
   ModelFlags model;
   std::string appearance;
   std::string params_out;
+  FaceStateFileFlags arkit;
   AvatarFlags avatar;
   TrackingFlags tracking;
 };
@@ -83,6 +85,7 @@ int RunPuppet(const PuppetFlags& f) {
   CheckVideoOutput(f.output);
   CheckWritable(f.output);
   if (!f.params_out.empty()) CheckWritable(f.params_out);
+  f.arkit.CheckWritable();
   if (articulatory::ClassifyInput(f.input) != articulatory::InputKind::kVideo)
     throw std::invalid_argument(f.input +
                                 ": puppet takes a video (or image folder); for a "
@@ -130,8 +133,12 @@ int RunPuppet(const PuppetFlags& f) {
     options.progress = [&](int done, int) { progress.Update(done, info.frame_count.value_or(-1)); };
     const Interrupt interrupt;
     options.cancelled = [&interrupt] { return interrupt.interrupted(); };
+    FaceStateFiles files(f.arkit, info.output_fps);
+    if (f.arkit.any())
+      options.face_state = [&files](const auto& r, const auto& s) { files.Write(r, s); };
     const puppet::RenderJobResult r =
         puppet::RenderAvatarStream(produce, info.output_fps, f.output, options);
+    files.Commit();
     progress.Finish();
     AvatarNotice(options);
     if (!r.audio_notice.empty())
@@ -168,8 +175,13 @@ int RunPuppet(const PuppetFlags& f) {
     for (const articulatory::ParamsRecord& r : track) table->Write(r);
   }
   appearance_notice(params.appearance_notice);
+  // The face states the render job poses the avatar with, written as it makes them.
+  FaceStateFiles files(f.arkit, puppet::TrackFps(track));
+  if (f.arkit.any())
+    options.face_state = [&files](const auto& r, const auto& s) { files.Write(r, s); };
   const int status = RunRenderJob(std::move(track), f.output, options, f.avatar.quiet, "puppet");
   if (table) table->Commit(metadata);
+  files.Commit();
   return status;
 }
 
@@ -202,6 +214,7 @@ Command RegisterPuppet(CLI::App& app) {
                 "Appearance model from 'avpuppet train-appearance': eyelids and tongue from the "
                 "pixels (without it: eyelids from the lid landmarks, the tongue follows the jaw)");
   c->add_option("--params-out", f->params_out, "Also write the per-frame parameters (CSV)");
+  f->arkit.Add(*c);
   c->add_flag("--side-by-side", f->avatar.side_by_side, "Speaker | avatar in each frame");
   c->add_option("--fps", f->avatar.fps, "Resample the input to this frame rate; 0 keeps it")
       ->check(CLI::NonNegativeNumber);

@@ -156,10 +156,12 @@ RenderJobResult RenderAvatarVideo(const std::vector<articulatory::ParamsRecord>&
           "--likeness: the track has too few frames with landmarks for the speaker's rest (20)");
     job.avatar = WithLikeness(options.avatar, rest->rest(), &likeness);
   }
+  const std::vector<FaceState> states = avatar::FaceStatesForTrack(
+      track, options.mapping, options.manipulations, options.aperture, job.avatar.retarget.get());
+  if (options.face_state)
+    for (std::size_t i = 0; i < track.size(); ++i) options.face_state(track[i], states[i]);
   RenderJobResult result =
-      RenderFaceStates(avatar::FaceStatesForTrack(track, options.mapping, options.manipulations,
-                                                  options.aperture, job.avatar.retarget.get()),
-                       track.front().timestamp_s, output, job, framing);
+      RenderFaceStates(states, track.front().timestamp_s, output, job, framing);
   result.likeness = likeness;
   return result;
 }
@@ -342,6 +344,7 @@ RenderJobResult RenderAvatarStream(const ParamsProducer& produce, double fps,
         const auto t0 = Clock::now();
         faces += item->record.success;
         const FaceState state = stream.Next(item->record);
+        if (options.face_state) options.face_state(item->record, state);
         Image image =
             renderer->Render(rig->Pose(state, options.scene, options.width, options.height));
         render_busy += Since(t0);

@@ -54,6 +54,10 @@ struct RenderJobOptions {
   std::filesystem::path audio;
   std::function<void(int done, int total)> progress;
   std::function<bool()> cancelled;  // polled per frame
+  // Given, called with each frame's record and the face state the avatar is posed with, in
+  // frame order, before that frame is rendered (on the render thread in RenderAvatarStream):
+  // puppet's --arkit-csv. RenderAvatarVideo and RenderAvatarStream only.
+  std::function<void(const articulatory::ParamsRecord&, const FaceState&)> face_state;
 };
 
 struct RenderJobResult {
