@@ -5,11 +5,11 @@ avp_library(cli
                     puppet_commands.cpp annotate_command.cpp appearance_commands.cpp
                     landmark_model_commands.cpp stimuli_command.cpp experiment_command.cpp
                     analyze_command.cpp avatar_flags.cpp transfer_command.cpp model_flags.cpp
-                    output_guard.cpp face_state_files.cpp
+                    output_guard.cpp face_state_files.cpp live_command.cpp
             DEPS avpuppet::tracking avpuppet::articulatory avpuppet::pipeline avpuppet::puppet
                  avpuppet::eval avpuppet::io avpuppet::annotate avpuppet::appearance
                  avpuppet::personal avpuppet::stimuli avpuppet::experiment avpuppet::analysis
-                 avpuppet::video avpuppet::transfer CLI11::CLI11)
+                 avpuppet::video avpuppet::transfer avpuppet::live CLI11::CLI11)
 
 add_executable(avpuppet main.cpp)
 target_link_libraries(avpuppet PRIVATE avpuppet::cli)
@@ -40,3 +40,8 @@ foreach(part track appearance tracker arkit)
                           $<TARGET_FILE:avpuppet>
                   LABELS data COST ${cost_${part}})
 endforeach()
+# avpuppet live --realtime --vmc to oscdump (liblo-tools), --csv, Ctrl-C, nobody listening.
+avp_script_test(cli/cli_live_data_test
+                COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/cli_live_data_test.py
+                        $<TARGET_FILE:avpuppet>
+                LABELS data COST 20)

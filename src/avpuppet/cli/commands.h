@@ -21,6 +21,7 @@ Command RegisterEvalClosures(CLI::App& app);
 Command RegisterEvalTransfer(CLI::App& app);
 Command RegisterRender(CLI::App& app);
 Command RegisterPuppet(CLI::App& app);
+Command RegisterLive(CLI::App& app);
 Command RegisterSelectFrames(CLI::App& app);
 Command RegisterAnnotate(CLI::App& app);
 Command RegisterTrainAppearance(CLI::App& app);

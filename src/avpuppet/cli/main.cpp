@@ -27,6 +27,7 @@ int main(int argc, char** argv) {
   };
   // In the order of the help's groups below.
   add(avp::cli::RegisterPuppet);
+  add(avp::cli::RegisterLive);
   add(avp::cli::RegisterRender);
   add(avp::cli::RegisterTrack);
   add(avp::cli::RegisterParams);

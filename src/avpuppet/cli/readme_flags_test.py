@@ -16,7 +16,7 @@ import sys
 
 FLAG = re.compile(r"(?<![\w-])(--[a-z][a-z0-9-]*)")
 # The commands whose every flag a user should find in the README.
-USER_COMMANDS = ["puppet", "render", "track", "params", "stimuli", "analyze", "annotate",
+USER_COMMANDS = ["puppet", "live", "render", "track", "params", "stimuli", "analyze", "annotate",
                  "select-frames", "train-model", "train-prior", "train-appearance",
                  "experiment serve", "experiment export", "experiment status"]
 GOES_WITHOUT_SAYING = {"--help", "--quiet", "--version"}

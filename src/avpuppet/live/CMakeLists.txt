@@ -2,10 +2,13 @@
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(LIBLO REQUIRED IMPORTED_TARGET liblo)
 
-avp_library(live SOURCES vmc_messages.cpp osc_sender.cpp
-            DEPS avpuppet::core avpuppet::io PRIVATE_DEPS PkgConfig::LIBLO)
+avp_library(live SOURCES vmc_messages.cpp osc_sender.cpp realtime_source.cpp live_job.cpp
+            DEPS avpuppet::core avpuppet::io avpuppet::video avpuppet::avatar
+                 avpuppet::tracking
+            PRIVATE_DEPS avpuppet::pipeline PkgConfig::LIBLO)
 avp_test(live/vmc_messages_test SOURCES vmc_messages_test.cpp DEPS avpuppet::live)
 avp_test(live/osc_sender_test SOURCES osc_sender_test.cpp DEPS avpuppet::live)
+avp_test(live/realtime_source_test SOURCES realtime_source_test.cpp DEPS avpuppet::live)
 
 # Sends known face states over VMC for vmc_oscdump_test: not a test itself.
 add_executable(vmc_send_frames vmc_send_frames.cpp)

@@ -1,11 +1,13 @@
 """A real OSC receiver for the tests: liblo-tools' oscdump on a free UDP port, and its output
 read back as (address, types, values) messages, split into VMC frames (each ends with
 /VMC/Ext/T). Imported by vmc_oscdump_test.py and cli/cli_live_data_test.py."""
+import os
 import shlex
 import shutil
 import socket
 import subprocess
 import sys
+import tempfile
 import time
 
 
@@ -27,7 +29,8 @@ class Oscdump:
         if not shutil.which("oscdump"):
             fail("oscdump is missing (liblo-tools: run scripts/setup)")
         self.port = free_udp_port()
-        self.process = subprocess.Popen(["oscdump", "-L", str(self.port)], stdout=subprocess.PIPE,
+        self.out = tempfile.TemporaryFile(mode="w+")
+        self.process = subprocess.Popen(["oscdump", "-L", str(self.port)], stdout=self.out,
                                         stderr=subprocess.PIPE, text=True)
         time.sleep(0.5)  # oscdump binds its port
         if self.process.poll() is not None:
@@ -35,10 +38,19 @@ class Oscdump:
         return self
 
     def __exit__(self, *exc):
-        time.sleep(0.5)  # the last datagrams reach it
+        # On a loaded machine oscdump may print well after the datagrams arrived: wait until its
+        # output has not grown for half a second (at most 20 s).
+        size, still_since, began = -1, time.monotonic(), time.monotonic()
+        while time.monotonic() - still_since < 0.5 and time.monotonic() - began < 20:
+            time.sleep(0.1)
+            now = os.fstat(self.out.fileno()).st_size
+            if now != size:
+                size, still_since = now, time.monotonic()
         self.process.terminate()
-        out, _ = self.process.communicate(timeout=10)
-        self.lines = [line for line in out.splitlines() if line.strip()]
+        self.process.wait(timeout=10)
+        self.out.seek(0)
+        self.lines = [line for line in self.out.read().splitlines() if line.strip()]
+        self.out.close()
         return False
 
 

@@ -176,12 +176,13 @@ articulatory::ParamsMetadata ParamsMetadataOf(const ParamsTrack& params) {
 }
 
 ParamsStream::ParamsStream(const std::string& path, const ParamsOptions& options,
-                           tracking::FaceTracker& tracker)
+                           tracking::FaceTracker& tracker, const SourceWrapper& wrap)
     : path_(path), options_(options), tracker_(&tracker) {
   CheckOrThrow(options_);
   if (!options_.model)
     throw std::invalid_argument("streaming parameters needs a speaker model: " + path);
   source_ = tracking::OpenSource(SourceFor(path, options_), true);
+  if (wrap) source_ = wrap(std::move(source_));
 }
 
 ParamsStream::~ParamsStream() = default;

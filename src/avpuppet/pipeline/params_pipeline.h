@@ -134,9 +134,12 @@ class ParamsStream {
  public:
   // Opens the video, so that Info() is known before the first frame. Requires options.model.
   // Throws std::invalid_argument for bad options or no model, std::runtime_error for a video
-  // that cannot be opened. `tracker` must outlive the stream.
+  // that cannot be opened. `tracker` must outlive the stream. `wrap`, when given, is handed the
+  // opened source and returns the one to read (live::RealtimeSource paces a file as a camera).
+  using SourceWrapper =
+      std::function<std::unique_ptr<video::VideoSource>(std::unique_ptr<video::VideoSource>)>;
   ParamsStream(const std::string& path, const ParamsOptions& options,
-               tracking::FaceTracker& tracker);
+               tracking::FaceTracker& tracker, const SourceWrapper& wrap = {});
   ~ParamsStream();
   ParamsStream(const ParamsStream&) = delete;
   ParamsStream& operator=(const ParamsStream&) = delete;
