@@ -127,6 +127,22 @@ def main():
         fail("to a port nobody listens on: exit %d, stderr %r" % (quiet.returncode, quiet.stderr))
     print("nobody listening: " + lines[0])
 
+    # --osc: the plain scheme, every frame (not --realtime: none dropped), 56 messages each.
+    with Oscdump() as dump:
+        plain = subprocess.run([avpuppet, "live", "--input", clip, "--model", model, "--osc",
+                                "127.0.0.1:%d" % dump.port, "-q"], capture_output=True,
+                               text=True, timeout=120)
+    if plain.returncode != 0:
+        fail("live --osc exited %d: %s" % (plain.returncode, plain.stderr))
+    received = vmc_frames(dump.lines, last="/avp/time")
+    if len(received) != FRAMES or any(len(m) != 56 for m in received):
+        fail("--osc: %d frames, sizes %s" % (len(received), sorted({len(m) for m in received})))
+    jaw = [next(v[1] for a, t, v in m if a == "/avp/blend" and v[0] == "jawOpen") for m in received]
+    head = received[0][52]
+    if head[:2] != ("/avp/head", "ffffff") or max(jaw) <= 0.1:
+        fail("--osc: head %r, jawOpen up to %r" % (head, max(jaw)))
+    print("live --osc: %d frames of 56 messages, jawOpen up to %.2f" % (len(received), max(jaw)))
+
     # Bad input: one line, non-zero, no file.
     bad = subprocess.run([avpuppet, "live", "--input", os.path.join(tmp, "nope.mp4"), "--model",
                           model, "--csv", os.path.join(tmp, "bad.csv")], capture_output=True,

@@ -19,6 +19,7 @@ struct LiveFlags {
   std::string model;
   std::string mapping;
   std::string vmc;
+  std::string osc;
   std::string csv;
   bool quiet = false;
   TrackingFlags tracking;
@@ -29,8 +30,10 @@ int RunLive(const LiveFlags& f) {
   options.input = f.input;
   options.realtime = f.realtime;
   if (!f.vmc.empty()) options.vmc = live::ParseEndpoint(f.vmc, "--vmc");
-  if (f.vmc.empty() && f.csv.empty())
-    throw std::invalid_argument("live: nothing to output; give --vmc HOST:PORT and/or --csv FILE");
+  if (!f.osc.empty()) options.osc = live::ParseEndpoint(f.osc, "--osc", live::kDefaultOscPort);
+  if (f.vmc.empty() && f.osc.empty() && f.csv.empty())
+    throw std::invalid_argument(
+        "live: nothing to output; give --vmc HOST:PORT, --osc HOST:PORT or --csv FILE");
   if (!f.csv.empty()) CheckWritable(f.csv);
   options.csv = f.csv;
   const articulatory::ArticulatoryModel model = articulatory::LoadModel(f.model);
@@ -41,6 +44,7 @@ int RunLive(const LiveFlags& f) {
   options.cancelled = [&interrupt] { return interrupt.interrupted(); };
   const live::LiveResult r = live::RunLive(options, *tracker);
   if (!r.vmc_report.empty()) std::fprintf(stderr, "%s\n", r.vmc_report.c_str());
+  if (!r.osc_report.empty()) std::fprintf(stderr, "%s\n", r.osc_report.c_str());
   if (!f.quiet) {
     char latency[96] = "not --realtime";
     if (f.realtime)
@@ -75,6 +79,10 @@ Command RegisterLive(CLI::App& app) {
   c->add_option("--vmc", f->vmc,
                 "Send the face state as VMC protocol bundles over UDP to HOST:PORT (port 39539 "
                 "unless given): VSeeFace, VMagicMirror, Warudo");
+  c->add_option("--osc", f->osc,
+                "Send every value of the face state as plain OSC (/avp/blend, /avp/head, "
+                "/avp/gaze, /avp/tongue, /avp/time) over UDP to HOST:PORT (port 9000 unless "
+                "given)");
   c->add_option("--csv", f->csv, "Write the face state as a Live Link Face CSV");
   c->add_flag("-q,--quiet", f->quiet, "No summary on stderr");
   f->tracking.Add(*c);

@@ -30,6 +30,8 @@ LiveResult RunLive(const LiveOptions& options, tracking::FaceTracker& tracker) {
   result.fps = stream.Info().output_fps;
   std::optional<VmcSender> vmc;
   if (options.vmc) vmc.emplace(*options.vmc);
+  std::optional<PlainOscSender> osc;
+  if (options.osc) osc.emplace(*options.osc);
   std::optional<io::LiveLinkFaceCsvWriter> csv;
   if (!options.csv.empty()) csv.emplace(options.csv, result.fps > 0 ? result.fps : 25.0);
 
@@ -41,6 +43,7 @@ LiveResult RunLive(const LiveOptions& options, tracking::FaceTracker& tracker) {
         const FaceState state = faces.Next(record);
         const double time_s = std::max(0.0, frame.timestamp_s);
         if (vmc) vmc->Send(state, time_s);
+        if (osc) osc->Send(state, time_s);
         if (csv) csv->Write(time_s, state);
         if (paced) {
           const std::chrono::duration<double, std::milli> lag =
@@ -56,6 +59,7 @@ LiveResult RunLive(const LiveOptions& options, tracking::FaceTracker& tracker) {
   result.dropped = paced ? paced->dropped() : 0;
   if (!latencies_ms.empty()) result.median_latency_ms = Median(std::move(latencies_ms));
   if (vmc) result.vmc_report = vmc->Report();
+  if (osc) result.osc_report = osc->Report();
   result.seconds = std::chrono::duration<double>(RealtimeSource::Clock::now() - start).count();
   return result;
 }

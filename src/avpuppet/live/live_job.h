@@ -23,6 +23,7 @@ struct LiveOptions {
   const articulatory::ArticulatoryModel* model = nullptr;  // the speaker's; required
   avatar::FaceMapping mapping;
   std::optional<OscEndpoint> vmc;   // send VMC bundles here
+  std::optional<OscEndpoint> osc;   // send the plain OSC scheme (PlainOscMessages) here
   std::string csv;                  // write a Live Link Face CSV here (atomic); empty: none
   std::function<bool()> cancelled;  // polled per frame (Ctrl-C)
 };
@@ -35,7 +36,8 @@ struct LiveResult {
   double fps = 0.0;                // the input's
   double seconds = 0.0;            // wall time
   double median_latency_ms = 0.0;  // a frame's due time -> its outputs sent / written
-  std::string vmc_report;          // OscSender::Report, when sending
+  std::string vmc_report;          // VmcSender::Report, when sending
+  std::string osc_report;          // PlainOscSender::Report, when sending
 };
 
 // Throws std::invalid_argument for bad options, std::runtime_error for an input that cannot be

@@ -67,4 +67,15 @@ class VmcSender {
   OscSender osc_;
 };
 
+// The plain scheme: PlainOscMessages per frame.
+class PlainOscSender {
+ public:
+  explicit PlainOscSender(const OscEndpoint& endpoint) : osc_(endpoint) {}
+  void Send(const FaceState& state, double time_s) { osc_.Send(PlainOscMessages(state, time_s)); }
+  std::string Report() const { return "OSC: " + osc_.Report(); }
+
+ private:
+  OscSender osc_;
+};
+
 }  // namespace avp::live

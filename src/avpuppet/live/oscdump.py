@@ -66,14 +66,15 @@ def parse(line):
     return address, types, values
 
 
-def vmc_frames(lines):
-    """The messages of each frame: runs of messages up to and with /VMC/Ext/T."""
+def vmc_frames(lines, last="/VMC/Ext/T"):
+    """The messages of each frame: runs of messages up to and with `last` (/avp/time for the
+    plain scheme)."""
     frames, current = [], []
     for line in lines:
         current.append(parse(line))
-        if current[-1][0] == "/VMC/Ext/T":
+        if current[-1][0] == last:
             frames.append(current)
             current = []
     if current:
-        fail("%d messages after the last /VMC/Ext/T" % len(current))
+        fail("%d messages after the last %s" % (len(current), last))
     return frames

@@ -82,4 +82,22 @@ std::vector<OscMessage> VmcMessages(const FaceState& state, double time_s) {
   return m;
 }
 
+std::vector<OscMessage> PlainOscMessages(const FaceState& s, double time_s) {
+  std::vector<OscMessage> m;
+  m.reserve(kPlainOscMessagesPerFrame);
+  const auto f = [](double v) { return OscArgument(static_cast<float>(v)); };
+  for (int i = 0; i < kBlendshapeCount; ++i) {
+    const auto b = static_cast<std::size_t>(i);
+    m.push_back({"/avp/blend", {std::string(kBlendshapeNames[b]), f(s.blendshapes[b])}});
+  }
+  const HeadMotion& h = s.head;
+  m.push_back({"/avp/head", {f(h.rx), f(h.ry), f(h.rz), f(h.tx), f(h.ty), f(h.tz)}});
+  m.push_back({"/avp/gaze",
+               {f(s.left_eye.yaw), f(s.left_eye.pitch), f(s.right_eye.yaw), f(s.right_eye.pitch)}});
+  const Tongue& t = s.tongue;
+  m.push_back({"/avp/tongue", {f(t.jh), f(t.tb), f(t.td), f(t.ttv), f(t.tth)}});
+  m.push_back({"/avp/time", {f(time_s)}});
+  return m;
+}
+
 }  // namespace avp::live

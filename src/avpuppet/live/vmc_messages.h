@@ -80,4 +80,15 @@ VrmPresets VrmPresetsOf(const FaceState& state);
 std::vector<OscMessage> VmcMessages(const FaceState& state, double time_s);
 inline constexpr int kVmcMessagesPerFrame = 52 + 7 + 4;
 
+// The plain scheme (`live --osc`): every value of the face state in our names and units, for a
+// receiver of one's own (Pure Data, Max, TouchDesigner, a script), one frame of 56 messages:
+//   /avp/blend   s f          x 52: the ARKit name as kBlendshapeNames spells it, 0..1
+//   /avp/head    f f f f f f  pitch yaw roll (rad), x y z (mm): HeadMotion, OpenFace's camera axes
+//   /avp/gaze    f f f f      the left eye's yaw and pitch, the right eye's (rad)
+//   /avp/tongue  f f f f f    Badin's jh tb td ttv tth
+//   /avp/time    f            the frame's time, seconds
+std::vector<OscMessage> PlainOscMessages(const FaceState& state, double time_s);
+inline constexpr int kPlainOscMessagesPerFrame = 52 + 4;
+inline constexpr int kDefaultOscPort = 9000;
+
 }  // namespace avp::live

@@ -144,5 +144,26 @@ TEST(VmcMessages, OneFrameInTheProtocolsOrder) {
   EXPECT_FLOAT_EQ(std::get<float>(m[62].args[0]), 1.25f);
 }
 
+TEST(PlainOscMessages, EveryValueInOurNamesAndUnits) {
+  FaceState s;
+  s[B::kJawOpen] = 0.5;
+  s.head = {0.1, 0.2, 0.3, 4, 5, 6};
+  s.right_eye.pitch = -0.25;
+  s.tongue.tth = 1.5;
+  const std::vector<OscMessage> m = PlainOscMessages(s, 2.0);
+  ASSERT_EQ(m.size(), std::size_t(kPlainOscMessagesPerFrame));
+  const OscMessage& jaw = m[static_cast<int>(B::kJawOpen)];
+  EXPECT_EQ(jaw.address, "/avp/blend");
+  EXPECT_EQ(std::get<std::string>(jaw.args[0]), "jawOpen");
+  EXPECT_FLOAT_EQ(std::get<float>(jaw.args[1]), 0.5f);
+  EXPECT_EQ(m[52].address, "/avp/head");
+  EXPECT_FLOAT_EQ(std::get<float>(m[52].args[1]), 0.2f);  // yaw, as pose_Ry
+  EXPECT_FLOAT_EQ(std::get<float>(m[52].args[5]), 6.0f);  // z, mm
+  EXPECT_FLOAT_EQ(std::get<float>(m[53].args[3]), -0.25f);
+  EXPECT_FLOAT_EQ(std::get<float>(m[54].args[4]), 1.5f);
+  EXPECT_EQ(m[55].address, "/avp/time");
+  EXPECT_FLOAT_EQ(std::get<float>(m[55].args[0]), 2.0f);
+}
+
 }  // namespace
 }  // namespace avp::live
