@@ -5,11 +5,11 @@ avp_library(cli
                     puppet_commands.cpp annotate_command.cpp appearance_commands.cpp
                     landmark_model_commands.cpp stimuli_command.cpp experiment_command.cpp
                     analyze_command.cpp avatar_flags.cpp transfer_command.cpp model_flags.cpp
-                    output_guard.cpp batch_command.cpp
+                    output_guard.cpp batch_command.cpp face_state_files.cpp live_command.cpp
             DEPS avpuppet::tracking avpuppet::articulatory avpuppet::pipeline avpuppet::puppet
                  avpuppet::eval avpuppet::io avpuppet::annotate avpuppet::appearance
                  avpuppet::personal avpuppet::stimuli avpuppet::experiment avpuppet::analysis
-                 avpuppet::video avpuppet::transfer avpuppet::batch CLI11::CLI11)
+                 avpuppet::video avpuppet::transfer avpuppet::batch avpuppet::live CLI11::CLI11)
 
 add_executable(avpuppet main.cpp)
 target_link_libraries(avpuppet PRIVATE avpuppet::cli)
@@ -21,7 +21,7 @@ avp_test(cli/articulatory_commands_test SOURCES articulatory_commands_test.cpp
          DEPS avpuppet::cli avpuppet::pipeline_testing)
 
 # End to end through the binary: the error paths need no data (unit, so the sanitizer build
-# runs them too); the checks on real clips are three tests that CTest runs side by side.
+# runs them too); the checks on real clips are four tests that CTest runs side by side.
 avp_script_test(cli/cli_errors_test
                 COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_errors_test.sh $<TARGET_FILE:avpuppet>
                 COST 5)
@@ -33,9 +33,15 @@ avp_script_test(cli/readme_flags_test
 set(cost_track 19)
 set(cost_appearance 6)
 set(cost_tracker 8)
-foreach(part track appearance tracker)
+set(cost_arkit 5)
+foreach(part track appearance tracker arkit)
   avp_script_test(cli/cli_${part}_data_test
                   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_${part}_data_test.sh
                           $<TARGET_FILE:avpuppet>
                   LABELS data COST ${cost_${part}})
 endforeach()
+# avpuppet live --realtime --vmc to oscdump (liblo-tools), --csv, Ctrl-C, nobody listening.
+avp_script_test(cli/cli_live_data_test
+                COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/cli_live_data_test.py
+                        $<TARGET_FILE:avpuppet>
+                LABELS data COST 20)

@@ -1,0 +1,80 @@
+"""A real OSC receiver for the tests: liblo-tools' oscdump on a free UDP port, and its output
+read back as (address, types, values) messages, split into VMC frames (each ends with
+/VMC/Ext/T). Imported by vmc_oscdump_test.py and cli/cli_live_data_test.py."""
+import os
+import shlex
+import shutil
+import socket
+import subprocess
+import sys
+import tempfile
+import time
+
+
+def fail(message):
+    print("FAIL: " + message)
+    sys.exit(1)
+
+
+def free_udp_port():
+    with socket.socket(socket.AF_INET, socket.SOCK_DGRAM) as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+class Oscdump:
+    """with Oscdump() as dump: ... send to dump.port ...; then dump.lines (after the block)."""
+
+    def __enter__(self):
+        if not shutil.which("oscdump"):
+            fail("oscdump is missing (liblo-tools: run scripts/setup)")
+        self.port = free_udp_port()
+        self.out = tempfile.TemporaryFile(mode="w+")
+        self.process = subprocess.Popen(["oscdump", "-L", str(self.port)], stdout=self.out,
+                                        stderr=subprocess.PIPE, text=True)
+        time.sleep(0.5)  # oscdump binds its port
+        if self.process.poll() is not None:
+            fail("oscdump did not start: " + self.process.stderr.read())
+        return self
+
+    def __exit__(self, *exc):
+        # On a loaded machine oscdump may print well after the datagrams arrived: wait until its
+        # output has not grown for half a second (at most 20 s).
+        size, still_since, began = -1, time.monotonic(), time.monotonic()
+        while time.monotonic() - still_since < 0.5 and time.monotonic() - began < 20:
+            time.sleep(0.1)
+            now = os.fstat(self.out.fileno()).st_size
+            if now != size:
+                size, still_since = now, time.monotonic()
+        self.process.terminate()
+        self.process.wait(timeout=10)
+        self.out.seek(0)
+        self.lines = [line for line in self.out.read().splitlines() if line.strip()]
+        self.out.close()
+        return False
+
+
+def parse(line):
+    """oscdump's line: TIMETAG ADDRESS TYPES ARGS..., strings quoted."""
+    parts = shlex.split(line)
+    address = parts[1]
+    types = parts[2] if len(parts) > 2 else ""
+    args = parts[3:]
+    if len(args) != len(types):
+        fail("cannot read oscdump's line: " + line)
+    values = [a if t == "s" else int(a) if t == "i" else float(a) for t, a in zip(types, args)]
+    return address, types, values
+
+
+def vmc_frames(lines, last="/VMC/Ext/T"):
+    """The messages of each frame: runs of messages up to and with `last` (/avp/time for the
+    plain scheme)."""
+    frames, current = [], []
+    for line in lines:
+        current.append(parse(line))
+        if current[-1][0] == last:
+            frames.append(current)
+            current = []
+    if current:
+        fail("%d messages after the last %s" % (len(current), last))
+    return frames
