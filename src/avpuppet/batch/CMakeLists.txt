@@ -14,3 +14,10 @@ avp_script_test(batch/batch_slurm_test
                 COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/batch_slurm_test.sh
                         $<TARGET_FILE:avpuppet>
                 LABELS data COST 45 TIMEOUT 600)
+# Both run avatar jobs that take both cores: alone, so that they do not starve a browser test's
+# playback beside them (ctest -j2 counts PROCESSORS).
+foreach(test batch/batch_data_test batch/batch_slurm_test)
+  if(TEST ${test})
+    set_tests_properties(${test} PROPERTIES PROCESSORS 2)
+  endif()
+endforeach()
