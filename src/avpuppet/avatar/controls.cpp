@@ -179,20 +179,32 @@ void ApplyGainOverride(AvatarMapping& mapping, const std::string& assignment) {
   channel->gain = value;
 }
 
+double ParseDuration(const std::string& value, const std::string& flag) {
+  const bool milliseconds = value.size() > 2 && value.compare(value.size() - 2, 2, "ms") == 0;
+  const bool seconds = !milliseconds && value.size() > 1 && value.back() == 's';
+  if (!seconds && !milliseconds)
+    throw std::invalid_argument(flag + " " + value + ": give the unit, e.g. 80ms or -0.08s");
+  const auto [name, number] = SplitAssignment("=" + value, flag, milliseconds ? "ms" : "s");
+  return milliseconds ? number : 1000.0 * number;
+}
+
 void AddDelay(Manipulations& m, const std::string& assignment) {
   const std::size_t eq = assignment.find('=');
-  const std::string value = eq == std::string::npos ? "" : assignment.substr(eq + 1);
-  const bool seconds = value.size() > 1 && value.back() == 's' &&
-                       !(value.size() > 2 && value.compare(value.size() - 2, 2, "ms") == 0);
-  const bool milliseconds = value.size() > 2 && value.compare(value.size() - 2, 2, "ms") == 0;
-  if (eq != std::string::npos && !seconds && !milliseconds)
-    throw std::invalid_argument("--delay " + assignment + ": give the unit, e.g. " +
-                                assignment.substr(0, eq) + "=80ms or " + assignment.substr(0, eq) +
-                                "=-0.08s");
-  const auto [name, number] =
-      SplitAssignment(assignment, "--delay", milliseconds ? "ms" : std::string_view("s"));
-  CheckChannel(name, "--delay");
-  m.delay_ms[name] = milliseconds ? number : 1000.0 * number;
+  if (eq == std::string::npos)
+    throw std::invalid_argument("--delay " + assignment + ": expected NAME=VALUE");
+  const std::string name = assignment.substr(0, eq);
+  try {
+    m.delay_ms[name] = ParseDuration(assignment.substr(eq + 1), "--delay");
+  } catch (const std::invalid_argument&) {
+    throw std::invalid_argument("--delay " + assignment + ": give the unit, e.g. " + name +
+                                "=80ms or " + name + "=-0.08s");
+  }
+  try {
+    CheckChannel(name, "--delay");
+  } catch (...) {
+    m.delay_ms.erase(name);
+    throw;
+  }
 }
 
 void AddScale(Manipulations& m, const std::string& assignment) {

@@ -82,6 +82,9 @@ struct Manipulations {
 // "jaw1=80ms", "jaw1=-0.08s" (delay; the unit is required), "lips2=0.5" (scale), "lips1"
 // (freeze). Throws std::invalid_argument naming the flag and the valid channel names.
 void AddDelay(Manipulations& m, const std::string& assignment);
+// "80ms", "-0.08s" -> milliseconds. Throws std::invalid_argument naming `flag` for a value
+// without its unit or not a finite number.
+double ParseDuration(const std::string& value, const std::string& flag);
 void AddScale(Manipulations& m, const std::string& assignment);
 void AddFreeze(Manipulations& m, const std::string& parameter);
 

@@ -17,6 +17,9 @@ void AvatarFlags::Add(CLI::App& c) {
              "Frame the avatar like the speaker's video: its size, the eyes where the "
              "speaker's are on average (front view; not with --size)");
   c.add_option("--background", background, "Background colour R,G,B in 0..255");
+  c.add_option("--audio-offset", audio_offset,
+               "Shift the whole sound against the picture, with its unit: 40ms (the sound later: "
+               "the picture leads), -0.04s (earlier); silence fills the gap");
   AddDriving(c);
 }
 
@@ -75,6 +78,8 @@ puppet::RenderJobOptions AvatarFlags::ToOptions() const {
   o.msaa = msaa;
   o.side_by_side = side_by_side;
   o.frame_like_speaker = frame_like_speaker;
+  if (!audio_offset.empty())
+    o.audio_offset_s = avatar::ParseDuration(audio_offset, "--audio-offset") / 1000.0;
   o.likeness = likeness;
   if (frame_like_speaker && o.scene.view != puppet::View::kFront)
     throw std::invalid_argument("--frame-like-speaker needs --view front");

@@ -25,6 +25,7 @@ struct AvatarFlags {
   bool likeness = false;
   bool plain_face = false;
   double fps = 0.0;
+  std::string audio_offset;  // "40ms", "-0.04s"
   bool quiet = false;
   CLI::Option* size_option = nullptr;
 

@@ -264,6 +264,25 @@ ffmpeg -loglevel error -i "$clip" -an -c:v copy "$tmp/silent.mpg"
 expect_error "render with a bad view" "unknown view 'top'" "$bin" render "$tmp/pp.csv" -o "$tmp/e.mp4" --view top -q
 expect_error "render with a bad delay" "--delay: unknown channel 'jaw9'" "$bin" render "$tmp/pp.csv" -o "$tmp/e.mp4" --delay jaw9=80ms -q
 expect_error "render with a delay without its unit" "give the unit, e.g. jaw1=80ms" "$bin" render "$tmp/pp.csv" -o "$tmp/e.mp4" --delay jaw1=80 -q
+expect_error "render with an audio offset without its unit" "--audio-offset 40: give the unit" "$bin" render "$tmp/pp.csv" -o "$tmp/e.mp4" --audio "$clip" --audio-offset 40 -q
+
+# --audio-offset: the sound's onset moves by the offset against the source's, both ways.
+onset() {  # the first loud sample of a file's sound, in ms
+  ffmpeg -v error -y -i "$1" -ac 1 -ar 4000 -f s16le "$tmp/onset.raw" &&
+    python3 -c "
+import struct, sys
+a = open('$tmp/onset.raw', 'rb').read()
+v = struct.unpack('<%dh' % (len(a) // 2), a)
+print(next(i for i, s in enumerate(v) if abs(s) > 2000) / 4.0)"
+}
+source_onset=$(onset "$clip")
+for offset in 200ms:200 -0.1s:-100; do
+  "$bin" render "$tmp/pp.csv" -o "$tmp/offset.mp4" --audio "$clip" --avatar builtin --audio-offset="${offset%%:*}" -q 2>/dev/null
+  shift_ms=$(python3 -c "print($(onset "$tmp/offset.mp4") - $source_onset)")
+  python3 -c "import sys; sys.exit(abs($shift_ms - (${offset##*:})) > 2)" &&
+    pass "--audio-offset ${offset%%:*}: the sound ${shift_ms} ms against the source's" ||
+    fail "--audio-offset ${offset%%:*}: the sound moved ${shift_ms} ms"
+done
 expect_error "render with an old parameter gain" "--gain jaw1=1.3: unknown face-state channel 'jaw1'" "$bin" render "$tmp/pp.csv" -o "$tmp/e.mp4" --gain jaw1=1.3 -q
 printf 'not a glTF file' >"$tmp/text.glb"
 expect_error "render with a file that is not an avatar" "text.glb" "$bin" render "$tmp/pp.csv" -o "$tmp/e.mp4" --avatar "$tmp/text.glb" -q

@@ -135,6 +135,15 @@ class SoundProbe {
   std::future<Sound> future_;
 };
 
+// Where the sound starts for a first frame at `first_frame_s` of the source with the sound
+// `offset_s` later: cut from the source's sound, or silence first when that is before its start.
+void SetSoundStart(video::EncoderOptions& e, double first_frame_s, double offset_s) {
+  const double start = first_frame_s - offset_s;
+  e.audio_start_s = std::max(0.0, start);
+  e.audio_delay_s = start < 0 ? -start : 0.0;
+  if (first_frame_s < 0 && offset_s == 0) e.audio_delay_s = 0.0;  // as before: no lead-in
+}
+
 }  // namespace
 
 double TrackFps(const std::vector<articulatory::ParamsRecord>& track) {
@@ -282,12 +291,13 @@ RenderJobResult RenderFaceStates(const std::vector<FaceState>& states, double fi
     if (audio) {
       encoder_options.audio = options.audio;
       encoder_options.audio_codec = audio->codec;
-      encoder_options.audio_start_s = std::max(0.0, first_timestamp_s);
+      SetSoundStart(encoder_options, first_timestamp_s, options.audio_offset_s);
       // A sound that ends before the last frame (or of unknown length) is padded with silence
       // to the video's end; the video keeps every frame. Said when it is short by a tenth of a
       // second or more (GRID's own sound ends 0.05 s early).
       const double video_s = static_cast<double>(states.size()) / result.fps;
-      const double sound_s = audio->duration_s - encoder_options.audio_start_s;
+      const double sound_s =
+          audio->duration_s - encoder_options.audio_start_s + encoder_options.audio_delay_s;
       encoder_options.pad_audio = !(audio->duration_s > 0) || sound_s < video_s - 0.5 / result.fps;
       if (audio->duration_s > 0 && sound_s < video_s - 0.1) {
         char notice[256];
@@ -422,7 +432,9 @@ RenderJobResult RenderAvatarStream(const ParamsProducer& produce, double fps,
         if (audio) {
           encoder_options.audio = options.audio;
           encoder_options.audio_codec = audio->codec;
-          encoder_options.audio_start_s = std::max(0.0, frame->timestamp_s);
+          SetSoundStart(encoder_options, frame->timestamp_s, options.audio_offset_s);
+          // Delayed, the sound may end before the picture.
+          encoder_options.pad_audio = options.audio_offset_s > 0;
         }
         writer = std::make_unique<video::FfmpegEncoder>(output, encoder_options);
       }

@@ -28,8 +28,11 @@ struct RenderJobOptions {
   // (render/fxaa.h), which on llvmpipe costs a fraction of 4x MSAA's doubling of the render
   // time (docs/measurements.md).
   int msaa = 0;
-  bool fxaa = true;     // with msaa 0
-  double fps = 0.0;     // 0: from the track's timestamps
+  bool fxaa = true;  // with msaa 0
+  double fps = 0.0;  // 0: from the track's timestamps
+  // The whole sound against the picture: positive, the sound comes later (the picture leads);
+  // negative, earlier. Silence fills where there is no sound.
+  double audio_offset_s = 0.0;
   AvatarChoice avatar;  // default: the built-in head
   avatar::FaceMapping mapping;
   avatar::Manipulations manipulations;

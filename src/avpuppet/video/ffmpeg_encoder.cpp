@@ -82,8 +82,15 @@ FfmpegEncoder::FfmpegEncoder(fs::path path, const EncoderOptions& o) : impl_(new
   if (!o.audio.empty()) {
     if (o.audio_start_s > 0) args.insert(args.end(), {"-ss", std::to_string(o.audio_start_s)});
     args.insert(args.end(), {"-i", o.audio.string(), "-map", "0:v:0", "-map", "1:a:0"});
-    if (o.pad_audio)
-      args.insert(args.end(), {"-af", "apad", "-c:a", "aac", "-b:a", "160k"});
+    std::string filters;
+    if (o.audio_delay_s > 0) {
+      char delay[64];
+      std::snprintf(delay, sizeof delay, "adelay=%.3f:all=1", 1000.0 * o.audio_delay_s);
+      filters = delay;
+    }
+    if (o.pad_audio) filters += std::string(filters.empty() ? "" : ",") + "apad";
+    if (!filters.empty())
+      args.insert(args.end(), {"-af", filters, "-c:a", "aac", "-b:a", "160k"});
     else if (o.audio_codec == "aac")
       args.insert(args.end(), {"-c:a", "copy"});
     else

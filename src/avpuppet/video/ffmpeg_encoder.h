@@ -21,6 +21,8 @@ struct EncoderOptions {
   std::filesystem::path audio;       // empty: no audio
   std::string audio_codec;           // the audio stream's codec ("aac": copied)
   double audio_start_s = 0.0;        // where in `audio` the video's first frame is
+  // Silence before the sound: it starts this long after the video's first frame (re-encoded).
+  double audio_delay_s = 0.0;
   // The audio may end before the video (a recording's sound cut short): padded with silence to
   // the video's end, so re-encoded (AAC) even when it is AAC. Without it the sound's end ends the
   // stream, and Write() then fails.
