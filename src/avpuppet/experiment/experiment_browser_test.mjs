@@ -20,7 +20,10 @@ const CHROMIUM_ARGS = [
   '--disable-background-networking', '--disable-component-update', '--disable-sync',
 ];
 const ADMIN = 'browser-test-admin-token';
-const TIME_LIMIT_S = 2;
+// Long enough for every answered trial on a busy 2-core machine (CI runs the sanitizer build
+// beside this test): at 2 s the server's kill and restart, or a slow page, let a trial time out
+// before its click (CI, 2026-12-24).
+const TIME_LIMIT_S = 6;
 const [bin, manifest, db, answersCsv] = process.argv.slice(2);
 if (!answersCsv) {
   console.error('usage: node experiment_browser_test.mjs AVPUPPET MANIFEST DB ANSWERS_CSV');
