@@ -125,8 +125,10 @@ BatchSummary RunBatch(const Manifest& manifest, const BatchOptions& options) {
 
   std::map<std::string, const Item*> by_id;
   for (const Item& item : plan) by_id[item.id] = &item;
+  // Every item's state, read once (the database also holds other shards' or older plans' items).
   std::map<std::string, ItemState> state;
-  for (const Item& item : plan) state[item.id] = db.Find(item.id)->state;
+  for (const ItemRow& row : db.All())
+    if (by_id.count(row.id)) state[row.id] = row.state;
   std::map<fs::path, double> video_seconds;
   const auto video_of = [&](const Item& item) {
     double total = 0.0;
@@ -269,8 +271,10 @@ BatchSummary RunBatch(const Manifest& manifest, const BatchOptions& options) {
   }
   count();
 
+  std::map<std::string, ItemRow> stored;  // read once, then in the plan's order
+  for (ItemRow& row : db.All()) stored.emplace(row.id, std::move(row));
   std::vector<ItemRow> rows;
-  for (const Item& item : plan) rows.push_back(*db.Find(item.id));
+  for (const Item& item : plan) rows.push_back(std::move(stored.at(item.id)));
   BatchSummary merged = SummaryOf(rows);
   merged.done_before = summary.done_before;
   merged.interrupted = stop;
