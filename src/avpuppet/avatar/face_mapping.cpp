@@ -425,12 +425,14 @@ FaceState RestFaceState(const FaceState& frame) {
 }
 
 FaceStateStream::FaceStateStream(const FaceMapping& mapping, const Manipulations& manipulations,
-                                 const LipAperture& aperture, const LandmarkRetarget* retarget)
+                                 const LipAperture& aperture, const LandmarkRetarget* retarget,
+                                 std::size_t history)
     : mapping_(mapping),
       rule_(RetargetRule(mapping)),
       manipulator_(manipulations),
       retarget_(retarget),
-      rest_(PriorRest(aperture, mapping)) {
+      rest_(PriorRest(aperture, mapping)),
+      history_(history) {
   if (const std::string error = mapping.Check(); !error.empty()) throw std::invalid_argument(error);
 }
 
@@ -444,7 +446,11 @@ FaceState FaceStateStream::Next(const ParamsRecord& record) {
   const articulatory::Parameters p = manipulator_.Next(r.timestamp_s, r.parameters);
   seen_.push_back(r);
   seen_parameters_.push_back(p);
-  const int n = static_cast<int>(seen_.size());
+  if (history_ > 0 && seen_.size() > history_) {
+    seen_.erase(seen_.begin());
+    seen_parameters_.erase(seen_parameters_.begin());
+  }
+  const long long n = ++faces_;
   if (n >= mapping_.min_calibration_frames &&
       (n - mapping_.min_calibration_frames) % mapping_.recalibrate_every == 0) {
     rest_ = CalibrateRest(seen_, rest_.aperture, mapping_, seen_parameters_);

@@ -231,8 +231,11 @@ FaceState RestFaceState(const FaceState& frame);
 // retargeting starts at the first calibration, its speaker rest re-estimated with the rest.
 class FaceStateStream {
  public:
+  // `history` > 0 keeps only the latest `history` faces for the calibration (live: memory and
+  // the recalibration's cost stay bounded however long the session); 0 keeps every face.
   FaceStateStream(const FaceMapping& mapping, const Manipulations& manipulations,
-                  const LipAperture& aperture, const LandmarkRetarget* retarget = nullptr);
+                  const LipAperture& aperture, const LandmarkRetarget* retarget = nullptr,
+                  std::size_t history = 0);
   FaceState Next(const articulatory::ParamsRecord& record);
   const RestCalibration& rest() const { return rest_; }
 
@@ -245,6 +248,8 @@ class FaceStateStream {
   RestCalibration rest_;
   std::vector<articulatory::ParamsRecord> seen_;           // faces so far, as measured
   std::vector<articulatory::Parameters> seen_parameters_;  // and manipulated
+  std::size_t history_ = 0;
+  long long faces_ = 0;  // seen in all
   bool have_reference_ = false;
   articulatory::HeadPose reference_;
   FaceState last_;

@@ -2,6 +2,7 @@
 
 #include <cstdio>
 #include <stdexcept>
+#include <tuple>
 
 #include "avpuppet/avatar/controls.h"
 #include "avpuppet/avatar/face_mapping.h"
@@ -50,16 +51,20 @@ void AvatarFlags::AddDriving(CLI::App& c) {
   c.add_flag("-q,--quiet", quiet, "No progress or summary on stderr");
 }
 
-puppet::RenderJobOptions AvatarFlags::ToOptions() const {
-  puppet::RenderJobOptions o;
+std::pair<int, int> ParseFrameSize(const std::string& size) {
   int w = 0, h = 0;
   char x = 0, rest = 0;
   if (std::sscanf(size.c_str(), "%d%c%d%c", &w, &x, &h, &rest) != 3 || x != 'x' || w < 16 ||
       h < 16 || w > 8192 || h > 8192 || w % 2 || h % 2)
     throw std::invalid_argument("--size must be WIDTHxHEIGHT with even sides, e.g. 720x576, not " +
                                 size);
-  o.width = w;
-  o.height = h;
+  return {w, h};
+}
+
+puppet::RenderJobOptions AvatarFlags::ToOptions() const {
+  puppet::RenderJobOptions o;
+  char rest = 0;
+  std::tie(o.width, o.height) = ParseFrameSize(size);
   o.scene.view = puppet::ParseView(view);
   if (!background.empty()) {
     int r = 0, g = 0, b = 0;

@@ -5,6 +5,7 @@
 #include <CLI/CLI.hpp>
 
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "avpuppet/puppet/render_job.h"
@@ -37,6 +38,9 @@ struct AvatarFlags {
   // Throws std::invalid_argument (one line) for bad values; loads the avatar last.
   puppet::RenderJobOptions ToOptions() const;
 };
+
+// --size's WIDTHxHEIGHT (even sides, 16..8192). Throws std::invalid_argument (one line).
+std::pair<int, int> ParseFrameSize(const std::string& size);
 
 // --avatar and --plain-face, as render, puppet, eval-transfer and stimuli take them.
 void AddAvatarChoice(CLI::App& c, std::string* avatar, bool* plain_face);

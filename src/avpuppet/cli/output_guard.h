@@ -17,9 +17,9 @@
 namespace avp::cli {
 
 // The long names (without dashes) of the options that name files or folders a command writes.
-inline constexpr std::array<std::string_view, 9> kOutputOptions = {
+inline constexpr std::array<std::string_view, 10> kOutputOptions = {
     "output", "params-out", "overlay",     "save-model", "sheet",
-    "ced",    "arkit-csv",  "arkit-jsonl", "csv"};
+    "ced",    "arkit-csv",  "arkit-jsonl", "csv",        "record"};
 
 // Empty when `command` (parsed) and the subcommands it parsed write no output over an input or
 // another output; else a one-line error naming both.

@@ -13,9 +13,18 @@
 
 namespace avp::live {
 
-class RealtimeSource : public video::VideoSource {
+// A source of live frames: each has a capture time, and frames the reader was too slow for
+// are dropped (counted), never queued.
+class LiveSource : public video::VideoSource {
  public:
   using Clock = std::chrono::steady_clock;
+  // When `frame` (one this source handed over, among the latest few) was captured.
+  virtual Clock::time_point CaptureTime(const Frame& frame) const = 0;
+  virtual long long dropped() const = 0;
+};
+
+class RealtimeSource : public LiveSource {
+ public:
   // `now` and `sleep_until` are the clock's, replaceable for tests.
   explicit RealtimeSource(std::unique_ptr<video::VideoSource> source,
                           std::function<Clock::time_point()> now = Clock::now,
@@ -26,11 +35,12 @@ class RealtimeSource : public video::VideoSource {
   // or more, reads on to the latest frame that is due, counting the others as dropped.
   bool Read(Frame* frame) override;
 
-  long long dropped() const { return dropped_; }
+  long long dropped() const override { return dropped_; }
   // When the first frame was handed over (its capture time, as a camera's).
   Clock::time_point start() const { return start_; }
   // When `frame` was due: start() + its time after the first frame's.
   Clock::time_point DueTime(const Frame& frame) const;
+  Clock::time_point CaptureTime(const Frame& frame) const override { return DueTime(frame); }
 
  private:
   std::unique_ptr<video::VideoSource> source_;

@@ -185,11 +185,22 @@ ParamsStream::ParamsStream(const std::string& path, const ParamsOptions& options
   if (wrap) source_ = wrap(std::move(source_));
 }
 
+ParamsStream::ParamsStream(const video::SourceOptions& source, std::string name,
+                           const ParamsOptions& options, tracking::FaceTracker& tracker,
+                           const SourceWrapper& wrap)
+    : path_(std::move(name)), options_(options), tracker_(&tracker) {
+  CheckOrThrow(options_);
+  if (std::string error = source.Check(); !error.empty()) throw std::invalid_argument(error);
+  source_ = tracking::OpenSource(source, true);
+  if (wrap) source_ = wrap(std::move(source_));
+}
+
 ParamsStream::~ParamsStream() = default;
 
 const video::StreamInfo& ParamsStream::Info() const { return source_->Info(); }
 
 articulatory::ParamsMetadata ParamsStream::Metadata(const StreamSummary& summary) const {
+  if (!options_.model) throw std::logic_error("ParamsStream::Metadata: no model");
   return pipeline::Metadata(path_, Info(), summary.camera, *options_.model, false);
 }
 
@@ -204,18 +215,30 @@ StreamSummary ParamsStream::Run(const ParamsCallback& on_params) {
   const articulatory::ImageSize size =
       options_.image_size.value_or(articulatory::ImageSize{info.width, info.height});
   FrameReader reader(options_.appearance);
-  tracking::TrackSource(*source_, *tracker_, [&](const Frame& frame, const TrackRecord& record) {
-    if (!camera && record.success) camera = articulatory::VideoCamera(size, &record.landmarks);
-    const appearance::AppearanceReading state = reader.Read(frame, record);
-    articulatory::ParamsRecord params = articulatory::ComputeParams(
-        *options_.model, record, camera.value_or(articulatory::Camera{}), options_.fit,
-        reader.active() ? &state : nullptr);
-    params.mouth_interior = MouthInterior(frame, record);
-    ++summary.frames;
-    summary.faces += record.success;
-    summary.stopped = !on_params(frame, params);
-    return !summary.stopped;
-  });
+  tracking::TrackSource(
+      *source_, *tracker_,
+      [&](const Frame& frame, const TrackRecord& record) {
+        if (!camera && record.success) camera = articulatory::VideoCamera(size, &record.landmarks);
+        const appearance::AppearanceReading state = reader.Read(frame, record);
+        articulatory::ParamsRecord params;
+        if (options_.model) {
+          params = articulatory::ComputeParams(*options_.model, record,
+                                               camera.value_or(articulatory::Camera{}),
+                                               options_.fit, reader.active() ? &state : nullptr);
+        } else {  // no model yet (live's online calibration): the landmarks alone
+          params.frame = record.frame;
+          params.timestamp_s = record.timestamp_s;
+          params.confidence = record.confidence;
+          params.has_landmarks = record.success;
+          if (record.success) params.landmarks = record.landmarks;
+        }
+        params.mouth_interior = MouthInterior(frame, record);
+        ++summary.frames;
+        summary.faces += record.success;
+        summary.stopped = !on_params(frame, params);
+        return !summary.stopped;
+      },
+      /*keep=*/false);
   summary.camera.camera = camera.value_or(articulatory::Camera{});
   summary.appearance_notice = reader.Notice();
   return summary;

@@ -140,6 +140,11 @@ class ParamsStream {
       std::function<std::unique_ptr<video::VideoSource>(std::unique_ptr<video::VideoSource>)>;
   ParamsStream(const std::string& path, const ParamsOptions& options,
                tracking::FaceTracker& tracker, const SourceWrapper& wrap = {});
+  // Any source (a camera: live --camera), called `name` in messages and the metadata. Here
+  // options.model may be null: frames are then handed over unfitted (success false, with the
+  // tracked landmarks and has_landmarks where a face was found) until SetModel gives one.
+  ParamsStream(const video::SourceOptions& source, std::string name, const ParamsOptions& options,
+               tracking::FaceTracker& tracker, const SourceWrapper& wrap = {});
   ~ParamsStream();
   ParamsStream(const ParamsStream&) = delete;
   ParamsStream& operator=(const ParamsStream&) = delete;
@@ -148,8 +153,12 @@ class ParamsStream {
   const video::StreamInfo& Info() const;
 
   // Tracks, fits and hands over each frame until the video ends or `on_params` returns false.
-  // Call once.
+  // Call once. Nothing accumulates: a camera can run for hours.
   StreamSummary Run(const ParamsCallback& on_params);
+
+  // The model the next frames are fitted with (not owned; it must outlive its use): live's
+  // online calibration. May be called from Run's callback.
+  void SetModel(const articulatory::ArticulatoryModel* model) { options_.model = model; }
 
   // What a params table's sidecar records of the stream's parameters, after Run().
   articulatory::ParamsMetadata Metadata(const StreamSummary& summary) const;

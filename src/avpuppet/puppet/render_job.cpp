@@ -76,19 +76,6 @@ class Channel {
   bool closed_ = false, aborted_ = false;
 };
 
-// speaker | avatar, the speaker scaled to the avatar's height; widths kept even for H.264.
-Image SideBySide(const Image& speaker, const Image& avatar) {
-  const int h = avatar.height();
-  int w = static_cast<int>(std::lround(double(speaker.width()) * h / speaker.height()));
-  w += w % 2;
-  Image out(w + avatar.width(), h, 3);
-  cv::Mat canvas = video::AsMat(out);
-  cv::resize(video::AsMat(speaker), canvas(cv::Rect(0, 0, w, h)), cv::Size(w, h), 0, 0,
-             cv::INTER_AREA);
-  video::AsMat(avatar).copyTo(canvas(cv::Rect(w, 0, avatar.width(), h)));
-  return out;
-}
-
 // The renderer the options ask for; records which one it is.
 std::unique_ptr<render::Renderer> CreateRenderer(const RenderJobOptions& options,
                                                  RenderJobResult& result) {
@@ -145,6 +132,18 @@ void SetSoundStart(video::EncoderOptions& e, double first_frame_s, double offset
 }
 
 }  // namespace
+
+Image SideBySide(const Image& speaker, const Image& avatar) {
+  const int h = avatar.height();
+  int w = static_cast<int>(std::lround(double(speaker.width()) * h / speaker.height()));
+  w += w % 2;
+  Image out(w + avatar.width(), h, 3);
+  cv::Mat canvas = video::AsMat(out);
+  cv::resize(video::AsMat(speaker), canvas(cv::Rect(0, 0, w, h)), cv::Size(w, h), 0, 0,
+             cv::INTER_AREA);
+  video::AsMat(avatar).copyTo(canvas(cv::Rect(w, 0, avatar.width(), h)));
+  return out;
+}
 
 double TrackFps(const std::vector<articulatory::ParamsRecord>& track) {
   std::vector<double> steps;

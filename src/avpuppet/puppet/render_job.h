@@ -103,6 +103,10 @@ RenderJobResult RenderAvatarStream(const ParamsProducer& produce, double fps,
                                    const std::filesystem::path& output,
                                    const RenderJobOptions& options);
 
+// speaker | avatar: the speaker's frame (BGR) scaled to the avatar's height, beside it; widths
+// kept even for H.264.
+Image SideBySide(const Image& speaker, const Image& avatar);
+
 // The frame rate a track was sampled at: the median timestamp step.
 double TrackFps(const std::vector<articulatory::ParamsRecord>& track);
 

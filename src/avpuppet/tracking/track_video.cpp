@@ -22,18 +22,22 @@ std::unique_ptr<video::VideoSource> OpenSource(const video::SourceOptions& optio
 }
 
 TrackVideoResult TrackSource(video::VideoSource& source, FaceTracker& tracker,
-                             const FrameCallback& on_frame) {
+                             const FrameCallback& on_frame, bool keep) {
   const auto start = std::chrono::steady_clock::now();
   tracker.Reset();
   const TrackerStats before = tracker.Stats();
   TrackVideoResult result;
   result.stream = source.Info();
-  if (result.stream.frame_count)
+  if (result.stream.frame_count && keep)
     result.records.reserve(static_cast<std::size_t>(*result.stream.frame_count));
   Frame frame;
   while (source.Read(&frame)) {
-    result.records.push_back(tracker.Track(frame));
-    if (on_frame && !on_frame(frame, result.records.back())) break;
+    TrackRecord record = tracker.Track(frame);
+    if (on_frame && !on_frame(frame, record)) {
+      if (keep) result.records.push_back(std::move(record));
+      break;
+    }
+    if (keep) result.records.push_back(std::move(record));
   }
   const TrackerStats& after = tracker.Stats();
   result.stats = {after.frames - before.frames,         after.tracked - before.tracked,

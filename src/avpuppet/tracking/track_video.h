@@ -47,8 +47,10 @@ std::unique_ptr<video::VideoSource> OpenSource(const video::SourceOptions& optio
 
 // Follows the face through every frame of an opened source with an existing tracker (models
 // loaded once for many inputs). The tracker is Reset() first: a new input is a new sequence.
+// With `keep` false the records are only handed to `on_frame` (result.records stays empty), so
+// that a stream without end (a camera) holds no memory for its past frames.
 TrackVideoResult TrackSource(video::VideoSource& source, FaceTracker& tracker,
-                             const FrameCallback& on_frame = {});
+                             const FrameCallback& on_frame = {}, bool keep = true);
 
 // Both of the above plus CreateFaceTracker. Throws std::runtime_error for an input that cannot
 // be opened or decoded, or models that cannot be loaded.

@@ -18,7 +18,7 @@ TEST(CameraTest, MissingCameraIsAOneLineError) {
     VideoSource::Open(options);
     FAIL() << "camera 63 opened";
   } catch (const std::runtime_error& e) {
-    EXPECT_STREQ(e.what(), "cannot open camera 63");
+    EXPECT_STREQ(e.what(), "cannot open camera 63: there is no /dev/video63");
   }
 }
 

@@ -84,7 +84,15 @@ ChildProcess::ChildProcess(const std::vector<std::string>& args, ChildStreams st
   std::vector<char*> argv;
   for (const std::string& a : args) argv.push_back(const_cast<char*>(a.c_str()));
   argv.push_back(nullptr);
-  const int spawned = posix_spawnp(&pid_, argv[0], actions.get(), nullptr, argv.data(), environ);
+  posix_spawnattr_t attributes;
+  posix_spawnattr_init(&attributes);
+  if (streams.own_process_group) {
+    posix_spawnattr_setflags(&attributes, POSIX_SPAWN_SETPGROUP);
+    posix_spawnattr_setpgroup(&attributes, 0);
+  }
+  const int spawned =
+      posix_spawnp(&pid_, argv[0], actions.get(), &attributes, argv.data(), environ);
+  posix_spawnattr_destroy(&attributes);
   if (spawned != 0) {
     pid_ = -1;
     throw std::runtime_error("cannot run " + args[0] + ": " + std::strerror(spawned) +

@@ -49,6 +49,10 @@ struct ChildStreams {
   ChildStream in = ChildStream::kNull;
   ChildStream out = ChildStream::kPipe;
   ChildStream err = ChildStream::kPipe;
+  // In a process group of its own: the terminal's Ctrl-C (SIGINT to the foreground group)
+  // reaches only this process, which then decides what becomes of the child (live's recording
+  // is completed on Ctrl-C). A signal that ends this process still stops it (RegisterChild).
+  bool own_process_group = false;
 };
 
 class ChildProcess {

@@ -105,9 +105,11 @@ FfmpegEncoder::FfmpegEncoder(fs::path path, const EncoderOptions& o) : impl_(new
   args.insert(args.end(), {"-f", *container, impl_->partial.string()});
 
   try {
-    impl_->ffmpeg = std::make_unique<ChildProcess>(args, ChildStreams{.in = ChildStream::kPipe,
-                                                                      .out = ChildStream::kInherit,
-                                                                      .err = ChildStream::kPipe});
+    impl_->ffmpeg = std::make_unique<ChildProcess>(
+        args, ChildStreams{.in = ChildStream::kPipe,
+                           .out = ChildStream::kInherit,
+                           .err = ChildStream::kPipe,
+                           .own_process_group = o.own_process_group});
   } catch (...) {
     DiscardPartial(impl_->partial);
     throw;

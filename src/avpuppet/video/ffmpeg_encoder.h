@@ -27,6 +27,9 @@ struct EncoderOptions {
   // the video's end, so re-encoded (AAC) even when it is AAC. Without it the sound's end ends the
   // stream, and Write() then fails.
   bool pad_audio = false;
+  // ffmpeg in a process group of its own, out of the terminal's Ctrl-C (ChildStreams), so that
+  // the caller can still complete the file after one.
+  bool own_process_group = false;
 };
 
 // The container an output's name asks for, by its extension (any case): "mp4" (.mp4, .m4v),

@@ -243,13 +243,16 @@ std::unique_ptr<VideoSource> OpenCamera(int index) {
   const std::string cannot = "cannot open " + name;
   const std::string device = "/dev/video" + std::to_string(index);
   std::error_code ec;
-  if (!fs::exists(device, ec)) throw std::runtime_error(cannot);
+  if (!fs::exists(device, ec)) throw std::runtime_error(cannot + ": there is no " + device);
   if (!RegisterCameraDevices()) throw std::runtime_error(cannot + " (libavdevice is missing)");
   LibavDecoder::OpenError error = LibavDecoder::OpenError::kNone;
   std::unique_ptr<LibavDecoder> decoder = LibavDecoder::Open(device, "video4linux2", &error);
-  if (!decoder) throw std::runtime_error(cannot);
+  if (!decoder)
+    throw std::runtime_error(cannot + " (" + device +
+                             "): it does not stream; is another program using it, or may this "
+                             "user not open it (the video group)?");
   auto source = std::make_unique<CaptureSource>(std::move(decoder), name, true);
-  if (!source->Prime(name)) throw std::runtime_error(cannot + " (no frames)");
+  if (!source->Prime(name)) throw std::runtime_error(cannot + " (" + device + "): no frames");
   return source;
 }
 
