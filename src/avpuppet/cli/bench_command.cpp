@@ -13,6 +13,7 @@
 #include "avpuppet/eval/params_bench.h"
 #include "avpuppet/eval/track_bench.h"
 #include "avpuppet/experiment/server_bench.h"
+#include "avpuppet/live/live_bench.h"
 #include "avpuppet/puppet/puppet_bench.h"
 
 namespace avp::cli {
@@ -27,6 +28,7 @@ struct BenchFlags {
   int think_ms = 1500;
   int arrival_ms = 5000;
   std::string batch_steps = "track,params,puppet";  // bench batch
+  double seconds = 60.0;                            // bench live
   int batch_jobs = 2;
   TrackingFlags tracking;
 };
@@ -182,6 +184,50 @@ int RunBenchBatch(const BenchFlags& f) {
   return 0;
 }
 
+// bench live: the built-in head (the baseline) and the avatar asked for, each a minute of the
+// looped clip in real time into a window and to VMC.
+int RunBenchLive(const BenchFlags& f) {
+  live::LiveBenchOptions options;
+  options.clip = f.clips.at(0);
+  options.seconds = f.seconds;
+  options.tracking = f.tracking.ToOptions();
+  options.avatars.push_back(puppet::ChooseAvatar("builtin"));
+  puppet::AvatarChoice other = puppet::ChooseAvatar(f.avatar);
+  if (!other.notice.empty()) std::fprintf(stderr, "avpuppet: notice: %s\n", other.notice.c_str());
+  if (!other.builtin()) options.avatars.push_back(std::move(other));
+  options.scratch = std::filesystem::temp_directory_path() /
+                    ("avpuppet-bench-live-" + std::to_string(::getpid()));
+  std::vector<live::LiveBenchRow> rows;
+  try {
+    rows = live::BenchLive(options);
+  } catch (...) {
+    std::filesystem::remove_all(options.scratch);
+    throw;
+  }
+  std::filesystem::remove_all(options.scratch);
+  std::printf(
+      "%s looped to %.0f s, %dx%d at 25 fps, in real time; the avatar in a %dx%d window "
+      "(%s), VMC to a local port; ms from capture:\n",
+      std::filesystem::path(options.clip).filename().c_str(), options.seconds, options.width,
+      options.height, options.width, options.height,
+      rows.empty() ? "" : rows.front().backend.c_str());
+  std::printf("%-16s %7s %8s %7s %7s %15s %15s %17s %15s %12s\n", "avatar", "frames", "dropped",
+              "drawn", "sent", "state p50/p95", "OSC p50/p95", "shown p50/p95", "shown/baseline",
+              "RSS MB 5s/end");
+  for (const live::LiveBenchRow& r : rows) {
+    std::printf(
+        "%-16s %7lld %8lld %7lld %7lld %7.1f/%-7.1f %7.1f/%-7.1f %8.1f/%-8.1f %15.2f "
+        "%5.0f/%-5.0f\n",
+        r.avatar.c_str(), r.frames, r.dropped, r.drawn, r.processed, r.state_p50, r.state_p95,
+        r.sent_p50, r.sent_p95, r.shown_p50, r.shown_p95, r.shown_p50 / rows.front().shown_p50,
+        r.rss_start_mb, r.rss_end_mb);
+  }
+  std::printf(
+      "(targets, issue 17: OSC p50 < 15 ms, shown p50 < 40 ms and p95 < 60 ms, no "
+      "dropped frames, memory flat)\n");
+  return 0;
+}
+
 int RunBenchExperiment(const BenchFlags& f) {
   const std::filesystem::path scratch =
       std::filesystem::temp_directory_path() / ("avpuppet-bench-" + std::to_string(::getpid()));
@@ -281,7 +327,23 @@ Command RegisterBench(CLI::App& app) {
   bb->add_option("--jobs", f->batch_jobs, "The worker processes of the second run")
       ->capture_default_str()
       ->check(CLI::Range(1, 256));
-  return [f, p, pp, e, bb] {
+  CLI::App* lv = bench->add_subcommand(
+      "live",
+      "avpuppet live in real time into a window and to VMC, a clip looped to a minute at "
+      "640x480: latency from capture to face state, OSC sent and frame shown, drops, memory; "
+      "the built-in head as the baseline beside the avatar (needs a display: xvfb-run)");
+  lv->add_option("clip", f->clips, "A video clip of one speaker (looped)")
+      ->required()
+      ->expected(1)
+      ->check(CLI::ExistingFile);
+  lv->add_option("--avatar", f->avatar,
+                 "glTF / VRM avatar to run beside the built-in head (default: the ICT face)");
+  lv->add_option("--seconds", f->seconds, "How long the looped input runs")
+      ->capture_default_str()
+      ->check(CLI::Range(5.0, 3600.0));
+  f->tracking.Add(*lv);
+  return [f, p, pp, e, bb, lv] {
+    if (lv->parsed()) return RunBenchLive(*f);
     if (bb->parsed()) return RunBenchBatch(*f);
     if (e->parsed()) return RunBenchExperiment(*f);
     if (pp->parsed()) return RunBenchPuppet(*f);

@@ -7,6 +7,7 @@ pkg_check_modules(AVP_SDL2 REQUIRED IMPORTED_TARGET sdl2)
 avp_library(live
             SOURCES vmc_messages.cpp osc_sender.cpp realtime_source.cpp latest_frame_source.cpp
                     face_loss.cpp online_model.cpp window.cpp live_view.cpp live_job.cpp
+                    live_bench.cpp
             DEPS avpuppet::core avpuppet::io avpuppet::video avpuppet::avatar
                  avpuppet::tracking avpuppet::articulatory avpuppet::puppet
             PRIVATE_DEPS avpuppet::pipeline avpuppet::render PkgConfig::LIBLO PkgConfig::AVP_SDL2

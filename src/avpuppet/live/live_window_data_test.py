@@ -258,6 +258,20 @@ def main():
         fail("the face came back at frame 65 but the avatar stayed neutral")
     print("face away for frames 25-64: held to frame 37, neutral by 64, followed again from %d"
           % (65 + back.index(True)))
+    # bench live, briefly: a row per avatar, every frame accounted for.
+    run = subprocess.run([avpuppet, "bench", "live", clip, "--seconds", "5"], env=env,
+                         capture_output=True, text=True, timeout=300)
+    if run.returncode != 0:
+        fail("bench live exited %d: %s" % (run.returncode, run.stderr))
+    rows = [l.split() for l in run.stdout.splitlines()
+            if l.startswith("built-in head") or l.startswith("ict-face")]
+    if len(rows) != 2:
+        fail("bench live: not a row per avatar: %s" % run.stdout)
+    for r in rows:
+        frames, dropped, sent = int(r[-9]), int(r[-8]), int(r[-6])
+        if frames != 125 or sent + dropped != frames:
+            fail("bench live: %d frames, %d sent, %d dropped" % (frames, sent, dropped))
+    print(run.stdout.strip())
     print("OK")
 
 
