@@ -1,5 +1,6 @@
 #include "avpuppet/articulatory/params_table.h"
 
+#include <algorithm>
 #include <array>
 #include <charconv>
 #include <cmath>
@@ -46,12 +47,47 @@ int LandmarkSets(LandmarkColumns landmarks) {
   return 0;
 }
 
+constexpr const char* kMeasuredPrefix = "measured_";
+constexpr const char* kDrivenPrefix = "driven_";
+
+bool IsAvatarChannel(const std::string& name) {
+  const std::vector<std::string>& c = AvatarChannelColumns();
+  return std::find(c.begin(), c.end(), name) != c.end();
+}
+
+// The avatar's channels of one record, in AvatarChannelColumns' order, as the row's cells.
+void AppendAvatarChannels(std::string& row, const ParamsRecord& r) {
+  const HeadPose& p = r.pose;
+  for (double v : {p.tx_mm, p.ty_mm, p.tz_mm}) {
+    row += ',';
+    AppendNumber(row, v, 2);
+  }
+  for (double v : {p.rx_rad, p.ry_rad, p.rz_rad}) {
+    row += ',';
+    AppendNumber(row, v, 5);
+  }
+  for (double v : r.parameters) {
+    row += ',';
+    AppendNumber(row, v, 4);
+  }
+  for (const auto& [member, name] : Eyelids::kChannels) AppendOptional(row, r.eyelid.*member, 4);
+  for (const auto& [member, name] : Tongue::kChannels) AppendOptional(row, r.tongue.*member, 4);
+}
+
+// A column of the avatar's channels under its own name, else as the measured_ set has it; the
+// error names the plain name.
+std::size_t AvatarChannel(const io::CsvReader& csv, const std::string& name) {
+  if (auto c = csv.FindColumn(name)) return *c;
+  if (auto c = csv.FindColumn(kMeasuredPrefix + name)) return *c;
+  return csv.Column(name);
+}
+
 constexpr const char* kGazeColumns[] = {"gaze_l_yaw", "gaze_l_pitch", "gaze_r_yaw", "gaze_r_pitch"};
 constexpr int kFaceStateColumnCount = kBlendshapeCount + 4;
 
-std::string Header(LandmarkColumns landmarks, bool face_state) {
+std::string Header(LandmarkColumns landmarks, bool face_state, DrivenColumns driven) {
   std::string h;
-  for (const io::ColumnDoc& column : ParamsCsvColumns(landmarks, face_state))
+  for (const io::ColumnDoc& column : ParamsCsvColumns(landmarks, face_state, driven))
     (h += h.empty() ? "" : ",") += column.name;
   return h + "\n";
 }
@@ -105,7 +141,11 @@ class OptionalColumns {
  public:
   OptionalColumns(const io::CsvReader& csv, const std::array<Channel<Controls>, N>& channels)
       : channels_(channels) {
-    for (std::size_t k = 0; k < N; ++k) columns_[k] = csv.FindColumn(channels[k].name);
+    for (std::size_t k = 0; k < N; ++k) {
+      const std::string name(channels[k].name);
+      columns_[k] = csv.FindColumn(name);
+      if (!columns_[k]) columns_[k] = csv.FindColumn(kMeasuredPrefix + name);
+    }
   }
   void Read(const io::CsvReader& csv, Controls* out) const {
     for (std::size_t k = 0; k < N; ++k)
@@ -121,7 +161,19 @@ class OptionalColumns {
 
 }  // namespace
 
-std::vector<io::ColumnDoc> ParamsCsvColumns(LandmarkColumns landmarks, bool face_state) {
+const std::vector<std::string>& AvatarChannelColumns() {
+  static const std::vector<std::string> columns = [] {
+    std::vector<std::string> c(kPoseColumns.begin(), kPoseColumns.begin() + 6);  // pose_T*, R*
+    for (std::string_view name : kParameterNames) c.emplace_back(name);
+    for (const auto& channel : Eyelids::kChannels) c.emplace_back(channel.name);
+    for (const auto& channel : Tongue::kChannels) c.emplace_back(channel.name);
+    return c;
+  }();
+  return columns;
+}
+
+std::vector<io::ColumnDoc> ParamsCsvColumns(LandmarkColumns landmarks, bool face_state,
+                                            DrivenColumns driven) {
   std::vector<io::ColumnDoc> c = {
       {"frame", "index",
        "the frame's number in the video, 0-based (with --fps, in the resampled sequence)"},
@@ -196,16 +248,32 @@ std::vector<io::ColumnDoc> ParamsCsvColumns(LandmarkColumns landmarks, bool face
                  "the subject's right eye's gaze: yaw, positive towards the subject's left"});
     c.push_back({kGazeColumns[3], "rad", "the subject's right eye's gaze: pitch, positive up"});
   }
+  if (driven == DrivenColumns::kBesideMeasured) {
+    std::vector<io::ColumnDoc> after;
+    for (io::ColumnDoc& column : c) {
+      if (!IsAvatarChannel(column.name)) continue;
+      after.push_back(
+          {kDrivenPrefix + column.name, column.unit,
+           "after the manipulations (what the avatar was driven with): " + column.description});
+      column.description = "as measured: " + column.description;
+      column.name = kMeasuredPrefix + column.name;
+    }
+    c.insert(c.end(), after.begin(), after.end());
+  }
   return c;
 }
 
 ParamsCsvWriter::ParamsCsvWriter(std::filesystem::path path, LandmarkColumns landmarks,
-                                 bool face_state)
-    : file_(std::move(path)), landmarks_(landmarks), face_state_(face_state) {
-  file_.Write(Header(landmarks_, face_state_));
+                                 bool face_state, DrivenColumns driven)
+    : file_(std::move(path)), landmarks_(landmarks), face_state_(face_state), driven_(driven) {
+  file_.Write(Header(landmarks_, face_state_, driven_));
 }
 
-void ParamsCsvWriter::Write(const ParamsRecord& r, const FaceState* state) {
+void ParamsCsvWriter::Write(const ParamsRecord& r, const FaceState* state,
+                            const ParamsRecord* driven) {
+  const bool with_driven = driven_ == DrivenColumns::kBesideMeasured;
+  if (with_driven && !driven)
+    throw std::invalid_argument("ParamsCsvWriter: the driven record is needed for its columns");
   std::string& row = row_;
   row.clear();
   row += std::to_string(r.frame);
@@ -217,7 +285,8 @@ void ParamsCsvWriter::Write(const ParamsRecord& r, const FaceState* state) {
   // After the appearance columns: fit_error and mouth_interior.
   const int cells = kPoseColumnCount + kParameterCount + kAppearanceColumnCount + 2 +
                     LandmarkSets(landmarks_) * 2 * kLandmarkCount +
-                    (face_state_ ? kFaceStateColumnCount : 0);
+                    (face_state_ ? kFaceStateColumnCount : 0) +
+                    (with_driven ? int(AvatarChannelColumns().size()) : 0);
   if (!r.success) {
     row.append(static_cast<std::size_t>(cells), ',');
   } else {
@@ -273,6 +342,7 @@ void ParamsCsvWriter::Write(const ParamsRecord& r, const FaceState* state) {
         AppendNumber(row, v, 5);
       }
     }
+    if (with_driven) AppendAvatarChannels(row, *driven);
   }
   row += '\n';
   file_.Write(row);
@@ -301,7 +371,7 @@ void ParamsCsvWriter::Commit(const ParamsMetadata& m) {
        "looks straight into it"}};
   if (!m.speaker.empty() || m.calibrated)
     j["speaker_model"] = {{"speaker", m.speaker}, {"calibrated_on_input", m.calibrated}};
-  file_.Commit(std::move(j), ParamsCsvColumns(landmarks_, face_state_));
+  file_.Commit(std::move(j), ParamsCsvColumns(landmarks_, face_state_, driven_));
 }
 
 std::vector<ParamsRecord> ReadParamsCsv(const std::filesystem::path& path) {
@@ -310,9 +380,10 @@ std::vector<ParamsRecord> ReadParamsCsv(const std::filesystem::path& path) {
                     success = csv.Column("success");
   const std::optional<std::size_t> confidence = csv.FindColumn("confidence");
   std::array<std::size_t, kPoseColumnCount> pose{};
-  for (int i = 0; i < kPoseColumnCount; ++i) pose[i] = csv.Column(kPoseColumns[i]);
+  for (int i = 0; i < kPoseColumnCount; ++i) pose[i] = AvatarChannel(csv, kPoseColumns[i]);
   std::array<std::size_t, kParameterCount> parameters{};
-  for (int k = 0; k < kParameterCount; ++k) parameters[k] = csv.Column(kParameterNames[k]);
+  for (int k = 0; k < kParameterCount; ++k)
+    parameters[k] = AvatarChannel(csv, std::string(kParameterNames[k]));
   const std::optional<std::size_t> fit_error = csv.FindColumn("fit_error");
   const std::optional<std::size_t> mouth_interior = csv.FindColumn("mouth_interior");
   const OptionalColumns eyelid_columns(csv, Eyelids::kChannels);

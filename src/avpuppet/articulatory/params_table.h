@@ -23,6 +23,9 @@
 //   [x_0..x_67, y_0..y_67]                      landmarks (observed or model), optional, px
 //   [mx_0..mx_67, my_0..my_67]                  model reconstruction when both are kept, px
 //   [52 ARKit blendshapes, gaze_*]              the face state (face_state), 0..1 and radians
+//   [driven_pose_Tx .. driven_tongue_tth]       with DrivenColumns::kBesideMeasured: the avatar's
+//                                               channels after the manipulations; the measured
+//                                               ones are then named measured_pose_Tx, ...
 // Frames with success = 0 have empty cells after `success`; an eyelid or tongue cell is also
 // empty where the appearance map could not read the frame (its crop left the image, say).
 // Beside the table, its sidecar ("params.csv.json", io/table_sidecar.h, format
@@ -76,8 +79,24 @@ enum class LandmarkColumns {
   kBoth,      // x_/y_ observed, mx_/my_ model
 };
 
+// The avatar's channels: the columns a manipulation can change and the avatar is driven by
+// (pose_Tx .. pose_Rz, jaw1 .. eyebrow, eyelid_l, eyelid_r, tongue_jh .. tongue_tth; the head_*
+// similarity, fit_error, mouth_interior and the landmarks are measurements only).
+const std::vector<std::string>& AvatarChannelColumns();
+
+// Whether the table reports what the avatar was driven with beside what was measured.
+enum class DrivenColumns {
+  kAbsent,  // the avatar's channels once, as measured, under their own names (`params`)
+  // The measured ones renamed measured_<name> in place, and after every other column the same
+  // channels after the manipulations, driven_<name> (`puppet --params-out`, `stimuli
+  // --params-out`). Without manipulations both sets are equal. ReadParamsCsv reads the measured
+  // set, so `render` re-renders such a table as measured (its own flags manipulate it again).
+  kBesideMeasured,
+};
+
 // The table's columns in order, with their units: the layout above for these options.
-std::vector<io::ColumnDoc> ParamsCsvColumns(LandmarkColumns landmarks, bool face_state = false);
+std::vector<io::ColumnDoc> ParamsCsvColumns(LandmarkColumns landmarks, bool face_state = false,
+                                            DrivenColumns driven = DrivenColumns::kAbsent);
 
 inline constexpr const char* kParamsSidecarFormat = "avpuppet-params-sidecar";
 inline constexpr int kParamsSidecarVersion = 1;
@@ -99,11 +118,16 @@ struct ParamsMetadata {
 // 52 ARKit blendshapes by their names (kBlendshapeNames, 0..1) and the gaze (gaze_l_yaw,
 // gaze_l_pitch, gaze_r_yaw, gaze_r_pitch, radians); its head motion and tongue are the table's
 // pose and tongue columns already. Without it the layout is the one above, unchanged.
+// With DrivenColumns::kBesideMeasured, each row's driven cells come from `driven`, the record
+// after the manipulations (the same frame: its success is the record's).
 class ParamsCsvWriter {
  public:
-  ParamsCsvWriter(std::filesystem::path path, LandmarkColumns landmarks, bool face_state = false);
-  // Requires: `state` when the writer has face-state columns and the record has a face.
-  void Write(const ParamsRecord& record, const FaceState* state = nullptr);
+  ParamsCsvWriter(std::filesystem::path path, LandmarkColumns landmarks, bool face_state = false,
+                  DrivenColumns driven = DrivenColumns::kAbsent);
+  // Requires: `state` when the writer has face-state columns and the record has a face;
+  // `driven` when it has driven columns.
+  void Write(const ParamsRecord& record, const FaceState* state = nullptr,
+             const ParamsRecord* driven = nullptr);
   // Writes the sidecar (with `metadata`) and renames the table and the sidecar into place.
   void Commit(const ParamsMetadata& metadata = {});
 
@@ -111,13 +135,15 @@ class ParamsCsvWriter {
   io::TableWithSidecar file_;
   LandmarkColumns landmarks_;
   bool face_state_;
+  DrivenColumns driven_;
   std::string row_;
 };
 
 // Reads a params table (today's, or one from before face_id). The columns frame, timestamp,
 // success, the pose and head columns and the five parameters are required; face_id is not
 // read; eyelid, tongue and landmark columns are read when present,
-// face-state columns (ARKit names, gaze) are ignored
+// face-state columns (ARKit names, gaze) are ignored; a table with measured_ and driven_ sets
+// (DrivenColumns::kBesideMeasured) is read from its measured_ columns
 // (empty eyelid and tongue cells: NaN). The table keeps no roll of its own for head_to_image:
 // it is read as pose_Rz (the 3D fit's roll, within about a degree of the similarity's on
 // near-frontal faces). Throws

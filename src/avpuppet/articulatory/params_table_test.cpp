@@ -13,6 +13,7 @@
 #include "avpuppet/articulatory/testing/synthetic_face.h"
 #include "avpuppet/core/testing/error_of.h"
 #include "avpuppet/core/testing/temp_dir.h"
+#include "avpuppet/io/csv_reader.h"
 
 namespace avp::articulatory {
 namespace {
@@ -185,6 +186,62 @@ TEST(ParamsTable, TheSidecarGivesEveryColumnsUnitTheInputAndTheCamera) {
     }
     EXPECT_EQ(unit("my_67"), layout.landmarks == LandmarkColumns::kBoth ? "px" : "(absent)");
   }
+}
+
+// With the driven set: the avatar's channels renamed measured_ in place, driven_ at the end; read
+// back, the measured set (render re-renders the table as measured).
+TEST(ParamsTable, MeasuredBesideDrivenReadsAsMeasured) {
+  const Fixture f = Make();
+  TempDir dir;
+  ParamsCsvWriter table(dir / "p.csv", LandmarkColumns::kObserved, false,
+                        DrivenColumns::kBesideMeasured);
+  std::vector<ParamsRecord> measured, driven;
+  for (const TrackRecord& r : f.track) {
+    measured.push_back(ComputeParams(f.model, r, {}, {}));
+    driven.push_back(measured.back());
+    driven.back().parameters[kLips2] *= 0.5;
+    driven.back().pose.rx_rad += 0.25;
+    driven.back().eyelid.left = 0.75;
+    table.Write(measured.back(), nullptr, &driven.back());
+  }
+  EXPECT_THROW(table.Write(measured[0]), std::invalid_argument);
+  table.Commit();
+  io::CsvReader csv(dir / "p.csv");
+  const std::vector<std::string>& channels = AvatarChannelColumns();
+  ASSERT_EQ(channels.size(), 18u);
+  for (const std::string& name : channels) {
+    EXPECT_FALSE(csv.FindColumn(name)) << name;
+    EXPECT_TRUE(csv.FindColumn("measured_" + name)) << name;
+    EXPECT_TRUE(csv.FindColumn("driven_" + name)) << name;
+  }
+  EXPECT_EQ(csv.header().back(), "driven_tongue_tth");
+  EXPECT_TRUE(csv.FindColumn("head_scale") && csv.FindColumn("x_67"));  // measurements only
+  const std::size_t lips2 = csv.Column("driven_lips2"), rx = csv.Column("driven_pose_Rx"),
+                    lid = csv.Column("driven_eyelid_l");
+  for (std::size_t i = 0; csv.Next(); ++i) {
+    if (!measured[i].success) {
+      EXPECT_TRUE(csv.Empty(lips2));
+      continue;
+    }
+    EXPECT_NEAR(csv.Number(lips2), driven[i].parameters[kLips2], 5e-5);
+    EXPECT_NEAR(csv.Number(rx), driven[i].pose.rx_rad, 5e-6);
+    EXPECT_DOUBLE_EQ(csv.Number(lid), 0.75);
+  }
+  const std::vector<ParamsRecord> back = ReadParamsCsv(dir / "p.csv");
+  ASSERT_EQ(back.size(), measured.size());
+  for (std::size_t i = 0; i < back.size(); ++i) {
+    if (!back[i].success) continue;
+    for (int k = 0; k < kParameterCount; ++k)
+      EXPECT_NEAR(back[i].parameters[k], measured[i].parameters[k], 5e-5);
+    EXPECT_NEAR(back[i].pose.rx_rad, measured[i].pose.rx_rad, 5e-6);
+    EXPECT_NEAR(back[i].eyelid.left, measured[i].eyelid.left, 5e-5);
+    EXPECT_TRUE(back[i].has_landmarks);
+  }
+  // The sidecar names the same columns, in order.
+  const nlohmann::json j = nlohmann::json::parse(std::ifstream(dir / "p.csv.json"));
+  ASSERT_EQ(j["columns"].size(), csv.header().size());
+  for (std::size_t k = 0; k < csv.header().size(); ++k)
+    EXPECT_EQ(j["columns"][k]["name"], std::string(csv.header()[k]));
 }
 
 TEST(ParamsTable, FaceStateColumnsFollowAndTheRestIsUnchanged) {

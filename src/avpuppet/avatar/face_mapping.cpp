@@ -412,6 +412,36 @@ std::vector<FaceState> FaceStatesForTrack(const std::vector<ParamsRecord>& track
   return states;
 }
 
+std::vector<ParamsRecord> DrivenTrack(const std::vector<ParamsRecord>& track,
+                                      const Manipulations& manipulations) {
+  std::vector<ParamsRecord> driven = track;
+  Manipulate(driven, manipulations);
+  std::vector<double> times;
+  std::vector<bool> faces;
+  for (const ParamsRecord& r : track) {
+    times.push_back(r.timestamp_s);
+    faces.push_back(r.success);
+  }
+  // As ManipulateFaceStates, on the records' columns.
+  const auto series = [&](const std::string& channel, auto&& value) {
+    std::vector<double> values;
+    for (ParamsRecord& r : driven) values.push_back(value(r));
+    internal::ManipulateSeries(times, faces, values, manipulations, channel, false);
+    for (std::size_t i = 0; i < driven.size(); ++i) value(driven[i]) = values[i];
+  };
+  for (const auto& [member, name] : Eyelids::kChannels)
+    series("eyelids", [member](ParamsRecord& r) -> double& { return r.eyelid.*member; });
+  for (const auto& [member, name] : Tongue::kChannels)
+    if (member != &Tongue::jh)
+      series("tongue", [member](ParamsRecord& r) -> double& { return r.tongue.*member; });
+  using articulatory::HeadPose;
+  for (double HeadPose::*member : {&HeadPose::rx_rad, &HeadPose::ry_rad, &HeadPose::rz_rad})
+    series("head_rotation", [member](ParamsRecord& r) -> double& { return r.pose.*member; });
+  for (ParamsRecord& r : driven)
+    if (std::isfinite(r.tongue.jh)) r.tongue.jh = r.parameters[articulatory::kJaw1];
+  return driven;
+}
+
 FaceState RestFaceState(const FaceState& frame) {
   FaceState rest;
   rest.head = frame.head;

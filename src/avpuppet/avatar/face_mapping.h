@@ -215,6 +215,16 @@ std::vector<FaceState> FaceStatesForTrack(const std::vector<articulatory::Params
                                           std::optional<LipAperture> aperture = std::nullopt,
                                           const LandmarkRetarget* retarget = nullptr);
 
+// What FaceStatesForTrack drives the avatar with, in the track's own columns: the parameters
+// manipulated as it manipulates them (Manipulate), and the eyelids (eyelid_l, eyelid_r), tongue
+// (tongue_tb .. tongue_tth) and head rotation (pose_R*) as it manipulates the face state's
+// (delayed, then scaled or frozen about the mean over the track's faces); tongue_jh follows the
+// driven jaw1. Head rotation and the tongue reach the face state unchanged, so these are what
+// the avatar got; eyelids go through the blink mapping's clamp, which a scaled closure can
+// meet where the face state's eyeBlink does not. Without manipulations, the track itself.
+std::vector<articulatory::ParamsRecord> DrivenTrack(
+    const std::vector<articulatory::ParamsRecord>& track, const Manipulations& manipulations);
+
 // The speaker's side of the landmark retargeting: their closed rest (SpeakerLandmarks::rest())
 // from the frames whose tracked inner-lip opening is among the most closed (at or below
 // mapping.closed_quantile). nullopt as SpeakerLandmarks::FromTrack.

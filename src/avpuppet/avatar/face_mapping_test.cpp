@@ -193,6 +193,57 @@ TEST(FaceStatesForTrack, EyelidsTongueAndHeadRotationAreManipulatedToo) {
   }
 }
 
+// DrivenTrack reports, in the track's columns, what FaceStatesForTrack drove the avatar with:
+// the parameters manipulated, and the eyelids, tongue and head rotation as the face states'.
+TEST(DrivenTrack, IsWhatTheFaceStatesWereDrivenWith) {
+  std::vector<ParamsRecord> track = SpeechTrack(60);
+  for (std::size_t i = 0; i < track.size(); ++i) {
+    track[i].tongue = {track[i].parameters[articulatory::kJaw1], i % 10 < 5 ? 1.0 : -1.0, 0.2, 0.0,
+                       0.1 * static_cast<double>(i % 7)};
+    track[i].pose.ry_rad = 0.01 * static_cast<double>(i);
+    track[i].eyelid = {i == 30 ? 1.0 : 0.0, i == 31 ? 0.5 : 0.0};
+  }
+  track[7].success = false;
+  // No manipulations: the track itself.
+  const std::vector<ParamsRecord> same = DrivenTrack(track, {});
+  for (std::size_t i = 0; i < track.size(); ++i) {
+    EXPECT_EQ(same[i].parameters, track[i].parameters) << i;
+    EXPECT_EQ(same[i].tongue, track[i].tongue) << i;
+    EXPECT_EQ(same[i].eyelid, track[i].eyelid) << i;
+    EXPECT_EQ(same[i].pose.ry_rad, track[i].pose.ry_rad) << i;
+  }
+  Manipulations m;
+  AddDelay(m, "jaw1=80ms");
+  AddScale(m, "lips2=0.5");
+  AddScale(m, "head_rotation=0.5");
+  AddDelay(m, "tongue=-40ms");
+  AddFreeze(m, "eyelids");
+  const std::vector<ParamsRecord> driven = DrivenTrack(track, m);
+  FaceMapping from_record;
+  from_record.eyelids = EyelidSource::kRecord;
+  const std::vector<FaceState> states = FaceStatesForTrack(track, from_record, m, TestAperture());
+  for (std::size_t i = 0; i < track.size(); ++i) {
+    if (!track[i].success) continue;
+    const ParamsRecord& d = driven[i];
+    // jaw1 two frames late (frame 7 has no face: from 9 on the last face at or before i - 2).
+    const std::size_t from = i < 2 ? 0 : (i - 2 == 7 ? 6 : i - 2);
+    EXPECT_DOUBLE_EQ(d.parameters[articulatory::kJaw1], track[from].parameters[articulatory::kJaw1])
+        << i;
+    EXPECT_DOUBLE_EQ(d.tongue.jh, d.parameters[articulatory::kJaw1]) << i;
+    EXPECT_DOUBLE_EQ(d.parameters[articulatory::kLips2],
+                     0.5 * track[i].parameters[articulatory::kLips2])
+        << i;
+    EXPECT_EQ(d.parameters[articulatory::kLips1], track[i].parameters[articulatory::kLips1]) << i;
+    // The face states' head rotation and tongue are these; their lids these closures.
+    EXPECT_NEAR(states[i].head.ry, d.pose.ry_rad, 1e-12) << i;
+    EXPECT_NEAR(states[i].tongue.tb, d.tongue.tb, 1e-12) << i;
+    EXPECT_NEAR(states[i].tongue.tth, d.tongue.tth, 1e-12) << i;
+    EXPECT_NEAR(states[i][B::kEyeBlinkLeft], d.eyelid.left, 1e-12) << i;
+    EXPECT_NEAR(states[i][B::kEyeBlinkRight], d.eyelid.right, 1e-12) << i;
+    EXPECT_EQ(d.pose.tz_mm, track[i].pose.tz_mm) << i;  // no manipulation moves the head
+  }
+}
+
 TEST(FaceStateStream, StartsFromThePriorAndCalibratesAsFramesArrive) {
   std::vector<ParamsRecord> track = SpeechTrack(120);
   track[40].success = false;

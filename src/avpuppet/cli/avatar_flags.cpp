@@ -17,9 +17,7 @@ void AvatarFlags::Add(CLI::App& c) {
              "Frame the avatar like the speaker's video: its size, the eyes where the "
              "speaker's are on average (front view; not with --size)");
   c.add_option("--background", background, "Background colour R,G,B in 0..255");
-  c.add_option("--audio-offset", audio_offset,
-               "Shift the whole sound against the picture, with its unit: 40ms (the sound later: "
-               "the picture leads), -0.04s (earlier); silence fills the gap");
+  AddAudioOffset(c, &audio_offset);
   AddDriving(c);
 }
 
@@ -32,14 +30,7 @@ void AvatarFlags::AddDriving(CLI::App& c) {
                "Mapping JSON whose face_state section maps the parameters to the face state "
                "(see README)");
   c.add_option("--gain", gains, "Override a face-state gain, e.g. --gain jaw_open=0.15");
-  c.add_option("--delay", delays,
-               "Delay a channel against the sound, with its unit: --delay jaw1=80ms (the avatar "
-               "later), --delay lips2=-0.08s (earlier: the picture leads); channels: jaw1, lips1, "
-               "lips2, lips3, eyebrow, eyelids, tongue, head_rotation");
-  c.add_option("--scale", scales,
-               "Scale a channel about its mean, e.g. --scale lips2=0.5, --scale head_rotation=0");
-  c.add_option("--freeze", freezes,
-               "Hold a channel at its mean, e.g. --freeze lips1, --freeze eyelids");
+  manipulations.Add(c);
   c.add_option("--backend", backend, "Renderer: auto (EGL, then OSMesa), egl, osmesa")
       ->capture_default_str();
   c.add_option("--msaa", msaa,
@@ -48,6 +39,45 @@ void AvatarFlags::AddDriving(CLI::App& c) {
       ->check(CLI::IsMember({0, 2, 4, 8}))
       ->capture_default_str();
   c.add_flag("-q,--quiet", quiet, "No progress or summary on stderr");
+}
+
+void ManipulationFlags::Add(CLI::App& c) {
+  c.add_option("--delay", delays,
+               "Delay a channel against the sound, with its unit: --delay jaw1=80ms (the avatar "
+               "later), --delay lips2=-0.08s (earlier: the picture leads); channels: jaw1, lips1, "
+               "lips2, lips3, eyebrow, eyelids, tongue, head_rotation");
+  c.add_option("--scale", scales,
+               "Scale a channel about its mean, e.g. --scale lips2=0.5, --scale head_rotation=0");
+  c.add_option("--freeze", freezes,
+               "Hold a channel at its mean, e.g. --freeze lips1, --freeze eyelids");
+}
+
+avatar::Manipulations ManipulationFlags::ToManipulations() const {
+  avatar::Manipulations m;
+  for (const std::string& d : delays) avatar::AddDelay(m, d);
+  for (const std::string& s : scales) avatar::AddScale(m, s);
+  for (const std::string& f : freezes) avatar::AddFreeze(m, f);
+  return m;
+}
+
+void AddAudioOffset(CLI::App& c, std::string* offset) {
+  c.add_option("--audio-offset", *offset,
+               "Shift the whole sound against the picture, with its unit: 40ms (the sound later: "
+               "the picture leads), -0.04s (earlier); silence fills the gap");
+}
+
+double AudioOffsetSeconds(const std::string& offset) {
+  return offset.empty() ? 0.0 : avatar::ParseDuration(offset, "--audio-offset") / 1000.0;
+}
+
+std::string DescribeManipulations(const avatar::Manipulations& manipulations,
+                                  double audio_offset_s) {
+  std::string text = manipulations.Describe();
+  if (audio_offset_s == 0.0) return text;
+  char offset[96];
+  std::snprintf(offset, sizeof offset, "the whole sound %+.0f ms (%s the picture)",
+                1000.0 * audio_offset_s, audio_offset_s > 0 ? "after" : "before");
+  return text == "none" ? offset : text + ", " + offset;
 }
 
 puppet::RenderJobOptions AvatarFlags::ToOptions() const {
@@ -71,15 +101,12 @@ puppet::RenderJobOptions AvatarFlags::ToOptions() const {
   }
   if (!mapping.empty()) o.mapping = avatar::LoadFaceMapping(mapping);
   for (const std::string& g : gains) avatar::ApplyGainOverride(o.mapping, g);
-  for (const std::string& d : delays) avatar::AddDelay(o.manipulations, d);
-  for (const std::string& s : scales) avatar::AddScale(o.manipulations, s);
-  for (const std::string& f : freezes) avatar::AddFreeze(o.manipulations, f);
+  o.manipulations = manipulations.ToManipulations();
   o.backend = backend;
   o.msaa = msaa;
   o.side_by_side = side_by_side;
   o.frame_like_speaker = frame_like_speaker;
-  if (!audio_offset.empty())
-    o.audio_offset_s = avatar::ParseDuration(audio_offset, "--audio-offset") / 1000.0;
+  o.audio_offset_s = AudioOffsetSeconds(audio_offset);
   o.likeness = likeness;
   if (frame_like_speaker && o.scene.view != puppet::View::kFront)
     throw std::invalid_argument("--frame-like-speaker needs --view front");

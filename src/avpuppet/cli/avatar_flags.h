@@ -7,9 +7,28 @@
 #include <string>
 #include <vector>
 
+#include "avpuppet/avatar/controls.h"
 #include "avpuppet/puppet/render_job.h"
 
 namespace avp::cli {
+
+// --delay, --scale and --freeze, as render, puppet, eval-transfer and stimuli take them, and
+// what they give (throws std::invalid_argument, one line, for a bad value).
+struct ManipulationFlags {
+  std::vector<std::string> delays, scales, freezes;
+  void Add(CLI::App& c);
+  avatar::Manipulations ToManipulations() const;
+};
+
+// --audio-offset ("40ms", "-0.04s"), as render, puppet and stimuli take it; seconds, 0 when
+// not given (throws std::invalid_argument without its unit).
+void AddAudioOffset(CLI::App& c, std::string* offset);
+double AudioOffsetSeconds(const std::string& offset);
+
+// The manipulations and the sound's offset as the commands echo them: "jaw1 +80 ms (after the
+// sound), lips2 x0.5, the whole sound +200 ms (after the picture)"; "none" without any.
+std::string DescribeManipulations(const avatar::Manipulations& manipulations,
+                                  double audio_offset_s);
 
 struct AvatarFlags {
   std::string view = "front";
@@ -17,7 +36,8 @@ struct AvatarFlags {
   std::string background;
   std::string avatar;
   std::string mapping;
-  std::vector<std::string> gains, delays, scales, freezes;
+  std::vector<std::string> gains;
+  ManipulationFlags manipulations;
   std::string backend = "auto";
   int msaa = 0;
   bool side_by_side = false;

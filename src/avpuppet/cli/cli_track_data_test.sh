@@ -213,6 +213,16 @@ if "$bin" puppet "$clip" -o "$tmp/avatar.mp4" --side-by-side --params-out "$tmp/
   a=$(ffprobe -v error -select_streams a:0 -show_entries stream=codec_name -of csv=p=0 "$tmp/avatar.mp4")
   [ "$n" = "h264,1440,75" ] && [ "$a" = "aac" ] && pass "puppet: H.264 side by side, 75 frames, AAC" || fail "puppet output: $n / $a"
   [ -s "$tmp/pp.csv" ] && pass "puppet --params-out" || fail "puppet --params-out"
+  # Without manipulations the driven set is the measured one (and no manipulations are echoed).
+  python3 - "$tmp/pp.csv" <<'PY' && ! grep -q "^manipulations" "$tmp/puppet.txt" \
+    && pass "puppet --params-out: driven_* = measured_* without manipulations" \
+    || fail "puppet --params-out: driven and measured differ without manipulations"
+import csv, sys
+rows = list(csv.DictReader(open(sys.argv[1])))
+sets = [c[len("driven_"):] for c in rows[0] if c.startswith("driven_")]
+assert len(sets) == 18 and all("measured_" + c in rows[0] for c in sets), sets
+assert all(r["driven_" + c] == r["measured_" + c] for r in rows for c in sets)
+PY
   # The ICT face's lips are painted (avatar/face_paint.h); --plain-face leaves its skin alone.
   # Green over red of the lips' middle in the first frame (the avatar the right half above).
   lips() {  # video, x offset -> "R G B"
@@ -238,11 +248,40 @@ if "$bin" render "$tmp/pp.csv" -o "$tmp/xray.mp4" --audio "$clip" --view xray --
 else
   fail "render from params"
 fi
+# --params-out with manipulations: driven_jaw1 is measured_jaw1 two frames (80 ms at 25 fps)
+# late, driven_lips2 half of measured_lips2, the rest as measured; the command echoes them.
+if "$bin" puppet "$clip" -o "$tmp/manipulated.mp4" --avatar builtin --size 160x128 \
+     --delay jaw1=80ms --scale lips2=0.5 --audio-offset 40ms --params-out "$tmp/driven.csv" 2>"$tmp/manipulated.txt"; then
+  grep -q "^manipulations: jaw1 +80 ms (after the sound), lips2 x0.5, the whole sound +40 ms (after the picture)$" "$tmp/manipulated.txt" \
+    && pass "puppet echoes its manipulations" || fail "puppet's echo: $(cat "$tmp/manipulated.txt")"
+  if report=$(python3 - "$tmp/driven.csv" <<'PY'
+import csv, sys
+rows = [r for r in csv.DictReader(open(sys.argv[1])) if r["success"] == "1"]
+assert len(rows) == 75, len(rows)
+f = lambda r, c: float(r[c])
+jaw = max(abs(f(rows[i], "driven_jaw1") - f(rows[i - 2], "measured_jaw1")) for i in range(2, 75))
+lips2 = max(abs(f(r, "driven_lips2") - 0.5 * f(r, "measured_lips2")) for r in rows)
+moved = sum(f(r, "driven_jaw1") != f(r, "measured_jaw1") for r in rows)
+rest = [c for c in rows[0] if c.startswith("driven_") and c not in ("driven_jaw1", "driven_lips2", "driven_tongue_jh")]
+assert all(r[c] == r["measured_" + c[7:]] for r in rows for c in rest)
+assert all(r["driven_tongue_jh"] == r["driven_jaw1"] for r in rows)
+assert jaw == 0 and lips2 <= 1e-4 and moved > 50, (jaw, lips2, moved)
+print(f"jaw1 2 frames late (max diff {jaw}), lips2 halved (max diff {lips2:.0e}), {moved}/75 frames moved")
+PY
+); then pass "puppet --params-out with manipulations: $report"; else fail "puppet --params-out with manipulations"; fi
+  "$bin" render "$tmp/driven.csv" -o "$tmp/rerendered.mp4" --avatar builtin --size 160x128 -q \
+    && pass "render reads puppet's measured-beside-driven table" || fail "render from the driven table"
+else
+  fail "puppet with manipulations and --params-out"
+fi
 # With a model, puppet streams: decode, track, render and encode at once.
 if "$bin" puppet "$clip" --model "$tmp/s1.json" -o "$tmp/streamed.mp4" --side-by-side --delay jaw1=40ms -q; then
   n=$(ffprobe -v error -count_frames -select_streams v:0 -show_entries stream=width,nb_read_frames -of csv=p=0 "$tmp/streamed.mp4")
   a=$(ffprobe -v error -select_streams a:0 -show_entries stream=codec_name -of csv=p=0 "$tmp/streamed.mp4")
   [ "$n" = "1440,75" ] && [ "$a" = "aac" ] && pass "puppet --model (streamed)" || fail "streamed puppet: $n / $a"
+  "$bin" puppet "$clip" --model "$tmp/s1.json" -o "$tmp/streamed2.mp4" --avatar builtin --size 160x128 --delay jaw1=40ms 2>&1 >/dev/null \
+    | grep -q "^manipulations: jaw1 +40 ms (after the sound)$" && pass "streamed puppet echoes its manipulations" \
+    || fail "streamed puppet: no manipulations echoed"
 else
   fail "puppet --model"
 fi

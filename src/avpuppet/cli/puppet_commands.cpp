@@ -12,6 +12,7 @@
 #include "avpuppet/articulatory/calibration.h"
 #include "avpuppet/articulatory/model_file.h"
 #include "avpuppet/articulatory/params_table.h"
+#include "avpuppet/avatar/face_mapping.h"
 #include "avpuppet/cli/avatar_flags.h"
 #include "avpuppet/cli/commands.h"
 #include "avpuppet/cli/face_state_files.h"
@@ -27,6 +28,12 @@ namespace {
 
 namespace fs = std::filesystem;
 
+// After the job, so that an error stays the only line.
+void EchoManipulations(const puppet::RenderJobOptions& options, bool quiet) {
+  const std::string applied = DescribeManipulations(options.manipulations, options.audio_offset_s);
+  if (!quiet && applied != "none") std::fprintf(stderr, "manipulations: %s\n", applied.c_str());
+}
+
 int RunRenderJob(std::vector<articulatory::ParamsRecord> track, const std::string& output,
                  puppet::RenderJobOptions options, bool quiet, const std::string& label) {
   Progress progress(label, quiet);
@@ -39,8 +46,7 @@ int RunRenderJob(std::vector<articulatory::ParamsRecord> track, const std::strin
   if (!r.audio_notice.empty())
     std::fprintf(stderr, "avpuppet: notice: %s\n", r.audio_notice.c_str());
   if (!quiet && !r.likeness.empty()) std::fprintf(stderr, "%s\n", r.likeness.c_str());
-  if (!quiet && options.manipulations.Describe() != "none")
-    std::fprintf(stderr, "manipulations: %s\n", options.manipulations.Describe().c_str());
+  EchoManipulations(options, quiet);
   if (!quiet)
     std::fprintf(stderr,
                  "wrote %s: %s, %d frames at %.2f fps%s; %.1f s (%.0f frames/s; render %.0f, "
@@ -147,6 +153,7 @@ int RunPuppet(const PuppetFlags& f) {
     if (!r.audio_notice.empty())
       std::fprintf(stderr, "avpuppet: notice: %s\n", r.audio_notice.c_str());
     appearance_notice(notice);
+    EchoManipulations(options, f.avatar.quiet);
     if (!f.avatar.quiet)
       std::fprintf(stderr,
                    "wrote %s: %s, %d frames at %.2f fps%s, streamed; %.1f s (%.0f frames/s)\n",
@@ -170,12 +177,16 @@ int RunPuppet(const PuppetFlags& f) {
                  params.model.provenance.adapted_from.c_str());
   const articulatory::ParamsMetadata metadata = pipeline::ParamsMetadataOf(params);
   std::vector<articulatory::ParamsRecord> track = std::move(params.track);
-  // The parameter table is written under its temporary name now and appears only with the
-  // video: a failed or interrupted render leaves neither.
+  // The parameter table, what was measured beside what the avatar is driven with, is written
+  // under its temporary name now and appears only with the video: a failed or interrupted
+  // render leaves neither.
   std::optional<articulatory::ParamsCsvWriter> table;
   if (!f.params_out.empty()) {
-    table.emplace(f.params_out, articulatory::LandmarkColumns::kObserved);
-    for (const articulatory::ParamsRecord& r : track) table->Write(r);
+    table.emplace(f.params_out, articulatory::LandmarkColumns::kObserved, false,
+                  articulatory::DrivenColumns::kBesideMeasured);
+    const std::vector<articulatory::ParamsRecord> driven =
+        avatar::DrivenTrack(track, options.manipulations);
+    for (std::size_t i = 0; i < track.size(); ++i) table->Write(track[i], nullptr, &driven[i]);
   }
   appearance_notice(params.appearance_notice);
   // The face states the render job poses the avatar with, written as it makes them.
@@ -216,7 +227,10 @@ Command RegisterPuppet(CLI::App& app) {
   c->add_option("--appearance", f->appearance,
                 "Appearance model from 'avpuppet train-appearance': eyelids and tongue from the "
                 "pixels (without it: eyelids from the lid landmarks, the tongue follows the jaw)");
-  c->add_option("--params-out", f->params_out, "Also write the per-frame parameters (CSV)");
+  c->add_option("--params-out", f->params_out,
+                "Also write the per-frame parameters (CSV): the measured ones (measured_jaw1, ...) "
+                "beside what the avatar was driven with after the manipulations (driven_jaw1, "
+                "...)");
   f->arkit.Add(*c);
   c->add_flag("--side-by-side", f->avatar.side_by_side, "Speaker | avatar in each frame");
   c->add_option("--fps", f->avatar.fps, "Resample the input to this frame rate; 0 keeps it")
