@@ -100,6 +100,9 @@ printf 'video,consonant,item\nnope.mp4,b,aba\n' >"$tmp/stim_nocol.csv"
 expect_error "stimuli: missing column" "missing column 'vowel'" "$bin" stimuli "$tmp/stim_nocol.csv" -o "$tmp/stim_out" -q
 printf 'video,consonant,vowel,item\nnope.mp4,b,a,aba\n' >"$tmp/stim_novideo.csv"
 expect_error "stimuli: missing video" "stim_novideo.csv:2: .*nope.mp4: no such file" "$bin" stimuli "$tmp/stim_novideo.csv" -o "$tmp/stim_out" -q
+expect_error "stimuli: an audio offset without its unit" "--audio-offset 40: give the unit" "$bin" stimuli "$tmp/stim_novideo.csv" -o "$tmp/stim_out" --audio-offset 40 -q
+expect_error "stimuli: a delay without its unit" "--delay jaw1=80: give the unit, e.g. jaw1=80ms" "$bin" stimuli "$tmp/stim_novideo.csv" -o "$tmp/stim_out" --delay jaw1=80 -q
+expect_error "stimuli: a bad channel" "--scale: unknown channel 'jaw9'" "$bin" stimuli "$tmp/stim_novideo.csv" -o "$tmp/stim_out" --scale jaw9=0.5 -q
 [ ! -e "$tmp/stim_out" ] && [ -z "$(ls "$tmp" | grep 'stim_out')" ] && pass "stimuli: no output after errors" || fail "stimuli left: $(ls "$tmp")"
 
 finish

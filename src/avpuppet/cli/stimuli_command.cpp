@@ -36,6 +36,9 @@ struct StimuliFlags {
   bool plain_face = false;
   std::string framing = "speaker";
   std::string backend = "auto";
+  ManipulationFlags manipulations;
+  std::string audio_offset;  // "40ms", "-0.04s"
+  bool params_out = false;
   bool quiet = false;
   TrackingFlags tracking;
 };
@@ -50,6 +53,9 @@ int RunStimuli(const StimuliFlags& f) {
   o.segment.pre_emphasis = f.pre_emphasis;
   o.audio.audio_bitrate = f.audio_kbps * 1000;
   o.tracking = f.tracking.ToOptions();
+  o.avatar.manipulations = f.manipulations.ToManipulations();
+  o.audio_offset_s = AudioOffsetSeconds(f.audio_offset);
+  o.write_params = f.params_out;
   int w = 0, h = 0;
   char x = 0, rest = 0;
   if (std::sscanf(f.size.c_str(), "%d%c%d%c", &w, &x, &h, &rest) != 3 || x != 'x' || w < 16 ||
@@ -71,8 +77,9 @@ int RunStimuli(const StimuliFlags& f) {
   if (std::string error = o.Check(); !error.empty()) throw std::invalid_argument(error);
   PassLines lines("stimuli", f.quiet);
   o.log = lines.Log();
-  if (!f.quiet && o.avatar.manipulations.Describe() != "none")
-    o.log("manipulations of the avatar: " + o.avatar.manipulations.Describe());
+  if (const std::string applied = DescribeManipulations(o.avatar.manipulations, o.audio_offset_s);
+      !f.quiet && applied != "none")
+    o.log("manipulations: " + applied);
   o.progress = lines.Passes();
 
   const stimuli::StimuliResult r = stimuli::MakeStimuli(f.list, f.output, o);
@@ -88,9 +95,9 @@ int RunStimuli(const StimuliFlags& f) {
   }
   std::printf(
       "wrote %s: %d videos (%zu recordings x %zu SNRs x 4 modalities), speech %.2f-%.2f s, "
-      "speech level %.1f dBFS RMS in every file, manifest.csv and stimuli.json; %.1f s\n",
+      "speech level %.1f dBFS RMS in every file, manifest.csv%s and stimuli.json; %.1f s\n",
       f.output.c_str(), r.files, r.items.size(), o.snrs.size(), min_speech, max_speech,
-      r.speech_rms_dbfs, r.seconds);
+      r.speech_rms_dbfs, o.write_params ? ", ITEM_params.csv per item" : "", r.seconds);
   return 0;
 }
 
@@ -145,6 +152,12 @@ Command RegisterStimuli(CLI::App& app) {
       ->check(CLI::IsMember({"speaker", "own"}));
   c->add_option("--view", f->view, "Avatar view: front, side, or xray")->capture_default_str();
   AddAvatarChoice(*c, &f->avatar, &f->plain_face);
+  f->manipulations.Add(*c);
+  AddAudioOffset(*c, &f->audio_offset);
+  c->add_flag("--params-out", f->params_out,
+              "Also write DIR/ITEM_params.csv per item: the AAV clips' frames, the measured "
+              "parameters (measured_jaw1, ...) beside what the avatar was driven with after the "
+              "manipulations (driven_jaw1, ...)");
   c->add_option("--backend", f->backend, "Renderer: auto (EGL, then OSMesa), egl, osmesa")
       ->capture_default_str();
   c->add_flag("-q,--quiet", f->quiet, "No progress on stderr");

@@ -10,7 +10,7 @@ avp_test(stimuli/stimulus_list_test SOURCES stimulus_list_test.cpp DEPS avpuppet
 avp_test(stimuli/grid_segmentation_data_test SOURCES grid_segmentation_data_test.cpp
          DEPS avpuppet::stimuli LABELS data)
 avp_test(stimuli/stimuli_job_data_test SOURCES stimuli_job_data_test.cpp DEPS avpuppet::stimuli
-         LABELS data COST 24)
+         LABELS data COST 34)
 avp_test(stimuli/stimuli_job_test SOURCES stimuli_job_test.cpp DEPS avpuppet::stimuli)
 # libFuzzer harnesses (the fuzz preset; seeds in testdata/fuzz/)
 avp_fuzzer(stimuli/stimulus_list_fuzz SOURCES stimulus_list_fuzz.cpp DEPS avpuppet::stimuli)

@@ -13,6 +13,7 @@
 #include <optional>
 #include <stdexcept>
 
+#include "avpuppet/articulatory/params_table.h"
 #include "avpuppet/avatar/face_mapping.h"
 #include "avpuppet/core/atomic_file.h"
 #include "avpuppet/core/geometry.h"
@@ -30,6 +31,8 @@ std::string StimuliOptions::Check() const {
   if (!(before_s >= 0) || !(after_s >= 0)) return "the margins must not be negative";
   if (!(peak_limit > 0 && peak_limit <= 1)) return "the peak limit must be in (0, 1]";
   if (!(noise_bandwidth_hz > 0)) return "the noise bandwidth must be positive";
+  if (!std::isfinite(audio_offset_s) || std::fabs(audio_offset_s) > 10.0)
+    return "the audio offset must be within +-10 s";
   return segment.Check();
 }
 
@@ -222,10 +225,22 @@ pipeline::ParamsTrack TrackCut(const RecordingAudio& audio, const StimuliOptions
   out.sample_count = std::llround((f1 - f0) / fps * sr);
   if (out.first_sample + out.sample_count > std::int64_t(samples.size()))
     out.sample_count = std::int64_t(samples.size()) - out.first_sample;
-  out.speech_first = std::clamp<std::int64_t>(std::llround(seg.onset_s * sr) - out.first_sample, 0,
-                                              out.sample_count - 1);
-  out.speech_last = std::clamp<std::int64_t>(std::llround(seg.offset_s * sr) - out.first_sample,
-                                             out.speech_first + 1, out.sample_count);
+  out.offset_samples = std::llround(options.audio_offset_s * sr);
+  const std::int64_t speech_first =
+      std::llround(seg.onset_s * sr) - out.first_sample + out.offset_samples;
+  const std::int64_t speech_last =
+      std::llround(seg.offset_s * sr) - out.first_sample + out.offset_samples;
+  if (out.offset_samples != 0 && (speech_first < 0 || speech_last > out.sample_count)) {
+    const double before = double(speech_first) / sr,
+                 after = double(out.sample_count - speech_last) / sr;
+    throw std::runtime_error(rec.Where() + ": " + rec.video.string() + ": the audio offset of " +
+                             Fixed(1000.0 * options.audio_offset_s, 0) +
+                             " ms moves the speech out of its clip (" + Fixed(before, 3) +
+                             " s before it, " + Fixed(after, 3) +
+                             " s after): widen the margin (--before, --after)");
+  }
+  out.speech_first = std::clamp<std::int64_t>(speech_first, 0, out.sample_count - 1);
+  out.speech_last = std::clamp<std::int64_t>(speech_last, out.speech_first + 1, out.sample_count);
   return params;
 }
 
@@ -326,12 +341,46 @@ void MakeSilentVideos(const std::map<int, Image>& frames,
   }
 }
 
+// <item>_params.csv in `staging`: the cut's frames as measured beside what the avatar was driven
+// with, the driven values from the whole recording's track (as the avatar's face states are),
+// frames and times from the clip's start.
+void WriteParams(const pipeline::ParamsTrack& params, const fs::path& staging,
+                 const StimuliOptions& options, ItemResult& out) {
+  const std::vector<articulatory::ParamsRecord>& track = params.track;
+  const std::vector<articulatory::ParamsRecord> driven =
+      avatar::DrivenTrack(track, options.avatar.manipulations);
+  out.params_file = out.recording.item + "_params.csv";
+  articulatory::ParamsCsvWriter table(staging / out.params_file,
+                                      articulatory::LandmarkColumns::kObserved, false,
+                                      articulatory::DrivenColumns::kBesideMeasured);
+  const int f0 = out.first_frame;
+  const double start = track[std::size_t(f0)].timestamp_s;
+  for (int i = f0; i < f0 + out.frame_count; ++i) {
+    articulatory::ParamsRecord measured = track[std::size_t(i)], moved = driven[std::size_t(i)];
+    for (articulatory::ParamsRecord* r : {&measured, &moved}) {
+      r->frame = i - f0;
+      r->timestamp_s = std::max(0.0, r->timestamp_s - start);
+    }
+    table.Write(measured, nullptr, &moved);
+  }
+  articulatory::ParamsMetadata metadata = pipeline::ParamsMetadataOf(params);
+  metadata.source = out.recording.video.string() + ", frames " + std::to_string(f0) + " to " +
+                    std::to_string(f0 + out.frame_count - 1) + " (the AAV clips' frames 0 to " +
+                    std::to_string(out.frame_count - 1) + ")";
+  table.Commit(metadata);
+}
+
 // The cut's sound and the noise of each condition, at the recording's level.
 void MakeNoises(const std::vector<float>& samples, const StimuliOptions& options,
                 PendingItem& pending) {
   ItemResult& out = pending.result;
-  pending.speech.assign(samples.begin() + out.first_sample,
-                        samples.begin() + out.first_sample + out.sample_count);
+  // The recording's sound under the cut, shifted by the offset; silence outside the recording.
+  pending.speech.assign(std::size_t(out.sample_count), 0.0f);
+  for (std::int64_t k = 0; k < out.sample_count; ++k) {
+    const std::int64_t s = out.first_sample + k - out.offset_samples;
+    if (s >= 0 && s < std::int64_t(samples.size()))
+      pending.speech[std::size_t(k)] = samples[std::size_t(s)];
+  }
   const std::vector<float>& speech = pending.speech;
   const auto first = std::size_t(out.speech_first), last = std::size_t(out.speech_last);
   out.noise_bandwidth = std::min(options.noise_bandwidth_hz / out.sample_rate, 0.45);
@@ -354,7 +403,8 @@ void MakeNoises(const std::vector<float>& samples, const StimuliOptions& options
 
 // An item up to its sound: cut, rest frame, the four silent videos and the noises.
 PendingItem PrepareItem(const Recording& rec, std::optional<pipeline::TrackedInput> tracked,
-                        const fs::path& work, const StimuliOptions& options) {
+                        const fs::path& staging, const fs::path& work,
+                        const StimuliOptions& options) {
   PendingItem pending;
   ItemResult& out = pending.result;
   out.recording = rec;
@@ -365,6 +415,7 @@ PendingItem PrepareItem(const Recording& rec, std::optional<pipeline::TrackedInp
   const pipeline::ParamsTrack params = TrackCut(audio, options, std::move(tracked), out, frames);
   FindRestFrame(params.input.records, out);
   MakeSilentVideos(frames, params.track, work, options, pending);
+  if (options.write_params) WriteParams(params, staging, options, out);
   MakeNoises(audio.track.samples, options, pending);
   return pending;
 }
@@ -407,7 +458,8 @@ void FinishItem(PendingItem& pending, double gain, const fs::path& staging, cons
 }
 
 std::string ManifestCsv(const std::vector<ItemResult>& items) {
-  std::string csv = "file,item,consonant,vowel,modality,snr_db,speaker,width,height,framing\n";
+  std::string csv =
+      "file,item,consonant,vowel,modality,snr_db,speaker,width,height,framing,audio_offset_ms\n";
   for (const ItemResult& item : items)
     for (const ConditionResult& c : item.conditions)
       for (int m = 0; m < 4; ++m) {
@@ -417,7 +469,8 @@ std::string ManifestCsv(const std::vector<ItemResult>& items) {
         const bool avatar = m % 2 == 1;  // kFileOrder: HAV, AAV, HAO, AAO
         csv += "," + std::to_string(avatar ? item.avatar_width : item.human_width) + "," +
                std::to_string(avatar ? item.avatar_height : item.human_height) + "," +
-               (avatar ? item.framing : std::string("camera")) + "\n";
+               (avatar ? item.framing : std::string("camera")) + "," +
+               Fixed(1000.0 * item.offset_samples / item.sample_rate, 1) + "\n";
       }
   return csv;
 }
@@ -432,6 +485,8 @@ std::string StimuliJson(const std::vector<ItemResult>& items, double speech_rms_
   j["after_s"] = o.after_s;
   j["peak_limit"] = o.peak_limit;
   j["speech_rms_dbfs"] = speech_rms_dbfs;
+  j["audio_offset_s"] = o.audio_offset_s;
+  j["manipulations"] = o.avatar.manipulations.Describe();
   j["audio"] = {
       {"codec", "aac"}, {"bitrate", o.audio.audio_bitrate}, {"cutoff_hz", o.audio.audio_cutoff_hz}};
   nlohmann::json list = nlohmann::json::array();
@@ -464,6 +519,7 @@ std::string StimuliJson(const std::vector<ItemResult>& items, double speech_rms_
                     {"frame_count", item.frame_count},
                     {"first_sample", item.first_sample},
                     {"sample_count", item.sample_count},
+                    {"audio_offset_samples", item.offset_samples},
                     {"speech_first_sample", item.speech_first},
                     {"speech_last_sample", item.speech_last},
                     {"rest_frame", item.rest_frame},
@@ -474,6 +530,8 @@ std::string StimuliJson(const std::vector<ItemResult>& items, double speech_rms_
                     {"human_size", {item.human_width, item.human_height}},
                     {"avatar_size", {item.avatar_width, item.avatar_height}},
                     {"avatar_framing", item.framing},
+                    {"params_file", item.params_file.empty() ? nlohmann::json()
+                                                             : nlohmann::json(item.params_file)},
                     {"conditions", conditions}});
   }
   j["items"] = list;
@@ -543,7 +601,8 @@ StimuliResult MakeStimuli(const fs::path& list, const fs::path& output,
       if (options.model == nullptr) item_options.model = &models.at(recordings[i].speaker);
       std::optional<pipeline::TrackedInput> track;
       if (i < tracked.size()) track = std::move(tracked[i]);
-      pending.push_back(PrepareItem(recordings[i], std::move(track), work, item_options));
+      pending.push_back(
+          PrepareItem(recordings[i], std::move(track), staging.staging(), work, item_options));
     } catch (const std::runtime_error& e) {
       throw where(i, e);
     }

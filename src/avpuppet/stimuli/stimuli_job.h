@@ -12,10 +12,17 @@
 // fitted as `avpuppet puppet` does), HAO and AAO (a still rest image of the human / the avatar:
 // the frame of the leading margin where the lips are most closed).
 //
+// An audio offset shifts the sound of every file against its picture as `puppet --audio-offset`
+// does: the files' sound at picture time t is the recording's at t - offset (silence where the
+// recording has none), the picture cut unchanged, the noise over the whole file. The speech
+// must stay within the file: an offset larger than the margin it eats into is an error.
+//
 // Output folder: <item>_<modality>_<clear|snr-6>.mp4, manifest.csv (the issue 7 manifest:
-// file,item,consonant,vowel,modality,snr_db,speaker, then width,height,framing of each file) and
-// stimuli.json (segmentation, measured
-// SNR, gains, seeds). Assembled under a temporary name and renamed when complete.
+// file,item,consonant,vowel,modality,snr_db,speaker, then width,height,framing,audio_offset_ms
+// of each file), stimuli.json (segmentation, measured SNR, gains, seeds) and, with
+// write_params, <item>_params.csv per item: the AAV clips' frames, measured beside driven
+// (articulatory/params_table.h, DrivenColumns::kBesideMeasured). Assembled under a temporary
+// name and renamed when complete.
 #pragma once
 
 #include <cstdint>
@@ -56,7 +63,14 @@ struct StimuliOptions {
   const articulatory::ArticulatoryModel* model = nullptr;
   articulatory::PriorChoice prior;  // how those models use a generic prior (generic_prior.h)
   const appearance::AppearanceModel* appearance = nullptr;
-  puppet::RenderJobOptions avatar;  // size, view, mapping, backend (audio and source unused)
+  // Size, view, mapping, manipulations, backend (audio, source and audio_offset_s unused).
+  puppet::RenderJobOptions avatar;
+  // The sound of every file against its picture, seconds: positive later (the picture leads),
+  // negative earlier.
+  double audio_offset_s = 0.0;
+  // <item>_params.csv: the measured parameters of the cut's frames beside those the avatar was
+  // driven with (after avatar.manipulations), frames numbered from the clip's start.
+  bool write_params = false;
   // HAV and AAV framed alike (the front view): the human video scaled to avatar.height (its
   // aspect kept, the width made even) and the avatar rendered at that size with its camera
   // placed so that its outer eye corners fall where the speaker's are on average
@@ -89,9 +103,12 @@ struct ItemResult {
   Segmentation segmentation;  // times from the start of the recording
   int first_frame = 0;        // the cut: frames [first_frame, first_frame + frame_count)
   int frame_count = 0;
-  std::int64_t first_sample = 0;  // the cut's sound: samples [first_sample, + sample_count)
+  std::int64_t first_sample = 0;  // under the cut's frames: samples [first_sample, + sample_count)
   std::int64_t sample_count = 0;
-  std::int64_t speech_first = 0;  // speech part within the cut's sound: [speech_first, last)
+  // The files' sound is the recording's shifted by this (options.audio_offset_s): its sample k
+  // is the recording's first_sample + k - offset_samples, silence outside the recording.
+  std::int64_t offset_samples = 0;
+  std::int64_t speech_first = 0;  // speech part within the files' sound: [speech_first, last)
   std::int64_t speech_last = 0;
   int rest_frame = 0;             // of the recording
   double rest_lip_opening = 0.0;  // inner-lip gap / inter-ocular distance at the rest frame
@@ -101,6 +118,7 @@ struct ItemResult {
   // the speaker, at the same size as the human videos) or "own" (its own camera).
   int human_width = 0, human_height = 0, avatar_width = 0, avatar_height = 0;
   std::string framing;
+  std::string params_file;  // <item>_params.csv with write_params, else empty
   std::vector<ConditionResult> conditions;
   double cut_start_s() const { return first_frame / fps; }
   double cut_end_s() const { return (first_frame + frame_count) / fps; }

@@ -9,11 +9,14 @@
 #include <cmath>
 #include <cstdio>
 #include <fstream>
+#include <map>
 #include <nlohmann/json.hpp>
 #include <sstream>
 
+#include "avpuppet/articulatory/params_table.h"
 #include "avpuppet/core/data_dir.h"
 #include "avpuppet/core/statistics.h"
+#include "avpuppet/core/testing/error_of.h"
 #include "avpuppet/core/testing/pass_recorder.h"
 #include "avpuppet/core/testing/temp_dir.h"
 #include "avpuppet/io/csv_reader.h"
@@ -118,7 +121,9 @@ TEST_F(GridStimuli, ManifestListsEveryFile) {
   io::CsvReader csv(Out("manifest.csv"));
   std::string header;
   for (auto name : csv.header()) header += (header.empty() ? "" : ",") + std::string(name);
-  EXPECT_EQ(header, "file,item,consonant,vowel,modality,snr_db,speaker,width,height,framing");
+  EXPECT_EQ(header,
+            "file,item,consonant,vowel,modality,snr_db,speaker,width,height,framing,"
+            "audio_offset_ms");
   int rows = 0;
   while (csv.Next()) {
     ++rows;
@@ -131,6 +136,7 @@ TEST_F(GridStimuli, ManifestListsEveryFile) {
     EXPECT_EQ(csv.Cell(7), "320");
     EXPECT_EQ(csv.Cell(8), "256");
     EXPECT_EQ(csv.Cell(9), modality[0] == 'A' ? "speaker" : "camera");
+    EXPECT_EQ(csv.Cell(10), "0.0");
   }
   EXPECT_EQ(rows, 2 * 4 * 4);
   EXPECT_EQ(result_->files, rows);
@@ -382,6 +388,189 @@ TEST_F(GridStimuli, TheAvatarIsFramedLikeTheSpeaker) {
   EXPECT_NEAR(avatar[0], human[0], 0.1 * human[2]);
   EXPECT_NEAR(avatar[1], human[1], 0.1 * human[2]);
   EXPECT_NEAR(avatar[2], human[2], 0.1 * human[2]);
+}
+
+// --audio-offset and --params-out: bbaf2n again, Clear and -6 dB, twice: the sound 200 ms
+// later with jaw1 delayed 80 ms and lips2 halved, and the sound 100 ms earlier without
+// manipulations.
+class GridStimuliOffset : public ::testing::Test {
+ protected:
+  struct Run {
+    double offset_s;
+    StimuliResult result;
+    fs::path out;
+  };
+  static void SetUpTestSuite() {
+    const auto data = FindDataDir();
+    if (!data || !fs::is_directory(*data / "grid/s1")) return;
+    dir_ = new avp::testing::TempDir;
+    const fs::path list = *dir_ / "list.csv";
+    std::ofstream(list) << "video,consonant,vowel,item,speaker\n"
+                        << (*data / "grid/s1/bbaf2n.mpg").string() << ",b,i,bbaf2n,s1\n";
+    runs_ = new std::vector<Run>;
+    for (const double offset : {0.200, -0.100}) {
+      StimuliOptions options;
+      options.snrs = {std::nullopt, -6.0};
+      options.keep_signals = true;
+      options.avatar.width = 160;
+      options.avatar.height = 128;
+      options.audio_offset_s = offset;
+      options.write_params = true;
+      if (offset > 0) {
+        avatar::AddDelay(options.avatar.manipulations, "jaw1=80ms");
+        avatar::AddScale(options.avatar.manipulations, "lips2=0.5");
+      }
+      const fs::path out = *dir_ / ("out" + std::to_string(runs_->size()));
+      runs_->push_back({offset, MakeStimuli(list, out, options), out});
+    }
+  }
+  static void TearDownTestSuite() {
+    delete runs_;
+    delete dir_;
+    runs_ = nullptr;
+    dir_ = nullptr;
+  }
+  void SetUp() override {
+    if (!runs_) GTEST_SKIP() << "no ../shared/data/grid/s1 (set AVP_DATA_DIR)";
+  }
+  // The first sample of a file's sound above a fifth of its peak, in ms.
+  static double OnsetMs(const fs::path& file) {
+    const std::optional<video::AudioTrack> track = video::DecodeAudio(file);
+    if (!track) throw std::runtime_error(file.string() + ": no audio");
+    float peak = 0.0f;
+    for (float x : track->samples) peak = std::max(peak, std::fabs(x));
+    std::size_t k = 0;
+    while (k < track->samples.size() && std::fabs(track->samples[k]) <= 0.2f * peak) ++k;
+    return 1000.0 * double(k) / track->sample_rate;
+  }
+
+  static avp::testing::TempDir* dir_;
+  static std::vector<Run>* runs_;
+};
+avp::testing::TempDir* GridStimuliOffset::dir_ = nullptr;
+std::vector<GridStimuliOffset::Run>* GridStimuliOffset::runs_ = nullptr;
+
+// Every file's sound moves by the offset against the picture (the unshifted files' onset as the
+// reference: the same cut of the same recording), the picture does not, and the speech part
+// (where the SNR is measured) moves with the sound.
+TEST_F(GridStimuliOffset, TheSoundsOnsetMovesByTheOffsetInEveryFile) {
+  const fs::path reference_dir = *dir_ / "reference";
+  {
+    StimuliOptions options;
+    options.snrs = {std::nullopt};
+    options.avatar.width = 160;
+    options.avatar.height = 128;
+    const fs::path list = *dir_ / "list.csv";
+    const StimuliResult reference = MakeStimuli(list, reference_dir, options);
+    ASSERT_EQ(reference.items.size(), 1u);
+    const ItemResult& unshifted = reference.items[0];
+    const double reference_onset = OnsetMs(reference_dir / unshifted.conditions[0].files[0]);
+    for (const Run& run : *runs_) {
+      const ItemResult& item = run.result.items[0];
+      EXPECT_EQ(item.first_frame, unshifted.first_frame);
+      EXPECT_EQ(item.frame_count, unshifted.frame_count);
+      EXPECT_EQ(item.offset_samples, std::llround(run.offset_s * item.sample_rate));
+      EXPECT_EQ(item.speech_first, unshifted.speech_first + item.offset_samples);
+      EXPECT_EQ(item.speech_last, unshifted.speech_last + item.offset_samples);
+      const ConditionResult& clear = item.conditions[0];
+      for (const std::string& file : clear.files) {
+        const double shift_ms = OnsetMs(run.out / file) - reference_onset;
+        std::printf("--audio-offset %+.0f ms: %s's sound %+.2f ms against the unshifted one\n",
+                    1000.0 * run.offset_s, file.c_str(), shift_ms);
+        EXPECT_NEAR(shift_ms, 1000.0 * run.offset_s, 2.0) << file;
+        // Still the kept interval: as many frames, and sound to the last of them.
+        const Probe p = ProbeStreams(run.out / file);
+        EXPECT_EQ(p.video_frames, item.frame_count) << file;
+        EXPECT_NEAR(p.audio_s, item.frame_count / item.fps, 1.0 / item.fps) << file;
+      }
+      const ConditionResult& noisy = item.conditions[1];
+      EXPECT_NEAR(SnrDb(noisy.speech, noisy.noise, std::size_t(item.speech_first),
+                        std::size_t(item.speech_last)),
+                  -6.0, 0.1);
+      // The manifest says the offset of every file, to the sample.
+      io::CsvReader csv(run.out / "manifest.csv");
+      const std::size_t column = csv.Column("audio_offset_ms");
+      int rows = 0;
+      for (; csv.Next(); ++rows)
+        EXPECT_NEAR(std::stod(std::string(csv.Cell(column))), 1000.0 * run.offset_s, 0.05);
+      EXPECT_EQ(rows, 8);
+      std::ifstream in(run.out / "stimuli.json");
+      EXPECT_DOUBLE_EQ(nlohmann::json::parse(in)["audio_offset_s"].get<double>(), run.offset_s);
+    }
+  }
+}
+
+// ITEM_params.csv: the AAV clips' frames, the driven set the measured one with jaw1 two frames
+// (80 ms) late and lips2 halved, everything else equal; without manipulations the two sets are
+// equal. The table reads as a params table (its measured set).
+TEST_F(GridStimuliOffset, TheParamsTableHasTheMeasuredAndTheDrivenValues) {
+  for (const Run& run : *runs_) {
+    const ItemResult& item = run.result.items[0];
+    ASSERT_EQ(item.params_file, "bbaf2n_params.csv");
+    const bool manipulated = run.offset_s > 0;
+    io::CsvReader csv(run.out / item.params_file);
+    std::vector<std::map<std::string, std::string>> rows;
+    while (csv.Next()) {
+      std::map<std::string, std::string>& row = rows.emplace_back();
+      for (std::size_t c = 0; c < csv.header().size(); ++c)
+        row[std::string(csv.header()[c])] = std::string(csv.Cell(c));
+    }
+    ASSERT_EQ(int(rows.size()), item.frame_count);
+    EXPECT_EQ(rows[0]["frame"], "0");
+    const auto number = [&](std::size_t i, const std::string& column) {
+      return std::stod(rows[i].at(column));
+    };
+    double jaw = 0.0, lips2 = 0.0;
+    int moved = 0;
+    for (std::size_t i = 0; i < rows.size(); ++i) {
+      ASSERT_EQ(rows[i]["success"], "1") << i;
+      for (const std::string& channel : articulatory::AvatarChannelColumns()) {
+        const std::string driven = "driven_" + channel;
+        if (manipulated && (channel == "jaw1" || channel == "lips2" || channel == "tongue_jh"))
+          continue;
+        EXPECT_EQ(rows[i].at(driven), rows[i].at("measured_" + channel)) << driven << " " << i;
+      }
+      if (!manipulated) continue;
+      EXPECT_EQ(rows[i]["driven_tongue_jh"], rows[i]["driven_jaw1"]);
+      if (i >= 2)
+        jaw = std::max(jaw, std::fabs(number(i, "driven_jaw1") - number(i - 2, "measured_jaw1")));
+      lips2 =
+          std::max(lips2, std::fabs(number(i, "driven_lips2") - 0.5 * number(i, "measured_lips2")));
+      moved += rows[i]["driven_jaw1"] != rows[i]["measured_jaw1"];
+    }
+    if (manipulated) {
+      std::printf(
+          "params table: driven_jaw1 against measured_jaw1 two frames before: %.1e; "
+          "driven_lips2 against half measured_lips2: %.1e; jaw1 moved on %d/%zu frames\n",
+          jaw, lips2, moved, rows.size());
+      EXPECT_EQ(jaw, 0.0);
+      EXPECT_LE(lips2, 1e-4);
+      EXPECT_GT(moved, int(rows.size()) / 2);
+    }
+    const std::vector<articulatory::ParamsRecord> back =
+        articulatory::ReadParamsCsv(run.out / item.params_file);
+    ASSERT_EQ(int(back.size()), item.frame_count);
+    EXPECT_DOUBLE_EQ(back[1].parameters[articulatory::kJaw1], number(1, "measured_jaw1"));
+    std::ifstream in(run.out / "stimuli.json");
+    EXPECT_EQ(nlohmann::json::parse(in)["items"][0]["params_file"], item.params_file);
+  }
+}
+
+// An offset that would move the speech out of its clip (past the 400 ms margin) is refused, on
+// one line, and leaves no folder.
+TEST_F(GridStimuliOffset, AnOffsetBeyondTheMarginIsRefused) {
+  StimuliOptions options;
+  options.snrs = {std::nullopt};
+  options.audio_offset_s = 0.6;
+  const fs::path out = *dir_ / "refused";
+  const std::string error =
+      avp::testing::ErrorOf([&] { MakeStimuli(*dir_ / "list.csv", out, options); });
+  EXPECT_NE(error.find("list.csv:2: "), std::string::npos) << error;
+  EXPECT_NE(error.find("the audio offset of 600 ms moves the speech out of its clip"),
+            std::string::npos)
+      << error;
+  EXPECT_EQ(error.find('\n'), std::string::npos) << error;
+  EXPECT_FALSE(fs::exists(out));
 }
 
 }  // namespace
