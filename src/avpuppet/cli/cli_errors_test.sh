@@ -105,4 +105,14 @@ expect_error "stimuli: a delay without its unit" "--delay jaw1=80: give the unit
 expect_error "stimuli: a bad channel" "--scale: unknown channel 'jaw9'" "$bin" stimuli "$tmp/stim_novideo.csv" -o "$tmp/stim_out" --scale jaw9=0.5 -q
 [ ! -e "$tmp/stim_out" ] && [ -z "$(ls "$tmp" | grep 'stim_out')" ] && pass "stimuli: no output after errors" || fail "stimuli left: $(ls "$tmp")"
 
+# live: the camera, the outputs and the model flags.
+expect_error "live: a missing camera" "cannot open camera 63: there is no /dev/video63" "$bin" live --camera 63 --csv "$tmp/l.csv" -q
+expect_error "live: two inputs" "live: give one input, --camera N or --input FILE" "$bin" live --camera 0 --input "$tmp/clip.mpg" --csv "$tmp/l.csv" -q
+expect_error "live: no output" "live: nothing to output; give --window" "$bin" live --input "$tmp/clip.mpg" -q
+expect_error "live: --realtime on a camera" "--realtime is for a file" "$bin" live --camera 63 --realtime --csv "$tmp/l.csv" -q
+expect_error "live: --save-model with --model" "--save-model saves the model learnt as frames arrive: not with --model" "$bin" live --input "$tmp/clip.mpg" --model "$tmp/m.json" --save-model "$tmp/m2.json" --csv "$tmp/l.csv" -q
+expect_error "live: --record to .avi" "r.avi: avpuppet writes H.264" "$bin" live --input "$tmp/clip.mpg" --record "$tmp/r.avi" -q
+expect_error "live: --side-by-side alone" "--side-by-side is for --window or --record" "$bin" live --input "$tmp/clip.mpg" --side-by-side --csv "$tmp/l.csv" -q
+[ -z "$(ls "$tmp" | grep -E '^l\.csv|^r\.avi|^m2\.json')" ] && pass "live: no output after errors" || fail "live left: $(ls "$tmp")"
+
 finish

@@ -133,12 +133,11 @@ Command RegisterLive(CLI::App& app) {
       "Frame by frame from a webcam (or a video played as one) to the avatar: a window, VMC "
       "over UDP (VSeeFace and other avatar programs), plain OSC, a Live Link Face CSV, a "
       "recording");
-  auto* input = c->add_option("--input", f->input,
-                              "A video file, played as a camera delivers it "
-                              "with --realtime");
+  c->add_option("--input", f->input,
+                "A video file, played as a camera delivers it "
+                "with --realtime");
   c->add_option("--camera", f->camera, "A webcam: N for /dev/videoN")
-      ->check(CLI::NonNegativeNumber)
-      ->excludes(input);
+      ->check(CLI::NonNegativeNumber);
   c->add_flag("--realtime", f->realtime,
               "Play the file at its own frame rate, as a camera would deliver it, dropping "
               "frames rather than falling behind");
