@@ -55,9 +55,8 @@ bool IsAvatarChannel(const std::string& name) {
   return std::find(c.begin(), c.end(), name) != c.end();
 }
 
-// The avatar's channels of one record, in AvatarChannelColumns' order, as the row's cells.
-void AppendAvatarChannels(std::string& row, const ParamsRecord& r) {
-  const HeadPose& p = r.pose;
+// The pose's cells: translation (mm, 2 decimals), then rotation (radians, 5).
+void AppendPose(std::string& row, const HeadPose& p) {
   for (double v : {p.tx_mm, p.ty_mm, p.tz_mm}) {
     row += ',';
     AppendNumber(row, v, 2);
@@ -66,6 +65,11 @@ void AppendAvatarChannels(std::string& row, const ParamsRecord& r) {
     row += ',';
     AppendNumber(row, v, 5);
   }
+}
+
+// The avatar's channels of one record, in AvatarChannelColumns' order, as the row's cells.
+void AppendAvatarChannels(std::string& row, const ParamsRecord& r) {
+  AppendPose(row, r.pose);
   for (double v : r.parameters) {
     row += ',';
     AppendNumber(row, v, 4);
@@ -290,15 +294,7 @@ void ParamsCsvWriter::Write(const ParamsRecord& r, const FaceState* state,
   if (!r.success) {
     row.append(static_cast<std::size_t>(cells), ',');
   } else {
-    const HeadPose& p = r.pose;
-    for (double v : {p.tx_mm, p.ty_mm, p.tz_mm}) {
-      row += ',';
-      AppendNumber(row, v, 2);
-    }
-    for (double v : {p.rx_rad, p.ry_rad, p.rz_rad}) {
-      row += ',';
-      AppendNumber(row, v, 5);
-    }
+    AppendPose(row, r.pose);
     const Similarity2& s = r.head_to_image;
     for (double v : {s.tx, s.ty}) {
       row += ',';

@@ -347,21 +347,28 @@ void Retarget(const LandmarkRetarget& retarget, const SpeakerLandmarks& speaker,
   if (lips.apart <= 0.0) state[Blendshape::kMouthClose] = state[Blendshape::kJawOpen];
 }
 
-// The manipulations of the eyelids (eyeBlink and eyeSquint, both eyes), the tongue (TB, TD,
-// TTV, TTH) and the head rotation (pitch, yaw, roll), on the states of a whole track.
-void ManipulateFaceStates(const std::vector<ParamsRecord>& track, const Manipulations& m,
-                          std::vector<FaceState>& states) {
-  std::vector<double> times;
+// One channel of a whole track's items (face states or records, one per record of `track`)
+// manipulated in place: `value(item)` is a reference to the channel's number in an item.
+template <typename Item, typename Value>
+void ManipulateChannel(const std::vector<ParamsRecord>& track, std::vector<Item>& items,
+                       const Manipulations& m, const std::string& channel, Value&& value) {
+  std::vector<double> times, values;
   std::vector<bool> faces;
   for (const ParamsRecord& r : track) {
     times.push_back(r.timestamp_s);
     faces.push_back(r.success);
   }
+  for (Item& item : items) values.push_back(value(item));
+  internal::ManipulateSeries(times, faces, values, m, channel, false);
+  for (std::size_t i = 0; i < items.size(); ++i) value(items[i]) = values[i];
+}
+
+// The manipulations of the eyelids (eyeBlink and eyeSquint, both eyes), the tongue (TB, TD,
+// TTV, TTH) and the head rotation (pitch, yaw, roll), on the states of a whole track.
+void ManipulateFaceStates(const std::vector<ParamsRecord>& track, const Manipulations& m,
+                          std::vector<FaceState>& states) {
   const auto series = [&](const std::string& channel, auto&& value) {
-    std::vector<double> values;
-    for (FaceState& s : states) values.push_back(value(s));
-    internal::ManipulateSeries(times, faces, values, m, channel, false);
-    for (std::size_t i = 0; i < states.size(); ++i) value(states[i]) = values[i];
+    ManipulateChannel(track, states, m, channel, value);
   };
   for (const B b : {B::kEyeBlinkLeft, B::kEyeBlinkRight, B::kEyeSquintLeft, B::kEyeSquintRight})
     series("eyelids", [b](FaceState& s) -> double& { return s[b]; });
@@ -416,18 +423,9 @@ std::vector<ParamsRecord> DrivenTrack(const std::vector<ParamsRecord>& track,
                                       const Manipulations& manipulations) {
   std::vector<ParamsRecord> driven = track;
   Manipulate(driven, manipulations);
-  std::vector<double> times;
-  std::vector<bool> faces;
-  for (const ParamsRecord& r : track) {
-    times.push_back(r.timestamp_s);
-    faces.push_back(r.success);
-  }
   // As ManipulateFaceStates, on the records' columns.
   const auto series = [&](const std::string& channel, auto&& value) {
-    std::vector<double> values;
-    for (ParamsRecord& r : driven) values.push_back(value(r));
-    internal::ManipulateSeries(times, faces, values, manipulations, channel, false);
-    for (std::size_t i = 0; i < driven.size(); ++i) value(driven[i]) = values[i];
+    ManipulateChannel(track, driven, manipulations, channel, value);
   };
   for (const auto& [member, name] : Eyelids::kChannels)
     series("eyelids", [member](ParamsRecord& r) -> double& { return r.eyelid.*member; });

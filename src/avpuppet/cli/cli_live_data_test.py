@@ -18,20 +18,9 @@ import tempfile
 import time
 
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "live"))
-from oscdump import Oscdump, fail, free_udp_port, vmc_frames  # noqa: E402
+from oscdump import Oscdump, data_dir, fail, free_udp_port, vmc_frames  # noqa: E402
 
 FRAMES = 75  # bbaf2n: 3 s at 25 fps
-
-
-def data_dir():
-    data = os.environ.get("AVP_DATA_DIR") or os.path.join(os.environ.get("AVP_SOURCE_DIR", "."),
-                                                           "..", "shared", "data")
-    if not os.path.isdir(os.path.join(data, "grid", "s1")):
-        if os.environ.get("AVP_REQUIRE_DATA") == "1":
-            fail(data + "/grid/s1 not found, and AVP_REQUIRE_DATA=1 says the data must be there")
-        print("skipping: %s/grid/s1 not found (set AVP_DATA_DIR)" % data)
-        sys.exit(77)
-    return data
 
 
 def summary_of(stderr):

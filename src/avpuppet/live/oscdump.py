@@ -1,6 +1,7 @@
 """A real OSC receiver for the tests: liblo-tools' oscdump on a free UDP port, and its output
 read back as (address, types, values) messages, split into VMC frames (each ends with
-/VMC/Ext/T). Imported by vmc_oscdump_test.py and cli/cli_live_data_test.py."""
+/VMC/Ext/T), and the data folder the live tests read. Imported by vmc_oscdump_test.py,
+live_window_data_test.py and cli/cli_live_data_test.py."""
 import os
 import shlex
 import shutil
@@ -14,6 +15,19 @@ import time
 def fail(message):
     print("FAIL: " + message)
     sys.exit(1)
+
+
+def data_dir():
+    """The data folder with GRID's s1 ($AVP_DATA_DIR, else ../shared/data); without it the test
+    skips (exit 77), or fails where AVP_REQUIRE_DATA=1."""
+    data = os.environ.get("AVP_DATA_DIR") or os.path.join(os.environ.get("AVP_SOURCE_DIR", "."),
+                                                           "..", "shared", "data")
+    if not os.path.isdir(os.path.join(data, "grid", "s1")):
+        if os.environ.get("AVP_REQUIRE_DATA") == "1":
+            fail(data + "/grid/s1 not found, and AVP_REQUIRE_DATA=1 says the data must be there")
+        print("skipping: %s/grid/s1 not found (set AVP_DATA_DIR)" % data)
+        sys.exit(77)
+    return data
 
 
 def free_udp_port():
