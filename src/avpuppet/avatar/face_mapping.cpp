@@ -464,6 +464,13 @@ FaceStateStream::FaceStateStream(const FaceMapping& mapping, const Manipulations
   if (const std::string error = mapping.Check(); !error.empty()) throw std::invalid_argument(error);
 }
 
+void FaceStateStream::Restart(const LipAperture& aperture) {
+  seen_.clear();
+  seen_parameters_.clear();
+  faces_ = 0;
+  rest_ = PriorRest(aperture, mapping_);
+}
+
 FaceState FaceStateStream::Next(const ParamsRecord& record) {
   if (!record.success) return last_;
   if (!have_reference_) {

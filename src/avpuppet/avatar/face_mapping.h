@@ -248,6 +248,11 @@ class FaceStateStream {
                   std::size_t history = 0);
   FaceState Next(const articulatory::ParamsRecord& record);
   const RestCalibration& rest() const { return rest_; }
+  // The frames from now on are fitted with another model (live's online calibration), whose
+  // parameters are not comparable with the ones before: the faces so far are forgotten, and the
+  // rest calibrated anew from the next ones (until then the prior, with `aperture`: the new
+  // model's); the head motion keeps its reference.
+  void Restart(const LipAperture& aperture);
 
  private:
   FaceMapping mapping_;

@@ -279,6 +279,34 @@ TEST(FaceStateStream, StartsFromThePriorAndCalibratesAsFramesArrive) {
   EXPECT_EQ(streamed[40], streamed[39]);
 }
 
+// A restart (a new model) forgets the faces so far: the rest is the prior again, and the next
+// calibration is from the faces after it alone; a bounded history keeps the latest faces.
+TEST(FaceStateStream, ARestartCalibratesFromTheFacesAfterItAndTheHistoryIsBounded) {
+  const std::vector<ParamsRecord> track = SpeechTrack(160);
+  FaceMapping mapping;
+  mapping.min_calibration_frames = 50;
+  mapping.recalibrate_every = 10;
+  FaceStateStream stream(mapping, {}, TestAperture(), nullptr, /*history=*/60);
+  for (std::size_t i = 0; i < 80; ++i) stream.Next(track[i]);
+  EXPECT_TRUE(stream.rest().from_track);
+  stream.Restart(TestAperture());
+  EXPECT_FALSE(stream.rest().from_track);
+  EXPECT_DOUBLE_EQ(stream.rest().closed_jaw1, PriorRest(TestAperture(), mapping).closed_jaw1);
+  for (std::size_t i = 80; i < 129; ++i) stream.Next(track[i]);
+  EXPECT_FALSE(stream.rest().from_track);  // 49 faces since the restart
+  stream.Next(track[129]);
+  const std::vector<ParamsRecord> after(track.begin() + 80, track.begin() + 130);
+  EXPECT_DOUBLE_EQ(stream.rest().closed_aperture,
+                   CalibrateRest(after, TestAperture(), mapping).closed_aperture);
+  // 30 faces later the calibration is from the latest 60 only.
+  for (std::size_t i = 130; i < 160; ++i) stream.Next(track[i]);
+  const std::vector<ParamsRecord> latest(track.begin() + 100, track.end());
+  EXPECT_DOUBLE_EQ(stream.rest().closed_aperture,
+                   CalibrateRest(latest, TestAperture(), mapping).closed_aperture);
+  EXPECT_DOUBLE_EQ(stream.rest().closed_jaw1,
+                   CalibrateRest(latest, TestAperture(), mapping).closed_jaw1);
+}
+
 TEST(FaceMapping, FileSectionRoundTripOldFilesAndErrors) {
   testing::TempDir dir;
   // An old mapping file (no face_state) still loads both ways, with the defaults.

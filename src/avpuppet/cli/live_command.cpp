@@ -29,6 +29,7 @@ struct LiveFlags {
   std::string csv;
   bool window = false;
   bool side_by_side = false;
+  bool show_landmarks = false;
   std::string record;
   std::string avatar;
   bool plain_face = false;
@@ -79,6 +80,9 @@ int RunLive(const LiveFlags& f) {
   if (!f.mapping.empty()) options.mapping = avatar::LoadFaceMapping(f.mapping);
   options.view.window = f.window;
   options.view.side_by_side = f.side_by_side;
+  if (f.show_landmarks && !f.side_by_side)
+    throw std::invalid_argument("--show-landmarks draws on the speaker: give --side-by-side");
+  options.view.show_landmarks = f.show_landmarks;
   options.view.record = f.record;
   options.view.backend = f.backend;
   options.view.scene.view = puppet::ParseView(f.view);
@@ -153,6 +157,8 @@ Command RegisterLive(CLI::App& app) {
   c->add_flag("--window", f->window, "Show the avatar in a window (Esc or q closes it and stops)");
   c->add_flag("--side-by-side", f->side_by_side,
               "The speaker beside the avatar, in the window and the recording");
+  c->add_flag("--show-landmarks", f->show_landmarks,
+              "With --side-by-side: the tracked landmarks drawn on the speaker");
   c->add_option("--record", f->record,
                 "Record what the window shows (the avatar, at the input's frame rate, with a "
                 "file input's sound) to an MP4");

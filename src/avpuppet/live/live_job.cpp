@@ -117,6 +117,7 @@ LiveResult RunLive(const LiveOptions& options, tracking::FaceTracker& tracker) {
           if (auto latest = online->Latest(); latest != online_model) {
             online_model = std::move(latest);
             stream->SetModel(online_model.get());
+            faces.Restart(avatar::LipAperture::FromModel(*online_model));
           }
         }
         std::optional<FaceState> measured;
@@ -136,6 +137,12 @@ LiveResult RunLive(const LiveOptions& options, tracking::FaceTracker& tracker) {
           v.index = frame.index;
           v.state = state;
           if (options.view.side_by_side) v.speaker = frame.image;
+          if (options.view.show_landmarks) {
+            v.tracked.frame = frame.index;
+            v.tracked.success = record.has_landmarks;
+            v.tracked.confidence = record.confidence;
+            v.tracked.landmarks = record.landmarks;
+          }
           v.captured = captured;
           view->Post(std::move(v));
         }

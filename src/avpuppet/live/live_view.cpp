@@ -17,6 +17,7 @@
 #include "avpuppet/render/renderer.h"
 #include "avpuppet/video/ffmpeg_encoder.h"
 #include "avpuppet/video/ffprobe.h"
+#include "avpuppet/video/video_writer.h"
 
 namespace avp::live {
 
@@ -107,7 +108,10 @@ void LiveView::Impl::Draw(ViewFrame& frame) {
   if (options.side_by_side) {
     if (frame.speaker.empty())
       throw std::invalid_argument("side by side needs the speaker's frame");
-    picture = puppet::SideBySide(frame.speaker, picture);
+    picture = puppet::SideBySide(options.show_landmarks
+                                     ? video::DrawTrackOverlay(frame.speaker, frame.tracked)
+                                     : frame.speaker,
+                                 picture);
   }
   if (window) window->Show(picture);
   const double shown_ms =

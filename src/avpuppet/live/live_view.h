@@ -32,6 +32,7 @@ struct ViewOptions {
   bool window = false;        // show it in a window
   bool side_by_side = false;  // the speaker's frame beside the avatar (window and recording)
   int speaker_width = 0, speaker_height = 0;  // the speaker's frames' size, with side_by_side
+  bool show_landmarks = false;   // the tracked landmarks drawn on the speaker (side_by_side)
   std::filesystem::path record;  // an MP4 (or .mov, .mkv) of what is drawn; empty: none
   double fps = 25.0;             // the input's frame rate (the recording's)
   std::filesystem::path audio;   // the recording's sound (a file input); empty: silent
@@ -41,7 +42,8 @@ struct ViewOptions {
 struct ViewFrame {
   long long index = 0;  // the input's frame index (the recording fills the gaps)
   FaceState state;
-  Image speaker;  // BGR, with side_by_side
+  Image speaker;        // BGR, with side_by_side
+  TrackRecord tracked;  // the speaker's landmarks, with show_landmarks
   Clock::time_point captured;
 };
 
