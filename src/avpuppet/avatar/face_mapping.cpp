@@ -427,11 +427,16 @@ std::vector<ParamsRecord> DrivenTrack(const std::vector<ParamsRecord>& track,
   const auto series = [&](const std::string& channel, auto&& value) {
     ManipulateChannel(track, driven, manipulations, channel, value);
   };
-  for (const auto& [member, name] : Eyelids::kChannels)
+  // (Each member copied out of the channel: clang 14 cannot capture a structured binding.)
+  for (const auto& channel : Eyelids::kChannels) {
+    double Eyelids::*member = channel.member;
     series("eyelids", [member](ParamsRecord& r) -> double& { return r.eyelid.*member; });
-  for (const auto& [member, name] : Tongue::kChannels)
+  }
+  for (const auto& channel : Tongue::kChannels) {
+    double Tongue::*member = channel.member;
     if (member != &Tongue::jh)
       series("tongue", [member](ParamsRecord& r) -> double& { return r.tongue.*member; });
+  }
   using articulatory::HeadPose;
   for (double HeadPose::*member : {&HeadPose::rx_rad, &HeadPose::ry_rad, &HeadPose::rz_rad})
     series("head_rotation", [member](ParamsRecord& r) -> double& { return r.pose.*member; });
