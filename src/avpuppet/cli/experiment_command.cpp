@@ -3,7 +3,9 @@
 #include <cmath>
 #include <cstdio>
 #include <memory>
+#include <optional>
 #include <set>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -11,7 +13,9 @@
 #include "avpuppet/cli/serve_until_signal.h"
 #include "avpuppet/experiment/answers_csv.h"
 #include "avpuppet/experiment/experiment_db.h"
+#include "avpuppet/experiment/experiment_page.h"
 #include "avpuppet/experiment/experiment_server.h"
+#include "avpuppet/experiment/headphone_screen.h"
 
 namespace avp::cli {
 namespace {
@@ -20,6 +24,8 @@ struct ServeFlags {
   std::string manifest, db;
   std::vector<std::string> groups;
   double time_limit_s = 4.0;
+  std::string headphone_check = "flag";
+  std::string consent, instructions;
   experiment::DesignOptions design;
   experiment::ExperimentServerOptions server;
 };
@@ -31,6 +37,14 @@ int RunServe(ServeFlags& f) {
       f.design.groups.push_back(experiment::ParseGroup(spec));
   }
   f.design.time_limit_ms = static_cast<int>(std::lround(f.time_limit_s * 1000.0));
+  const std::optional<experiment::HeadphoneRule> rule =
+      experiment::ParseHeadphoneRule(f.headphone_check);
+  if (!rule)
+    throw std::runtime_error("--headphone-check must be flag, exclude or off, not '" +
+                             f.headphone_check + "'");
+  f.design.headphone_check = *rule;
+  if (!f.consent.empty()) f.server.consent = experiment::ReadPageText(f.consent);
+  if (!f.instructions.empty()) f.server.instructions = experiment::ReadPageText(f.instructions);
   const bool generated = f.server.admin_token.empty();
   if (generated) f.server.admin_token = experiment::RandomToken();
   experiment::Manifest manifest = experiment::ReadManifest(f.manifest);
@@ -74,15 +88,24 @@ int RunExport(const ExportFlags& f) {
 int RunStatus(const std::string& path) {
   experiment::ExperimentDb db = experiment::ExperimentDb::Open(path);
   const std::vector<experiment::Progress> progress = db.ListProgress();
-  std::printf("%-20s %-10s %9s %8s  %s\n", "participant", "group", "answered", "replayed",
-              "registered (UTC)");
-  int done = 0;
+  const bool exclude = db.design().headphone_check == experiment::HeadphoneRule::kExclude;
+  std::printf("%-20s %-10s %9s %8s  %-14s %s\n", "participant", "group", "answered", "replayed",
+              "headphones", "registered (UTC)");
+  int done = 0, excluded = 0;
   for (const experiment::Progress& p : progress) {
-    std::printf("%-20s %-10s %4d/%-4d %8d  %s\n", p.participant.c_str(), p.group.c_str(),
-                p.answered, p.total, p.replayed, p.registered_at.c_str());
-    done += p.answered == p.total;
+    std::string headphones(experiment::HeadphoneStatusName(p.headphones));
+    if (p.headphones == experiment::HeadphoneStatus::kPassed ||
+        p.headphones == experiment::HeadphoneStatus::kFailed)
+      headphones += " " + std::to_string(p.headphones_correct) + "/" +
+                    std::to_string(experiment::HeadphoneScreenOptions().trials);
+    std::printf("%-20s %-10s %4d/%-4d %8d  %-14s %s\n", p.participant.c_str(), p.group.c_str(),
+                p.answered, p.total, p.replayed, headphones.c_str(), p.registered_at.c_str());
+    const bool out = exclude && p.headphones == experiment::HeadphoneStatus::kFailed;
+    done += p.answered == p.total && !out;
+    excluded += out;
   }
-  std::printf("%zu participants, %d finished\n", progress.size(), done);
+  std::printf("%zu participants, %d finished, %d excluded by the headphone screening\n",
+              progress.size(), done, excluded);
   return 0;
 }
 
@@ -132,6 +155,23 @@ Command RegisterExperiment(CLI::App& app) {
   s->add_option("--time-limit", serve->time_limit_s,
                 "Response limit in seconds, counted from the stimulus's onset")
       ->check(CLI::Range(0.5, 600.0))
+      ->capture_default_str();
+  s->add_option("--headphone-check", serve->headphone_check,
+                "Headphone screening before the practice (Woods et al. 2017, 6 trials, pass at "
+                "5): flag keeps those who fail and marks them in answers.csv, exclude ends "
+                "their session, off skips it")
+      ->capture_default_str();
+  s->add_option("--consent", serve->consent,
+                "Consent page shown before registering (Markdown .md or HTML .html, UTF-8, any "
+                "language); registering means agreeing")
+      ->check(CLI::ExistingFile);
+  s->add_option("--instructions", serve->instructions,
+                "Instructions shown after registering, before the volume calibration (Markdown "
+                ".md or HTML .html)")
+      ->check(CLI::ExistingFile);
+  s->add_option("--keys", serve->server.keys,
+                "Keyboard key of each response button, in button order (e.g. bdgvz); the "
+                "buttons work too")
       ->capture_default_str();
 
   auto export_flags = std::make_shared<ExportFlags>();

@@ -14,7 +14,8 @@ std::string AnswersCsv(const std::vector<AnswerRow>& rows) {
             std::to_string(r.trial) + "," + s.vowel + "," + s.consonant + "," + s.item + "," +
             std::string(ModalityName(s.modality)) + "," + SnrCell(s.snr) + "," +
             r.response.value_or("") + "," + (correct ? "1" : "0") + "," +
-            (r.rt_ms ? std::to_string(*r.rt_ms) : "") + "\n";
+            (r.rt_ms ? std::to_string(*r.rt_ms) : "") + "," +
+            std::string(HeadphoneStatusName(r.headphones)) + "\n";
   }
   return text;
 }

@@ -38,6 +38,25 @@ Group ParseGroup(const std::string& spec) {
   return group;
 }
 
+std::string_view HeadphoneRuleName(HeadphoneRule rule) {
+  switch (rule) {
+    case HeadphoneRule::kOff:
+      return "off";
+    case HeadphoneRule::kFlag:
+      return "flag";
+    case HeadphoneRule::kExclude:
+      return "exclude";
+  }
+  return "off";
+}
+
+std::optional<HeadphoneRule> ParseHeadphoneRule(std::string_view name) {
+  for (const HeadphoneRule rule :
+       {HeadphoneRule::kOff, HeadphoneRule::kFlag, HeadphoneRule::kExclude})
+    if (HeadphoneRuleName(rule) == name) return rule;
+  return std::nullopt;
+}
+
 std::string DesignOptions::Check(const Manifest& manifest) const {
   if (groups.empty()) return "no groups";
   std::set<std::string> names;

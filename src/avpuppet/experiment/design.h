@@ -12,7 +12,9 @@
 
 #include <cstdint>
 #include <map>
+#include <optional>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "avpuppet/experiment/manifest.h"
@@ -30,11 +32,22 @@ std::vector<Group> DefaultGroups();
 // "human=HAO,HAV" -> {human, {HAO, HAV}}. Throws std::invalid_argument on a bad spec.
 Group ParseGroup(const std::string& spec);
 
+// What a failed headphone screening (headphone_screen.h) does to a participant's session.
+enum class HeadphoneRule {
+  kOff,   // no screening
+  kFlag,  // screened; a failure is recorded (answers.csv's headphones column), the session goes on
+  kExclude,  // screened; a failure ends the session before the practice block
+};
+std::string_view HeadphoneRuleName(HeadphoneRule rule);  // "off", "flag", "exclude"
+std::optional<HeadphoneRule> ParseHeadphoneRule(std::string_view name);
+
 struct DesignOptions {
   std::vector<Group> groups = DefaultGroups();
   int repetitions = 2;       // presentations of each stimulus per block
   int practice = 3;          // trials in the practice block (0: none)
   int time_limit_ms = 4000;  // response limit, counted from the stimulus's onset
+  // Off here, so a design made in code runs no screening; `experiment serve` defaults to flag.
+  HeadphoneRule headphone_check = HeadphoneRule::kOff;
 
   // Empty if usable with `manifest`, else why not (e.g. a group with no stimuli).
   std::string Check(const Manifest& manifest) const;

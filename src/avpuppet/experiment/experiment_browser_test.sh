@@ -60,14 +60,36 @@ expect_error "short admin token" "at least 16 characters" \
 expect_error "export of no database" "no such database" \
   "$bin" experiment export --db "$tmp/none.sqlite" -o "$tmp/a.csv"
 
+# The researcher's texts, in German: the consent page in HTML, the instructions in Markdown.
+printf '<h1>Einverständniserklärung</h1>\n<p>Ich nehme freiwillig teil.</p>\n' >"$tmp/consent.html"
+printf '# Anleitung\n\nBitte setzen Sie **Kopfhörer** auf.\n' >"$tmp/instructions.md"
+printf 'plain text\n' >"$tmp/consent.txt"
+expect_error "consent in an unknown format" "Markdown (.md) or HTML (.html)" \
+  "$bin" experiment serve --manifest "$tmp/stimuli/manifest.csv" --db "$tmp/x.sqlite" --port 0 \
+  --consent "$tmp/consent.txt"
+expect_error "bad headphone rule" "headphone-check" \
+  "$bin" experiment serve --manifest "$tmp/stimuli/manifest.csv" --db "$tmp/x.sqlite" --port 0 \
+  --headphone-check maybe
+expect_error "fewer keys than buttons" "only 1 response keys" \
+  "$bin" experiment serve --manifest "$tmp/stimuli/manifest.csv" --db "$tmp/x.sqlite" --port 0 \
+  --keys b
+
 AVP_CHROMIUM=$chromium node "$here/experiment_browser_test.mjs" "$bin" \
-  "$tmp/stimuli/manifest.csv" "$tmp/results.sqlite" "$tmp/answers.csv" || die "browser test"
+  "$tmp/stimuli/manifest.csv" "$tmp/consent.html" "$tmp/instructions.md" "$tmp" ||
+  die "browser test"
 
 expect_error "restart with other settings" "other settings" \
   "$bin" experiment serve --manifest "$tmp/stimuli/manifest.csv" --db "$tmp/results.sqlite" \
   --port 0 --practice 2 --repetitions 2 --time-limit 2
+expect_error "restart with another headphone rule" "other settings" \
+  "$bin" experiment serve --manifest "$tmp/stimuli/manifest.csv" --db "$tmp/results.sqlite" \
+  --port 0 --practice 2 --repetitions 1 --time-limit 6 --headphone-check flag
 "$bin" experiment status --db "$tmp/results.sqlite" >"$tmp/status" || die "status failed"
-grep -q "^1 participants, 1 finished$" "$tmp/status" || die "status: $(cat "$tmp/status")"
-grep -Eq "^browser-1 +(human|avatar) +10/10 +1  " "$tmp/status" || die "status: $(cat "$tmp/status")"
+grep -q "^2 participants, 1 finished, 1 excluded by the headphone screening$" "$tmp/status" ||
+  die "status: $(cat "$tmp/status")"
+grep -Eq "^browser-1 +(human|avatar) +10/10 +1  passed 5/6 " "$tmp/status" ||
+  die "status: $(cat "$tmp/status")"
+grep -Eq "^browser-2 +(human|avatar) +0/10 +0  failed 0/6 " "$tmp/status" ||
+  die "status: $(cat "$tmp/status")"
 echo "ok: status"
 echo "experiment_browser_test: all passed"

@@ -16,7 +16,7 @@ namespace fs = std::filesystem;
 using nlohmann::json;
 
 // Bumped with every change of the tables below; a database of another version is refused.
-constexpr const char* kSchemaVersion = "1";
+constexpr const char* kSchemaVersion = "2";  // 2: consent and the headphone screening
 
 constexpr const char* kSchema = R"sql(
 CREATE TABLE IF NOT EXISTS settings(key TEXT PRIMARY KEY, value TEXT NOT NULL);
@@ -25,7 +25,8 @@ CREATE TABLE IF NOT EXISTS stimuli(
   vowel TEXT NOT NULL, modality TEXT NOT NULL, snr_db TEXT NOT NULL, speaker TEXT NOT NULL);
 CREATE TABLE IF NOT EXISTS participants(
   ordinal INTEGER PRIMARY KEY AUTOINCREMENT, id TEXT NOT NULL UNIQUE, token TEXT NOT NULL UNIQUE,
-  grp TEXT NOT NULL, seed INTEGER NOT NULL, registered_at TEXT NOT NULL);
+  grp TEXT NOT NULL, seed INTEGER NOT NULL, registered_at TEXT NOT NULL, consented_at TEXT,
+  headphones TEXT NOT NULL DEFAULT 'untested');
 CREATE TABLE IF NOT EXISTS trials(
   participant TEXT NOT NULL REFERENCES participants(id), seq INTEGER NOT NULL,
   block INTEGER NOT NULL, block_vowel TEXT NOT NULL, trial INTEGER NOT NULL,
@@ -35,7 +36,18 @@ CREATE TABLE IF NOT EXISTS answers(
   participant TEXT NOT NULL, seq INTEGER NOT NULL, response TEXT, rt_ms INTEGER,
   answered_at TEXT NOT NULL, PRIMARY KEY(participant, seq),
   FOREIGN KEY(participant, seq) REFERENCES trials(participant, seq)) WITHOUT ROWID;
+CREATE TABLE IF NOT EXISTS headphone_trials(
+  participant TEXT NOT NULL REFERENCES participants(id), trial INTEGER NOT NULL,
+  quiet INTEGER NOT NULL, antiphase INTEGER NOT NULL, response INTEGER, answered_at TEXT,
+  PRIMARY KEY(participant, trial)) WITHOUT ROWID;
 )sql";
+
+HeadphoneStatus ParseHeadphoneStatus(const std::string& name) {
+  for (const HeadphoneStatus s : {HeadphoneStatus::kUntested, HeadphoneStatus::kPending,
+                                  HeadphoneStatus::kPassed, HeadphoneStatus::kFailed})
+    if (HeadphoneStatusName(s) == name) return s;
+  throw std::runtime_error("bad headphone status '" + name + "' in the database");
+}
 
 json DesignJson(const DesignOptions& d) {
   json groups = json::array();
@@ -47,7 +59,8 @@ json DesignJson(const DesignOptions& d) {
   return {{"groups", groups},
           {"repetitions", d.repetitions},
           {"practice", d.practice},
-          {"time_limit_ms", d.time_limit_ms}};
+          {"time_limit_ms", d.time_limit_ms},
+          {"headphone_check", HeadphoneRuleName(d.headphone_check)}};
 }
 
 DesignOptions DesignFromJson(const json& j) {
@@ -65,6 +78,10 @@ DesignOptions DesignFromJson(const json& j) {
   d.repetitions = j.at("repetitions").get<int>();
   d.practice = j.at("practice").get<int>();
   d.time_limit_ms = j.at("time_limit_ms").get<int>();
+  const std::optional<HeadphoneRule> rule =
+      ParseHeadphoneRule(j.at("headphone_check").get<std::string>());
+  if (!rule) throw std::runtime_error("unknown headphone_check " + j.at("headphone_check").dump());
+  d.headphone_check = *rule;
   return d;
 }
 
@@ -92,6 +109,20 @@ Stimulus ReadStimulus(const sql::Statement& s, int first) {
 }
 
 }  // namespace
+
+std::string_view HeadphoneStatusName(HeadphoneStatus status) {
+  switch (status) {
+    case HeadphoneStatus::kUntested:
+      return "untested";
+    case HeadphoneStatus::kPending:
+      return "pending";
+    case HeadphoneStatus::kPassed:
+      return "passed";
+    case HeadphoneStatus::kFailed:
+      return "failed";
+  }
+  return "untested";
+}
 
 std::string RandomToken() {
   std::random_device device;  // /dev/urandom on Linux
@@ -171,7 +202,8 @@ void ExperimentDb::LoadStored() {
   while (s.Step()) stimuli_.push_back(ReadStimulus(s, 0));
 }
 
-Registration ExperimentDb::Register(const std::optional<std::string>& requested_id) {
+Registration ExperimentDb::Register(const std::optional<std::string>& requested_id,
+                                    bool consented) {
   if (requested_id && !ValidId(*requested_id))
     throw std::invalid_argument("participant id must be 1-64 letters, digits, '.', '_' or '-'");
   std::lock_guard lock(*mutex_);
@@ -211,15 +243,32 @@ Registration ExperimentDb::Register(const std::optional<std::string>& requested_
   const Group& group = design_.groups[AssignGroup(counts, seed)];
   Registration registration{{id, group.name, seed}, RandomToken()};
 
+  const bool screened = design_.headphone_check != HeadphoneRule::kOff;
+  const std::string now = UtcNow();
   sql::Statement(*db_,
-                 "INSERT INTO participants(id, token, grp, seed, registered_at) "
-                 "VALUES(?, ?, ?, ?, ?)")
+                 "INSERT INTO participants(id, token, grp, seed, registered_at, consented_at, "
+                 "headphones) VALUES(?, ?, ?, ?, ?, ?, ?)")
       .Bind(1, std::string_view(id))
       .Bind(2, std::string_view(registration.token))
       .Bind(3, std::string_view(group.name))
       .Bind(4, static_cast<std::int64_t>(seed))
-      .Bind(5, std::string_view(UtcNow()))
+      .Bind(5, std::string_view(now))
+      .Bind(6, consented ? std::optional<std::string>(now) : std::nullopt)
+      .Bind(7,
+            HeadphoneStatusName(screened ? HeadphoneStatus::kPending : HeadphoneStatus::kUntested))
       .Run();
+  if (screened) {
+    sql::Statement screen(*db_,
+                          "INSERT INTO headphone_trials(participant, trial, quiet, antiphase) "
+                          "VALUES(?, ?, ?, ?)");
+    const std::vector<HeadphoneTrialPlan> trials = PlanHeadphoneScreen(seed);
+    for (std::size_t i = 0; i < trials.size(); ++i) {
+      screen.Bind(1, std::string_view(id)).Bind(2, static_cast<std::int64_t>(i + 1));
+      screen.Bind(3, std::int64_t{trials[i].quiet}).Bind(4, std::int64_t{trials[i].antiphase});
+      screen.Run();
+      screen.Reset();
+    }
+  }
   sql::Statement insert(*db_,
                         "INSERT INTO trials(participant, seq, block, block_vowel, trial, "
                         "stimulus) VALUES(?, ?, ?, ?, ?, ?)");
@@ -268,6 +317,88 @@ constexpr const char* kTrialColumns =
 
 }  // namespace
 
+SessionPhase ExperimentDb::PhaseLocked(const std::string& participant) {
+  sql::Statement s(*db_,
+                   "SELECT headphones, NOT EXISTS (SELECT 1 FROM trials t WHERE t.participant = "
+                   "p.id AND NOT EXISTS (SELECT 1 FROM answers a WHERE a.participant = "
+                   "t.participant AND a.seq = t.seq)) FROM participants p WHERE p.id = ?");
+  if (!s.Bind(1, std::string_view(participant)).Step())
+    throw NotFound("no participant '" + participant + "'");
+  const HeadphoneStatus headphones = ParseHeadphoneStatus(s.Text(0));
+  if (headphones == HeadphoneStatus::kPending) return SessionPhase::kHeadphones;
+  if (headphones == HeadphoneStatus::kFailed && design_.headphone_check == HeadphoneRule::kExclude)
+    return SessionPhase::kExcluded;
+  return s.Integer(1) != 0 ? SessionPhase::kDone : SessionPhase::kTrials;
+}
+
+HeadphoneStatus ExperimentDb::Headphones(const std::string& participant) {
+  std::lock_guard lock(*mutex_);
+  sql::Statement s(*db_, "SELECT headphones FROM participants WHERE id = ?");
+  if (!s.Bind(1, std::string_view(participant)).Step())
+    throw NotFound("no participant '" + participant + "'");
+  return ParseHeadphoneStatus(s.Text(0));
+}
+
+SessionPhase ExperimentDb::Phase(const std::string& participant) {
+  std::lock_guard lock(*mutex_);
+  return PhaseLocked(participant);
+}
+
+std::optional<HeadphoneTrialView> ExperimentDb::NextHeadphoneTrial(const std::string& participant) {
+  std::lock_guard lock(*mutex_);
+  sql::Statement s(*db_,
+                   "SELECT trial, quiet, antiphase, (SELECT COUNT(*) FROM headphone_trials b "
+                   "WHERE b.participant = h.participant) FROM headphone_trials h "
+                   "WHERE participant = ? AND response IS NULL ORDER BY trial LIMIT 1");
+  if (!s.Bind(1, std::string_view(participant)).Step()) return std::nullopt;
+  return HeadphoneTrialView{static_cast<int>(s.Integer(0)),
+                            static_cast<int>(s.Integer(3)),
+                            {static_cast<int>(s.Integer(1)), static_cast<int>(s.Integer(2))}};
+}
+
+AnswerOutcome ExperimentDb::RecordHeadphoneAnswer(const std::string& participant, int trial,
+                                                  int response) {
+  std::lock_guard lock(*mutex_);
+  sql::Transaction transaction(*db_);
+  sql::Statement row(*db_,
+                     "SELECT response FROM headphone_trials WHERE participant = ? AND trial = ?");
+  if (!row.Bind(1, std::string_view(participant)).Bind(2, std::int64_t{trial}).Step())
+    throw NotFound("no headphone screening trial " + std::to_string(trial) +
+                   " for this participant");
+  if (!row.IsNull(0)) return AnswerOutcome::kDuplicate;  // rolls back: changes nothing
+  sql::Statement next(*db_,
+                      "SELECT MIN(trial) FROM headphone_trials WHERE participant = ? AND "
+                      "response IS NULL");
+  next.Bind(1, std::string_view(participant)).Step();
+  if (next.Integer(0) != trial)
+    throw Conflict("screening trial " + std::to_string(trial) + " is not the next one (" +
+                   std::to_string(next.Integer(0)) + " is)");
+  if (response < 1 || response > 3)
+    throw std::invalid_argument("a screening response is 1, 2 or 3, not " +
+                                std::to_string(response));
+  sql::Statement(*db_,
+                 "UPDATE headphone_trials SET response = ?, answered_at = ? WHERE "
+                 "participant = ? AND trial = ?")
+      .Bind(1, std::int64_t{response})
+      .Bind(2, std::string_view(UtcNow()))
+      .Bind(3, std::string_view(participant))
+      .Bind(4, std::int64_t{trial})
+      .Run();
+  sql::Statement tally(*db_,
+                       "SELECT SUM(response IS NULL), SUM(response = quiet) FROM "
+                       "headphone_trials WHERE participant = ?");
+  tally.Bind(1, std::string_view(participant)).Step();
+  if (tally.Integer(0) == 0) {  // the last one: the outcome
+    const bool passed = tally.Integer(1) >= HeadphoneScreenOptions().pass_correct;
+    sql::Statement(*db_, "UPDATE participants SET headphones = ? WHERE id = ?")
+        .Bind(1, HeadphoneStatusName(passed ? HeadphoneStatus::kPassed : HeadphoneStatus::kFailed))
+        .Bind(2, std::string_view(participant))
+        .Run();
+  }
+  transaction.Commit();
+  return AnswerOutcome::kRecorded;
+}
+
 std::optional<TrialView> ExperimentDb::NextTrial(const std::string& participant) {
   std::lock_guard lock(*mutex_);
   sql::Statement s(*db_, std::string(kTrialColumns) +
@@ -307,6 +438,14 @@ AnswerOutcome ExperimentDb::RecordAnswer(const std::string& participant, int seq
                       "a.seq = t.seq)");
   next.Bind(1, std::string_view(participant)).Step();
   if (next.IsNull(0)) throw Conflict("this participant's session is over");
+  switch (PhaseLocked(participant)) {
+    case SessionPhase::kHeadphones:
+      throw Conflict("the headphone screening comes before the trials");
+    case SessionPhase::kExcluded:
+      throw Conflict("this participant's session is over (excluded by the headphone screening)");
+    default:
+      break;
+  }
   if (next.Integer(0) != seq)
     throw Conflict("trial " + std::to_string(seq) + " is not this participant's next trial (" +
                    std::to_string(next.Integer(0)) + " is)");
@@ -352,11 +491,14 @@ std::vector<Progress> ExperimentDb::ListProgress() {
                    "(SELECT COUNT(*) FROM answers a WHERE a.participant = p.id), "
                    "(SELECT COUNT(*) FROM trials t WHERE t.participant = p.id), p.registered_at, "
                    "(SELECT COUNT(*) FROM trials t WHERE t.participant = p.id AND "
-                   "t.presentations > 1) FROM participants p ORDER BY p.ordinal");
+                   "t.presentations > 1), p.headphones, "
+                   "(SELECT COUNT(*) FROM headphone_trials h WHERE h.participant = p.id AND "
+                   "h.response = h.quiet) FROM participants p ORDER BY p.ordinal");
   std::vector<Progress> list;
   while (s.Step())
     list.push_back({s.Text(0), s.Text(1), static_cast<int>(s.Integer(2)),
-                    static_cast<int>(s.Integer(3)), s.Text(4), static_cast<int>(s.Integer(5))});
+                    static_cast<int>(s.Integer(3)), s.Text(4), static_cast<int>(s.Integer(5)),
+                    ParseHeadphoneStatus(s.Text(6)), static_cast<int>(s.Integer(7))});
   return list;
 }
 
@@ -364,7 +506,7 @@ std::vector<AnswerRow> ExperimentDb::Answers() {
   std::lock_guard lock(*mutex_);
   sql::Statement s(*db_,
                    "SELECT p.id, p.grp, t.block, t.trial, s.file, s.item, s.consonant, s.vowel, "
-                   "s.modality, s.snr_db, s.speaker, a.response, a.rt_ms "
+                   "s.modality, s.snr_db, s.speaker, a.response, a.rt_ms, p.headphones "
                    "FROM answers a JOIN trials t ON t.participant = a.participant AND "
                    "t.seq = a.seq JOIN participants p ON p.id = a.participant "
                    "JOIN stimuli s ON s.id = t.stimulus ORDER BY p.ordinal, t.seq");
@@ -372,7 +514,7 @@ std::vector<AnswerRow> ExperimentDb::Answers() {
   while (s.Step())
     rows.push_back({s.Text(0), s.Text(1), static_cast<int>(s.Integer(2)),
                     static_cast<int>(s.Integer(3)), ReadStimulus(s, 4), s.OptionalText(11),
-                    s.OptionalInteger(12)});
+                    s.OptionalInteger(12), ParseHeadphoneStatus(s.Text(13))});
   return rows;
 }
 

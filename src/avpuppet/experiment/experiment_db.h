@@ -4,12 +4,17 @@
 //
 // Tables: settings(key, value)  -- "design": the DesignOptions as JSON
 //         stimuli(id, file, item, consonant, vowel, modality, snr_db, speaker)
-//         participants(id, token, grp, seed, registered_at)
+//         participants(id, token, grp, seed, registered_at, consented_at, headphones)
+//                                               -- headphones: untested|pending|passed|failed
 //         trials(participant, seq, block, block_vowel, trial, stimulus, presentations)
 //                                               -- planned at registration; videos sent
 //         answers(participant, seq, response, rt_ms, answered_at)        -- NULL response: time-out
-// Registration (participant + whole plan) and each answer are one transaction each; a call
-// returns only after its commit, so what it reports is on disk (synchronous=FULL).
+//         headphone_trials(participant, trial, quiet, antiphase, response, answered_at)
+//                                               -- the screening (headphone_screen.h), planned
+//                                                  at registration unless the rule is off
+// Registration (participant + whole plan) and each answer (of the screening too) are one
+// transaction each; a call returns only after its commit, so what it reports is on disk
+// (synchronous=FULL).
 //
 // Thread safety: every member function may be called from any thread; calls are serialised.
 #pragma once
@@ -24,6 +29,7 @@
 #include <vector>
 
 #include "avpuppet/experiment/design.h"
+#include "avpuppet/experiment/headphone_screen.h"
 #include "avpuppet/experiment/manifest.h"
 #include "avpuppet/sql/sqlite.h"
 
@@ -39,10 +45,30 @@ class NotFound : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
+// A participant's headphone screening: not run (the rule was off at registration), not
+// finished, or its outcome.
+enum class HeadphoneStatus { kUntested, kPending, kPassed, kFailed };
+std::string_view HeadphoneStatusName(HeadphoneStatus status);  // "untested", "pending", ...
+
+// Where a participant's session stands.
+enum class SessionPhase {
+  kHeadphones,  // the screening is not finished: no trial before it
+  kTrials,      // practice or test trials to answer
+  kDone,        // every trial answered
+  kExcluded,    // failed the screening under HeadphoneRule::kExclude: the session is over
+};
+
 struct Participant {
   std::string id;
   std::string group;
   std::uint64_t seed = 0;
+};
+
+// A screening trial as the server needs it (the page gets only its number).
+struct HeadphoneTrialView {
+  int trial = 0;   // 1-based
+  int trials = 0;  // in the screening
+  HeadphoneTrialPlan plan;
 };
 
 struct Registration {
@@ -73,6 +99,8 @@ struct Progress {
   int answered = 0, total = 0;
   std::string registered_at;  // UTC, ISO 8601
   int replayed = 0;           // trials whose video was sent more than once (reloads)
+  HeadphoneStatus headphones = HeadphoneStatus::kUntested;
+  int headphones_correct = 0;  // screening trials answered right
 };
 
 // One row of answers.csv (docs: answers format).
@@ -82,6 +110,7 @@ struct AnswerRow {
   Stimulus stimulus;
   std::optional<std::string> response;
   std::optional<std::int64_t> rt_ms;
+  HeadphoneStatus headphones = HeadphoneStatus::kUntested;  // the participant's screening
 };
 
 class ExperimentDb {
@@ -101,10 +130,23 @@ class ExperimentDb {
 
   // Registers a participant with `requested_id` (letters, digits, . _ -; at most 64) or a
   // generated one (P001, P002, ...), assigns the group and plans the session. Throws
-  // std::invalid_argument for a bad id, Conflict for one already registered.
-  Registration Register(const std::optional<std::string>& requested_id);
+  // std::invalid_argument for a bad id, Conflict for one already registered. Plans the
+  // headphone screening too unless the design's rule is off. `consented`: the participant
+  // agreed to the consent page (its time is stored).
+  Registration Register(const std::optional<std::string>& requested_id, bool consented = false);
   std::optional<Participant> FindByToken(const std::string& token);
-  // The participant's first unanswered trial; nullopt when the session is over.
+  SessionPhase Phase(const std::string& participant);
+  HeadphoneStatus Headphones(const std::string& participant);
+  // The participant's first unanswered screening trial; nullopt when there is none.
+  std::optional<HeadphoneTrialView> NextHeadphoneTrial(const std::string& participant);
+  // Records the answer (1..3, the position picked as the quietest) to screening trial `trial`
+  // in its own transaction; the last one also stores the outcome. A repeat of an answered
+  // trial is kDuplicate. Throws NotFound, Conflict (not the next screening trial) or
+  // std::invalid_argument (a response outside 1..3) as RecordAnswer.
+  AnswerOutcome RecordHeadphoneAnswer(const std::string& participant, int trial, int response);
+
+  // The participant's first unanswered trial; nullopt when the session is over. Whether it
+  // may be shown yet is Phase()'s to say.
   std::optional<TrialView> NextTrial(const std::string& participant);
   // The participant's trial `seq` (answered or not). Throws NotFound.
   TrialView Trial(const std::string& participant, int seq);
@@ -112,6 +154,7 @@ class ExperimentDb {
   // answered trial is kDuplicate and changes nothing. Throws NotFound for a seq the participant
   // does not have, Conflict for one that is not their next trial, std::invalid_argument for a
   // response that is not one of the trial's choices or an rt_ms outside 0..time limit.
+  // Conflict too while the screening is unfinished, and after it excluded the participant.
   AnswerOutcome RecordAnswer(const std::string& participant, int seq, const Answer& answer);
 
   // Counts one more sending of trial `seq`'s video (a reload mid-trial sends it again).
@@ -124,6 +167,7 @@ class ExperimentDb {
  private:
   ExperimentDb(const std::filesystem::path& path);
   void LoadStored();
+  SessionPhase PhaseLocked(const std::string& participant);
 
   std::unique_ptr<std::mutex> mutex_ = std::make_unique<std::mutex>();
   std::unique_ptr<sql::Database> db_;

@@ -159,7 +159,7 @@ TEST_F(ExperimentDbTest, RefusesAnotherManifestOrDesign) {
     raw.Execute("UPDATE settings SET value = '0' WHERE key = 'schema'");
   }
   EXPECT_EQ(ErrorOf([&] { ExperimentDb::Open(path_); }),
-            path_.string() + ": made by another version of avpuppet (schema 0, this one reads 1)");
+            path_.string() + ": made by another version of avpuppet (schema 0, this one reads 2)");
   EXPECT_NE(ErrorOf([&] { Create(); }).find("made by another version"), std::string::npos);
 }
 
@@ -181,7 +181,7 @@ TEST_F(ExperimentDbTest, ExportsTheAnswersFormat) {
     return "p7," + group + "," + block + "," +
            std::to_string(rows[static_cast<std::size_t>(i)].trial) + "," + s.vowel + "," +
            s.consonant + "," + s.item + "," + std::string(ModalityName(s.modality)) + ",," + tail +
-           "\n";
+           ",untested\n";
   };
   const TrialView t2 = db.Trial(id, 2), t3 = db.Trial(id, 3), t4 = db.Trial(id, 4);
   const std::string expected =
@@ -194,6 +194,73 @@ TEST_F(ExperimentDbTest, ExportsTheAnswersFormat) {
   EXPECT_EQ(t2.block, 0);
   WriteAnswersCsv(dir_ / "answers.csv", rows);
   EXPECT_TRUE(std::filesystem::exists(dir_ / "answers.csv"));
+}
+
+// Answers the participant's screening: `right` trials with the target, the rest with the
+// antiphase tone (a loudspeaker listener's pick).
+void AnswerScreening(ExperimentDb& db, const std::string& id, int right) {
+  for (int n = 0; n < 6; ++n) {
+    const std::optional<HeadphoneTrialView> h = db.NextHeadphoneTrial(id);
+    ASSERT_TRUE(h);
+    EXPECT_EQ(h->trial, n + 1);
+    EXPECT_EQ(h->trials, 6);
+    EXPECT_EQ(db.Phase(id), SessionPhase::kHeadphones);
+    EXPECT_EQ(db.RecordHeadphoneAnswer(id, h->trial, n < right ? h->plan.quiet : h->plan.antiphase),
+              AnswerOutcome::kRecorded);
+  }
+  EXPECT_FALSE(db.NextHeadphoneTrial(id));
+}
+
+TEST_F(ExperimentDbTest, HeadphoneScreeningComesFirstAndPassesAtFiveRight) {
+  design_.headphone_check = HeadphoneRule::kExclude;
+  ExperimentDb db = Create();
+  const std::string id = db.Register("p1", true).participant.id;
+  EXPECT_EQ(db.Phase(id), SessionPhase::kHeadphones);
+  EXPECT_EQ(db.Headphones(id), HeadphoneStatus::kPending);
+  EXPECT_THROW(db.RecordAnswer(id, 1, {}), Conflict);  // no trial before the screening
+  EXPECT_THROW(db.RecordHeadphoneAnswer(id, 2, 1), Conflict);
+  EXPECT_THROW(db.RecordHeadphoneAnswer(id, 7, 1), NotFound);
+  EXPECT_THROW(db.RecordHeadphoneAnswer(id, 1, 4), std::invalid_argument);
+  AnswerScreening(db, id, 5);
+  EXPECT_EQ(db.RecordHeadphoneAnswer(id, 6, 1), AnswerOutcome::kDuplicate);
+  EXPECT_EQ(db.Headphones(id), HeadphoneStatus::kPassed);
+  EXPECT_EQ(db.Phase(id), SessionPhase::kTrials);
+  EXPECT_EQ(db.RecordAnswer(id, 1, {}), AnswerOutcome::kRecorded);
+  EXPECT_EQ(db.Answers().at(0).headphones, HeadphoneStatus::kPassed);
+  EXPECT_EQ(db.ListProgress().at(0).headphones_correct, 5);
+}
+
+TEST_F(ExperimentDbTest, FailedScreeningExcludesOrFlags) {
+  design_.headphone_check = HeadphoneRule::kExclude;
+  {
+    ExperimentDb db = Create();
+    const std::string id = db.Register("p1").participant.id;
+    AnswerScreening(db, id, 4);
+    EXPECT_EQ(db.Headphones(id), HeadphoneStatus::kFailed);
+    EXPECT_EQ(db.Phase(id), SessionPhase::kExcluded);
+    EXPECT_NE(ErrorOf([&] { db.RecordAnswer(id, 1, {}); }).find("excluded"), std::string::npos);
+  }
+  // The outcome is on disk: a reopened database still excludes them.
+  EXPECT_EQ(Create().Phase("p1"), SessionPhase::kExcluded);
+
+  design_.headphone_check = HeadphoneRule::kFlag;
+  path_ = dir_ / "flag.sqlite";
+  ExperimentDb db = Create();
+  const std::string id = db.Register("p2").participant.id;
+  AnswerScreening(db, id, 0);
+  EXPECT_EQ(db.Phase(id), SessionPhase::kTrials);
+  EXPECT_EQ(db.RecordAnswer(id, 1, {}), AnswerOutcome::kRecorded);
+  const std::string csv = AnswersCsv(db.Answers());
+  EXPECT_NE(csv.find(",failed\n"), std::string::npos) << csv;
+}
+
+TEST_F(ExperimentDbTest, NoScreeningWhenTheRuleIsOff) {
+  ExperimentDb db = Create();
+  const std::string id = db.Register("p1").participant.id;
+  EXPECT_EQ(db.Phase(id), SessionPhase::kTrials);
+  EXPECT_EQ(db.Headphones(id), HeadphoneStatus::kUntested);
+  EXPECT_FALSE(db.NextHeadphoneTrial(id));
+  EXPECT_THROW(db.RecordHeadphoneAnswer(id, 1, 1), NotFound);
 }
 
 }  // namespace

@@ -1,12 +1,40 @@
-// The experiment's page: one self-contained HTML document (style and script inline, nothing
-// fetched from elsewhere), served at GET / by ExperimentServer. Its source is
-// experiment_page.html beside this header; the build compiles it in.
+// The experiment's page: an HTML document served at GET / by ExperimentServer, running on
+// jsPsych, whose files it loads from the same server (/assets/NAME): nothing is fetched from
+// elsewhere. Its source is experiment_page.html beside this header; the build compiles it in
+// with the npm packages' files from node_modules (page_assets.cmake).
+//
+// The researcher's own texts (consent, instructions) reach the page as PageText.
 #pragma once
 
+#include <filesystem>
+#include <optional>
+#include <string>
 #include <string_view>
+#include <vector>
 
 namespace avp::experiment {
 
 std::string_view ExperimentPage();
+
+// A file the page loads, as served at /assets/NAME.
+struct PageAsset {
+  std::string_view name;          // e.g. jspsych.js
+  std::string_view content_type;  // e.g. text/javascript; charset=utf-8
+  std::string_view content;
+};
+const std::vector<PageAsset>& PageAssets();
+
+// A text the researcher wrote for the page, in any language: HTML, shown as it is, or
+// Markdown, which the page renders (marked, bundled). Trusted as the page itself is.
+struct PageText {
+  enum class Format { kHtml, kMarkdown };
+  Format format = Format::kMarkdown;
+  std::string text;  // UTF-8
+};
+// Reads FILE.md / FILE.markdown (Markdown) or FILE.html / FILE.htm (HTML). Throws
+// std::runtime_error naming the file if it cannot be read, is not UTF-8 or has another
+// extension.
+PageText ReadPageText(const std::filesystem::path& file);
+std::string_view PageTextFormatName(PageText::Format format);  // "html", "markdown"
 
 }  // namespace avp::experiment

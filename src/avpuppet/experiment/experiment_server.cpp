@@ -5,12 +5,14 @@
 
 #include <algorithm>
 #include <cstdio>
+#include <set>
 #include <stdexcept>
 #include <utility>
 
 #include "avpuppet/core/json_fields.h"
 #include "avpuppet/experiment/answers_csv.h"
 #include "avpuppet/experiment/experiment_page.h"
+#include "avpuppet/experiment/headphone_screen.h"
 #include "avpuppet/http/http_server.h"
 
 namespace avp::experiment {
@@ -63,6 +65,25 @@ json TrialJson(const TrialView& t) {
           {"stimulus", "/api/stimulus/" + std::to_string(t.seq)}};
 }
 
+json PageTextJson(const std::optional<PageText>& text) {
+  if (!text) return nullptr;
+  return {{"format", PageTextFormatName(text->format)}, {"text", text->text}};
+}
+
+std::string_view PhaseName(SessionPhase phase) {
+  switch (phase) {
+    case SessionPhase::kHeadphones:
+      return "headphones";
+    case SessionPhase::kTrials:
+      return "trials";
+    case SessionPhase::kDone:
+      return "done";
+    case SessionPhase::kExcluded:
+      return "excluded";
+  }
+  return "done";
+}
+
 }  // namespace
 
 std::string ExperimentServerOptions::Check() const {
@@ -73,6 +94,12 @@ std::string ExperimentServerOptions::Check() const {
     return "workers must be in 1..4096, not " + std::to_string(workers);
   if (max_registrations < 1) return "the registrations per run must be at least 1";
   if (registrations_per_minute < 0) return "registrations per minute must be >= 0 (0: no limit)";
+  if (keys.empty()) return "no response keys";
+  for (const char c : keys)
+    if (c <= ' ' || c > '~')
+      return "response keys must be printable ASCII characters, not '" + keys + "'";
+  if (std::set<char>(keys.begin(), keys.end()).size() != keys.size())
+    return "response keys must differ from each other: '" + keys + "'";
   return "";
 }
 
@@ -83,6 +110,15 @@ ExperimentServer::ExperimentServer(Manifest manifest, ExperimentDb db,
       options_(std::move(options)),
       http_(std::make_unique<httplib::Server>()) {
   if (const std::string error = options_.Check(); !error.empty()) throw std::runtime_error(error);
+  std::set<std::string> vowels;
+  for (const Stimulus& s : manifest_.stimuli) vowels.insert(s.vowel);
+  for (const std::string& vowel : vowels)
+    if (const std::size_t n = ConsonantsOf(manifest_.stimuli, vowel).size();
+        n > options_.keys.size())
+      throw std::runtime_error("vowel '" + vowel + "' has " + std::to_string(n) +
+                               " consonants, one button each, but there are only " +
+                               std::to_string(options_.keys.size()) + " response keys ('" +
+                               options_.keys + "')");
   AddRoutes();
 }
 
@@ -111,12 +147,21 @@ bool ExperimentServer::AuthenticateAdmin(const httplib::Request& request,
 }
 
 std::string ExperimentServer::StateJson(const Participant& participant) {
-  const std::optional<TrialView> next = db_.NextTrial(participant.id);
+  const SessionPhase phase = db_.Phase(participant.id);
   json state = {{"participant", participant.id},
                 {"group", participant.group},
                 {"time_limit_ms", db_.design().time_limit_ms},
-                {"done", !next.has_value()}};
-  if (next) state["trial"] = TrialJson(*next);
+                {"phase", PhaseName(phase)},
+                {"done", phase == SessionPhase::kDone || phase == SessionPhase::kExcluded}};
+  if (phase == SessionPhase::kHeadphones) {
+    if (const std::optional<HeadphoneTrialView> h = db_.NextHeadphoneTrial(participant.id))
+      state["headphones"] = {{"trial", h->trial},
+                             {"trials", h->trials},
+                             {"audio", "/api/headphones/" + std::to_string(h->trial) + ".wav"}};
+  } else if (phase == SessionPhase::kTrials) {
+    if (const std::optional<TrialView> next = db_.NextTrial(participant.id))
+      state["trial"] = TrialJson(*next);
+  }
   return state.dump();
 }
 
@@ -129,11 +174,40 @@ void ExperimentServer::AddRoutes() {
                            .workers = options_.workers,
                            .keep_alive_s = 2});
   if (http::IsLoopbackHost(options_.host)) http::RequireLoopbackHostHeader(*http_, port_);
+  AddPageRoutes();
+  AddParticipantRoutes();
+  AddAdminRoutes();
+}
+
+void ExperimentServer::AddPageRoutes() {
   http_->Get("/", [](const httplib::Request&, httplib::Response& response) {
     http::ReplyPage(response, ExperimentPage());
   });
-  AddParticipantRoutes();
-  AddAdminRoutes();
+  // The bundled files change only with the binary.
+  http_->Get(R"(/assets/([a-z0-9.-]{1,64}))",
+             [](const httplib::Request& request, httplib::Response& response) {
+               for (const PageAsset& asset : PageAssets())
+                 if (asset.name == request.matches[1].str()) {
+                   response.set_header("Cache-Control", "max-age=3600");
+                   response.set_content(asset.content.data(), asset.content.size(),
+                                        std::string(asset.content_type));
+                   return;
+                 }
+               ReplyError(response, 404, "no such asset");
+             });
+  http_->Get("/api/config", [this](const httplib::Request&, httplib::Response& response) {
+    response.set_header("Cache-Control", "no-store");
+    http::ReplyJson(response, {{"consent", PageTextJson(options_.consent)},
+                               {"instructions", PageTextJson(options_.instructions)},
+                               {"keys", options_.keys},
+                               {"headphone_check", HeadphoneRuleName(db_.design().headphone_check)},
+                               {"time_limit_ms", db_.design().time_limit_ms}});
+  });
+  const std::string calibration = CalibrationNoiseWav();
+  http_->Get("/api/calibration.wav",
+             [calibration](const httplib::Request&, httplib::Response& response) {
+               response.set_content(calibration, "audio/wav");
+             });
 }
 
 void ExperimentServer::AddParticipantRoutes() {
@@ -149,6 +223,14 @@ void ExperimentServer::AddParticipantRoutes() {
       response.set_content(StateJson(*p), http::kJsonType);
     });
   });
+  http_->Get(R"(/api/headphones/(\d{1,2})\.wav)",
+             [this](const httplib::Request& request, httplib::Response& response) {
+               Guarded(response, [&] { ServeHeadphoneSound(request, response); });
+             });
+  http_->Post("/api/headphones",
+              [this](const httplib::Request& request, httplib::Response& response) {
+                Guarded(response, [&] { RecordHeadphoneAnswer(request, response); });
+              });
   http_->Get(R"(/api/stimulus/(\d{1,9}))",
              [this](const httplib::Request& request, httplib::Response& response) {
                Guarded(response, [&] { ServeStimulus(request, response); });
@@ -162,6 +244,10 @@ void ExperimentServer::Register(const httplib::Request& request, httplib::Respon
   if (!http::RequireJsonRequest(request, response)) return;
   const json body = http::JsonBody(request);
   std::optional<std::string> id;
+  const bool consented = body.contains("consent") && body["consent"] == true;
+  if (options_.consent && !consented)
+    return ReplyError(response, 400,
+                      "registering needs the participant's consent (\"consent\": true)");
   if (body.contains("participant") && !body["participant"].is_null()) {
     const std::string text = body["participant"].get<std::string>();
     if (!text.empty()) id = text;
@@ -185,7 +271,7 @@ void ExperimentServer::Register(const httplib::Request& request, httplib::Respon
                       "too many registrations from " + request.remote_addr + ": at most " +
                           std::to_string(options_.registrations_per_minute) + " a minute");
   }
-  const Registration r = db_.Register(id);
+  const Registration r = db_.Register(id, consented);
   ++registrations_;
   recent.push_back(now);
   std::fprintf(stderr, "experiment: registered %s (group %s)\n", r.participant.id.c_str(),
@@ -199,7 +285,8 @@ void ExperimentServer::ServeStimulus(const httplib::Request& request, httplib::R
   const std::optional<Participant> p = Authenticate(request, response);
   if (!p) return;
   const int seq = std::stoi(request.matches[1]);
-  const std::optional<TrialView> next = db_.NextTrial(p->id);
+  const std::optional<TrialView> next =
+      db_.Phase(p->id) == SessionPhase::kTrials ? db_.NextTrial(p->id) : std::nullopt;
   if (!next || next->seq != seq) {
     db_.Trial(p->id, seq);  // 404 if it is not theirs at all
     return ReplyError(response, 409, "trial " + std::to_string(seq) + " is not the current trial");
@@ -230,6 +317,40 @@ void ExperimentServer::RecordAnswer(const httplib::Request& request, httplib::Re
   http::ReplyJson(response, reply);
 }
 
+void ExperimentServer::ServeHeadphoneSound(const httplib::Request& request,
+                                           httplib::Response& response) {
+  const std::optional<Participant> p = Authenticate(request, response);
+  if (!p) return;
+  const int trial = std::stoi(request.matches[1]);
+  const std::optional<HeadphoneTrialView> next = db_.NextHeadphoneTrial(p->id);
+  if (!next || next->trial != trial)
+    return ReplyError(response, 409,
+                      "screening trial " + std::to_string(trial) + " is not the current one");
+  response.set_header("Cache-Control", "no-store");
+  response.set_content(HeadphoneTrialWav(next->plan), "audio/wav");
+}
+
+void ExperimentServer::RecordHeadphoneAnswer(const httplib::Request& request,
+                                             httplib::Response& response) {
+  if (!http::RequireJsonRequest(request, response)) return;
+  const std::optional<Participant> p = Authenticate(request, response);
+  if (!p) return;
+  const json body = json::parse(request.body);
+  if (!body.contains("trial") || !body["trial"].is_number_integer())
+    throw std::invalid_argument("trial (an integer) is required");
+  if (!body.contains("response") || !body["response"].is_number_integer())
+    throw std::invalid_argument("response (1, 2 or 3) is required");
+  const AnswerOutcome outcome =
+      db_.RecordHeadphoneAnswer(p->id, body["trial"].get<int>(), body["response"].get<int>());
+  if (outcome == AnswerOutcome::kRecorded && !db_.NextHeadphoneTrial(p->id))
+    std::fprintf(stderr, "experiment: %s %s the headphone screening%s\n", p->id.c_str(),
+                 db_.Headphones(p->id) == HeadphoneStatus::kPassed ? "passed" : "failed",
+                 db_.Phase(p->id) == SessionPhase::kExcluded ? " (excluded)" : "");
+  http::ReplyJson(response,
+                  {{"outcome", outcome == AnswerOutcome::kRecorded ? "recorded" : "duplicate"},
+                   {"state", json::parse(StateJson(*p))}});
+}
+
 void ExperimentServer::AddAdminRoutes() {
   http_->Get("/api/admin/status",
              [this](const httplib::Request& request, httplib::Response& response) {
@@ -242,7 +363,9 @@ void ExperimentServer::AddAdminRoutes() {
                                            {"answered", p.answered},
                                            {"trials", p.total},
                                            {"registered_at", p.registered_at},
-                                           {"replayed", p.replayed}});
+                                           {"replayed", p.replayed},
+                                           {"headphones", HeadphoneStatusName(p.headphones)},
+                                           {"headphones_correct", p.headphones_correct}});
                  response.set_header("Cache-Control", "no-store");
                  http::ReplyJson(response, {{"participants", participants}});
                });

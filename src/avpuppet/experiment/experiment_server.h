@@ -1,15 +1,28 @@
 // `avpuppet experiment serve`: the identification experiment as a local web server. The page
-// (experiment_page.html, compiled in) registers the participant, then runs their session trial
-// by trial; the database (experiment_db.h) is the only state, so a reload, a lost connection or
-// a restarted server resumes at the first unanswered trial.
+// (experiment_page.html on jsPsych, compiled in) checks the browser, shows the consent page,
+// registers the participant, shows the instructions, calibrates the volume, runs the headphone
+// screening (headphone_screen.h), then their session trial by trial; the database
+// (experiment_db.h) is the only state, so a reload, a lost connection or a restarted server
+// resumes at the first unanswered screening trial or trial.
 //
 // Routes (JSON bodies; errors are 4xx/5xx with {"error": "..."}):
 //   GET  /                     the page
-//   POST /api/register         {"participant": "ID"} or {} for a generated id ->
+//   GET  /assets/NAME          the page's scripts and style (jsPsych, its plugins, marked)
+//   GET  /api/config           what the page shows before registering: {"consent", "instructions"
+//                              (each null or {"format": "html"|"markdown", "text"}), "keys",
+//                              "headphone_check", "time_limit_ms"}
+//   GET  /api/calibration.wav  the volume calibration noise
+//   POST /api/register         {"participant": "ID"} or {} for a generated id, with
+//                              "consent": true when there is a consent page ->
 //                              201 {"participant", "group", "token"}; 409 if the id is taken;
 //                              429 past the address's registrations per minute, 503 past the
 //                              run's (ExperimentServerOptions)
-//   GET  /api/state            the participant's next trial, or done            [participant]
+//   GET  /api/state            the participant's phase ("headphones", "trials", "done",
+//                              "excluded") and next screening trial or trial   [participant]
+//   GET  /api/headphones/N.wav the sound of screening trial N, only while it is the next one
+//                                                                               [participant]
+//   POST /api/headphones       {"trial", "response": 1..3} -> the next state, as /api/answer
+//                                                                               [participant]
 //   GET  /api/stimulus/SEQ     the video of trial SEQ, only while it is the next one [participant]
 //   POST /api/answer           {"seq", "response": "d" | null, "rt_ms": 812 | null} -> the next
 //                              state; a repeat of a recorded answer is acknowledged ("duplicate")
@@ -39,6 +52,7 @@
 #include <string>
 
 #include "avpuppet/experiment/experiment_db.h"
+#include "avpuppet/experiment/experiment_page.h"
 #include "avpuppet/experiment/manifest.h"
 #include "avpuppet/http/http_server.h"
 
@@ -62,6 +76,12 @@ struct ExperimentServerOptions {
   // Registrations per client address per minute (0: no limit); more get 429 with Retry-After.
   // A lab's browsers each have their own address; one address registering faster is a script.
   int registrations_per_minute = 30;
+  // The researcher's texts: the consent page (before registering: registering is agreeing, and
+  // its time is stored) and the instructions (after registering, before the calibration).
+  std::optional<PageText> consent, instructions;
+  // The keyboard key of each response button, in button order ("bdg": b is the 1st button);
+  // distinct printable characters, at least as many as the most consonants of a vowel.
+  std::string keys = "123456789";
 
   std::string Check() const;
 };
@@ -83,12 +103,15 @@ class ExperimentServer {
 
  private:
   void AddRoutes();
-  void AddParticipantRoutes();  // register, state, stimulus, answer
+  void AddPageRoutes();         // the page, its assets, config, calibration sound
+  void AddParticipantRoutes();  // register, state, headphones, stimulus, answer
   void AddAdminRoutes();        // status, answers.csv
   // The handlers behind the participant routes.
   void Register(const httplib::Request& request, httplib::Response& response);
   void ServeStimulus(const httplib::Request& request, httplib::Response& response);
   void RecordAnswer(const httplib::Request& request, httplib::Response& response);
+  void ServeHeadphoneSound(const httplib::Request& request, httplib::Response& response);
+  void RecordHeadphoneAnswer(const httplib::Request& request, httplib::Response& response);
   // The participant whose token the request carries; nullopt after replying 401.
   std::optional<Participant> Authenticate(const httplib::Request& request,
                                           httplib::Response& response);
