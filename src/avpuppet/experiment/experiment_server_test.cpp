@@ -20,6 +20,7 @@
 
 #include "avpuppet/core/testing/temp_dir.h"
 #include "avpuppet/experiment/class_load.h"
+#include "avpuppet/experiment/headphone_screen.h"
 #include "avpuppet/experiment/placeholder_manifest.h"
 
 namespace avp::experiment {
@@ -160,6 +161,108 @@ TEST_F(ExperimentServerTest, ValidatesAnswersAndAcknowledgesRepeats) {
   EXPECT_EQ(json::parse(again->body)["state"]["trial"]["seq"], 2);
   EXPECT_EQ(Status(c.http.Get("/api/stimulus/1", Bearer(c.token))), 409);  // played once
   EXPECT_EQ(server_->db().Answers().size(), 1u);
+}
+
+TEST_F(ExperimentServerTest, ServesThePageFilesAndTheResearchersTexts) {
+  ExperimentServerOptions options = Options();
+  options.consent = PageText{PageText::Format::kMarkdown, "# Einverständnis\n"};
+  options.instructions = PageText{PageText::Format::kHtml, "<p>Kopfhörer</p>"};
+  options.keys = "bd";
+  Start({.headphone_check = HeadphoneRule::kExclude}, options);
+  Client c(port_);
+  const std::string page = c.http.Get("/")->body;
+  ASSERT_FALSE(PageAssets().empty());
+  for (const PageAsset& asset : PageAssets()) {
+    const std::string route = "/assets/" + std::string(asset.name);
+    EXPECT_NE(page.find(route), std::string::npos) << route << " is not loaded by the page";
+    const auto reply = c.http.Get(route);
+    ASSERT_EQ(Status(reply), 200) << route;
+    EXPECT_EQ(reply->body, asset.content);
+    EXPECT_EQ(reply->get_header_value("Content-Type"), asset.content_type);
+    EXPECT_EQ(reply->body.find("sourceMappingURL"), std::string::npos) << route;
+  }
+  EXPECT_NE(c.http.Get("/assets/jspsych.js")->body.find("initJsPsych"), std::string::npos);
+  EXPECT_EQ(Status(c.http.Get("/assets/nothing.js")), 404);
+
+  const auto config = c.http.Get("/api/config");
+  ASSERT_EQ(Status(config), 200);
+  const json j = json::parse(config->body);
+  EXPECT_EQ(j["consent"], (json{{"format", "markdown"}, {"text", "# Einverständnis\n"}}));
+  EXPECT_EQ(j["instructions"], (json{{"format", "html"}, {"text", "<p>Kopfhörer</p>"}}));
+  EXPECT_EQ(j["keys"], "bd");
+  EXPECT_EQ(j["headphone_check"], "exclude");
+  const auto noise = c.http.Get("/api/calibration.wav");
+  ASSERT_EQ(Status(noise), 200);
+  EXPECT_EQ(noise->get_header_value("Content-Type"), "audio/wav");
+  EXPECT_EQ(noise->body, CalibrationNoiseWav());
+
+  EXPECT_EQ(Status(c.Register({{"participant", "p1"}})), 400);  // no consent
+  EXPECT_EQ(Status(c.Register({{"participant", "p1"}, {"consent", false}})), 400);
+  EXPECT_EQ(Status(c.Register({{"participant", "p1"}, {"consent", true}})), 201);
+
+  ExperimentServerOptions few = Options();
+  few.keys = "b";  // two consonants a vowel: two buttons
+  EXPECT_THROW(
+      ExperimentServer(manifest_, ExperimentDb::Create(dir_ / "k.sqlite", manifest_, {}), few),
+      std::runtime_error);
+  few.keys = "bb";
+  EXPECT_NE(few.Check().find("differ"), std::string::npos);
+}
+
+TEST_F(ExperimentServerTest, RunsTheHeadphoneScreeningBeforeTheTrials) {
+  Start({.headphone_check = HeadphoneRule::kExclude});
+  const auto screen = [&](Client& c, const std::string& id, bool right) {
+    for (int n = 1; n <= 6; ++n) {
+      const json state = c.State();
+      EXPECT_EQ(state["phase"], "headphones");
+      EXPECT_FALSE(state.contains("trial"));
+      EXPECT_EQ(state["headphones"]["trial"], n);
+      EXPECT_EQ(state["headphones"]["trials"], 6);
+      const std::string audio = state["headphones"]["audio"];
+      EXPECT_EQ(audio, "/api/headphones/" + std::to_string(n) + ".wav");
+      EXPECT_EQ(
+          Status(c.http.Get("/api/headphones/" + std::to_string(n + 1) + ".wav", Bearer(c.token))),
+          409);
+      const auto sound = c.http.Get(audio, Bearer(c.token));
+      ASSERT_EQ(Status(sound), 200);
+      const HeadphoneTrialPlan plan = server_->db().NextHeadphoneTrial(id)->plan;
+      EXPECT_EQ(sound->body, HeadphoneTrialWav(plan));
+      EXPECT_EQ(sound->get_header_value("Content-Type"), "audio/wav");
+      const auto post = [&](const json& body) {
+        return c.http.Post("/api/headphones", Bearer(c.token), body.dump(), "application/json");
+      };
+      EXPECT_EQ(Status(post({{"trial", n + 1}, {"response", 1}})), n < 6 ? 409 : 404);
+      EXPECT_EQ(Status(post({{"trial", n}, {"response", 4}})), 400);
+      EXPECT_EQ(Status(post({{"trial", n}})), 400);
+      const auto reply = post({{"trial", n}, {"response", right ? plan.quiet : plan.antiphase}});
+      ASSERT_EQ(Status(reply), 200) << reply->body;
+      EXPECT_EQ(json::parse(reply->body)["outcome"], "recorded");
+    }
+  };
+  Client a(port_), b(port_);
+  ASSERT_EQ(Status(a.Register({{"participant", "a"}})), 201);
+  EXPECT_EQ(Status(a.http.Get("/api/stimulus/1", Bearer(a.token))), 409);  // not before it
+  EXPECT_EQ(Status(a.Answer(1, nullptr, nullptr)), 409);
+  EXPECT_EQ(Status(b.http.Get("/api/headphones/1.wav")), 401);
+  screen(a, "a", false);
+  json state = a.State();
+  EXPECT_EQ(state["phase"], "excluded");
+  EXPECT_TRUE(state["done"].get<bool>());
+  EXPECT_EQ(Status(a.Answer(1, nullptr, nullptr)), 409);
+  EXPECT_EQ(Status(a.http.Get("/api/stimulus/1", Bearer(a.token))), 409);
+
+  ASSERT_EQ(Status(b.Register({{"participant", "b"}})), 201);
+  screen(b, "b", true);
+  state = b.State();
+  EXPECT_EQ(state["phase"], "trials");
+  EXPECT_EQ(state["trial"]["seq"], 1);
+  EXPECT_EQ(Status(b.Answer(1, nullptr, nullptr)), 200);
+  const json progress =
+      json::parse(b.http.Get("/api/admin/status", Bearer(kAdmin))->body)["participants"];
+  EXPECT_EQ(progress[0]["headphones"], "failed");
+  EXPECT_EQ(progress[0]["headphones_correct"], 0);
+  EXPECT_EQ(progress[1]["headphones"], "passed");
+  EXPECT_EQ(progress[1]["headphones_correct"], 6);
 }
 
 TEST_F(ExperimentServerTest, ParticipantsReachOnlyTheirOwnTrials) {
