@@ -170,9 +170,11 @@ async function drive(page, handlers) {
       await page.click('#jspsych-fullscreen-btn');
       await nextStep();
     } else if (screen === 'message') {
-      const title = await page.textContent('#message-title');
+      const title = await page.evaluate(() =>
+        document.getElementById('message-title')?.textContent ??
+        (document.querySelector('[data-testid=instructions-text]') ? '(instructions)' : '?'));
       step(`${handlers.participant}: message: ${title}`);
-      if (title === 'Instructions') {
+      if (title === '(instructions)') {
         // Rendered from the researcher's Markdown: a heading and the emphasis.
         assert.equal(await page.textContent('[data-testid=instructions-text] h1'), 'Anleitung');
         assert.equal(await page.textContent('[data-testid=instructions-text] strong'), 'Kopfhörer');
@@ -257,6 +259,10 @@ main.headphone = (trial, tones) => {
   return trial === 4 ? tones.antiphase : tones.quiet;  // 5 of 6 right: passes
 };
 main.message = async (title) => {
+  if (main.reloaded && !main.welcomedBack) {  // the reload mid-block resumes there
+    assert.equal(title, 'Welcome back');
+    main.welcomedBack = true;
+  }
   if (main.screeningReloaded && title === 'Sound check') {
     assert.equal(main.calibrated, 2, 'calibrated again after the reload');
   }
@@ -324,7 +330,8 @@ assert.equal(await drive(page, main), 'done');
 assert.equal(await page.textContent('#end h1'), 'Thank you!');
 assert.deepEqual(page.errors, []);
 assert.ok(main.audioBytes > 0, 'audio was decoded');
-assert.ok(main.killed && main.reloaded && main.screeningReloaded && main.sawInstructions);
+assert.ok(main.killed && main.reloaded && main.welcomedBack && main.screeningReloaded &&
+          main.sawInstructions);
 assert.ok(main.keys >= 2, 'answered by key');
 await page.context().close();
 step('browser-1: session done');
