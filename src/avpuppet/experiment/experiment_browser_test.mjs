@@ -339,13 +339,13 @@ step('browser-1: session done');
 // browser-2 picks the antiphase tone (a loudspeaker listener) on the main server, and
 // browser-3 fails too on a server that only flags: side by side, as the screening is slow.
 const flagServer = await startServer(0, flagDb, ['--practice', '1', '--headphone-check', 'flag',
-                                                 '--keys', 'bd']);
+                                                 '--keys', 'BD']);
 const flagged = {participant: 'browser-3', headphone: (trial, tones) =>
   (trial <= 3 ? tones.quiet : tones.antiphase)};  // 3 of 6: fails
 flagged.trial = async (p, {block, trial}) => {
   assert.deepEqual(await p.$$eval('#choices button kbd', (ks) => ks.map((k) => k.textContent)),
-                   ['b', 'd']);
-  await p.keyboard.press('d');  // --keys bd: d is the second button
+                   ['B', 'D']);
+  await p.keyboard.press('d');  // --keys BD: d (either case) is the second button
   flagged.answered = {block, trial, response: 'd'};
   return 'stop';
 };

@@ -4,6 +4,7 @@
 #include <nlohmann/json.hpp>
 
 #include <algorithm>
+#include <cctype>
 #include <cstdio>
 #include <set>
 #include <stdexcept>
@@ -98,8 +99,10 @@ std::string ExperimentServerOptions::Check() const {
   for (const char c : keys)
     if (c <= ' ' || c > '~')
       return "response keys must be printable ASCII characters, not '" + keys + "'";
-  if (std::set<char>(keys.begin(), keys.end()).size() != keys.size())
-    return "response keys must differ from each other: '" + keys + "'";
+  std::set<char> distinct;  // the page takes a key in either case
+  for (const char c : keys) distinct.insert(static_cast<char>(std::tolower(c)));
+  if (distinct.size() != keys.size())
+    return "response keys must differ from each other (in either case): '" + keys + "'";
   return "";
 }
 

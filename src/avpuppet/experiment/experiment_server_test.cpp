@@ -207,6 +207,10 @@ TEST_F(ExperimentServerTest, ServesThePageFilesAndTheResearchersTexts) {
       std::runtime_error);
   few.keys = "bb";
   EXPECT_NE(few.Check().find("differ"), std::string::npos);
+  few.keys = "bB";
+  EXPECT_NE(few.Check().find("differ"), std::string::npos);
+  few.keys = "b d";
+  EXPECT_NE(few.Check().find("printable"), std::string::npos);
 }
 
 TEST_F(ExperimentServerTest, RunsTheHeadphoneScreeningBeforeTheTrials) {
