@@ -6,6 +6,8 @@
 #include <algorithm>
 #include <cctype>
 #include <cstdio>
+#include <functional>
+#include <map>
 #include <set>
 #include <stdexcept>
 #include <utility>
@@ -186,17 +188,27 @@ void ExperimentServer::AddPageRoutes() {
   http_->Get("/", [](const httplib::Request&, httplib::Response& response) {
     http::ReplyPage(response, ExperimentPage());
   });
-  // The bundled files change only with the binary.
+  // The bundled files change only with the binary: browsers keep them, and ask with the
+  // ETag whether they may go on (a new binary's files replace the old ones at once).
+  std::map<std::string, std::pair<const PageAsset*, std::string>> assets;
+  for (const PageAsset& asset : PageAssets()) {
+    char etag[24];
+    std::snprintf(etag, sizeof(etag), "\"%016zx\"", std::hash<std::string_view>()(asset.content));
+    assets[std::string(asset.name)] = {&asset, etag};
+  }
   http_->Get(R"(/assets/([a-z0-9.-]{1,64}))",
-             [](const httplib::Request& request, httplib::Response& response) {
-               for (const PageAsset& asset : PageAssets())
-                 if (asset.name == request.matches[1].str()) {
-                   response.set_header("Cache-Control", "max-age=3600");
-                   response.set_content(asset.content.data(), asset.content.size(),
-                                        std::string(asset.content_type));
-                   return;
-                 }
-               ReplyError(response, 404, "no such asset");
+             [assets](const httplib::Request& request, httplib::Response& response) {
+               const auto found = assets.find(request.matches[1].str());
+               if (found == assets.end()) return ReplyError(response, 404, "no such asset");
+               const auto& [asset, etag] = found->second;
+               response.set_header("Cache-Control", "no-cache");
+               response.set_header("ETag", etag);
+               if (request.get_header_value("If-None-Match") == etag) {
+                 response.status = 304;
+                 return;
+               }
+               response.set_content(asset->content.data(), asset->content.size(),
+                                    std::string(asset->content_type));
              });
   http_->Get("/api/config", [this](const httplib::Request&, httplib::Response& response) {
     response.set_header("Cache-Control", "no-store");

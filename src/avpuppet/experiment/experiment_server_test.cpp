@@ -183,6 +183,10 @@ TEST_F(ExperimentServerTest, ServesThePageFilesAndTheResearchersTexts) {
   }
   EXPECT_NE(c.http.Get("/assets/jspsych.js")->body.find("initJsPsych"), std::string::npos);
   EXPECT_EQ(Status(c.http.Get("/assets/nothing.js")), 404);
+  const std::string etag = c.http.Get("/assets/jspsych.js")->get_header_value("ETag");
+  EXPECT_EQ(etag.size(), 18u);
+  EXPECT_EQ(Status(c.http.Get("/assets/jspsych.js", {{"If-None-Match", etag}})), 304);
+  EXPECT_EQ(Status(c.http.Get("/assets/jspsych.js", {{"If-None-Match", "\"0\""}})), 200);
 
   const auto config = c.http.Get("/api/config");
   ASSERT_EQ(Status(config), 200);
