@@ -370,6 +370,8 @@ assert.deepEqual(progress.map((p) => [p.participant, p.headphones, p.headphones_
 assert.equal(progress[0].answered, progress[0].trials);
 assert.equal(progress[0].replayed, 1, 'the reload sent one video again');
 assert.equal(progress[1].answered, 0);
+assert.equal(progress[0].browser.browser, 'chrome', 'the browser check is stored');
+assert.equal(progress[0].browser.mobile, false);
 const flagProgress = (await (await admin(flagServer, '/api/admin/status')).json()).participants;
 assert.deepEqual(flagProgress.map((p) => [p.participant, p.headphones, p.headphones_correct]),
                  [['browser-3', 'failed', 3]]);

@@ -26,7 +26,7 @@ CREATE TABLE IF NOT EXISTS stimuli(
 CREATE TABLE IF NOT EXISTS participants(
   ordinal INTEGER PRIMARY KEY AUTOINCREMENT, id TEXT NOT NULL UNIQUE, token TEXT NOT NULL UNIQUE,
   grp TEXT NOT NULL, seed INTEGER NOT NULL, registered_at TEXT NOT NULL, consented_at TEXT,
-  headphones TEXT NOT NULL DEFAULT 'untested');
+  headphones TEXT NOT NULL DEFAULT 'untested', browser TEXT NOT NULL DEFAULT '');
 CREATE TABLE IF NOT EXISTS trials(
   participant TEXT NOT NULL REFERENCES participants(id), seq INTEGER NOT NULL,
   block INTEGER NOT NULL, block_vowel TEXT NOT NULL, trial INTEGER NOT NULL,
@@ -203,7 +203,7 @@ void ExperimentDb::LoadStored() {
 }
 
 Registration ExperimentDb::Register(const std::optional<std::string>& requested_id,
-                                    bool consented) {
+                                    const RegistrationDetails& details) {
   if (requested_id && !ValidId(*requested_id))
     throw std::invalid_argument("participant id must be 1-64 letters, digits, '.', '_' or '-'");
   std::lock_guard lock(*mutex_);
@@ -247,15 +247,16 @@ Registration ExperimentDb::Register(const std::optional<std::string>& requested_
   const std::string now = UtcNow();
   sql::Statement(*db_,
                  "INSERT INTO participants(id, token, grp, seed, registered_at, consented_at, "
-                 "headphones) VALUES(?, ?, ?, ?, ?, ?, ?)")
+                 "headphones, browser) VALUES(?, ?, ?, ?, ?, ?, ?, ?)")
       .Bind(1, std::string_view(id))
       .Bind(2, std::string_view(registration.token))
       .Bind(3, std::string_view(group.name))
       .Bind(4, static_cast<std::int64_t>(seed))
       .Bind(5, std::string_view(now))
-      .Bind(6, consented ? std::optional<std::string>(now) : std::nullopt)
+      .Bind(6, details.consented ? std::optional<std::string>(now) : std::nullopt)
       .Bind(7,
             HeadphoneStatusName(screened ? HeadphoneStatus::kPending : HeadphoneStatus::kUntested))
+      .Bind(8, std::string_view(details.browser))
       .Run();
   if (screened) {
     sql::Statement screen(*db_,
@@ -493,12 +494,12 @@ std::vector<Progress> ExperimentDb::ListProgress() {
                    "(SELECT COUNT(*) FROM trials t WHERE t.participant = p.id AND "
                    "t.presentations > 1), p.headphones, "
                    "(SELECT COUNT(*) FROM headphone_trials h WHERE h.participant = p.id AND "
-                   "h.response = h.quiet) FROM participants p ORDER BY p.ordinal");
+                   "h.response = h.quiet), p.browser FROM participants p ORDER BY p.ordinal");
   std::vector<Progress> list;
   while (s.Step())
     list.push_back({s.Text(0), s.Text(1), static_cast<int>(s.Integer(2)),
                     static_cast<int>(s.Integer(3)), s.Text(4), static_cast<int>(s.Integer(5)),
-                    ParseHeadphoneStatus(s.Text(6)), static_cast<int>(s.Integer(7))});
+                    ParseHeadphoneStatus(s.Text(6)), static_cast<int>(s.Integer(7)), s.Text(8)});
   return list;
 }
 

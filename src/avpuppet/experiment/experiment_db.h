@@ -4,7 +4,7 @@
 //
 // Tables: settings(key, value)  -- "design": the DesignOptions as JSON
 //         stimuli(id, file, item, consonant, vowel, modality, snr_db, speaker)
-//         participants(id, token, grp, seed, registered_at, consented_at, headphones)
+//         participants(id, token, grp, seed, registered_at, consented_at, headphones, browser)
 //                                               -- headphones: untested|pending|passed|failed
 //         trials(participant, seq, block, block_vowel, trial, stimulus, presentations)
 //                                               -- planned at registration; videos sent
@@ -71,6 +71,12 @@ struct HeadphoneTrialView {
   HeadphoneTrialPlan plan;
 };
 
+// What the page tells at registration.
+struct RegistrationDetails {
+  bool consented = false;  // agreed to the consent page (its time is stored)
+  std::string browser;     // what the page's browser check measured (JSON text), for the report
+};
+
 struct Registration {
   Participant participant;
   std::string token;  // the participant's session token (32 hex digits)
@@ -101,6 +107,7 @@ struct Progress {
   int replayed = 0;           // trials whose video was sent more than once (reloads)
   HeadphoneStatus headphones = HeadphoneStatus::kUntested;
   int headphones_correct = 0;  // screening trials answered right
+  std::string browser;         // RegistrationDetails::browser
 };
 
 // One row of answers.csv (docs: answers format).
@@ -131,9 +138,9 @@ class ExperimentDb {
   // Registers a participant with `requested_id` (letters, digits, . _ -; at most 64) or a
   // generated one (P001, P002, ...), assigns the group and plans the session. Throws
   // std::invalid_argument for a bad id, Conflict for one already registered. Plans the
-  // headphone screening too unless the design's rule is off. `consented`: the participant
-  // agreed to the consent page (its time is stored).
-  Registration Register(const std::optional<std::string>& requested_id, bool consented = false);
+  // headphone screening too unless the design's rule is off.
+  Registration Register(const std::optional<std::string>& requested_id,
+                        const RegistrationDetails& details = {});
   std::optional<Participant> FindByToken(const std::string& token);
   SessionPhase Phase(const std::string& participant);
   HeadphoneStatus Headphones(const std::string& participant);

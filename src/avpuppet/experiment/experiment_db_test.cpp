@@ -214,7 +214,8 @@ void AnswerScreening(ExperimentDb& db, const std::string& id, int right) {
 TEST_F(ExperimentDbTest, HeadphoneScreeningComesFirstAndPassesAtFiveRight) {
   design_.headphone_check = HeadphoneRule::kExclude;
   ExperimentDb db = Create();
-  const std::string id = db.Register("p1", true).participant.id;
+  const std::string id =
+      db.Register("p1", {.consented = true, .browser = R"({"browser":"chrome"})"}).participant.id;
   EXPECT_EQ(db.Phase(id), SessionPhase::kHeadphones);
   EXPECT_EQ(db.Headphones(id), HeadphoneStatus::kPending);
   EXPECT_THROW(db.RecordAnswer(id, 1, {}), Conflict);  // no trial before the screening
@@ -228,6 +229,7 @@ TEST_F(ExperimentDbTest, HeadphoneScreeningComesFirstAndPassesAtFiveRight) {
   EXPECT_EQ(db.RecordAnswer(id, 1, {}), AnswerOutcome::kRecorded);
   EXPECT_EQ(db.Answers().at(0).headphones, HeadphoneStatus::kPassed);
   EXPECT_EQ(db.ListProgress().at(0).headphones_correct, 5);
+  EXPECT_EQ(db.ListProgress().at(0).browser, R"({"browser":"chrome"})");
 }
 
 TEST_F(ExperimentDbTest, FailedScreeningExcludesOrFlags) {

@@ -286,7 +286,13 @@ void ExperimentServer::Register(const httplib::Request& request, httplib::Respon
                       "too many registrations from " + request.remote_addr + ": at most " +
                           std::to_string(options_.registrations_per_minute) + " a minute");
   }
-  const Registration r = db_.Register(id, consented);
+  RegistrationDetails details{.consented = consented};
+  if (body.contains("browser")) {
+    if (!body["browser"].is_object()) throw std::invalid_argument("browser must be an object");
+    details.browser = body["browser"].dump(-1, ' ', false, json::error_handler_t::replace);
+    if (details.browser.size() > 2000) throw std::invalid_argument("browser: over 2000 bytes");
+  }
+  const Registration r = db_.Register(id, details);
   ++registrations_;
   recent.push_back(now);
   std::fprintf(stderr, "experiment: registered %s (group %s)\n", r.participant.id.c_str(),
@@ -373,14 +379,16 @@ void ExperimentServer::AddAdminRoutes() {
                  if (!AuthenticateAdmin(request, response)) return;
                  json participants = json::array();
                  for (const Progress& p : db_.ListProgress())
-                   participants.push_back({{"participant", p.participant},
-                                           {"group", p.group},
-                                           {"answered", p.answered},
-                                           {"trials", p.total},
-                                           {"registered_at", p.registered_at},
-                                           {"replayed", p.replayed},
-                                           {"headphones", HeadphoneStatusName(p.headphones)},
-                                           {"headphones_correct", p.headphones_correct}});
+                   participants.push_back(
+                       {{"participant", p.participant},
+                        {"group", p.group},
+                        {"answered", p.answered},
+                        {"trials", p.total},
+                        {"registered_at", p.registered_at},
+                        {"replayed", p.replayed},
+                        {"headphones", HeadphoneStatusName(p.headphones)},
+                        {"headphones_correct", p.headphones_correct},
+                        {"browser", p.browser.empty() ? json(nullptr) : json::parse(p.browser)}});
                  response.set_header("Cache-Control", "no-store");
                  http::ReplyJson(response, {{"participants", participants}});
                });

@@ -13,7 +13,8 @@
 //                              "headphone_check", "time_limit_ms"}
 //   GET  /api/calibration.wav  the volume calibration noise
 //   POST /api/register         {"participant": "ID"} or {} for a generated id, with
-//                              "consent": true when there is a consent page ->
+//                              "consent": true when there is a consent page, "browser": what
+//                              the browser check measured (stored as it is, for the report) ->
 //                              201 {"participant", "group", "token"}; 409 if the id is taken;
 //                              429 past the address's registrations per minute, 503 past the
 //                              run's (ExperimentServerOptions)
