@@ -238,6 +238,15 @@ assert.doesNotMatch(await jspsych.text(), /sourceMappingURL/);
   await page.context().close();
   step('a browser without H.264/AAC refused');
 }
+{  // A browser whose scripts fail says so rather than showing a blank page.
+  const page = await openPage(url, () => {
+    Object.defineProperty(window, 'jsPsychModule', {get: () => undefined, set: () => {}});
+  });
+  assert.equal(await drive(page, {participant: 'never'}), 'refused');
+  assert.match(await page.textContent('[data-testid=end]'), /scripts do not run here/);
+  await page.context().close();
+  step('a browser whose scripts fail refused');
+}
 {  // Declining the consent registers nobody.
   const page = await openPage(url);
   assert.equal(await drive(page, {participant: 'never', consent: 'decline'}), 'declined');
