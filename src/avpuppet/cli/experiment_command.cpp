@@ -25,7 +25,7 @@ struct ServeFlags {
   std::vector<std::string> groups;
   double time_limit_s = 4.0;
   std::string headphone_check = "flag";
-  std::string consent, instructions;
+  std::string consent, instructions, page_words;
   experiment::DesignOptions design;
   experiment::ExperimentServerOptions server;
 };
@@ -45,6 +45,7 @@ int RunServe(ServeFlags& f) {
   f.design.headphone_check = *rule;
   if (!f.consent.empty()) f.server.consent = experiment::ReadPageText(f.consent);
   if (!f.instructions.empty()) f.server.instructions = experiment::ReadPageText(f.instructions);
+  if (!f.page_words.empty()) f.server.words = experiment::ReadPageWords(f.page_words);
   const bool generated = f.server.admin_token.empty();
   if (generated) f.server.admin_token = experiment::RandomToken();
   experiment::Manifest manifest = experiment::ReadManifest(f.manifest);
@@ -168,6 +169,10 @@ Command RegisterExperiment(CLI::App& app) {
   s->add_option("--instructions", serve->instructions,
                 "Instructions shown after registering, before the volume calibration (Markdown "
                 ".md or HTML .html)")
+      ->check(CLI::ExistingFile);
+  s->add_option("--page-words", serve->page_words,
+                "The page's own words in another language: a JSON object replacing any of "
+                "src/avpuppet/experiment/experiment_page_words.json's")
       ->check(CLI::ExistingFile);
   s->add_option("--keys", serve->server.keys,
                 "Keyboard key of each response button, in button order (e.g. bdgvz); the "

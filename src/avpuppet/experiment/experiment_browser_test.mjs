@@ -2,7 +2,7 @@
 // playwright-core (never a downloaded browser). Run by experiment_browser_test.sh, which makes
 // a small manifest of real H.264/AAC videos and the researcher's texts:
 //
-//   node experiment_browser_test.mjs AVPUPPET MANIFEST CONSENT INSTRUCTIONS DIR
+//   node experiment_browser_test.mjs AVPUPPET MANIFEST CONSENT INSTRUCTIONS WORDS DIR
 //
 // On a server with --headphone-check exclude, --consent and --instructions:
 // - a browser that cannot play H.264/AAC is refused with a message;
@@ -14,7 +14,8 @@
 //   same port and database, and finishes;
 // - browser-2 picks the antiphase tone every time (what a loudspeaker listener hears as the
 //   quietest), fails and is excluded.
-// On a second server with --headphone-check flag, browser-3 fails and goes on to the practice.
+// On a second server with --headphone-check flag and some page words in German (--page-words),
+// browser-3 fails and goes on to the practice.
 // Then both databases are exported and every row checked against what was answered.
 import assert from 'node:assert/strict';
 import {spawn, execFileSync} from 'node:child_process';
@@ -35,9 +36,10 @@ const ADMIN = 'browser-test-admin-token';
 const TIME_LIMIT_S = 6;
 // Waits for a page to get somewhere; the screening's sounds alone last 4 s a trial.
 const STEP_TIMEOUT_MS = 60000;
-const [bin, manifest, consent, instructions, dir] = process.argv.slice(2);
+const [bin, manifest, consent, instructions, words, dir] = process.argv.slice(2);
 if (!dir) {
-  console.error('usage: node experiment_browser_test.mjs AVPUPPET MANIFEST CONSENT INSTRUCTIONS DIR');
+  console.error('usage: node experiment_browser_test.mjs AVPUPPET MANIFEST CONSENT INSTRUCTIONS ' +
+                'WORDS DIR');
   process.exit(2);
 }
 const mainDb = path.join(dir, 'results.sqlite'), flagDb = path.join(dir, 'flag.sqlite');
@@ -190,6 +192,7 @@ async function drive(page, handlers) {
       handlers.calibrated = (handlers.calibrated || 0) + 1;
     } else if (screen === 'headphones') {
       const trial = await page.getAttribute('#headphones', 'data-trial');
+      handlers.toneLabel = await page.textContent('[data-testid=tone-1]');
       // The sound the page played, fetched again with its token (the server sends the current
       // trial's as often as asked).
       const token = await page.evaluate(() => localStorage.getItem('avp_experiment_token'));
@@ -348,12 +351,16 @@ step('browser-1: session done');
 // browser-2 picks the antiphase tone (a loudspeaker listener) on the main server, and
 // browser-3 fails too on a server that only flags: side by side, as the screening is slow.
 const flagServer = await startServer(0, flagDb, ['--practice', '1', '--headphone-check', 'flag',
-                                                 '--keys', 'BD']);
+                                                 '--keys', 'BD', '--page-words', words]);
 const flagged = {participant: 'browser-3', headphone: (trial, tones) =>
   (trial <= 3 ? tones.quiet : tones.antiphase)};  // 3 of 6: fails
+flagged.message = async (title) => { flagged.titles = (flagged.titles || []).concat(title); };
 flagged.trial = async (p, {block, trial}) => {
   assert.deepEqual(await p.$$eval('#choices button kbd', (ks) => ks.map((k) => k.textContent)),
                    ['B', 'D']);
+  // --page-words: the German words where given, the English ones elsewhere.
+  assert.deepEqual(flagged.titles, ['Sound check', 'Übung']);
+  assert.equal(await p.textContent('[data-testid=progress]'), 'Practice, trial 1 of 1');
   await p.keyboard.press('d');  // --keys BD: d (either case) is the second button
   flagged.answered = {block, trial, response: 'd'};
   return 'stop';
@@ -367,6 +374,8 @@ await page2.reload();  // excluded stays excluded
 assert.equal(await drive(page2, excluded), 'excluded');
 assert.deepEqual(page2.errors, []);
 assert.equal(end3, 'stopped');
+assert.equal(flagged.toneLabel, 'Ton 11');  // "Ton 1" and its key
+assert.equal(excluded.toneLabel, 'Tone 11');
 // The practice's one answer is stored: block 1's introduction follows.
 await page3.waitForSelector('body[data-screen=message]', {timeout: STEP_TIMEOUT_MS});
 assert.deepEqual(page3.errors, []);

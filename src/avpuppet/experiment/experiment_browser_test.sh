@@ -64,6 +64,11 @@ expect_error "export of no database" "no such database" \
 printf '<h1>Einverständniserklärung</h1>\n<p>Ich nehme freiwillig teil.</p>\n' >"$tmp/consent.html"
 printf '# Anleitung\n\nBitte setzen Sie **Kopfhörer** auf.\n' >"$tmp/instructions.md"
 printf 'plain text\n' >"$tmp/consent.txt"
+printf '{"tone": "Ton {n}", "practice_title": "Übung", "continue": "Weiter"}\n' >"$tmp/words.json"
+printf '{"tone": "Ton {m}"}\n' >"$tmp/bad-words.json"
+expect_error "a page word with an unknown placeholder" "page word 'tone' has no {m}" \
+  "$bin" experiment serve --manifest "$tmp/stimuli/manifest.csv" --db "$tmp/x.sqlite" --port 0 \
+  --page-words "$tmp/bad-words.json"
 expect_error "consent in an unknown format" "Markdown (.md) or HTML (.html)" \
   "$bin" experiment serve --manifest "$tmp/stimuli/manifest.csv" --db "$tmp/x.sqlite" --port 0 \
   --consent "$tmp/consent.txt"
@@ -75,7 +80,7 @@ expect_error "fewer keys than buttons" "only 1 response keys" \
   --keys b
 
 AVP_CHROMIUM=$chromium node "$here/experiment_browser_test.mjs" "$bin" \
-  "$tmp/stimuli/manifest.csv" "$tmp/consent.html" "$tmp/instructions.md" "$tmp" ||
+  "$tmp/stimuli/manifest.csv" "$tmp/consent.html" "$tmp/instructions.md" "$tmp/words.json" "$tmp" ||
   die "browser test"
 
 expect_error "restart with other settings" "other settings" \

@@ -7,6 +7,7 @@
 #pragma once
 
 #include <filesystem>
+#include <map>
 #include <optional>
 #include <string>
 #include <string_view>
@@ -36,5 +37,19 @@ struct PageText {
 // extension.
 PageText ReadPageText(const std::filesystem::path& file);
 std::string_view PageTextFormatName(PageText::Format format);  // "html", "markdown"
+
+// The page's own words (buttons, titles, messages: HTML with {name} placeholders), by key:
+// experiment_page_words.json beside this header, in English. A study in another language
+// replaces any of them (`experiment serve --page-words FILE.json`).
+using PageWords = std::map<std::string, std::string>;
+std::string_view DefaultPageWordsJson();
+PageWords DefaultPageWords();
+// Reads replacements for some of the words: a JSON object of strings, every key one of
+// DefaultPageWords()'s, using no placeholder the default lacks. Throws std::runtime_error
+// naming the file and the key otherwise.
+PageWords ReadPageWords(const std::filesystem::path& file);
+// `replacements` over the defaults; throws std::runtime_error for a key or placeholder the
+// defaults lack.
+PageWords MergePageWords(const PageWords& replacements);
 
 }  // namespace avp::experiment

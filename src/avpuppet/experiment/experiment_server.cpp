@@ -113,6 +113,7 @@ ExperimentServer::ExperimentServer(Manifest manifest, ExperimentDb db,
     : manifest_(std::move(manifest)),
       db_(std::move(db)),
       options_(std::move(options)),
+      words_(MergePageWords(options_.words)),
       http_(std::make_unique<httplib::Server>()) {
   if (const std::string error = options_.Check(); !error.empty()) throw std::runtime_error(error);
   std::set<std::string> vowels;
@@ -215,6 +216,7 @@ void ExperimentServer::AddPageRoutes() {
     http::ReplyJson(response, {{"consent", PageTextJson(options_.consent)},
                                {"instructions", PageTextJson(options_.instructions)},
                                {"keys", options_.keys},
+                               {"words", words_},
                                {"headphone_check", HeadphoneRuleName(db_.design().headphone_check)},
                                {"time_limit_ms", db_.design().time_limit_ms}});
   });

@@ -10,7 +10,7 @@
 //   GET  /assets/NAME          the page's scripts and style (jsPsych, its plugins, marked)
 //   GET  /api/config           what the page shows before registering: {"consent", "instructions"
 //                              (each null or {"format": "html"|"markdown", "text"}), "keys",
-//                              "headphone_check", "time_limit_ms"}
+//                              "words" (every page word), "headphone_check", "time_limit_ms"}
 //   GET  /api/calibration.wav  the volume calibration noise
 //   POST /api/register         {"participant": "ID"} or {} for a generated id, with
 //                              "consent": true when there is a consent page, "browser": what
@@ -83,6 +83,8 @@ struct ExperimentServerOptions {
   // The keyboard key of each response button, in button order ("bdg": b is the 1st button);
   // distinct printable characters, at least as many as the most consonants of a vowel.
   std::string keys = "123456789";
+  // Replacements for the page's own words (ReadPageWords), e.g. a study in German.
+  PageWords words;
 
   std::string Check() const;
 };
@@ -122,6 +124,7 @@ class ExperimentServer {
   const Manifest manifest_;
   ExperimentDb db_;
   const ExperimentServerOptions options_;
+  const PageWords words_;  // the defaults with options_.words over them
   std::unique_ptr<httplib::Server> http_;
   std::atomic<int> port_{0};  // the port bound
   // Registrations of this run: how many, and when, per client address (the last minute's).

@@ -168,6 +168,7 @@ TEST_F(ExperimentServerTest, ServesThePageFilesAndTheResearchersTexts) {
   options.consent = PageText{PageText::Format::kMarkdown, "# Einverständnis\n"};
   options.instructions = PageText{PageText::Format::kHtml, "<p>Kopfhörer</p>"};
   options.keys = "bd";
+  options.words = {{"continue", "Weiter"}, {"tone", "Ton {n}"}};
   Start({.headphone_check = HeadphoneRule::kExclude}, options);
   Client c(port_);
   const std::string page = c.http.Get("/")->body;
@@ -194,6 +195,10 @@ TEST_F(ExperimentServerTest, ServesThePageFilesAndTheResearchersTexts) {
   EXPECT_EQ(j["consent"], (json{{"format", "markdown"}, {"text", "# Einverständnis\n"}}));
   EXPECT_EQ(j["instructions"], (json{{"format", "html"}, {"text", "<p>Kopfhörer</p>"}}));
   EXPECT_EQ(j["keys"], "bd");
+  EXPECT_EQ(j["words"]["continue"], "Weiter");
+  EXPECT_EQ(j["words"]["tone"], "Ton {n}");
+  EXPECT_EQ(j["words"]["title"], "Listening experiment");  // the default where not replaced
+  EXPECT_EQ(j["words"].size(), DefaultPageWords().size());
   EXPECT_EQ(j["headphone_check"], "exclude");
   const auto noise = c.http.Get("/api/calibration.wav");
   ASSERT_EQ(Status(noise), 200);
@@ -215,6 +220,21 @@ TEST_F(ExperimentServerTest, ServesThePageFilesAndTheResearchersTexts) {
   EXPECT_NE(few.Check().find("differ"), std::string::npos);
   few.keys = "b d";
   EXPECT_NE(few.Check().find("printable"), std::string::npos);
+}
+
+TEST(PageWords, ReplacementsAreCheckedAgainstTheDefaults) {
+  EXPECT_GT(DefaultPageWords().size(), 20u);
+  EXPECT_EQ(MergePageWords({{"agree", "Ich stimme zu"}}).at("agree"), "Ich stimme zu");
+  EXPECT_THROW(MergePageWords({{"agre", "x"}}), std::runtime_error);        // no such key
+  EXPECT_THROW(MergePageWords({{"tone", "Ton {m}"}}), std::runtime_error);  // no {m}
+  avp::testing::TempDir dir;
+  const auto write = [&](const std::string& text) {
+    std::ofstream(dir / "words.json") << text;
+    return dir / "words.json";
+  };
+  EXPECT_EQ(ReadPageWords(write(R"({"start": "Los"})")).at("start"), "Los");
+  for (const std::string bad : {R"({"start": 1})", R"(["start"])", "{", R"({"strat": "Los"})"})
+    EXPECT_THROW(ReadPageWords(write(bad)), std::runtime_error) << bad;
 }
 
 TEST_F(ExperimentServerTest, RunsTheHeadphoneScreeningBeforeTheTrials) {

@@ -42,7 +42,9 @@ foreach(asset IN LISTS AVP_EXPERIMENT_ASSETS)
 endforeach()
 
 set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS
-             ${CMAKE_CURRENT_SOURCE_DIR}/experiment_page.html)
+             ${CMAKE_CURRENT_SOURCE_DIR}/experiment_page.html
+             ${CMAKE_CURRENT_SOURCE_DIR}/experiment_page_words.json)
 file(READ ${CMAKE_CURRENT_SOURCE_DIR}/experiment_page.html AVP_EXPERIMENT_PAGE)
+file(READ ${CMAKE_CURRENT_SOURCE_DIR}/experiment_page_words.json AVP_EXPERIMENT_PAGE_WORDS)
 configure_file(${CMAKE_CURRENT_SOURCE_DIR}/experiment_page.cpp.in
                ${CMAKE_CURRENT_BINARY_DIR}/experiment_page.cpp @ONLY)

@@ -1,5 +1,9 @@
+#include <nlohmann/json.hpp>
+
 #include <algorithm>
 #include <cctype>
+#include <regex>
+#include <set>
 #include <stdexcept>
 
 #include "avpuppet/core/json_fields.h"
@@ -25,7 +29,63 @@ std::size_t InvalidUtf8At(std::string_view s) {
   return std::string_view::npos;
 }
 
+std::set<std::string> Placeholders(const std::string& text) {
+  static const std::regex kPlaceholder(R"(\{(\w+)\})");
+  std::set<std::string> names;
+  for (auto it = std::sregex_iterator(text.begin(), text.end(), kPlaceholder);
+       it != std::sregex_iterator(); ++it)
+    names.insert((*it)[1].str());
+  return names;
+}
+
 }  // namespace
+
+PageWords DefaultPageWords() {
+  const nlohmann::json j = nlohmann::json::parse(DefaultPageWordsJson());
+  return j.get<PageWords>();
+}
+
+PageWords MergePageWords(const PageWords& replacements) {
+  PageWords words = DefaultPageWords();
+  for (const auto& [key, text] : replacements) {
+    const auto found = words.find(key);
+    if (found == words.end()) {
+      std::string known;
+      for (const auto& entry : words) known += (known.empty() ? "" : ", ") + entry.first;
+      throw std::runtime_error("no page word '" + key + "' (there are " + known + ")");
+    }
+    const std::set<std::string> allowed = Placeholders(found->second);
+    for (const std::string& name : Placeholders(text))
+      if (!allowed.count(name))
+        throw std::runtime_error("page word '" + key + "' has no {" + name + "} to fill");
+    found->second = text;
+  }
+  return words;
+}
+
+PageWords ReadPageWords(const std::filesystem::path& file) {
+  const std::string text = json_fields::ReadText(file);
+  nlohmann::json j;
+  try {
+    j = nlohmann::json::parse(text);
+  } catch (const nlohmann::json::exception& e) {
+    throw std::runtime_error(file.string() + ": not JSON: " + e.what());
+  }
+  if (!j.is_object())
+    throw std::runtime_error(file.string() + ": page words are a JSON object of strings");
+  PageWords words;
+  for (const auto& [key, value] : j.items()) {
+    if (!value.is_string())
+      throw std::runtime_error(file.string() + ": page word '" + key + "' is not a string");
+    words[key] = value.get<std::string>();
+  }
+  try {
+    MergePageWords(words);
+  } catch (const std::runtime_error& e) {
+    throw std::runtime_error(file.string() + ": " + e.what());
+  }
+  return words;
+}
 
 std::string_view PageTextFormatName(PageText::Format format) {
   return format == PageText::Format::kHtml ? "html" : "markdown";
