@@ -360,6 +360,7 @@ flagged.trial = async (p, {block, trial}) => {
                    ['B', 'D']);
   // --page-words: the German words where given, the English ones elsewhere.
   assert.deepEqual(flagged.titles, ['Sound check', 'Übung']);
+  assert.equal(await p.evaluate(() => document.documentElement.lang), 'de');
   assert.equal(await p.textContent('[data-testid=progress]'), 'Practice, trial 1 of 1');
   await p.keyboard.press('d');  // --keys BD: d (either case) is the second button
   flagged.answered = {block, trial, response: 'd'};

@@ -64,7 +64,7 @@ expect_error "export of no database" "no such database" \
 printf '<h1>Einverständniserklärung</h1>\n<p>Ich nehme freiwillig teil.</p>\n' >"$tmp/consent.html"
 printf '# Anleitung\n\nBitte setzen Sie **Kopfhörer** auf.\n' >"$tmp/instructions.md"
 printf 'plain text\n' >"$tmp/consent.txt"
-printf '{"tone": "Ton {n}", "practice_title": "Übung", "continue": "Weiter"}\n' >"$tmp/words.json"
+printf '{"language": "de", "tone": "Ton {n}", "practice_title": "Übung", "continue": "Weiter"}\n' >"$tmp/words.json"
 printf '{"tone": "Ton {m}"}\n' >"$tmp/bad-words.json"
 expect_error "a page word with an unknown placeholder" "page word 'tone' has no {m}" \
   "$bin" experiment serve --manifest "$tmp/stimuli/manifest.csv" --db "$tmp/x.sqlite" --port 0 \
