@@ -3,7 +3,8 @@
 // elsewhere. Its source is experiment_page.html beside this header; the build compiles it in
 // with the npm packages' files from node_modules (page_assets.cmake).
 //
-// The researcher's own texts (consent, instructions) reach the page as PageText.
+// The researcher's own texts (consent, instructions) reach the page as PageText, its own words
+// (buttons, titles, messages) as PageWords.
 #pragma once
 
 #include <filesystem>
