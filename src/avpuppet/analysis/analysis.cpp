@@ -136,6 +136,7 @@ Analysis Analyse(AnswerSet answers, const AnalysisOptions& options) {
   a.psychometric_options.floor = a.chance;
   a.psychometric_options.max_lapse = options.max_lapse;
   a.psychometric_options.confidence = options.confidence;
+  a.psychometric_options.bootstrap = options.bootstrap;
   std::string why;
   if (!a.psychometric_options.Check(&why)) {
     a.psychometric_note = "no psychometric functions: " + why;

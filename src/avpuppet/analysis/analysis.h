@@ -23,7 +23,8 @@ struct AnalysisOptions {
   // Psychometric functions: fit a lapse rate in [0, max_lapse] (informed by the Clear trials);
   // none: the ceiling is 1. The floor is always chance (1 / the response alternatives).
   std::optional<double> max_lapse;
-  double confidence = 0.95;  // of every interval reported
+  double confidence = 0.95;                         // of every interval reported
+  int bootstrap = PsychometricOptions{}.bootstrap;  // the psychometric fits' (0: none)
 };
 
 // One group's design and, if it is balanced, its ANOVA. Factors with a single level in the

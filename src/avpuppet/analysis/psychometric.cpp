@@ -5,8 +5,10 @@
 #include <boost/math/distributions/normal.hpp>
 #include <boost/math/distributions/students_t.hpp>
 #include <cmath>
+#include <functional>
 #include <limits>
 #include <map>
+#include <random>
 #include <stdexcept>
 #include <tuple>
 
@@ -50,6 +52,10 @@ bool PsychometricOptions::Check(std::string* error) const {
   }
   if (max_iterations < 1) {
     *error = "max_iterations must be at least 1";
+    return false;
+  }
+  if (bootstrap != 0 && (bootstrap < 100 || bootstrap > 100000)) {
+    *error = "the bootstrap samples must be 0 (none) or 100..100000";
     return false;
   }
   return true;
@@ -104,10 +110,13 @@ LogLikelihood PsychometricLogLikelihood(const std::vector<LevelCount>& levels, d
   return ll;
 }
 
-PsychometricFit FitPsychometric(const std::vector<LevelCount>& all_levels,
-                                const PsychometricOptions& options) {
-  std::string error;
-  if (!options.Check(&error)) throw std::invalid_argument("psychometric fit: " + error);
+namespace {
+
+// The maximum likelihood fit, from `start` when given (a bootstrap refit starts at the fit it
+// resamples), else from the best point of a coarse grid. No bootstrap.
+PsychometricFit FitFrom(const std::vector<LevelCount>& all_levels,
+                        const PsychometricOptions& options,
+                        const std::optional<Parameters>& start) {
   const bool fit_lapse = options.max_lapse.has_value();
   const double max_lapse = options.max_lapse.value_or(0.0);
   const std::vector<LevelCount> levels = FittedLevels(all_levels, fit_lapse);
@@ -136,13 +145,17 @@ PsychometricFit FitPsychometric(const std::vector<LevelCount>& all_levels,
   Parameters p{0, 0, 0};
   double best = -std::numeric_limits<double>::infinity();
   const double range = x_max - x_min;
-  for (double alpha = x_min - range; alpha <= x_max + range + 1e-9; alpha += range / 40)
-    for (double beta : {0.02, 0.05, 0.1, 0.2, 0.4, 0.8, 1.6, 3.2})
-      for (double lambda : {0.0, 0.5 * max_lapse}) {
-        const Parameters q{alpha, beta, lambda};
-        const double v = ll_at(q).value;
-        if (v > best) best = v, p = q;
-      }
+  if (start) {
+    p = *start;
+  } else {
+    for (double alpha = x_min - range; alpha <= x_max + range + 1e-9; alpha += range / 40)
+      for (double beta : {0.02, 0.05, 0.1, 0.2, 0.4, 0.8, 1.6, 3.2})
+        for (double lambda : {0.0, 0.5 * max_lapse}) {
+          const Parameters q{alpha, beta, lambda};
+          const double v = ll_at(q).value;
+          if (v > best) best = v, p = q;
+        }
+  }
 
   // Damped Newton (Levenberg-Marquardt on the log-likelihood) with the lapse held in its box:
   // at a bound with the gradient pointing out, it leaves the step.
@@ -205,6 +218,7 @@ PsychometricFit FitPsychometric(const std::vector<LevelCount>& all_levels,
     return fit;
   }
   if (p.beta * min_step > 15) {
+    fit.steep = true;
     fit.note = "the step from floor to ceiling lies between two tested SNRs: slope undefined";
     return fit;
   }
@@ -239,6 +253,68 @@ PsychometricFit FitPsychometric(const std::vector<LevelCount>& all_levels,
   return fit;
 }
 
+// The percentile interval of the samples that are not NaN (infinite ones count), by nearest
+// rank; nullopt with fewer than 20 of them or a lower end that is infinite (the upper end may
+// be: a slope whose steep refits are more than the upper tail).
+std::optional<Interval> PercentileInterval(const std::vector<double>& samples, double confidence) {
+  std::vector<double> kept;
+  for (double v : samples)
+    if (!std::isnan(v)) kept.push_back(v);
+  if (kept.size() < 20) return std::nullopt;
+  std::sort(kept.begin(), kept.end());
+  const double tail = (1 - confidence) / 2, last = double(kept.size() - 1);
+  const Interval i{kept[static_cast<std::size_t>(std::lround(tail * last))],
+                   kept[static_cast<std::size_t>(std::lround((1 - tail) * last))]};
+  if (!std::isfinite(i.low)) return std::nullopt;
+  return i;
+}
+
+}  // namespace
+
+PsychometricFit FitPsychometric(const std::vector<LevelCount>& all_levels,
+                                const PsychometricOptions& options) {
+  std::string error;
+  if (!options.Check(&error)) throw std::invalid_argument("psychometric fit: " + error);
+  PsychometricFit fit = FitFrom(all_levels, options, std::nullopt);
+  if (!fit.usable || options.bootstrap == 0) return fit;
+  // Counts drawn from the fitted function at the fitted levels, with their trials.
+  const std::vector<LevelCount> levels = FittedLevels(all_levels, options.max_lapse.has_value());
+  const Parameters at{fit.threshold_db, fit.slope_per_db, fit.lapse};
+  std::mt19937_64 random(options.seed);
+  std::vector<double> slopes;
+  fit.threshold_samples.reserve(static_cast<std::size_t>(options.bootstrap));
+  for (int k = 0; k < options.bootstrap; ++k) {
+    std::vector<LevelCount> drawn = levels;
+    for (LevelCount& l : drawn)
+      if (l.trials > 0) {
+        std::binomial_distribution<int> binomial(
+            l.trials, PsychometricValue(l.snr, at.alpha, at.beta, fit.floor, at.lambda));
+        l.correct = binomial(random);
+      }
+    const PsychometricFit refit = FitFrom(drawn, options, at);
+    const double nan = std::numeric_limits<double>::quiet_NaN();
+    const bool located = refit.usable || refit.steep;
+    fit.threshold_samples.push_back(located ? refit.threshold_db : nan);
+    slopes.push_back(refit.usable ? refit.slope_per_db
+                                  : (refit.steep ? std::numeric_limits<double>::infinity() : nan));
+    fit.bootstrap_usable += refit.usable;
+    fit.bootstrap_steep += refit.steep;
+  }
+  fit.threshold_boot_ci = PercentileInterval(fit.threshold_samples, options.confidence);
+  fit.slope_boot_ci = PercentileInterval(slopes, options.confidence);
+  const int lost = options.bootstrap - fit.bootstrap_usable - fit.bootstrap_steep;
+  std::string said;
+  if (fit.bootstrap_steep > 0)
+    said = std::to_string(fit.bootstrap_steep) + " of " + std::to_string(options.bootstrap) +
+           " bootstrap refits steep (slope infinite)";
+  if (lost > 0)
+    said += std::string(said.empty() ? "" : ", ") + std::to_string(lost) +
+            (said.empty() ? " of " + std::to_string(options.bootstrap) : std::string()) +
+            " without a threshold (left out)";
+  if (!said.empty()) fit.note += std::string(fit.note.empty() ? "" : "; ") + said;
+  return fit;
+}
+
 std::vector<ParticipantPsychometric> FitParticipants(const std::vector<CellScore>& cells,
                                                      const PsychometricOptions& options) {
   std::map<std::tuple<std::string, std::string, int>, std::map<Snr, LevelCount>> pooled;
@@ -255,7 +331,11 @@ std::vector<ParticipantPsychometric> FitParticipants(const std::vector<CellScore
     p.participant = std::get<1>(key);
     p.modality = static_cast<Modality>(std::get<2>(key));
     for (const auto& [snr, level] : by_snr) p.levels.push_back(level);
-    p.fit = FitPsychometric(p.levels, options);
+    // Each fit's bootstrap draws of its own, so that two fits' samples are independent.
+    PsychometricOptions own = options;
+    own.seed = options.seed ^ std::hash<std::string>{}(p.group + '\n' + p.participant + '\n' +
+                                                       std::string(ModalityName(p.modality)));
+    p.fit = FitPsychometric(p.levels, own);
     out.push_back(std::move(p));
   }
   return out;
@@ -279,6 +359,13 @@ std::vector<AvBenefit> AudiovisualBenefits(const std::vector<ParticipantPsychome
       if (ao.threshold_se && av.threshold_se) {
         b.se = std::hypot(*ao.threshold_se, *av.threshold_se);
         b.ci = Interval{b.benefit_db - z * *b.se, b.benefit_db + z * *b.se};
+      }
+      if (!ao.threshold_samples.empty() &&
+          ao.threshold_samples.size() == av.threshold_samples.size()) {
+        std::vector<double> differences;
+        for (std::size_t k = 0; k < ao.threshold_samples.size(); ++k)
+          differences.push_back(ao.threshold_samples[k] - av.threshold_samples[k]);
+        b.boot_ci = PercentileInterval(differences, confidence);
       }
       out.push_back(b);
     }

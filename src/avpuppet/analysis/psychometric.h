@@ -13,11 +13,16 @@
 // GLM with logit link, logit psi = beta x - beta alpha (checked against R's glm).
 //
 // Confidence intervals are Wald intervals from the observed information (the negative Hessian
-// of the log-likelihood at the maximum). A Clear level (no noise) is x = +infinity, psi = 1 -
-// lambda: it informs the lapse rate and is left out when no lapse is fitted (one error there
-// would make the likelihood 0).
+// of the log-likelihood at the maximum) and, beside them, parametric bootstrap percentile
+// intervals (Efron & Tibshirani 1993; as psignifit and quickpsy give): counts drawn from the
+// fitted function at each tested level with the trials there, refitted, many times. With the
+// few trials per level of a participant, the bootstrap's are the ones to trust (a threshold's
+// sampling distribution is skewed; Wald's is symmetric by construction). A Clear level (no noise)
+// is x = +infinity, psi = 1 - lambda: it informs the lapse rate and is left out when no lapse is
+// fitted (one error there would make the likelihood 0).
 #pragma once
 
+#include <cstdint>
 #include <optional>
 #include <string>
 #include <vector>
@@ -39,6 +44,8 @@ struct PsychometricOptions {
   std::optional<double> max_lapse;  // fit lambda in [0, max_lapse] (e.g. 0.06); none: lambda = 0
   double confidence = 0.95;         // of the intervals, in (0, 1)
   int max_iterations = 100;         // Newton steps at most
+  int bootstrap = 1000;             // parametric bootstrap samples (0: Wald intervals only)
+  std::uint64_t seed = 1;           // of the bootstrap's draws (FitParticipants: per fit)
 
   // False with the reason in *error for a value out of range.
   bool Check(std::string* error) const;
@@ -60,8 +67,19 @@ struct PsychometricFit {
   double slope_per_db = 0.0;    // beta
   double lapse = 0.0;           // lambda
   bool lapse_at_bound = false;  // lambda at 0 or max_lapse: held fixed for the intervals
+  // Not usable because the step from floor to ceiling lies between two tested SNRs: the slope
+  // is undefined, the threshold (threshold_db) is between those two.
+  bool steep = false;
   std::optional<double> threshold_se, slope_se, lapse_se;
-  std::optional<Interval> threshold_ci, slope_ci;
+  std::optional<Interval> threshold_ci, slope_ci;  // Wald
+  // The parametric bootstrap (options.bootstrap samples): percentile intervals, and each
+  // sample's threshold, for the intervals of differences. A steep refit counts with its
+  // threshold, and its slope as infinite (the slope's interval's upper end may then be +inf);
+  // a refit without a threshold (no rise with SNR, not bracketed) is NaN and left out.
+  std::optional<Interval> threshold_boot_ci, slope_boot_ci;
+  std::vector<double> threshold_samples;
+  int bootstrap_usable = 0;  // samples whose refit was usable
+  int bootstrap_steep = 0;   // and steep
   double log_likelihood = 0.0;
   int iterations = 0;
   int trials = 0;  // those fitted
@@ -107,7 +125,9 @@ struct AvBenefit {
   Modality visual = Modality::kHAV;    // HAV or AAV
   double benefit_db = 0.0;
   std::optional<double> se;
-  std::optional<Interval> ci;
+  std::optional<Interval> ci;  // Wald: the two fits' SEs combined
+  std::optional<Interval>
+      boot_ci;  // percentiles of the two fits' bootstrap thresholds' differences
 };
 // Per face, over participants: the mean benefit and its t interval (n - 1 df; none for one).
 struct AvBenefitSummary {

@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cmath>
 #include <fstream>
+#include <random>
 #include <sstream>
 
 #include "avpuppet/analysis/testing/simulated_answers.h"
@@ -142,6 +143,88 @@ TEST(FitParticipants, RecoversSimulatedThresholdsAndSlope) {
       summary[1].ci->low, summary[1].ci->high);
   EXPECT_LT(summary[0].ci->low, summary[0].mean_db);
   EXPECT_GT(summary[0].ci->high, summary[0].mean_db);
+}
+
+// The parametric bootstrap's intervals on simulated participants of a few trials per level
+// (5 SNRs x 12 trials, a floor of 1/5): they hold the true threshold about as often as their
+// level says, are asymmetric where the data are (unlike Wald's), come back the same for the
+// same seed, and the benefit's is made of two fits' independent draws.
+TEST(FitPsychometric, BootstrapIntervalsHoldTheTruthAtTheirLevel) {
+  const double alpha = -9.0, beta = 0.35, floor = 0.2;
+  const std::vector<double> snrs = {-21, -15, -9, -3, 3};
+  std::mt19937_64 random(20261225);
+  PsychometricOptions options;
+  options.bootstrap = 400;
+  int datasets = 0, boot_inside = 0, wald_inside = 0, asymmetric = 0;
+  for (int d = 0; d < 200; ++d) {
+    std::vector<LevelCount> levels;
+    for (double x : snrs) {
+      std::binomial_distribution<int> binomial(12,
+                                               PsychometricValue(Snr(x), alpha, beta, floor, 0));
+      levels.push_back({Snr(x), 12, binomial(random)});
+    }
+    options.seed = static_cast<std::uint64_t>(d) + 1;
+    const PsychometricFit fit = FitPsychometric(levels, options);
+    if (!fit.usable || !fit.threshold_boot_ci) continue;
+    ++datasets;
+    EXPECT_EQ(fit.threshold_samples.size(), 400u);
+    EXPECT_LE(fit.threshold_boot_ci->low, fit.threshold_boot_ci->high);
+    boot_inside += alpha >= fit.threshold_boot_ci->low && alpha <= fit.threshold_boot_ci->high;
+    wald_inside += alpha >= fit.threshold_ci->low && alpha <= fit.threshold_ci->high;
+    const double below = fit.threshold_db - fit.threshold_boot_ci->low;
+    const double above = fit.threshold_boot_ci->high - fit.threshold_db;
+    asymmetric += std::abs(below - above) > 0.2 * (below + above);
+  }
+  std::printf(
+      "bootstrap 95%% intervals hold the true SRT in %d of %d datasets, Wald's in %d; %d "
+      "bootstrap intervals are asymmetric by over 20%%\n",
+      boot_inside, datasets, wald_inside, asymmetric);
+  // With 12 trials per level a fifth of the datasets jump from floor to ceiling between two
+  // SNRs: those fits are not usable (no slope), and have no intervals.
+  ASSERT_GE(datasets, 150);
+  EXPECT_GE(boot_inside, 0.90 * datasets);
+  EXPECT_LE(boot_inside, 0.99 * datasets);
+  EXPECT_GT(asymmetric, 0);
+
+  // Deterministic for a seed; another seed draws other samples.
+  options.seed = 7;
+  const PsychometricFit a = FitPsychometric(kLevels, options),
+                        b = FitPsychometric(kLevels, options);
+  ASSERT_TRUE(a.threshold_boot_ci && b.threshold_boot_ci);
+  EXPECT_EQ(a.threshold_samples, b.threshold_samples);
+  options.seed = 8;
+  EXPECT_NE(FitPsychometric(kLevels, options).threshold_samples, a.threshold_samples);
+  options.bootstrap = 0;
+  EXPECT_FALSE(FitPsychometric(kLevels, options).threshold_boot_ci);
+  options.bootstrap = 5;
+  std::string error;
+  EXPECT_FALSE(options.Check(&error));
+}
+
+TEST(FitParticipants, EachFitDrawsItsOwnBootstrapAndTheBenefitHasABootstrapInterval) {
+  analysis::testing::SimulatedExperiment e;
+  e.repetitions = 12;
+  e.snrs_db = {-21, -17, -13, -9, -5, -1};
+  const avp::testing::TempDir dir;
+  std::ofstream(dir / "answers.csv") << analysis::testing::SimulatedAnswersCsv(e);
+  PsychometricOptions options;
+  options.bootstrap = 300;
+  const std::vector<ParticipantPsychometric> fits =
+      FitParticipants(ScoreCells(ReadAnswers(dir / "answers.csv")), options);
+  for (std::size_t i = 1; i < fits.size(); ++i)
+    EXPECT_NE(fits[i].fit.threshold_samples, fits[0].fit.threshold_samples) << i;
+  const std::vector<AvBenefit> benefits = AudiovisualBenefits(fits, 0.95);
+  ASSERT_EQ(benefits.size(), 8u);
+  for (const AvBenefit& b : benefits) {
+    ASSERT_TRUE(b.boot_ci && b.ci) << b.participant;
+    EXPECT_LT(b.boot_ci->low, b.benefit_db + 0.5) << b.participant;
+    EXPECT_GT(b.boot_ci->high, b.benefit_db - 0.5) << b.participant;
+    // About as wide as the Wald interval of two independent fits (not the narrower one of
+    // correlated draws).
+    const double ratio = (b.boot_ci->high - b.boot_ci->low) / (b.ci->high - b.ci->low);
+    EXPECT_GT(ratio, 0.6) << b.participant;
+    EXPECT_LT(ratio, 1.6) << b.participant;
+  }
 }
 
 TEST(FitPsychometric, LapseFittedFromClearAndHeldInItsBound) {

@@ -168,7 +168,8 @@ std::string PsychometricCsv(const Analysis& a) {
   std::string out =
       "group,participant,modality,levels,trials,floor,threshold_db,threshold_se,threshold_low,"
       "threshold_high,slope_per_db,slope_se,slope_low,slope_high,slope_at_threshold,lapse,"
-      "lapse_se,usable,note\n";
+      "lapse_se,usable,threshold_boot_low,threshold_boot_high,slope_boot_low,slope_boot_high,"
+      "bootstrap_usable,bootstrap_steep,note\n";
   for (const ParticipantPsychometric& p : a.psychometric) {
     const PsychometricFit& f = p.fit;
     const auto low = [](const std::optional<Interval>& i) {
@@ -185,18 +186,23 @@ std::string PsychometricCsv(const Analysis& a) {
            (f.usable ? Num(f.slope_per_db) : "") + "," + Num(f.slope_se) + "," + low(f.slope_ci) +
            "," + high(f.slope_ci) + "," + (f.usable ? Num(f.SlopeAtThreshold()) : "") + "," +
            (f.usable ? Num(f.lapse) : "") + "," + Num(f.lapse_se) + "," + (f.usable ? "1" : "0") +
-           "," + CsvCell(f.note) + "\n";
+           "," + low(f.threshold_boot_ci) + "," + high(f.threshold_boot_ci) + "," +
+           low(f.slope_boot_ci) + "," + high(f.slope_boot_ci) + "," +
+           (f.threshold_samples.empty() ? "" : std::to_string(f.bootstrap_usable)) + "," +
+           (f.threshold_samples.empty() ? "" : std::to_string(f.bootstrap_steep)) + "," +
+           CsvCell(f.note) + "\n";
   }
   return out;
 }
 
 std::string AvBenefitCsv(const Analysis& a) {
-  std::string out = "group,participant,auditory,visual,benefit_db,se,low,high\n";
+  std::string out = "group,participant,auditory,visual,benefit_db,se,low,high,boot_low,boot_high\n";
   for (const AvBenefit& b : a.av_benefit)
     out += CsvCell(b.group) + "," + CsvCell(b.participant) + "," +
            std::string(ModalityName(b.auditory)) + "," + std::string(ModalityName(b.visual)) + "," +
            Num(b.benefit_db) + "," + Num(b.se) + "," + (b.ci ? Num(b.ci->low) : "") + "," +
-           (b.ci ? Num(b.ci->high) : "") + "\n";
+           (b.ci ? Num(b.ci->high) : "") + "," + (b.boot_ci ? Num(b.boot_ci->low) : "") + "," +
+           (b.boot_ci ? Num(b.boot_ci->high) : "") + "\n";
   return out;
 }
 
@@ -666,6 +672,13 @@ std::string CrvMeaning(const VisualContribution& v) {
   return "below 0: the avatar's shortfall exceeds the whole room audio leaves (1 - C_A)";
 }
 
+// "[low, high]", "[low, inf)" for one without an upper end, or "-" without an interval.
+std::string BareInterval(const std::optional<Interval>& ci, int decimals) {
+  if (!ci) return "-";
+  if (std::isinf(ci->high)) return "[" + Fixed(ci->low, decimals) + ", inf)";
+  return "[" + Fixed(ci->low, decimals) + ", " + Fixed(ci->high, decimals) + "]";
+}
+
 std::string WithInterval(double value, const std::optional<Interval>& ci, int decimals) {
   std::string s = Fixed(value, decimals);
   if (ci) s += " [" + Fixed(ci->low, decimals) + ", " + Fixed(ci->high, decimals) + "]";
@@ -688,15 +701,27 @@ std::string MarkdownPsychometric(const Analysis& a) {
       ". **SRT** (speech reception threshold) = the SNR where psi is midway between floor and "
       "ceiling; **beta** = the logistic's slope parameter (1/dB); the slope of psi at the SRT "
       "is (1 - gamma - lambda) beta / 4 (%/dB below). Intervals: " +
-      level + " Wald, from the observed information.\n\n";
+      level + " Wald, from the observed information" +
+      (o.bootstrap > 0
+           ? ", and " + level + " parametric bootstrap percentile intervals (" +
+                 std::to_string(o.bootstrap) +
+                 " samples: counts drawn from the fitted function at each tested SNR with its "
+                 "trials, refitted), which are the ones to read with few trials per level: "
+                 "they follow the skew of the threshold's sampling distribution"
+           : std::string()) +
+      ".\n\n";
   if (!a.psychometric_note.empty()) return md + a.psychometric_note + "\n";
-  md += "| group | participant | modality | SRT dB [" + level + " CI] | beta /dB [" + level +
-        " CI] | slope at SRT %/dB | lapse | note |\n|---|---|---|---|---|---|---|---|\n";
+  md += "| group | participant | modality | SRT dB [" + level +
+        " CI] | SRT bootstrap CI | beta /dB [" + level +
+        " CI] | beta bootstrap CI | slope at SRT %/dB | lapse | note |\n" +
+        "|---|---|---|---|---|---|---|---|---|---|\n";
   for (const ParticipantPsychometric& p : a.psychometric) {
     const PsychometricFit& f = p.fit;
     md += "| " + p.group + " | " + p.participant + " | " + std::string(ModalityName(p.modality)) +
           " | " + (f.usable ? WithInterval(f.threshold_db, f.threshold_ci, 2) : "-") + " | " +
+          BareInterval(f.threshold_boot_ci, 2) + " | " +
           (f.usable ? WithInterval(f.slope_per_db, f.slope_ci, 3) : "-") + " | " +
+          BareInterval(f.slope_boot_ci, 3) + " | " +
           (f.usable ? Fixed(100 * f.SlopeAtThreshold(), 2) : "-") + " | " +
           (f.usable ? Fixed(f.lapse, 3) : "-") + " | " + (f.note.empty() ? "" : f.note) + " |\n";
   }
@@ -713,11 +738,12 @@ std::string MarkdownPsychometric(const Analysis& a) {
     md += "| " + std::string(ModalityName(b.auditory)) + " -> " +
           std::string(ModalityName(b.visual)) + " | " + std::to_string(b.participants) + " | " +
           WithInterval(b.mean_db, b.ci, 2) + " | " + (b.sd ? Fixed(*b.sd, 2) : "-") + " |\n";
-  md += "\n| group | participant | face | benefit dB [" + level + " CI] |\n|---|---|---|---|\n";
+  md += "\n| group | participant | face | benefit dB [" + level +
+        " CI] | bootstrap CI |\n|---|---|---|---|---|\n";
   for (const AvBenefit& b : a.av_benefit)
     md += "| " + b.group + " | " + b.participant + " | " + std::string(ModalityName(b.auditory)) +
           " -> " + std::string(ModalityName(b.visual)) + " | " +
-          WithInterval(b.benefit_db, b.ci, 2) + " |\n";
+          WithInterval(b.benefit_db, b.ci, 2) + " | " + BareInterval(b.boot_ci, 2) + " |\n";
   md += "\nTables: `psychometric.csv`, `av_benefit.csv`, `av_benefit_summary.csv`.\n";
   return md;
 }

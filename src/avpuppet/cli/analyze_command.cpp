@@ -22,6 +22,7 @@ struct AnalyzeFlags {
   std::string rscript = "Rscript";
   double max_lapse = 0.0;  // 0: no lapse rate
   double confidence = 0.95;
+  int bootstrap = analysis::AnalysisOptions{}.bootstrap;
 };
 
 int RunAnalyze(const AnalyzeFlags& f) {
@@ -34,6 +35,7 @@ int RunAnalyze(const AnalyzeFlags& f) {
   options.allow_unequal_trials = f.allow_unequal_trials;
   if (f.max_lapse > 0) options.max_lapse = f.max_lapse;
   options.confidence = f.confidence;
+  options.bootstrap = f.bootstrap;
   analysis::Analysis a = analysis::Analyse(analysis::ReadAnswers(f.answers), options);
   if (f.glmm) {
     if (::isatty(STDERR_FILENO))  // the one step that can take minutes
@@ -78,6 +80,11 @@ Command RegisterAnalyze(CLI::App& app) {
   c->add_option("--confidence", f->confidence,
                 "Level of the intervals (psychometric fits, AV benefit, odds ratios)")
       ->check(CLI::Range(0.5, 0.999))
+      ->capture_default_str();
+  c->add_option("--bootstrap", f->bootstrap,
+                "Parametric bootstrap samples for the psychometric fits' percentile intervals "
+                "(0: Wald intervals only)")
+      ->check(CLI::Range(0, 100000))
       ->capture_default_str();
   return [f] { return RunAnalyze(*f); };
 }
