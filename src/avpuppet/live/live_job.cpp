@@ -102,11 +102,14 @@ LiveResult RunLive(const LiveOptions& options, tracking::FaceTracker& tracker) {
   }
   if (options.started) options.started(result.window_error);
 
-  // Two minutes of faces for the closed-rest rule: the same bound as the online model's.
+  // Two minutes of faces for the closed-rest rule: the same bound as the online model's. An
+  // avatar drawn here with landmarks (the ICT face) gets its landmark retargeting, as in
+  // puppet, and every output the states it is posed with.
+  const avatar::LandmarkRetarget* retarget = view ? options.view.avatar.retarget.get() : nullptr;
   avatar::FaceStateStream faces(options.mapping, {},
                                 options.model ? avatar::LipAperture::FromModel(*options.model)
                                               : avatar::LipAperture::Generic(),
-                                nullptr, OnlineModel::kMaxFaces);
+                                retarget, OnlineModel::kMaxFaces);
   FaceLoss loss(options.face_loss);
   const long long rss_every = std::lround(5 * result.fps);
   const pipeline::StreamSummary summary =

@@ -37,7 +37,9 @@ struct LiveOptions {
   std::optional<OscEndpoint> osc;  // send the plain OSC scheme (PlainOscMessages) here
   std::string csv;                 // write a Live Link Face CSV here (atomic); empty: none
   // The avatar drawn in a window and/or recorded (view.window, view.record); neither: no
-  // rendering at all. Its fps, audio and speaker size are set from the input.
+  // rendering at all. Its fps, audio and speaker size are set from the input. An avatar with a
+  // landmark retargeting (AvatarChoice::retarget: the ICT face) is posed through it, as puppet
+  // poses it, and then every output (VMC, OSC, CSV) carries those states.
   ViewOptions view;
   std::function<bool()> cancelled;  // polled per frame (Ctrl-C)
   // Called once the input is open and every output ready (the window's error, if any, known).
