@@ -3,7 +3,8 @@
 --vmc 127.0.0.1:PORT streams every frame it processes as a VMC bundle that oscdump receives,
 at the clip's own rate, with the frames it drops said; --csv writes the same frames as a Live
 Link Face CSV; Ctrl-C stops it with the CSV complete (every row whole) and nothing partial left;
-a receiver that is not listening is one line at the end, not an error.
+a receiver that is not listening is one line at the end, not an error; with --record, the
+face states are puppet's (--arkit-csv), exactly.
 
 Usage: cli_live_data_test.py AVPUPPET
 """
@@ -106,6 +107,24 @@ def main():
     if [f for f in os.listdir(tmp) if "partial" in f]:
         fail("a temporary file was left: %s" % os.listdir(tmp))
     print("Ctrl-C: %d whole rows; %s" % (len(rows), line))
+
+    # The avatar live draws is posed as puppet poses it: with a recording (the ICT face, its
+    # landmark retargeting), live's CSV and puppet's --arkit-csv hold the same states.
+    live_states = os.path.join(tmp, "live-states.csv")
+    puppet_states = os.path.join(tmp, "puppet-states.csv")
+    subprocess.run([avpuppet, "live", "--input", clip, "--model", model, "--record",
+                    os.path.join(tmp, "live.mp4"), "--csv", live_states, "-q"], check=True,
+                   timeout=120)
+    subprocess.run([avpuppet, "puppet", clip, "--model", model, "-o",
+                    os.path.join(tmp, "puppet.mp4"), "--arkit-csv", puppet_states, "-q"],
+                   check=True, timeout=120)
+    a, b = csv_rows(live_states), csv_rows(puppet_states)
+    if len(a) != FRAMES or len(b) != FRAMES:
+        fail("live wrote %d rows, puppet %d" % (len(a), len(b)))
+    worst = max(abs(float(x) - float(y)) for ra, rb in zip(a, b) for x, y in zip(ra[2:], rb[2:]))
+    if worst > 1e-3:
+        fail("live's states differ from puppet's by up to %g" % worst)
+    print("live --record and puppet: the same face states, largest difference %g" % worst)
 
     # Nobody listening: it keeps going, one line at the end.
     quiet = subprocess.run([avpuppet, "live", "--input", clip, "--model", model, "--vmc",
