@@ -12,14 +12,13 @@ import atexit
 import csv
 import os
 import shutil
-import signal
 import subprocess
 import sys
 import tempfile
 import time
 
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "live"))
-from oscdump import Oscdump, data_dir, fail, free_udp_port, vmc_frames  # noqa: E402
+from oscdump import Oscdump, data_dir, fail, free_udp_port, interrupted, vmc_frames  # noqa: E402
 
 FRAMES = 75  # bbaf2n: 3 s at 25 fps
 
@@ -87,19 +86,8 @@ def main():
 
     # Ctrl-C a second in: exit 0, the CSV whole, no temporary left.
     stopped_csv = os.path.join(tmp, "stopped.csv")
-    live = subprocess.Popen([avpuppet, "live", "--input", clip, "--realtime", "--model", model,
-                             "--csv", stopped_csv], stderr=subprocess.PIPE, text=True)
-    # Once the CSV's temporary file exists the run is under way (and Ctrl-C is its to handle).
-    began = time.monotonic()
-    while not [f for f in os.listdir(tmp) if f.startswith("stopped.partial-")]:
-        if time.monotonic() - began > 60 or live.poll() is not None:
-            fail("live --csv never started writing")
-        time.sleep(0.05)
-    time.sleep(0.5)
-    live.send_signal(signal.SIGINT)
-    _, stderr = live.communicate(timeout=60)
-    if live.returncode != 0:
-        fail("live after Ctrl-C exited %d: %s" % (live.returncode, stderr))
+    stderr = interrupted([avpuppet, "live", "--input", clip, "--realtime", "--model", model,
+                          "--csv", stopped_csv], tmp, "stopped.partial-", 0.5, "live --csv")
     rows = csv_rows(stopped_csv)
     frames, _, line = summary_of(stderr)
     if not len(rows) == frames < FRAMES or "stopped" not in line:

@@ -15,7 +15,6 @@ import csv
 import json
 import os
 import shutil
-import signal
 import struct
 import subprocess
 import sys
@@ -23,7 +22,7 @@ import tempfile
 import time
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from oscdump import Oscdump, data_dir, fail, vmc_frames  # noqa: E402
+from oscdump import Oscdump, data_dir, fail, interrupted, vmc_frames  # noqa: E402
 
 FRAMES = 75  # bbaf2n: 3 s at 25 fps
 
@@ -183,19 +182,8 @@ def main():
 
     # Ctrl-C mid-way: the recording is complete up to it, nothing partial is left.
     stopped = os.path.join(tmp, "stopped.mp4")
-    live = subprocess.Popen([avpuppet, "live", "--input", clip, "--realtime", "--record",
-                             stopped, "--side-by-side"], env=env, stderr=subprocess.PIPE,
-                            text=True)
-    began = time.monotonic()
-    while not [f for f in os.listdir(tmp) if f.startswith("stopped.partial-")]:
-        if time.monotonic() - began > 60 or live.poll() is not None:
-            fail("live --record never started writing")
-        time.sleep(0.05)
-    time.sleep(1.5)
-    live.send_signal(signal.SIGINT)
-    _, stderr = live.communicate(timeout=60)
-    if live.returncode != 0:
-        fail("live --record after Ctrl-C exited %d: %s" % (live.returncode, stderr))
+    interrupted([avpuppet, "live", "--input", clip, "--realtime", "--record", stopped,
+                 "--side-by-side"], tmp, "stopped.partial-", 1.5, "live --record", env)
     count, _ = probe(stopped, "the recording stopped by Ctrl-C")
     if not 5 <= count < FRAMES:
         fail("the recording stopped by Ctrl-C has %d frames" % count)

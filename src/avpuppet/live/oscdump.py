@@ -5,6 +5,7 @@ live_window_data_test.py and cli/cli_live_data_test.py."""
 import os
 import shlex
 import shutil
+import signal
 import socket
 import subprocess
 import sys
@@ -28,6 +29,24 @@ def data_dir():
         print("skipping: %s/grid/s1 not found (set AVP_DATA_DIR)" % data)
         sys.exit(77)
     return data
+
+
+def interrupted(command, folder, partial_prefix, after_s, what, env=None):
+    """Runs `command`, waits until it has a temporary output (a file in `folder` starting with
+    `partial_prefix`: the run is under way, and Ctrl-C is its to handle), then `after_s` more,
+    sends SIGINT and returns its stderr, failing the test unless it exits 0."""
+    process = subprocess.Popen(command, env=env, stderr=subprocess.PIPE, text=True)
+    began = time.monotonic()
+    while not [f for f in os.listdir(folder) if f.startswith(partial_prefix)]:
+        if time.monotonic() - began > 60 or process.poll() is not None:
+            fail(what + " never started writing")
+        time.sleep(0.05)
+    time.sleep(after_s)
+    process.send_signal(signal.SIGINT)
+    _, stderr = process.communicate(timeout=60)
+    if process.returncode != 0:
+        fail("%s after Ctrl-C exited %d: %s" % (what, process.returncode, stderr))
+    return stderr
 
 
 def free_udp_port():
