@@ -99,6 +99,9 @@ LiveResult RunLive(const LiveOptions& options, tracking::FaceTracker& tracker) {
     if (!options.camera && v.audio.empty()) v.audio = options.input;
     view.emplace(v);
     result.window_error = view->window_error();
+    if (!result.window_error.empty() && v.record.empty() && !options.vmc && !options.osc &&
+        options.csv.empty())
+      throw std::runtime_error(result.window_error + "; and there is no other output");
   }
   if (options.started) options.started(result.window_error);
 

@@ -77,7 +77,8 @@ struct LiveResult {
 };
 
 // Throws std::invalid_argument for bad options, std::runtime_error for an input that cannot be
-// opened or an output that cannot be written. The CSV and the recording are complete or absent:
+// opened, an output that cannot be written, or a window that cannot open when it is the only
+// output. The CSV and the recording are complete or absent:
 // a stop (Ctrl-C, Esc in the window) completes them up to it, an error removes them.
 LiveResult RunLive(const LiveOptions& options, tracking::FaceTracker& tracker);
 

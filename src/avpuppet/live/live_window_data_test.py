@@ -205,6 +205,12 @@ def main():
     if len(rows) != FRAMES:
         fail("no display: the CSV has %d rows" % len(rows))
     print("no display: " + said[0])
+    alone = subprocess.run([avpuppet, "live", "--input", clip, "--window"], env=headless,
+                           capture_output=True, text=True, timeout=120)
+    lines = alone.stderr.strip().splitlines()
+    if alone.returncode == 0 or len(lines) != 1 or "no other output" not in lines[0]:
+        fail("no display and only --window: exit %d, %r" % (alone.returncode, alone.stderr))
+    print("no display, only --window: " + lines[0])
 
     # The face leaves the picture for 1.6 s (frames 25-64 black): held 0.5 s, then eased to the
     # neutral face, which it reaches; then followed again.
