@@ -486,13 +486,17 @@ FaceState FaceStateStream::Next(const ParamsRecord& record) {
   const articulatory::Parameters p = manipulator_.Next(r.timestamp_s, r.parameters);
   seen_.push_back(r);
   seen_parameters_.push_back(p);
-  if (history_ > 0 && seen_.size() > history_) {
-    seen_.erase(seen_.begin());
-    seen_parameters_.erase(seen_parameters_.begin());
-  }
   const long long n = ++faces_;
-  if (n >= mapping_.min_calibration_frames &&
-      (n - mapping_.min_calibration_frames) % mapping_.recalibrate_every == 0) {
+  const bool calibrate = n >= mapping_.min_calibration_frames &&
+                         (n - mapping_.min_calibration_frames) % mapping_.recalibrate_every == 0;
+  // The faces beyond the history go in one cut, when a calibration needs the latest ones (or
+  // at twice the history): not one at a time, which would move the whole history every frame.
+  if (history_ > 0 && seen_.size() > history_ && (calibrate || seen_.size() >= 2 * history_)) {
+    const auto excess = static_cast<std::ptrdiff_t>(seen_.size() - history_);
+    seen_.erase(seen_.begin(), seen_.begin() + excess);
+    seen_parameters_.erase(seen_parameters_.begin(), seen_parameters_.begin() + excess);
+  }
+  if (calibrate) {
     rest_ = CalibrateRest(seen_, rest_.aperture, mapping_, seen_parameters_);
     if (retarget_ && mapping_.landmark_retarget) speaker_ = SpeakerClosedRest(seen_, mapping_);
   } else if (!rest_.from_track && r.has_landmarks) {

@@ -241,8 +241,8 @@ FaceState RestFaceState(const FaceState& frame);
 // retargeting starts at the first calibration, its speaker rest re-estimated with the rest.
 class FaceStateStream {
  public:
-  // `history` > 0 keeps only the latest `history` faces for the calibration (live: memory and
-  // the recalibration's cost stay bounded however long the session); 0 keeps every face.
+  // `history` > 0 calibrates on the latest `history` faces only, holding at most twice that (live:
+  // memory and the recalibration's cost stay bounded however long the session); 0 keeps every face.
   FaceStateStream(const FaceMapping& mapping, const Manipulations& manipulations,
                   const LipAperture& aperture, const LandmarkRetarget* retarget = nullptr,
                   std::size_t history = 0);

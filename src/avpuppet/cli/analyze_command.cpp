@@ -84,7 +84,7 @@ Command RegisterAnalyze(CLI::App& app) {
   c->add_option("--bootstrap", f->bootstrap,
                 "Parametric bootstrap samples for the psychometric fits' percentile intervals "
                 "(0: Wald intervals only)")
-      ->check(CLI::Range(0, 100000))
+      ->check(CLI::IsMember({0}) | CLI::Range(100, 100000))
       ->capture_default_str();
   return [f] { return RunAnalyze(*f); };
 }

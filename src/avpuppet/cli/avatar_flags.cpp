@@ -81,12 +81,12 @@ std::string DescribeManipulations(const avatar::Manipulations& manipulations,
   return text == "none" ? offset : text + ", " + offset;
 }
 
-std::pair<int, int> ParseFrameSize(const std::string& size) {
+std::pair<int, int> ParseFrameSize(const std::string& size, const std::string& flag) {
   int w = 0, h = 0;
   char x = 0, rest = 0;
   if (std::sscanf(size.c_str(), "%d%c%d%c", &w, &x, &h, &rest) != 3 || x != 'x' || w < 16 ||
       h < 16 || w > 8192 || h > 8192 || w % 2 || h % 2)
-    throw std::invalid_argument("--size must be WIDTHxHEIGHT with even sides, e.g. 720x576, not " +
+    throw std::invalid_argument(flag + " must be WIDTHxHEIGHT with even sides, e.g. 720x576, not " +
                                 size);
   return {w, h};
 }

@@ -59,8 +59,9 @@ struct AvatarFlags {
   puppet::RenderJobOptions ToOptions() const;
 };
 
-// --size's WIDTHxHEIGHT (even sides, 16..8192). Throws std::invalid_argument (one line).
-std::pair<int, int> ParseFrameSize(const std::string& size);
+// --size's WIDTHxHEIGHT (even sides, 16..8192). Throws std::invalid_argument (one line, naming
+// `flag`).
+std::pair<int, int> ParseFrameSize(const std::string& size, const std::string& flag = "--size");
 
 // --avatar and --plain-face, as render, puppet, eval-transfer and stimuli take them.
 void AddAvatarChoice(CLI::App& c, std::string* avatar, bool* plain_face);

@@ -12,7 +12,6 @@
 #include "avpuppet/cli/tracking_flags.h"
 #include "avpuppet/core/statistics.h"
 #include "avpuppet/live/live_job.h"
-#include "avpuppet/video/ffmpeg_encoder.h"
 
 namespace avp::cli {
 namespace {
@@ -94,7 +93,7 @@ int RunLive(const LiveFlags& f) {
   options.started = [&](const std::string& window_error) {
     if (!window_error.empty())
       std::fprintf(stderr, "avpuppet: live: %s; the other outputs go on\n", window_error.c_str());
-    if (!f.quiet && !options.view.avatar.notice.empty() && (f.window || !f.record.empty()))
+    if (!f.quiet && !options.view.avatar.notice.empty())
       std::fprintf(stderr, "avpuppet: notice: %s\n", options.view.avatar.notice.c_str());
     if (!f.quiet && f.window && window_error.empty())
       std::fprintf(stderr,

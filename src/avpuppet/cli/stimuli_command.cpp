@@ -6,6 +6,7 @@
 #include <memory>
 #include <optional>
 #include <string>
+#include <tuple>
 
 #include "avpuppet/appearance/appearance_model.h"
 #include "avpuppet/articulatory/model_file.h"
@@ -56,14 +57,7 @@ int RunStimuli(const StimuliFlags& f) {
   o.avatar.manipulations = f.manipulations.ToManipulations();
   o.audio_offset_s = AudioOffsetSeconds(f.audio_offset);
   o.write_params = f.params_out;
-  int w = 0, h = 0;
-  char x = 0, rest = 0;
-  if (std::sscanf(f.size.c_str(), "%d%c%d%c", &w, &x, &h, &rest) != 3 || x != 'x' || w < 16 ||
-      h < 16 || w > 8192 || h > 8192 || w % 2 || h % 2)
-    throw std::invalid_argument("--avatar-size must be WIDTHxHEIGHT with even sides, not " +
-                                f.size);
-  o.avatar.width = w;
-  o.avatar.height = h;
+  std::tie(o.avatar.width, o.avatar.height) = ParseFrameSize(f.size, "--avatar-size");
   o.avatar.scene.view = puppet::ParseView(f.view);
   o.avatar.backend = f.backend;
   o.avatar.avatar = ChooseAvatar(f.avatar, f.plain_face);

@@ -114,6 +114,14 @@ ExperimentServer::ExperimentServer(Manifest manifest, ExperimentDb db,
       db_(std::move(db)),
       options_(std::move(options)),
       words_(MergePageWords(options_.words)),
+      headphone_sounds_([] {
+        std::map<std::pair<int, int>, std::string> sounds;
+        for (int quiet = 1; quiet <= 3; ++quiet)
+          for (int antiphase = 1; antiphase <= 3; ++antiphase)
+            if (quiet != antiphase)
+              sounds[{quiet, antiphase}] = HeadphoneTrialWav({quiet, antiphase});
+        return sounds;
+      }()),
       http_(std::make_unique<httplib::Server>()) {
   if (const std::string error = options_.Check(); !error.empty()) throw std::runtime_error(error);
   std::set<std::string> vowels;
@@ -193,9 +201,9 @@ void ExperimentServer::AddPageRoutes() {
   // ETag whether they may go on (a new binary's files replace the old ones at once).
   std::map<std::string, std::pair<const PageAsset*, std::string>> assets;
   for (const PageAsset& asset : PageAssets()) {
-    char etag[24];
-    std::snprintf(etag, sizeof(etag), "\"%016zx\"", std::hash<std::string_view>()(asset.content));
-    assets[std::string(asset.name)] = {&asset, etag};
+    json_fields::DigestBuilder digest;
+    digest.Add(asset.content);
+    assets[std::string(asset.name)] = {&asset, "\"" + digest.Hex() + "\""};
   }
   http_->Get(R"(/assets/([a-z0-9.-]{1,64}))",
              [assets](const httplib::Request& request, httplib::Response& response) {
@@ -350,7 +358,7 @@ void ExperimentServer::ServeHeadphoneSound(const httplib::Request& request,
     return ReplyError(response, 409,
                       "screening trial " + std::to_string(trial) + " is not the current one");
   response.set_header("Cache-Control", "no-store");
-  response.set_content(HeadphoneTrialWav(next->plan), "audio/wav");
+  response.set_content(headphone_sounds_.at({next->plan.quiet, next->plan.antiphase}), "audio/wav");
 }
 
 void ExperimentServer::RecordHeadphoneAnswer(const httplib::Request& request,

@@ -125,6 +125,8 @@ class ExperimentServer {
   ExperimentDb db_;
   const ExperimentServerOptions options_;
   const PageWords words_;  // the defaults with options_.words over them
+  // The screening's sounds, made once: one per arrangement (quiet tone, antiphase tone).
+  const std::map<std::pair<int, int>, std::string> headphone_sounds_;
   std::unique_ptr<httplib::Server> http_;
   std::atomic<int> port_{0};  // the port bound
   // Registrations of this run: how many, and when, per client address (the last minute's).

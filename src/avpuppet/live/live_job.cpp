@@ -34,6 +34,7 @@ double ResidentMb() {
 }
 
 std::unique_ptr<pipeline::ParamsStream> OpenStream(const LiveOptions& options,
+                                                   const std::string& name,
                                                    const pipeline::ParamsOptions& params,
                                                    tracking::FaceTracker& tracker,
                                                    LiveSource** paced) {
@@ -42,8 +43,7 @@ std::unique_ptr<pipeline::ParamsStream> OpenStream(const LiveOptions& options,
     camera.kind = video::SourceOptions::Kind::kCamera;
     camera.camera_index = *options.camera;
     return std::make_unique<pipeline::ParamsStream>(
-        camera, "camera " + std::to_string(*options.camera), params, tracker,
-        [paced](std::unique_ptr<video::VideoSource> source) {
+        camera, name, params, tracker, [paced](std::unique_ptr<video::VideoSource> source) {
           auto latest = std::make_unique<LatestFrameSource>(std::move(source));
           *paced = latest.get();
           return std::unique_ptr<video::VideoSource>(std::move(latest));
@@ -52,8 +52,7 @@ std::unique_ptr<pipeline::ParamsStream> OpenStream(const LiveOptions& options,
   video::SourceOptions file;
   file.path = options.input;
   return std::make_unique<pipeline::ParamsStream>(
-      file, options.input, params, tracker,
-      [&options, paced](std::unique_ptr<video::VideoSource> source) {
+      file, name, params, tracker, [&options, paced](std::unique_ptr<video::VideoSource> source) {
         if (!options.realtime) return source;
         auto wrapped = std::make_unique<RealtimeSource>(std::move(source));
         *paced = wrapped.get();
@@ -72,10 +71,11 @@ LiveResult RunLive(const LiveOptions& options, tracking::FaceTracker& tracker) {
   const auto start = Clock::now();
   pipeline::ParamsOptions params;
   params.model = options.model;
-  LiveSource* paced = nullptr;
-  std::unique_ptr<pipeline::ParamsStream> stream = OpenStream(options, params, tracker, &paced);
   const std::string name =
       options.camera ? "camera " + std::to_string(*options.camera) : options.input;
+  LiveSource* paced = nullptr;
+  std::unique_ptr<pipeline::ParamsStream> stream =
+      OpenStream(options, name, params, tracker, &paced);
   LiveResult result;
   const video::StreamInfo& info = stream->Info();
   result.fps = info.output_fps > 0 ? info.output_fps : 25.0;

@@ -1,7 +1,6 @@
 #include "avpuppet/live/live_view.h"
 
 #include <atomic>
-#include <cmath>
 #include <condition_variable>
 #include <exception>
 #include <future>
@@ -53,10 +52,10 @@ std::pair<int, int> LiveView::Impl::PictureSize() const {
   if (!options.side_by_side) return {options.width, options.height};
   if (options.speaker_width <= 0 || options.speaker_height <= 0)
     throw std::invalid_argument("side by side needs the speaker's frame size");
-  int w = static_cast<int>(
-      std::lround(double(options.speaker_width) * options.height / options.speaker_height));
-  w += w % 2;
-  return {w + options.width, options.height};
+  return {
+      puppet::SpeakerWidthBeside(options.speaker_width, options.speaker_height, options.height) +
+          options.width,
+      options.height};
 }
 
 void LiveView::Impl::Start(std::promise<void>& ready) {

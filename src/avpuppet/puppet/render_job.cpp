@@ -133,10 +133,14 @@ void SetSoundStart(video::EncoderOptions& e, double first_frame_s, double offset
 
 }  // namespace
 
+int SpeakerWidthBeside(int speaker_width, int speaker_height, int height) {
+  const int w = static_cast<int>(std::lround(double(speaker_width) * height / speaker_height));
+  return w + w % 2;
+}
+
 Image SideBySide(const Image& speaker, const Image& avatar) {
   const int h = avatar.height();
-  int w = static_cast<int>(std::lround(double(speaker.width()) * h / speaker.height()));
-  w += w % 2;
+  const int w = SpeakerWidthBeside(speaker.width(), speaker.height(), h);
   Image out(w + avatar.width(), h, 3);
   cv::Mat canvas = video::AsMat(out);
   cv::resize(video::AsMat(speaker), canvas(cv::Rect(0, 0, w, h)), cv::Size(w, h), 0, 0,
@@ -220,8 +224,7 @@ RenderJobResult RenderFaceStates(const std::vector<FaceState>& states, double fi
     source.resample_fps = options.fps;
     speaker = std::make_unique<video::PrefetchingSource>(video::VideoSource::Open(source));
     const video::StreamInfo& info = speaker->Info();
-    int w = static_cast<int>(std::lround(double(info.width) * options.height / info.height));
-    out_width += w + w % 2;
+    out_width += SpeakerWidthBeside(info.width, info.height, options.height);
   }
   std::unique_ptr<render::Renderer> renderer = CreateRenderer(options, result);
   if (!output.parent_path().empty()) fs::create_directories(output.parent_path());

@@ -106,6 +106,8 @@ RenderJobResult RenderAvatarStream(const ParamsProducer& produce, double fps,
 // speaker | avatar: the speaker's frame (BGR) scaled to the avatar's height, beside it; widths
 // kept even for H.264.
 Image SideBySide(const Image& speaker, const Image& avatar);
+// The width SideBySide gives a speaker's frame of that size beside an avatar `height` high.
+int SpeakerWidthBeside(int speaker_width, int speaker_height, int height);
 
 // The frame rate a track was sampled at: the median timestamp step.
 double TrackFps(const std::vector<articulatory::ParamsRecord>& track);
