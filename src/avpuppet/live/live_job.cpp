@@ -96,6 +96,7 @@ LiveResult RunLive(const LiveOptions& options, tracking::FaceTracker& tracker) {
     v.fps = result.fps;
     v.speaker_width = info.width;
     v.speaker_height = info.height;
+    v.every_frame = !paced;  // a file as fast as it decodes: wait for the renderer, drop nothing
     if (!options.camera && v.audio.empty()) v.audio = options.input;
     view.emplace(v);
     result.window_error = view->window_error();

@@ -24,7 +24,9 @@ struct LiveView::Impl {
   ViewOptions options;
   std::mutex mutex;
   std::condition_variable wake;
+  std::condition_variable taken;  // the pending frame was taken, or the thread has ended
   std::optional<ViewFrame> pending;
+  bool ended = false;
   bool stop = false;
   bool commit = false;
   std::exception_ptr error;  // from the thread, rethrown once by Post or Finish
@@ -139,6 +141,7 @@ void LiveView::Impl::Loop() {
         if (pending) {
           frame = std::move(pending);
           pending.reset();
+          taken.notify_one();
         } else if (stop) {
           break;
         }
@@ -158,6 +161,11 @@ void LiveView::Impl::Loop() {
     const std::lock_guard<std::mutex> lock(mutex);
     error = std::current_exception();
   }
+  {
+    const std::lock_guard<std::mutex> lock(mutex);
+    ended = true;
+  }
+  taken.notify_all();
   recording.reset();  // uncommitted: removed
   window.reset();
   rig.reset();
@@ -193,7 +201,9 @@ LiveView::~LiveView() {
 
 void LiveView::Post(ViewFrame frame) {
   {
-    const std::lock_guard<std::mutex> lock(impl_->mutex);
+    std::unique_lock<std::mutex> lock(impl_->mutex);
+    if (impl_->options.every_frame)
+      impl_->taken.wait(lock, [&] { return !impl_->pending || impl_->ended; });
     if (impl_->error) std::rethrow_exception(std::exchange(impl_->error, nullptr));
     if (impl_->pending) ++impl_->result.skipped;
     impl_->pending = std::move(frame);

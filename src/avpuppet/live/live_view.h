@@ -36,6 +36,9 @@ struct ViewOptions {
   std::filesystem::path record;  // an MP4 (or .mov, .mkv) of what is drawn; empty: none
   double fps = 25.0;             // the input's frame rate (the recording's)
   std::filesystem::path audio;   // the recording's sound (a file input); empty: silent
+  // Draw every frame posted: Post waits while one is still waiting (a file read as fast as it
+  // decodes, where nothing is lost by waiting); otherwise the latest frame wins.
+  bool every_frame = false;
 };
 
 // One frame to draw.
@@ -69,8 +72,8 @@ class LiveView {
   LiveView(const LiveView&) = delete;
   LiveView& operator=(const LiveView&) = delete;
 
-  // Hands over a frame to draw; returns at once. Throws what the view thread threw (a renderer
-  // or encoder failure), once.
+  // Hands over a frame to draw; returns at once (with every_frame: once the frame before it is
+  // being drawn). Throws what the view thread threw (a renderer or encoder failure), once.
   void Post(ViewFrame frame);
   // True once the window was asked to close.
   bool QuitRequested() const;
